@@ -1,0 +1,266 @@
+//! The matrix exponential by scaling and squaring with Padé approximants.
+//!
+//! Algorithm 6.1 of Al-Mohy & Higham, "A new scaling and squaring algorithm for the matrix
+//! exponential", SIAM J. Matrix Anal. Appl. 31 (2009) 970–989 — the algorithm behind MATLAB's
+//! `expm` and scipy's `expm`. The Padé degree m ∈ {3, 5, 7, 9, 13} and the number of squarings s
+//! are chosen from dₚ = ‖Aᵖ‖₁^{1/p} rather than ‖A‖₁, which avoids the over-scaling that ruins
+//! accuracy on non-normal (stiff, badly scaled) matrices, and the ℓ correction adds squarings only
+//! where the backward-error bound says the Padé step would otherwise lose accuracy.
+//!
+//! Unlike scipy (issue #19584, NaN on a 2×2 stiff matrix), every norm used here is the *exact*
+//! induced 1-norm (‖Aᵖ‖₁ of computed powers, ‖|A|ᵖ‖₁ by vector products), so the choice of s never
+//! depends on a randomised estimate.
+
+use super::{mul, norm1, UNIT_ROUNDOFF};
+use crate::error::{Error, Result};
+use faer::{Mat, MatRef};
+
+const PADE3: [f64; 4] = [120.0, 60.0, 12.0, 1.0];
+const PADE5: [f64; 6] = [30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0];
+const PADE7: [f64; 8] = [
+    17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0,
+];
+const PADE9: [f64; 10] = [
+    17643225600.0,
+    8821612800.0,
+    2075673600.0,
+    302702400.0,
+    30270240.0,
+    2162160.0,
+    110880.0,
+    3960.0,
+    90.0,
+    1.0,
+];
+const PADE13: [f64; 14] = [
+    64764752532480000.0,
+    32382376266240000.0,
+    7771770303897600.0,
+    1187353796428800.0,
+    129060195264000.0,
+    10559470521600.0,
+    670442572800.0,
+    33522128640.0,
+    1323241920.0,
+    40840800.0,
+    960960.0,
+    16380.0,
+    182.0,
+    1.0,
+];
+
+/// θₘ of Al-Mohy & Higham (2009), Table 3.1 (θ₁₃ as revised in their Algorithm 6.1).
+const THETA3: f64 = 1.495585217958292e-2;
+const THETA5: f64 = 2.539398330063230e-1;
+const THETA7: f64 = 9.504178996162932e-1;
+const THETA9: f64 = 2.097847961257068e0;
+const THETA13: f64 = 4.25;
+
+/// Computes e^A for a square real matrix.
+///
+/// # Algorithm
+/// Scaling and squaring with a diagonal Padé approximant rₘ(A/2ˢ)^(2ˢ), m and s chosen by
+/// Al-Mohy & Higham (2009), Algorithm 6.1, with exact 1-norms. The relative backward error is at
+/// the level of the unit roundoff; the forward error is bounded by the condition of the
+/// exponential times the unit roundoff.
+///
+/// # Errors
+/// [`Error::Shape`] if `a` is not square, [`Error::NonFinite`] if it has NaN or ±∞,
+/// [`Error::Singular`] if the Padé denominator cannot be factored (only possible for overflowing
+/// input), [`Error::NonFinite`] (argument `"expm(a)"`) if e^A itself overflows.
+///
+/// # Example
+/// ```
+/// use faer::mat;
+/// use lqcontrol::expm;
+/// // A rotation generator: e^{[[0, θ], [−θ, 0]]} = [[cos θ, sin θ], [−sin θ, cos θ]].
+/// let theta = 0.7;
+/// let e = expm(mat![[0.0, theta], [-theta, 0.0]].as_ref()).unwrap();
+/// assert!((e[(0, 0)] - theta.cos()).abs() < 1e-15);
+/// assert!((e[(0, 1)] - theta.sin()).abs() < 1e-15);
+/// ```
+pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    let n = super::check_square_finite("a", a)?;
+    if n == 0 {
+        return Ok(Mat::zeros(0, 0));
+    }
+    let out = expm_unchecked(a)?;
+    super::check_finite("expm(a)", out.as_ref())?;
+    Ok(out)
+}
+
+/// [`expm`] without the input checks (the caller guarantees a finite square matrix).
+pub(crate) fn expm_unchecked(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    let n = a.nrows();
+    if n == 0 {
+        return Ok(Mat::zeros(0, 0));
+    }
+    if n == 1 {
+        return Ok(Mat::from_fn(1, 1, |_, _| a[(0, 0)].exp()));
+    }
+    let a1 = norm1(a);
+    if a1 == 0.0 {
+        return Ok(Mat::identity(n, n));
+    }
+    let a2 = mul(a, a);
+    let a4 = mul(a2.as_ref(), a2.as_ref());
+    let a6 = mul(a4.as_ref(), a2.as_ref());
+    let d4 = norm1(a4.as_ref()).powf(0.25);
+    let d6 = norm1(a6.as_ref()).powf(1.0 / 6.0);
+
+    let eta1 = d4.max(d6);
+    if eta1 <= THETA3 && ell(a, a1, 3) == 0 {
+        return pade_ratio(a, &[&a2], &PADE3);
+    }
+    if eta1 <= THETA5 && ell(a, a1, 5) == 0 {
+        return pade_ratio(a, &[&a2, &a4], &PADE5);
+    }
+    let a8 = mul(a4.as_ref(), a4.as_ref());
+    let d8 = norm1(a8.as_ref()).powf(0.125);
+    let eta3 = d6.max(d8);
+    if eta3 <= THETA7 && ell(a, a1, 7) == 0 {
+        return pade_ratio(a, &[&a2, &a4, &a6], &PADE7);
+    }
+    if eta3 <= THETA9 && ell(a, a1, 9) == 0 {
+        return pade_ratio(a, &[&a2, &a4, &a6, &a8], &PADE9);
+    }
+    let a10 = mul(a4.as_ref(), a6.as_ref());
+    let d10 = norm1(a10.as_ref()).powf(0.1);
+    let eta5 = eta3.min(d8.max(d10));
+    let mut s = if eta5 > 0.0 {
+        ((eta5 / THETA13).log2().ceil()).max(0.0) as i32
+    } else {
+        0
+    };
+    let scaled = Mat::from_fn(n, n, |i, j| a[(i, j)] * 2f64.powi(-s));
+    s += ell(scaled.as_ref(), norm1(scaled.as_ref()), 13) as i32;
+    let f = 2f64.powi(-s);
+    let (b2, b4, b6) = (f * f, f.powi(4), f.powi(6));
+    let sa = Mat::from_fn(n, n, |i, j| a[(i, j)] * f);
+    let sa2 = Mat::from_fn(n, n, |i, j| a2[(i, j)] * b2);
+    let sa4 = Mat::from_fn(n, n, |i, j| a4[(i, j)] * b4);
+    let sa6 = Mat::from_fn(n, n, |i, j| a6[(i, j)] * b6);
+    let mut r = pade13(sa.as_ref(), &sa2, &sa4, &sa6)?;
+    for _ in 0..s {
+        r = mul(r.as_ref(), r.as_ref());
+    }
+    Ok(r)
+}
+
+/// ℓₘ of Al-Mohy & Higham (2009), eq. (5.3): extra squarings needed so that the truncation term
+/// |c₂ₘ₊₁| ‖|A|^{2m+1}‖₁ / ‖A‖₁ stays below the unit roundoff.
+fn ell(a: MatRef<'_, f64>, a_norm1: f64, m: u32) -> u32 {
+    if a_norm1 == 0.0 {
+        return 0;
+    }
+    // |c_{2m+1}| = 1 / (denominator of the Padé error coefficient), from the paper's Table.
+    let c_recip: f64 = match m {
+        3 => 100800.0,
+        5 => 10059033600.0,
+        7 => 4487938430976000.0,
+        9 => 5914384781877411840000.0,
+        _ => 113250775606021113483283660800000000.0,
+    };
+    let power = 2 * m + 1;
+    let abs_power_norm = abs_power_norm1(a, power);
+    let alpha = abs_power_norm / (a_norm1 * c_recip);
+    if alpha == 0.0 || !alpha.is_finite() {
+        return 0;
+    }
+    let value = ((alpha / UNIT_ROUNDOFF).log2() / (2.0 * m as f64)).ceil();
+    value.max(0.0) as u32
+}
+
+/// ‖ |A|ᵖ ‖₁ computed exactly as the largest entry of the row vector 1ᵀ|A|ᵖ (p vector products).
+fn abs_power_norm1(a: MatRef<'_, f64>, p: u32) -> f64 {
+    let n = a.nrows();
+    let mut row = vec![1.0f64; n];
+    let mut next = vec![0.0f64; n];
+    for _ in 0..p {
+        for (j, slot) in next.iter_mut().enumerate() {
+            let mut s = 0.0;
+            for (i, r) in row.iter().enumerate() {
+                s += r * a[(i, j)].abs();
+            }
+            *slot = s;
+        }
+        std::mem::swap(&mut row, &mut next);
+    }
+    row.into_iter().fold(0.0, f64::max)
+}
+
+/// rₘ(A) = (V − U)⁻¹(V + U) with U = A Σ b₂ₖ₊₁ A²ᵏ, V = Σ b₂ₖ A²ᵏ, for m ≤ 9.
+fn pade_ratio(a: MatRef<'_, f64>, even_powers: &[&Mat<f64>], b: &[f64]) -> Result<Mat<f64>> {
+    let n = a.nrows();
+    let mut u_inner = Mat::from_fn(n, n, |i, j| if i == j { b[1] } else { 0.0 });
+    let mut v = Mat::from_fn(n, n, |i, j| if i == j { b[0] } else { 0.0 });
+    for (k, p) in even_powers.iter().enumerate() {
+        let (bu, bv) = (b[2 * k + 3], b[2 * k + 2]);
+        for j in 0..n {
+            for i in 0..n {
+                u_inner[(i, j)] += bu * p[(i, j)];
+                v[(i, j)] += bv * p[(i, j)];
+            }
+        }
+    }
+    let u = mul(a, u_inner.as_ref());
+    solve_pade(&u, &v)
+}
+
+/// The degree-13 approximant, evaluated with the 6 products of Higham (2005), eq. (3.4).
+fn pade13(a: MatRef<'_, f64>, a2: &Mat<f64>, a4: &Mat<f64>, a6: &Mat<f64>) -> Result<Mat<f64>> {
+    let n = a.nrows();
+    let b = &PADE13;
+    let comb = |c6: f64, c4: f64, c2: f64, c0: f64| {
+        Mat::from_fn(n, n, |i, j| {
+            c6 * a6[(i, j)] + c4 * a4[(i, j)] + c2 * a2[(i, j)] + if i == j { c0 } else { 0.0 }
+        })
+    };
+    let u_high = comb(b[13], b[11], b[9], 0.0);
+    let mut u_inner = mul(a6.as_ref(), u_high.as_ref());
+    let u_low = comb(b[7], b[5], b[3], b[1]);
+    u_inner += &u_low;
+    let u = mul(a, u_inner.as_ref());
+    let v_high = comb(b[12], b[10], b[8], 0.0);
+    let mut v = mul(a6.as_ref(), v_high.as_ref());
+    let v_low = comb(b[6], b[4], b[2], b[0]);
+    v += &v_low;
+    solve_pade(&u, &v)
+}
+
+fn solve_pade(u: &Mat<f64>, v: &Mat<f64>) -> Result<Mat<f64>> {
+    let p = v - u;
+    let q = v + u;
+    let lu = super::lu_checked("Padé denominator V − U", p.as_ref())?;
+    Ok(lu.solve(q.as_ref()))
+}
+
+/// Convenience check used by callers that need e^A to be finite.
+pub(crate) fn expm_finite(a: MatRef<'_, f64>, what: &'static str) -> Result<Mat<f64>> {
+    let e = expm_unchecked(a)?;
+    super::check_finite(what, e.as_ref()).map_err(|_| Error::InvalidParameter {
+        name: what,
+        value: f64::INFINITY,
+        requirement: "overflows: the exponential is larger than the largest double",
+    })?;
+    Ok(e)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::mat;
+
+    #[test]
+    fn exponential_of_zero_is_identity() {
+        let e = expm(Mat::<f64>::zeros(3, 3).as_ref()).unwrap();
+        assert_eq!(e, Mat::<f64>::identity(3, 3));
+    }
+
+    #[test]
+    fn small_norm_takes_a_low_degree_and_is_accurate() {
+        let e = expm(mat![[1e-3, 0.0], [0.0, -2e-3]].as_ref()).unwrap();
+        assert!((e[(0, 0)] - 1e-3f64.exp()).abs() <= 2.0 * f64::EPSILON, "{}", e[(0, 0)] - 1e-3f64.exp());
+        assert!((e[(1, 1)] - (-2e-3f64).exp()).abs() <= 2.0 * f64::EPSILON);
+    }
+}

@@ -1,0 +1,110 @@
+//! The finite-horizon integral I(T) = ∫₀ᵀ e^{Fᵀt} W e^{Ft} dt, accurate for stiff F.
+//!
+//! This one integral is behind the exact discretised LQ cost (`lqrd`: F = [[A, B], [0, 0]],
+//! W = [[Q, N], [Nᵀ, R]]) and the sampled noise covariance (F = Aᵀ, W = G W Gᵀ).
+//!
+//! Van Loan's formula (one exponential of [[−Fᵀ, W], [0, F]]·T, as MATLAB's `lqrd`) has to form
+//! e^{−FᵀT}, which for a fast stable mode is e^{+|λ|T}: 3.3·10⁴ rad/s at T = 10 ms is e^{330}, and
+//! every digit of the result is lost to cancellation long before that overflows. Instead:
+//!
+//! 1. choose h = T/2ᵏ with ‖F‖₁ h ≤ 1, so nothing in the integrand grows by more than e² over
+//!    [0, h];
+//! 2. integrate I(h) by 8-point Gauss–Legendre (exact to degree 15; for ‖F‖h ≤ 1 the truncation
+//!    error is below 10⁻¹⁸ relative), with e^{Ft} from [`expm`](super::expm::expm);
+//! 3. double back up: I(2h) = I(h) + e^{Fᵀh} I(h) e^{Fh}, e^{2Fh} = (e^{Fh})².
+//!
+//! Every step is a sum of products of the integrand's own blocks, so each block of the result is
+//! accurate relative to the terms that make it up (not merely relative to the largest block):
+//! this is what keeps Rd accurate next to a Qd 10⁵ times larger.
+
+use super::expm::expm_unchecked;
+use super::{mul, mul3, norm1, symmetric_part, transpose};
+use crate::error::{Error, Result};
+use faer::{Mat, MatRef};
+
+const GAUSS_NODES: [f64; 4] = [
+    0.183_434_642_495_649_8,
+    0.525_532_409_916_329_0,
+    0.796_666_477_413_626_7,
+    0.960_289_856_497_536_3,
+];
+const GAUSS_WEIGHTS: [f64; 4] = [
+    0.362_683_783_378_362_0,
+    0.313_706_645_877_887_3,
+    0.222_381_034_453_374_5,
+    0.101_228_536_290_376_3,
+];
+
+/// The integral and the transition matrix at the horizon.
+pub(crate) struct ExpGramian {
+    /// e^{FT}.
+    pub phi: Mat<f64>,
+    /// ∫₀ᵀ e^{Fᵀt} W e^{Ft} dt (symmetric).
+    pub integral: Mat<f64>,
+}
+
+/// Computes [`ExpGramian`] for a finite square `f`, symmetric `w` and horizon `t > 0`.
+pub(crate) fn exp_gramian(f: MatRef<'_, f64>, w: MatRef<'_, f64>, t: f64) -> Result<ExpGramian> {
+    let n = f.nrows();
+    let fnorm = norm1(f);
+    let doublings = if fnorm * t > 1.0 {
+        (fnorm * t).log2().ceil() as i32
+    } else {
+        0
+    };
+    let h = t / 2f64.powi(doublings);
+    let mut integral = Mat::<f64>::zeros(n, n);
+    for (x, wt) in GAUSS_NODES.iter().zip(GAUSS_WEIGHTS.iter()) {
+        for node in [0.5 * h * (1.0 - x), 0.5 * h * (1.0 + x)] {
+            let fe = Mat::from_fn(n, n, |i, j| f[(i, j)] * node);
+            let e = expm_unchecked(fe.as_ref())?;
+            let term = mul3(e.transpose(), w, e.as_ref());
+            integral += Mat::from_fn(n, n, |i, j| 0.5 * h * wt * term[(i, j)]);
+        }
+    }
+    let fh = Mat::from_fn(n, n, |i, j| f[(i, j)] * h);
+    let mut phi = expm_unchecked(fh.as_ref())?;
+    for _ in 0..doublings {
+        let carried = mul3(phi.transpose(), integral.as_ref(), phi.as_ref());
+        integral = symmetric_part((&integral + &carried).as_ref());
+        phi = mul(phi.as_ref(), phi.as_ref());
+    }
+    let integral = symmetric_part(integral.as_ref());
+    for m in [&phi, &integral] {
+        super::check_finite("exp_gramian", m.as_ref()).map_err(|_| Error::InvalidParameter {
+            name: "ts",
+            value: t,
+            requirement: "makes the sampled transition or its integral overflow (the plant grows like e^{λ·ts} beyond the range of f64)",
+        })?;
+    }
+    Ok(ExpGramian { phi, integral })
+}
+
+/// ∫₀ᵀ e^{At} V e^{Aᵀt} dt (the sampled covariance of continuous white noise of intensity V),
+/// together with e^{AT}.
+pub(crate) fn sampled_covariance(a: MatRef<'_, f64>, v: MatRef<'_, f64>, t: f64) -> Result<ExpGramian> {
+    let at = transpose(a);
+    let g = exp_gramian(at.as_ref(), v, t)?;
+    Ok(ExpGramian {
+        phi: transpose(g.phi.as_ref()),
+        integral: g.integral,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scalar_integral_has_closed_form() {
+        // ∫₀ᵀ e^{2ft} w dt = w (e^{2fT} − 1)/(2f).
+        for &(fv, t) in &[(-3.0e4, 1e-2), (-1.0, 0.5), (2.0, 0.7), (-5.0, 3.0)] {
+            let f = Mat::from_fn(1, 1, |_, _| fv);
+            let w = Mat::from_fn(1, 1, |_, _| 1.7);
+            let g = exp_gramian(f.as_ref(), w.as_ref(), t).unwrap();
+            let exact = 1.7 * (2.0 * fv * t).exp_m1() / (2.0 * fv);
+            assert!((g.integral[(0, 0)] - exact).abs() <= 1e-14 * exact.abs(), "{fv} {t}");
+            assert!((g.phi[(0, 0)] - (fv * t).exp()).abs() <= 1e-13 * (fv * t).exp());
+        }
+    }
+}

@@ -1,0 +1,307 @@
+//! Numerical kernels that faer does not provide (real Schur form with reordering, quasi-triangular
+//! Sylvester kernels, the matrix exponential) and the small helpers every module shares: products,
+//! induced norms, validation that scales with the data.
+
+pub mod expm;
+pub(crate) mod gramian;
+pub(crate) mod reorder;
+pub mod schur;
+pub(crate) mod sylvester;
+
+use crate::error::{Error, Result};
+use faer::linalg::solvers::{PartialPivLu, Solve};
+use faer::{Accum, Mat, MatRef, Par};
+
+/// Unit roundoff of IEEE double precision (2⁻⁵³).
+pub(crate) const UNIT_ROUNDOFF: f64 = f64::EPSILON / 2.0;
+
+/// `a · b`.
+pub(crate) fn mul(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
+    let mut out = Mat::zeros(a.nrows(), b.ncols());
+    faer::linalg::matmul::matmul(out.as_mut(), Accum::Replace, a, b, 1.0, Par::Seq);
+    out
+}
+
+/// `a · b · c`.
+pub(crate) fn mul3(a: MatRef<'_, f64>, b: MatRef<'_, f64>, c: MatRef<'_, f64>) -> Mat<f64> {
+    mul(mul(a, b).as_ref(), c)
+}
+
+/// `out ← out + alpha · a · b`.
+pub(crate) fn mul_add(out: &mut Mat<f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>, alpha: f64) {
+    faer::linalg::matmul::matmul(out.as_mut(), Accum::Add, a, b, alpha, Par::Seq);
+}
+
+/// Induced 1-norm (maximum absolute column sum). faer's `norm_l1` is the entrywise sum.
+pub(crate) fn norm1(a: MatRef<'_, f64>) -> f64 {
+    let mut best = 0.0f64;
+    for j in 0..a.ncols() {
+        let mut s = 0.0;
+        for i in 0..a.nrows() {
+            s += a[(i, j)].abs();
+        }
+        best = best.max(s);
+    }
+    best
+}
+
+/// Frobenius norm.
+pub(crate) fn norm_fro(a: MatRef<'_, f64>) -> f64 {
+    a.norm_l2()
+}
+
+/// Largest absolute entry.
+pub(crate) fn norm_max(a: MatRef<'_, f64>) -> f64 {
+    let mut best = 0.0f64;
+    for j in 0..a.ncols() {
+        for i in 0..a.nrows() {
+            best = best.max(a[(i, j)].abs());
+        }
+    }
+    best
+}
+
+/// `(a + aᵀ)/2`.
+pub(crate) fn symmetric_part(a: MatRef<'_, f64>) -> Mat<f64> {
+    Mat::from_fn(a.nrows(), a.ncols(), |i, j| 0.5 * (a[(i, j)] + a[(j, i)]))
+}
+
+/// Owned transpose.
+pub(crate) fn transpose(a: MatRef<'_, f64>) -> Mat<f64> {
+    a.transpose().to_owned()
+}
+
+/// Checks that every entry is finite.
+pub(crate) fn check_finite(argument: &'static str, a: MatRef<'_, f64>) -> Result<()> {
+    for j in 0..a.ncols() {
+        for i in 0..a.nrows() {
+            let value = a[(i, j)];
+            if !value.is_finite() {
+                return Err(Error::NonFinite {
+                    argument,
+                    row: i,
+                    col: j,
+                    value,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Checks an exact shape; `expected` describes it for the message.
+pub(crate) fn check_shape(
+    argument: &'static str,
+    a: MatRef<'_, f64>,
+    rows: usize,
+    cols: usize,
+    expected: &str,
+) -> Result<()> {
+    if a.nrows() != rows || a.ncols() != cols {
+        return Err(Error::Shape {
+            argument,
+            expected: format!("{rows}×{cols} ({expected})"),
+            rows: a.nrows(),
+            cols: a.ncols(),
+        });
+    }
+    Ok(())
+}
+
+/// Checks that `a` is square and finite; returns its order.
+pub(crate) fn check_square_finite(argument: &'static str, a: MatRef<'_, f64>) -> Result<usize> {
+    if a.nrows() != a.ncols() {
+        return Err(Error::Shape {
+            argument,
+            expected: "a square matrix".into(),
+            rows: a.nrows(),
+            cols: a.ncols(),
+        });
+    }
+    check_finite(argument, a)?;
+    Ok(a.nrows())
+}
+
+/// Symmetry test that scales with the data: ‖M − Mᵀ‖_max ≤ 100·n·ε·‖M‖_max. What passes is
+/// returned symmetrised, so later kernels can rely on exact symmetry.
+pub(crate) fn check_symmetric(argument: &'static str, a: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    let n = a.nrows();
+    let mut asymmetry = 0.0f64;
+    for j in 0..n {
+        for i in 0..j {
+            asymmetry = asymmetry.max((a[(i, j)] - a[(j, i)]).abs());
+        }
+    }
+    let tolerance = 100.0 * (n.max(1) as f64) * f64::EPSILON * norm_max(a);
+    if asymmetry > tolerance {
+        return Err(Error::NotSymmetric {
+            argument,
+            asymmetry,
+            tolerance,
+        });
+    }
+    Ok(symmetric_part(a))
+}
+
+/// Smallest eigenvalue of a symmetric matrix (n = 0 gives +∞).
+pub(crate) fn min_eigenvalue_symmetric(a: MatRef<'_, f64>) -> f64 {
+    if a.nrows() == 0 {
+        return f64::INFINITY;
+    }
+    match a.self_adjoint_eigenvalues(faer::Side::Lower) {
+        Ok(values) => values.first().copied().unwrap_or(f64::INFINITY),
+        Err(_) => f64::NAN,
+    }
+}
+
+/// Checks that a symmetric matrix is positive semidefinite up to rounding:
+/// λ_min ≥ −100·n·ε·‖M‖₂ (‖M‖₂ taken as the largest |eigenvalue|).
+pub(crate) fn check_psd(argument: &'static str, a: MatRef<'_, f64>) -> Result<()> {
+    let n = a.nrows();
+    if n == 0 {
+        return Ok(());
+    }
+    let values = a
+        .self_adjoint_eigenvalues(faer::Side::Lower)
+        .map_err(|_| Error::NoConvergence {
+            algorithm: "symmetric eigenvalue decomposition",
+            iterations: 0,
+        })?;
+    let lo = values[0];
+    let hi = values[n - 1];
+    let tolerance = 100.0 * (n as f64) * f64::EPSILON * lo.abs().max(hi.abs());
+    if lo < -tolerance {
+        return Err(Error::NotPositiveSemidefinite {
+            argument,
+            min_eigenvalue: lo,
+            tolerance,
+        });
+    }
+    Ok(())
+}
+
+/// An LU factorisation together with its reciprocal condition estimate.
+pub(crate) struct CheckedLu {
+    lu: PartialPivLu<f64>,
+    /// Estimated 1-norm reciprocal condition number.
+    pub rcond: f64,
+}
+
+impl CheckedLu {
+    /// Solves `A X = B`.
+    pub fn solve(&self, b: MatRef<'_, f64>) -> Mat<f64> {
+        self.lu.solve(b)
+    }
+    /// Solves `Aᵀ X = B`.
+    pub fn solve_transpose(&self, b: MatRef<'_, f64>) -> Mat<f64> {
+        self.lu.solve_transpose(b)
+    }
+}
+
+/// Factors `a` (square) and refuses it when its reciprocal condition is below `n·ε`
+/// (or non-finite), naming `what` in the error.
+pub(crate) fn lu_checked(what: &'static str, a: MatRef<'_, f64>) -> Result<CheckedLu> {
+    let n = a.nrows();
+    let lu = a.partial_piv_lu();
+    let anorm = norm1(a);
+    let rcond = if n == 0 {
+        1.0
+    } else if anorm == 0.0 {
+        0.0
+    } else {
+        let inv_norm = inverse_norm1_estimate(&lu, n);
+        if inv_norm.is_finite() && inv_norm > 0.0 {
+            1.0 / (anorm * inv_norm)
+        } else {
+            0.0
+        }
+    };
+    if !(rcond > (n.max(1) as f64) * f64::EPSILON) {
+        return Err(Error::Singular { what, rcond });
+    }
+    Ok(CheckedLu { lu, rcond })
+}
+
+/// Hager–Higham estimate of ‖A⁻¹‖₁ from an LU factorisation (as LAPACK `dlacon`): a few solves
+/// with A and Aᵀ instead of the explicit inverse.
+fn inverse_norm1_estimate(lu: &PartialPivLu<f64>, n: usize) -> f64 {
+    let mut x = Mat::from_fn(n, 1, |_, _| 1.0 / n as f64);
+    let mut estimate = 0.0f64;
+    let mut last_index = usize::MAX;
+    for _ in 0..5 {
+        let y = lu.solve(x.as_ref());
+        let y_norm: f64 = (0..n).map(|i| y[(i, 0)].abs()).sum();
+        if !y_norm.is_finite() {
+            return f64::INFINITY;
+        }
+        if y_norm <= estimate {
+            break;
+        }
+        estimate = y_norm;
+        let sign = Mat::from_fn(n, 1, |i, _| if y[(i, 0)] >= 0.0 { 1.0 } else { -1.0 });
+        let z = lu.solve_transpose(sign.as_ref());
+        let (mut j, mut zmax) = (0, -1.0);
+        for i in 0..n {
+            if z[(i, 0)].abs() > zmax {
+                zmax = z[(i, 0)].abs();
+                j = i;
+            }
+        }
+        if j == last_index {
+            break;
+        }
+        last_index = j;
+        x = Mat::zeros(n, 1);
+        x[(j, 0)] = 1.0;
+    }
+    // Higham's alternative vector guards against the estimate being fooled by cancellation.
+    let alt = Mat::from_fn(n, 1, |i, _| {
+        let s = if i % 2 == 0 { 1.0 } else { -1.0 };
+        s * (1.0 + i as f64 / (n.max(2) - 1) as f64)
+    });
+    let y = lu.solve(alt.as_ref());
+    let alt_est = 2.0 * (0..n).map(|i| y[(i, 0)].abs()).sum::<f64>() / (3.0 * n as f64);
+    estimate.max(alt_est)
+}
+
+/// Relative size of `r` against the sum of the Frobenius norms of the terms that produced it.
+pub(crate) fn relative_residual(residual: MatRef<'_, f64>, term_norms: &[f64]) -> f64 {
+    let scale: f64 = term_norms.iter().sum();
+    let r = norm_fro(residual);
+    if scale == 0.0 {
+        if r == 0.0 {
+            0.0
+        } else {
+            f64::INFINITY
+        }
+    } else {
+        r / scale
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn norm1_is_the_induced_norm() {
+        let a = Mat::from_fn(2, 2, |i, j| [[1.0, -7.0], [-2.0, 3.0]][i][j]);
+        assert_eq!(norm1(a.as_ref()), 10.0);
+    }
+
+    #[test]
+    fn lu_checked_refuses_a_singular_matrix() {
+        let a = Mat::from_fn(2, 2, |i, j| [[1.0, 2.0], [2.0, 4.0]][i][j]);
+        assert!(matches!(
+            lu_checked("a", a.as_ref()),
+            Err(Error::Singular { .. })
+        ));
+    }
+
+    #[test]
+    fn rcond_estimate_matches_the_exact_value_of_a_diagonal_matrix() {
+        let a = Mat::from_fn(3, 3, |i, j| if i == j { [1.0, 1e-3, 10.0][i] } else { 0.0 });
+        let lu = lu_checked("a", a.as_ref()).unwrap();
+        assert!((lu.rcond - 1e-4).abs() < 1e-12);
+    }
+}

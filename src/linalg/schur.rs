@@ -1,0 +1,521 @@
+//! Real Schur decomposition A = Z T Zᵀ.
+//!
+//! T is quasi-upper-triangular in LAPACK's *standard form*: 1×1 blocks for real eigenvalues and
+//! 2×2 blocks `[[a, b], [c, a]]` with b·c < 0 for complex pairs a ± i√(−bc); Z is orthogonal.
+//!
+//! faer 0.24 keeps its own Schur form private, so this is a port of the LAPACK path: Householder
+//! reduction to Hessenberg form (`dgehrd`), then the Francis double-shift QR iteration with
+//! Ahues–Tisseur deflation and exceptional shifts (`dlahqr`), and the standardisation of 2×2
+//! blocks by a plane rotation (`dlanv2`). The iteration is backward stable: the computed T and Z
+//! satisfy ‖A − Z T Zᵀ‖ = O(ε‖A‖) and ‖ZᵀZ − I‖ = O(ε).
+
+use crate::error::{Error, Result};
+use faer::{Mat, MatRef};
+use num_complex::Complex64;
+
+/// A real Schur decomposition A = Z T Zᵀ.
+#[derive(Debug, Clone)]
+pub struct RealSchur {
+    /// The quasi-upper-triangular factor in standard form.
+    pub t: Mat<f64>,
+    /// The orthogonal factor.
+    pub z: Mat<f64>,
+}
+
+impl RealSchur {
+    /// Eigenvalues in the order of T's diagonal (complex pairs with positive imaginary part first).
+    pub fn eigenvalues(&self) -> Vec<Complex64> {
+        quasi_triangular_eigenvalues(self.t.as_ref())
+    }
+}
+
+/// Computes the real Schur decomposition of a square matrix.
+///
+/// # Errors
+/// [`Error::Shape`] for a non-square matrix, [`Error::NonFinite`] for NaN/∞ entries,
+/// [`Error::NoConvergence`] if the QR iteration needs more than 30·n sweeps per eigenvalue
+/// (not observed in practice; LAPACK's limit).
+///
+/// # Example
+/// ```
+/// use faer::mat;
+/// use lqcontrol::linalg::schur::real_schur;
+/// let a = mat![[1.0, 2.0], [-3.0, 1.0]];
+/// let s = real_schur(a.as_ref()).unwrap();
+/// let recon = &s.z * &s.t * s.z.transpose();
+/// assert!((&recon - &a).norm_max() < 1e-14);
+/// let ev = s.eigenvalues(); // 1 ± i√6
+/// assert!((ev[0].re - 1.0).abs() < 1e-14 && (ev[0].im.abs() - 6f64.sqrt()).abs() < 1e-14);
+/// ```
+pub fn real_schur(a: MatRef<'_, f64>) -> Result<RealSchur> {
+    let n = super::check_square_finite("a", a)?;
+    let mut t = a.to_owned();
+    let mut z = Mat::identity(n, n);
+    hessenberg_reduce(&mut t, &mut z);
+    hessenberg_qr(&mut t, &mut z)?;
+    Ok(RealSchur { t, z })
+}
+
+/// Eigenvalues of a quasi-upper-triangular matrix in standard form, block by block.
+pub(crate) fn quasi_triangular_eigenvalues(t: MatRef<'_, f64>) -> Vec<Complex64> {
+    let n = t.nrows();
+    let mut out = Vec::with_capacity(n);
+    let mut k = 0;
+    while k < n {
+        if k + 1 < n && t[(k + 1, k)] != 0.0 {
+            let (re, im) = block_eigenvalue(t, k);
+            out.push(Complex64::new(re, im));
+            out.push(Complex64::new(re, -im));
+            k += 2;
+        } else {
+            out.push(Complex64::new(t[(k, k)], 0.0));
+            k += 1;
+        }
+    }
+    out
+}
+
+/// The eigenvalue (re, |im|) of the standardised 2×2 block whose first row is `k`.
+pub(crate) fn block_eigenvalue(t: MatRef<'_, f64>, k: usize) -> (f64, f64) {
+    let (a, b, c, d) = (t[(k, k)], t[(k, k + 1)], t[(k + 1, k)], t[(k + 1, k + 1)]);
+    let re = 0.5 * (a + d);
+    let im = (b.abs().sqrt() * c.abs().sqrt()).abs();
+    (re, im)
+}
+
+/// Generates a Householder reflector H = I − τ v vᵀ, v = [1, x...], with H [α; x] = [β; 0]
+/// (LAPACK `dlarfg`). Overwrites `x` with v's tail and returns (β, τ).
+pub(crate) fn householder(alpha: f64, x: &mut [f64]) -> (f64, f64) {
+    let xnorm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if xnorm == 0.0 {
+        return (alpha, 0.0);
+    }
+    let beta = -alpha.signum() * alpha.hypot(xnorm);
+    let tau = (beta - alpha) / beta;
+    let scale = 1.0 / (alpha - beta);
+    for v in x.iter_mut() {
+        *v *= scale;
+    }
+    (beta, tau)
+}
+
+/// Reduces `h` to upper Hessenberg form by Householder similarities, accumulating them in `z`.
+fn hessenberg_reduce(h: &mut Mat<f64>, z: &mut Mat<f64>) {
+    let n = h.nrows();
+    if n < 3 {
+        return;
+    }
+    let mut v = vec![0.0; n];
+    for k in 0..n - 2 {
+        let len = n - k - 1;
+        let alpha = h[(k + 1, k)];
+        let mut tail: Vec<f64> = (k + 2..n).map(|i| h[(i, k)]).collect();
+        let (beta, tau) = householder(alpha, &mut tail);
+        if tau == 0.0 {
+            continue;
+        }
+        v[0] = 1.0;
+        v[1..len].copy_from_slice(&tail);
+        let v = &v[..len];
+        // H ← P H P with P = I − τ v vᵀ acting on rows/columns k+1..n.
+        for j in k..n {
+            let s: f64 = (0..len).map(|i| v[i] * h[(k + 1 + i, j)]).sum::<f64>() * tau;
+            for i in 0..len {
+                h[(k + 1 + i, j)] -= s * v[i];
+            }
+        }
+        for i in 0..n {
+            let s: f64 = (0..len).map(|j| h[(i, k + 1 + j)] * v[j]).sum::<f64>() * tau;
+            for j in 0..len {
+                h[(i, k + 1 + j)] -= s * v[j];
+            }
+        }
+        for i in 0..n {
+            let s: f64 = (0..len).map(|j| z[(i, k + 1 + j)] * v[j]).sum::<f64>() * tau;
+            for j in 0..len {
+                z[(i, k + 1 + j)] -= s * v[j];
+            }
+        }
+        h[(k + 1, k)] = beta;
+        for i in k + 2..n {
+            h[(i, k)] = 0.0;
+        }
+    }
+}
+
+/// Applies the plane rotation [c s; −s c] to rows `r1`, `r2` of `m`, columns `cols`.
+pub(crate) fn rotate_rows(m: &mut Mat<f64>, r1: usize, r2: usize, cols: std::ops::Range<usize>, c: f64, s: f64) {
+    for j in cols {
+        let (x, y) = (m[(r1, j)], m[(r2, j)]);
+        m[(r1, j)] = c * x + s * y;
+        m[(r2, j)] = c * y - s * x;
+    }
+}
+
+/// Applies the plane rotation to columns `c1`, `c2` of `m`, rows `rows` (M ← M Gᵀ).
+pub(crate) fn rotate_cols(m: &mut Mat<f64>, c1: usize, c2: usize, rows: std::ops::Range<usize>, c: f64, s: f64) {
+    for i in rows {
+        let (x, y) = (m[(i, c1)], m[(i, c2)]);
+        m[(i, c1)] = c * x + s * y;
+        m[(i, c2)] = c * y - s * x;
+    }
+}
+
+/// Francis double-shift QR on an upper Hessenberg matrix (LAPACK `dlahqr`, wantt = wantz = true).
+fn hessenberg_qr(h: &mut Mat<f64>, z: &mut Mat<f64>) -> Result<()> {
+    let n = h.nrows();
+    if n == 0 {
+        return Ok(());
+    }
+    for j in 0..n.saturating_sub(3) {
+        h[(j + 2, j)] = 0.0;
+        h[(j + 3, j)] = 0.0;
+    }
+    if n >= 3 {
+        h[(n - 1, n - 3)] = 0.0;
+    }
+    const KEXSH: usize = 10;
+    let ulp = f64::EPSILON;
+    let smlnum = f64::MIN_POSITIVE * (n as f64 / ulp);
+    let itmax = 30 * n.max(10);
+    let mut kdefl = 0usize;
+    let mut i = n as isize - 1;
+    while i >= 0 {
+        let iu = i as usize;
+        let mut l = 0usize;
+        let mut converged = false;
+        for _its in 0..=itmax {
+            // Look for a single small subdiagonal element (Ahues & Tisseur criterion).
+            let mut k = iu;
+            while k > l {
+                let hkk1 = h[(k, k - 1)].abs();
+                if hkk1 <= smlnum {
+                    break;
+                }
+                let mut tst = h[(k - 1, k - 1)].abs() + h[(k, k)].abs();
+                if tst == 0.0 {
+                    if k >= 2 {
+                        tst += h[(k - 1, k - 2)].abs();
+                    }
+                    if k + 1 < n {
+                        tst += h[(k + 1, k)].abs();
+                    }
+                }
+                if hkk1 <= ulp * tst {
+                    let ab = hkk1.max(h[(k - 1, k)].abs());
+                    let ba = hkk1.min(h[(k - 1, k)].abs());
+                    let diff = (h[(k - 1, k - 1)] - h[(k, k)]).abs();
+                    let aa = h[(k, k)].abs().max(diff);
+                    let bb = h[(k, k)].abs().min(diff);
+                    let s = aa + ab;
+                    if ba * (ab / s) <= smlnum.max(ulp * (bb * (aa / s))) {
+                        break;
+                    }
+                }
+                k -= 1;
+            }
+            l = k;
+            if l > 0 {
+                h[(l, l - 1)] = 0.0;
+            }
+            if l + 1 >= iu {
+                converged = true;
+                break;
+            }
+            kdefl += 1;
+            let (h11, h12, h21, h22);
+            if kdefl % (2 * KEXSH) == 0 {
+                let s = h[(iu, iu - 1)].abs() + h[(iu - 1, iu - 2)].abs();
+                h11 = 0.75 * s + h[(iu, iu)];
+                h12 = -0.4375 * s;
+                h21 = s;
+                h22 = h11;
+            } else if kdefl % KEXSH == 0 {
+                let s = h[(l + 1, l)].abs() + h[(l + 2, l + 1)].abs();
+                h11 = 0.75 * s + h[(l, l)];
+                h12 = -0.4375 * s;
+                h21 = s;
+                h22 = h11;
+            } else {
+                h11 = h[(iu - 1, iu - 1)];
+                h21 = h[(iu, iu - 1)];
+                h12 = h[(iu - 1, iu)];
+                h22 = h[(iu, iu)];
+            }
+            let s = h11.abs() + h12.abs() + h21.abs() + h22.abs();
+            let (rt1r, rt1i, rt2r, rt2i);
+            if s == 0.0 {
+                rt1r = 0.0;
+                rt1i = 0.0;
+                rt2r = 0.0;
+                rt2i = 0.0;
+            } else {
+                let (h11, h12, h21, h22) = (h11 / s, h12 / s, h21 / s, h22 / s);
+                let tr = (h11 + h22) / 2.0;
+                let det = (h11 - tr) * (h22 - tr) - h12 * h21;
+                let rtdisc = det.abs().sqrt();
+                if det >= 0.0 {
+                    rt1r = tr * s;
+                    rt2r = rt1r;
+                    rt1i = rtdisc * s;
+                    rt2i = -rt1i;
+                } else {
+                    let a1 = tr + rtdisc;
+                    let a2 = tr - rtdisc;
+                    let pick = if (a1 - h22).abs() <= (a2 - h22).abs() { a1 } else { a2 };
+                    rt1r = pick * s;
+                    rt2r = rt1r;
+                    rt1i = 0.0;
+                    rt2i = 0.0;
+                }
+            }
+            // Look for two consecutive small subdiagonal elements.
+            let mut v = [0.0f64; 3];
+            let mut m = iu - 2;
+            loop {
+                let h21s = h[(m + 1, m)];
+                let s = (h[(m, m)] - rt2r).abs() + rt2i.abs() + h21s.abs();
+                let h21s = h21s / s;
+                v[0] = h21s * h[(m, m + 1)] + (h[(m, m)] - rt1r) * ((h[(m, m)] - rt2r) / s)
+                    - rt1i * (rt2i / s);
+                v[1] = h21s * (h[(m, m)] + h[(m + 1, m + 1)] - rt1r - rt2r);
+                v[2] = h21s * h[(m + 2, m + 1)];
+                let s = v[0].abs() + v[1].abs() + v[2].abs();
+                v[0] /= s;
+                v[1] /= s;
+                v[2] /= s;
+                if m == l {
+                    break;
+                }
+                let h00 = h[(m, m - 1)].abs() * (v[1].abs() + v[2].abs());
+                let h01 = v[0].abs() * (h[(m - 1, m - 1)].abs() + h[(m, m)].abs() + h[(m + 1, m + 1)].abs());
+                if h00 <= ulp * h01 {
+                    break;
+                }
+                m -= 1;
+            }
+            // Double-shift QR sweep.
+            for k in m..iu {
+                let nr = 3.min(iu - k + 1);
+                if k > m {
+                    for (t, vt) in v.iter_mut().enumerate().take(nr) {
+                        *vt = h[(k + t, k - 1)];
+                    }
+                }
+                let (beta, t1) = householder(v[0], &mut v[1..nr]);
+                v[0] = beta;
+                if k > m {
+                    h[(k, k - 1)] = beta;
+                    h[(k + 1, k - 1)] = 0.0;
+                    if k + 2 < iu + 1 && k < iu - 1 {
+                        h[(k + 2, k - 1)] = 0.0;
+                    }
+                } else if m > l {
+                    h[(k, k - 1)] *= 1.0 - t1;
+                }
+                let v2 = v[1];
+                let t2 = t1 * v2;
+                if nr == 3 {
+                    let v3 = v[2];
+                    let t3 = t1 * v3;
+                    for j in k..n {
+                        let sum = h[(k, j)] + v2 * h[(k + 1, j)] + v3 * h[(k + 2, j)];
+                        h[(k, j)] -= sum * t1;
+                        h[(k + 1, j)] -= sum * t2;
+                        h[(k + 2, j)] -= sum * t3;
+                    }
+                    for j in 0..=(k + 3).min(iu) {
+                        let sum = h[(j, k)] + v2 * h[(j, k + 1)] + v3 * h[(j, k + 2)];
+                        h[(j, k)] -= sum * t1;
+                        h[(j, k + 1)] -= sum * t2;
+                        h[(j, k + 2)] -= sum * t3;
+                    }
+                    for j in 0..n {
+                        let sum = z[(j, k)] + v2 * z[(j, k + 1)] + v3 * z[(j, k + 2)];
+                        z[(j, k)] -= sum * t1;
+                        z[(j, k + 1)] -= sum * t2;
+                        z[(j, k + 2)] -= sum * t3;
+                    }
+                } else if nr == 2 {
+                    for j in k..n {
+                        let sum = h[(k, j)] + v2 * h[(k + 1, j)];
+                        h[(k, j)] -= sum * t1;
+                        h[(k + 1, j)] -= sum * t2;
+                    }
+                    for j in 0..=iu {
+                        let sum = h[(j, k)] + v2 * h[(j, k + 1)];
+                        h[(j, k)] -= sum * t1;
+                        h[(j, k + 1)] -= sum * t2;
+                    }
+                    for j in 0..n {
+                        let sum = z[(j, k)] + v2 * z[(j, k + 1)];
+                        z[(j, k)] -= sum * t1;
+                        z[(j, k + 1)] -= sum * t2;
+                    }
+                }
+            }
+        }
+        if !converged {
+            return Err(Error::NoConvergence {
+                algorithm: "real Schur (Francis double-shift QR)",
+                iterations: itmax,
+            });
+        }
+        if l + 1 == iu {
+            standardize_block(h, z, l);
+        }
+        kdefl = 0;
+        i = l as isize - 1;
+    }
+    Ok(())
+}
+
+/// Brings the 2×2 diagonal block at rows/columns (k, k+1) of `t` to standard form by a rotation
+/// (LAPACK `dlanv2`), applying it to the rest of `t` and to `z`. A block with real eigenvalues
+/// becomes upper triangular (its subdiagonal exactly zero).
+pub(crate) fn standardize_block(t: &mut Mat<f64>, z: &mut Mat<f64>, k: usize) {
+    let n = t.nrows();
+    let (a, b, c, d, cs, sn) = lanv2(t[(k, k)], t[(k, k + 1)], t[(k + 1, k)], t[(k + 1, k + 1)]);
+    t[(k, k)] = a;
+    t[(k, k + 1)] = b;
+    t[(k + 1, k)] = c;
+    t[(k + 1, k + 1)] = d;
+    rotate_rows(t, k, k + 1, k + 2..n, cs, sn);
+    rotate_cols(t, k, k + 1, 0..k, cs, sn);
+    rotate_cols(z, k, k + 1, 0..n, cs, sn);
+}
+
+/// LAPACK `dlanv2`: Schur factorisation of a real 2×2 matrix in standard form.
+/// Returns (a, b, c, d, cs, sn) with [a b; c d]_old = [cs −sn; sn cs] [a b; c d]_new [cs sn; −sn cs].
+#[allow(clippy::many_single_char_names)]
+fn lanv2(mut a: f64, mut b: f64, mut c: f64, mut d: f64) -> (f64, f64, f64, f64, f64, f64) {
+    const MULTPL: f64 = 4.0;
+    let eps = f64::EPSILON;
+    let (mut cs, mut sn);
+    if c == 0.0 {
+        cs = 1.0;
+        sn = 0.0;
+    } else if b == 0.0 {
+        cs = 0.0;
+        sn = 1.0;
+        std::mem::swap(&mut a, &mut d);
+        b = -c;
+        c = 0.0;
+    } else if a - d == 0.0 && b.signum() != c.signum() {
+        cs = 1.0;
+        sn = 0.0;
+    } else {
+        let temp = a - d;
+        let mut p = 0.5 * temp;
+        let bcmax = b.abs().max(c.abs());
+        let bcmis = b.abs().min(c.abs()) * b.signum() * c.signum();
+        let scale = p.abs().max(bcmax);
+        let mut zz = (p / scale) * p + (bcmax / scale) * bcmis;
+        if zz >= MULTPL * eps {
+            // Real eigenvalues: compute a and d.
+            zz = p + (scale.sqrt() * zz.sqrt()).copysign(p);
+            a = d + zz;
+            d -= (bcmax / zz) * bcmis;
+            let tau = c.hypot(zz);
+            cs = zz / tau;
+            sn = c / tau;
+            b -= c;
+            c = 0.0;
+        } else {
+            // Complex or nearly equal real eigenvalues: make the diagonal equal.
+            let sigma = b + c;
+            let tau = sigma.hypot(temp);
+            cs = (0.5 * (1.0 + sigma.abs() / tau)).sqrt();
+            sn = -(p / (tau * cs)) * if sigma >= 0.0 { 1.0 } else { -1.0 };
+            let aa = a * cs + b * sn;
+            let bb = -a * sn + b * cs;
+            let cc = c * cs + d * sn;
+            let dd = -c * sn + d * cs;
+            a = aa * cs + cc * sn;
+            b = bb * cs + dd * sn;
+            c = -aa * sn + cc * cs;
+            d = -bb * sn + dd * cs;
+            let temp = 0.5 * (a + d);
+            a = temp;
+            d = temp;
+            if c != 0.0 {
+                if b != 0.0 {
+                    if b.signum() == c.signum() {
+                        // Real eigenvalues: reduce to upper triangular form.
+                        let sab = b.abs().sqrt();
+                        let sac = c.abs().sqrt();
+                        p = (sab * sac).copysign(c);
+                        let tau = 1.0 / (b + c).abs().sqrt();
+                        a = temp + p;
+                        d = temp - p;
+                        b -= c;
+                        c = 0.0;
+                        let cs1 = sab * tau;
+                        let sn1 = sac * tau;
+                        let t = cs * cs1 - sn * sn1;
+                        sn = cs * sn1 + sn * cs1;
+                        cs = t;
+                    }
+                } else {
+                    b = -c;
+                    c = 0.0;
+                    let t = cs;
+                    cs = -sn;
+                    sn = t;
+                }
+            }
+        }
+    }
+    (a, b, c, d, cs, sn)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check(a: &Mat<f64>) {
+        let s = real_schur(a.as_ref()).unwrap();
+        let n = a.nrows();
+        let recon = &s.z * &s.t * s.z.transpose();
+        let scale = crate::linalg::norm_fro(a.as_ref()).max(1.0);
+        assert!((&recon - a).norm_l2() <= 50.0 * n as f64 * f64::EPSILON * scale);
+        let orth = s.z.transpose() * &s.z - Mat::<f64>::identity(n, n);
+        assert!(orth.norm_l2() <= 50.0 * n as f64 * f64::EPSILON);
+        for j in 0..n {
+            for i in j + 2..n {
+                assert_eq!(s.t[(i, j)], 0.0);
+            }
+        }
+        for j in 0..n.saturating_sub(1) {
+            if s.t[(j + 1, j)] != 0.0 {
+                assert_eq!(s.t[(j, j)], s.t[(j + 1, j + 1)]);
+                assert!(s.t[(j, j + 1)] * s.t[(j + 1, j)] < 0.0);
+                if j + 2 < n {
+                    assert_eq!(s.t[(j + 2, j + 1)], 0.0);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn companion_and_random_like_matrices() {
+        let a = Mat::from_fn(7, 7, |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0 + if i == j { 0.5 } else { 0.0 });
+        check(&a);
+        let mut c = Mat::<f64>::zeros(5, 5);
+        for i in 1..5 {
+            c[(i, i - 1)] = 1.0;
+        }
+        for j in 0..5 {
+            c[(0, j)] = -[5.0, 10.0, 10.0, 5.0, 1.0][j];
+        }
+        check(&c); // (s+1)^5: a defective eigenvalue
+    }
+
+    #[test]
+    fn trivial_sizes() {
+        check(&Mat::<f64>::zeros(0, 0));
+        check(&Mat::from_fn(1, 1, |_, _| 3.0));
+        check(&Mat::from_fn(2, 2, |i, j| [[0.0, 1.0], [-1.0, 0.0]][i][j]));
+        check(&Mat::from_fn(2, 2, |i, j| [[1.0, 1.0], [0.0, 1.0]][i][j]));
+    }
+}

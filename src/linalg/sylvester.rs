@@ -1,0 +1,269 @@
+//! Back-substitution kernels for Sylvester and Stein equations with quasi-upper-triangular
+//! coefficients (the inner step of Bartels–Stewart, as LAPACK `dtrsyl`, and of its discrete
+//! analogue, Barraud 1977). Each diagonal block pair is a Kronecker system of order ≤ 4 solved by
+//! Gaussian elimination with complete pivoting. Callers check beforehand that the equation is not
+//! singular (from the eigenvalues), so the kernels only guard against exact zero pivots.
+
+use faer::{Mat, MatRef};
+
+/// Diagonal blocks (start, size) of a quasi-upper-triangular matrix, from its subdiagonal.
+pub(crate) fn diagonal_blocks(t: MatRef<'_, f64>) -> Vec<(usize, usize)> {
+    let n = t.nrows();
+    let mut out = Vec::with_capacity(n);
+    let mut k = 0;
+    while k < n {
+        if k + 1 < n && t[(k + 1, k)] != 0.0 {
+            out.push((k, 2));
+            k += 2;
+        } else {
+            out.push((k, 1));
+            k += 1;
+        }
+    }
+    out
+}
+
+/// Solves the dense system `m · y = rhs` of order `dim ≤ 4` in place (solution in `rhs`) by
+/// Gaussian elimination with complete pivoting; pivots below `smin` are raised to `smin`
+/// (LAPACK `dlasy2`'s device: a perturbation within the backward error the caller accepts).
+pub(crate) fn solve_small(m: &mut [[f64; 4]; 4], rhs: &mut [f64; 4], dim: usize, smin: f64) {
+    let mut perm = [0usize, 1, 2, 3];
+    for p in 0..dim {
+        let (mut bi, mut bj, mut best) = (p, p, -1.0);
+        for (i, row) in m.iter().enumerate().take(dim).skip(p) {
+            for (j, v) in row.iter().enumerate().take(dim).skip(p) {
+                if v.abs() > best {
+                    best = v.abs();
+                    bi = i;
+                    bj = j;
+                }
+            }
+        }
+        m.swap(p, bi);
+        rhs.swap(p, bi);
+        if bj != p {
+            for row in m.iter_mut() {
+                row.swap(p, bj);
+            }
+            perm.swap(p, bj);
+        }
+        if m[p][p].abs() < smin {
+            m[p][p] = if m[p][p] < 0.0 { -smin } else { smin };
+        }
+        for i in p + 1..dim {
+            let f = m[i][p] / m[p][p];
+            if f != 0.0 {
+                for j in p..dim {
+                    m[i][j] -= f * m[p][j];
+                }
+                rhs[i] -= f * rhs[p];
+            }
+        }
+    }
+    let mut y = [0.0f64; 4];
+    for p in (0..dim).rev() {
+        let mut s = rhs[p];
+        for j in p + 1..dim {
+            s -= m[p][j] * y[j];
+        }
+        y[p] = s / m[p][p];
+    }
+    for p in 0..dim {
+        rhs[perm[p]] = y[p];
+    }
+}
+
+/// Which equation a block solve is for.
+#[derive(Clone, Copy)]
+enum Kind {
+    /// S Y + Y R = C
+    Sylvester,
+    /// S Y R − Y = C
+    Stein,
+}
+
+/// Solves the p×q block equation `s_kk Y + Y r_ll = rhs` (Sylvester) or `s_kk Y r_ll − Y = rhs`
+/// (Stein) with p, q ≤ 2; `rhs` is overwritten by Y.
+fn solve_block(kind: Kind, s: &[[f64; 2]; 2], r: &[[f64; 2]; 2], p: usize, q: usize, rhs: &mut [[f64; 2]; 2], smin: f64) {
+    let dim = p * q;
+    let mut m = [[0.0f64; 4]; 4];
+    let mut b = [0.0f64; 4];
+    // Unknown Y[i][j] ↦ index i + p·j.
+    for j in 0..q {
+        for i in 0..p {
+            let row = i + p * j;
+            b[row] = rhs[i][j];
+            for jj in 0..q {
+                for ii in 0..p {
+                    let col = ii + p * jj;
+                    m[row][col] += match kind {
+                        Kind::Sylvester => {
+                            (if jj == j { s[i][ii] } else { 0.0 }) + if ii == i { r[jj][j] } else { 0.0 }
+                        }
+                        Kind::Stein => s[i][ii] * r[jj][j] - if ii == i && jj == j { 1.0 } else { 0.0 },
+                    };
+                }
+            }
+        }
+    }
+    solve_small(&mut m, &mut b, dim, smin);
+    for j in 0..q {
+        for i in 0..p {
+            rhs[i][j] = b[i + p * j];
+        }
+    }
+}
+
+fn block_of(t: MatRef<'_, f64>, (k, size): (usize, usize)) -> [[f64; 2]; 2] {
+    let mut out = [[0.0; 2]; 2];
+    for (i, row) in out.iter_mut().enumerate().take(size) {
+        for (j, v) in row.iter_mut().enumerate().take(size) {
+            *v = t[(k + i, k + j)];
+        }
+    }
+    out
+}
+
+fn smin_for(s: MatRef<'_, f64>, r: MatRef<'_, f64>) -> f64 {
+    let scale = super::norm_max(s).max(super::norm_max(r)).max(1.0);
+    (f64::EPSILON * scale * f64::EPSILON).max(f64::MIN_POSITIVE)
+}
+
+/// Solves S Y + Y R = C with S (m×m) and R (n×n) upper quasi-triangular.
+pub(crate) fn quasi_triangular_sylvester(s: MatRef<'_, f64>, r: MatRef<'_, f64>, c: MatRef<'_, f64>) -> Mat<f64> {
+    let (m, n) = (s.nrows(), r.nrows());
+    let sb = diagonal_blocks(s);
+    let rb = diagonal_blocks(r);
+    let smin = smin_for(s, r);
+    let mut y = Mat::<f64>::zeros(m, n);
+    for &(l0, q) in &rb {
+        for &(k0, p) in sb.iter().rev() {
+            let mut rhs = [[0.0f64; 2]; 2];
+            for (jj, j) in (l0..l0 + q).enumerate() {
+                for (ii, i) in (k0..k0 + p).enumerate() {
+                    let mut v = c[(i, j)];
+                    for t in k0 + p..m {
+                        v -= s[(i, t)] * y[(t, j)];
+                    }
+                    for t in 0..l0 {
+                        v -= y[(i, t)] * r[(t, j)];
+                    }
+                    rhs[ii][jj] = v;
+                }
+            }
+            solve_block(Kind::Sylvester, &block_of(s, (k0, p)), &block_of(r, (l0, q)), p, q, &mut rhs, smin);
+            for jj in 0..q {
+                for ii in 0..p {
+                    y[(k0 + ii, l0 + jj)] = rhs[ii][jj];
+                }
+            }
+        }
+    }
+    y
+}
+
+/// Solves S Y R − Y = C with S (m×m) and R (n×n) upper quasi-triangular.
+pub(crate) fn quasi_triangular_stein(s: MatRef<'_, f64>, r: MatRef<'_, f64>, c: MatRef<'_, f64>) -> Mat<f64> {
+    let (m, n) = (s.nrows(), r.nrows());
+    let sb = diagonal_blocks(s);
+    let rb = diagonal_blocks(r);
+    let smin = smin_for(s, r);
+    let mut y = Mat::<f64>::zeros(m, n);
+    // u[(i, jj)] holds Σ_{j≤l} Y_ij R_j,l for the current column block l, filled bottom-up.
+    let mut u = Mat::<f64>::zeros(m, 2);
+    for &(l0, q) in &rb {
+        // V = Y[:, :l0] R[:l0, l-block]: contributions of finished columns.
+        for jj in 0..q {
+            for i in 0..m {
+                let mut v = 0.0;
+                for t in 0..l0 {
+                    v += y[(i, t)] * r[(t, l0 + jj)];
+                }
+                u[(i, jj)] = v;
+            }
+        }
+        for &(k0, p) in sb.iter().rev() {
+            let mut rhs = [[0.0f64; 2]; 2];
+            for jj in 0..q {
+                for ii in 0..p {
+                    let i = k0 + ii;
+                    let mut v = c[(i, l0 + jj)];
+                    // S_kk V_k (the finished columns within the diagonal row block).
+                    for t in 0..p {
+                        v -= s[(i, k0 + t)] * u[(k0 + t, jj)];
+                    }
+                    // Rows below: u already includes their Y_il R_ll term.
+                    for t in k0 + p..m {
+                        v -= s[(i, t)] * u[(t, jj)];
+                    }
+                    rhs[ii][jj] = v;
+                }
+            }
+            solve_block(Kind::Stein, &block_of(s, (k0, p)), &block_of(r, (l0, q)), p, q, &mut rhs, smin);
+            for ii in 0..p {
+                for jj in 0..q {
+                    y[(k0 + ii, l0 + jj)] = rhs[ii][jj];
+                }
+                // u_k ← V_k + Y_kl R_ll for the rows now known.
+                for jj in 0..q {
+                    let mut add = 0.0;
+                    for t in 0..q {
+                        add += rhs[ii][t] * r[(l0 + t, l0 + jj)];
+                    }
+                    u[(k0 + ii, jj)] += add;
+                }
+            }
+        }
+    }
+    y
+}
+
+/// Reverses the order of columns (right multiplication by the exchange matrix J).
+pub(crate) fn reverse_columns(a: MatRef<'_, f64>) -> Mat<f64> {
+    let n = a.ncols();
+    Mat::from_fn(a.nrows(), n, |i, j| a[(i, n - 1 - j)])
+}
+
+/// J Tᵀ J: the transpose of an upper quasi-triangular T, flipped back to upper quasi-triangular.
+pub(crate) fn flipped_transpose(t: MatRef<'_, f64>) -> Mat<f64> {
+    let n = t.nrows();
+    Mat::from_fn(n, n, |i, j| t[(n - 1 - j, n - 1 - i)])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::mul;
+
+    fn upper_quasi(n: usize, seed: usize) -> Mat<f64> {
+        let mut t = Mat::from_fn(n, n, |i, j| if j >= i { ((i * 3 + j * 5 + seed) % 7) as f64 - 3.0 } else { 0.0 });
+        if n >= 3 {
+            t[(1, 0)] = -2.0;
+            t[(0, 0)] = t[(1, 1)];
+        }
+        t
+    }
+
+    #[test]
+    fn sylvester_kernel_solves_its_equation() {
+        let s = upper_quasi(5, 1);
+        let mut r = upper_quasi(4, 2);
+        for i in 0..4 {
+            r[(i, i)] += 10.0;
+        }
+        let c = Mat::from_fn(5, 4, |i, j| (i + 2 * j) as f64 - 3.0);
+        let y = quasi_triangular_sylvester(s.as_ref(), r.as_ref(), c.as_ref());
+        let res = &(mul(s.as_ref(), y.as_ref()) + mul(y.as_ref(), r.as_ref())) - &c;
+        assert!(res.norm_l2() < 1e-12 * c.norm_l2());
+    }
+
+    #[test]
+    fn stein_kernel_solves_its_equation() {
+        let s = Mat::from_fn(5, 5, |i, j| upper_quasi(5, 1)[(i, j)] * 0.1);
+        let r = Mat::from_fn(4, 4, |i, j| upper_quasi(4, 3)[(i, j)] * 0.1);
+        let c = Mat::from_fn(5, 4, |i, j| (i + 2 * j) as f64 - 3.0);
+        let y = quasi_triangular_stein(s.as_ref(), r.as_ref(), c.as_ref());
+        let res = &(mul(mul(s.as_ref(), y.as_ref()).as_ref(), r.as_ref()) - &y) - &c;
+        assert!(res.norm_l2() < 1e-12 * c.norm_l2());
+    }
+}
