@@ -9,3 +9,16 @@ pub mod lti;
 pub use error::{Error, Result};
 pub use linalg::expm::expm;
 pub use lti::{Domain, StateSpace};
+pub mod cost;
+pub mod covariance;
+pub mod discretize;
+pub mod lyapunov;
+pub mod riccati;
+
+pub use cost::QuadraticCost;
+pub use covariance::{covar, h2_norm, Covariance};
+pub use discretize::{c2d, discretize_cost, sampled_noise, DiscreteCost, Discretization, SampledNoise};
+pub use lyapunov::{dlyap, lyap, sylvester};
+pub use riccati::{care, dare, Care, Dare, RiccatiSolution};
+pub mod lqr;
+pub use lqr::{dlqr, lqr, lqrd, DigitalLqr, Lqr};

@@ -12,7 +12,7 @@
 //! depends on a randomised estimate.
 
 use super::{mul, norm1, UNIT_ROUNDOFF};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use faer::{Mat, MatRef};
 
 const PADE3: [f64; 4] = [120.0, 60.0, 12.0, 1.0];
@@ -233,17 +233,6 @@ fn solve_pade(u: &Mat<f64>, v: &Mat<f64>) -> Result<Mat<f64>> {
     let q = v + u;
     let lu = super::lu_checked("Padé denominator V − U", p.as_ref())?;
     Ok(lu.solve(q.as_ref()))
-}
-
-/// Convenience check used by callers that need e^A to be finite.
-pub(crate) fn expm_finite(a: MatRef<'_, f64>, what: &'static str) -> Result<Mat<f64>> {
-    let e = expm_unchecked(a)?;
-    super::check_finite(what, e.as_ref()).map_err(|_| Error::InvalidParameter {
-        name: what,
-        value: f64::INFINITY,
-        requirement: "overflows: the exponential is larger than the largest double",
-    })?;
-    Ok(e)
 }
 
 #[cfg(test)]

@@ -1,0 +1,104 @@
+//! Quadratic cost weights J = ∫ (xᵀQx + uᵀRu + 2xᵀNu) dt (or the sum over samples), validated once.
+
+use crate::error::{Error, Result};
+use crate::linalg::{self, check_finite, check_shape, check_square_finite, check_symmetric, mul, transpose};
+use faer::linalg::solvers::Solve;
+use faer::{Mat, MatRef};
+
+/// Validated LQ weights: Q = Qᵀ ≥ 0 (n×n), R = Rᵀ > 0 (m×m) and an optional cross weight N
+/// (n×m) with the joint weight [[Q, N], [Nᵀ, R]] ≥ 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct QuadraticCost {
+    q: Mat<f64>,
+    r: Mat<f64>,
+    n: Mat<f64>,
+}
+
+impl QuadraticCost {
+    /// Weights without cross term (N = 0).
+    ///
+    /// # Errors
+    /// [`Error::Shape`] if Q or R is not square, [`Error::NonFinite`] for NaN/∞,
+    /// [`Error::NotSymmetric`] beyond rounding (what passes is symmetrised),
+    /// [`Error::NotPositiveSemidefinite`] for Q, [`Error::NotPositiveDefinite`] for R.
+    ///
+    /// # Example
+    /// ```
+    /// use faer::mat;
+    /// use lqcontrol::QuadraticCost;
+    /// let cost = QuadraticCost::new(mat![[1.0, 0.0], [0.0, 2.0]].as_ref(), mat![[0.5]].as_ref()).unwrap();
+    /// assert_eq!(cost.r()[(0, 0)], 0.5);
+    /// assert!(QuadraticCost::new(mat![[1.0]].as_ref(), mat![[0.0]].as_ref()).is_err()); // R = 0
+    /// ```
+    pub fn new(q: MatRef<'_, f64>, r: MatRef<'_, f64>) -> Result<Self> {
+        check_square_finite("q", q)?;
+        check_square_finite("r", r)?;
+        let q = check_symmetric("q", q)?;
+        let r = check_symmetric("r", r)?;
+        linalg::check_psd("q", q.as_ref())?;
+        check_positive_definite("r", r.as_ref())?;
+        let n = Mat::zeros(q.nrows(), r.nrows());
+        Ok(Self { q, r, n })
+    }
+
+    /// Adds the cross weight N (n×m): J = ∫ xᵀQx + uᵀRu + 2xᵀNu.
+    ///
+    /// # Errors
+    /// [`Error::Shape`], [`Error::NonFinite`], and [`Error::NotPositiveSemidefinite`] (argument
+    /// `"Q − N R⁻¹ Nᵀ"`) when the joint weight is indefinite, i.e. the cost is unbounded below.
+    pub fn with_cross(mut self, n: MatRef<'_, f64>) -> Result<Self> {
+        check_shape("n", n, self.q.nrows(), self.r.nrows(), "states × inputs")?;
+        check_finite("n", n)?;
+        let r_inv_nt = self.r.as_ref().partial_piv_lu().solve(transpose(n).as_ref());
+        let schur = &self.q - mul(n, r_inv_nt.as_ref());
+        let schur = linalg::symmetric_part(schur.as_ref());
+        linalg::check_psd("Q − N R⁻¹ Nᵀ", schur.as_ref())?;
+        self.n = n.to_owned();
+        Ok(self)
+    }
+
+    /// State weight Q.
+    pub fn q(&self) -> MatRef<'_, f64> {
+        self.q.as_ref()
+    }
+    /// Input weight R.
+    pub fn r(&self) -> MatRef<'_, f64> {
+        self.r.as_ref()
+    }
+    /// Cross weight N (zero unless set).
+    pub fn n(&self) -> MatRef<'_, f64> {
+        self.n.as_ref()
+    }
+    /// Number of states the cost is for.
+    pub fn n_states(&self) -> usize {
+        self.q.nrows()
+    }
+    /// Number of inputs the cost is for.
+    pub fn n_inputs(&self) -> usize {
+        self.r.nrows()
+    }
+
+    /// Checks that the cost fits a system with `n` states and `m` inputs.
+    pub(crate) fn check_fits(&self, n: usize, m: usize) -> Result<()> {
+        check_shape("cost.q", self.q(), n, n, "states × states of the system")?;
+        check_shape("cost.r", self.r(), m, m, "inputs × inputs of the system")
+    }
+}
+
+/// R > 0 by Cholesky, reporting the smallest eigenvalue when it fails or when R is so
+/// ill-conditioned that its smallest eigenvalue is at rounding level.
+pub(crate) fn check_positive_definite(argument: &'static str, r: MatRef<'_, f64>) -> Result<()> {
+    let m = r.nrows();
+    if m == 0 {
+        return Ok(());
+    }
+    let lo = linalg::min_eigenvalue_symmetric(r);
+    let hi = linalg::norm1(r);
+    if r.llt(faer::Side::Lower).is_err() || !(lo > (m as f64) * f64::EPSILON * hi) {
+        return Err(Error::NotPositiveDefinite {
+            argument,
+            min_eigenvalue: lo,
+        });
+    }
+    Ok(())
+}

@@ -1,0 +1,166 @@
+//! Lyapunov, Stein and Sylvester equations by the Bartels–Stewart method.
+//!
+//! Each coefficient matrix is reduced once to real Schur form (O(n³)), the transformed equation is
+//! solved by block back-substitution on the quasi-triangular factors, and the solution is
+//! transformed back. This is backward stable in the sense of Higham (*Accuracy and Stability of
+//! Numerical Algorithms*, §16.2): the residual is O(ε(‖A‖‖X‖ + ‖Q‖)), with the forward error
+//! governed additionally by the separation of the spectra.
+
+use crate::error::{Error, Result};
+use crate::linalg::schur::{quasi_triangular_eigenvalues, real_schur, RealSchur};
+use crate::linalg::sylvester::{flipped_transpose, quasi_triangular_stein, quasi_triangular_sylvester, reverse_columns};
+use crate::linalg::{self, check_shape, check_square_finite, mul3, symmetric_part};
+use faer::{Mat, MatRef};
+use num_complex::Complex64;
+
+/// Solves the continuous Lyapunov equation **A X + X Aᵀ + Q = 0** (MATLAB's `lyap(A, Q)`).
+///
+/// A unique solution exists iff λᵢ + λⱼ ≠ 0 for all eigenvalues of A; if A is stable and Q ≥ 0,
+/// X is the (positive semidefinite) controllability-type Gramian ∫₀^∞ e^{At} Q e^{Aᵀt} dt.
+/// X is returned exactly symmetric when Q is symmetric (to rounding of its own size).
+///
+/// # Algorithm
+/// Bartels & Stewart, "Solution of the matrix equation AX + XB = C", CACM 15 (1972): A = U T Uᵀ,
+/// then T Y + Y Tᵀ = −UᵀQU by block back-substitution, X = U Y Uᵀ.
+///
+/// # Errors
+/// [`Error::Shape`] for non-square A or Q of another size, [`Error::NonFinite`],
+/// [`Error::SingularEquation`] when some |λᵢ + λⱼ| ≤ 10·n·ε·‖A‖₁ (naming λᵢ, λⱼ).
+///
+/// # Example
+/// ```
+/// use faer::mat;
+/// use lqcontrol::lyap;
+/// // Scalar: a x + x a + q = 0 ⇒ x = −q/(2a).
+/// let x = lyap(mat![[-3.0]].as_ref(), mat![[6.0]].as_ref()).unwrap();
+/// assert!((x[(0, 0)] - 1.0).abs() < 1e-15);
+/// ```
+pub fn lyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    let n = check_square_finite("a", a)?;
+    check_rhs("q", q, n, n)?;
+    let schur = real_schur(a)?;
+    lyap_with_schur(&schur, q, linalg::norm1(a))
+}
+
+/// Solves the discrete Lyapunov (Stein) equation **A X Aᵀ − X + Q = 0** (MATLAB's `dlyap(A, Q)`).
+///
+/// A unique solution exists iff λᵢ λⱼ ≠ 1; for |λ(A)| < 1 and Q ≥ 0, X = Σₖ Aᵏ Q (Aᵀ)ᵏ ≥ 0.
+///
+/// # Algorithm
+/// The discrete Bartels–Stewart method (Barraud, "A numerical algorithm to solve AᵀXA − X = Q",
+/// IEEE TAC 22 (1977)): A = U T Uᵀ, T Y Tᵀ − Y = −UᵀQU by block back-substitution.
+///
+/// # Errors
+/// As [`lyap`], with [`Error::SingularEquation`] when some |λᵢλⱼ − 1| ≤ 10·n·ε·max(1, ‖A‖₁)².
+///
+/// # Example
+/// ```
+/// use faer::mat;
+/// use lqcontrol::dlyap;
+/// // AR(1) x⁺ = 0.9 x + w, var(w) = 1: stationary variance 1/(1 − 0.81).
+/// let x = dlyap(mat![[0.9]].as_ref(), mat![[1.0]].as_ref()).unwrap();
+/// assert!((x[(0, 0)] - 1.0 / 0.19).abs() < 1e-13);
+/// ```
+pub fn dlyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    let n = check_square_finite("a", a)?;
+    check_rhs("q", q, n, n)?;
+    let schur = real_schur(a)?;
+    dlyap_with_schur(&schur, q, linalg::norm1(a))
+}
+
+/// Solves the Sylvester equation **A X + X B = C** (MATLAB's `sylvester(A, B, C)`), A m×m,
+/// B n×n, C m×n. Unique iff λᵢ(A) + μⱼ(B) ≠ 0.
+///
+/// # Algorithm
+/// Bartels & Stewart (1972): A = U S Uᵀ, B = V R Vᵀ, S Y + Y R = UᵀCV, X = U Y Vᵀ.
+///
+/// # Errors
+/// [`Error::Shape`], [`Error::NonFinite`], [`Error::SingularEquation`] when some
+/// |λᵢ + μⱼ| ≤ 10·max(m, n)·ε·(‖A‖₁ + ‖B‖₁).
+///
+/// # Example
+/// ```
+/// use faer::mat;
+/// use lqcontrol::sylvester;
+/// let a = mat![[1.0, 2.0], [0.0, 3.0]];
+/// let b = mat![[4.0]];
+/// let c = mat![[1.0], [2.0]];
+/// let x = sylvester(a.as_ref(), b.as_ref(), c.as_ref()).unwrap();
+/// let res = &a * &x + &x * &b - &c;
+/// assert!(res.norm_max() < 1e-14);
+/// ```
+pub fn sylvester(a: MatRef<'_, f64>, b: MatRef<'_, f64>, c: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    let m = check_square_finite("a", a)?;
+    let n = check_square_finite("b", b)?;
+    check_rhs("c", c, m, n)?;
+    let sa = real_schur(a)?;
+    let sb = real_schur(b)?;
+    let tol = 10.0 * (m.max(n).max(1) as f64) * f64::EPSILON * (linalg::norm1(a) + linalg::norm1(b));
+    check_pairs("sylvester", &sa.eigenvalues(), &sb.eigenvalues(), tol, |l, mu| (l + mu).norm())?;
+    let rhs = mul3(sa.z.transpose(), c, sb.z.as_ref());
+    let y = quasi_triangular_sylvester(sa.t.as_ref(), sb.t.as_ref(), rhs.as_ref());
+    Ok(mul3(sa.z.as_ref(), y.as_ref(), sb.z.transpose()))
+}
+
+fn check_rhs(argument: &'static str, q: MatRef<'_, f64>, rows: usize, cols: usize) -> Result<()> {
+    check_shape(argument, q, rows, cols, "matching the coefficient matrices")?;
+    linalg::check_finite(argument, q)
+}
+
+/// `true` when Q is symmetric to rounding of its own size (then X is symmetrised).
+fn is_symmetric(q: MatRef<'_, f64>) -> bool {
+    linalg::check_symmetric("q", q).is_ok()
+}
+
+/// Solves A X + X Aᵀ + Q = 0 given A's Schur form (shared with the Riccati refinement).
+pub(crate) fn lyap_with_schur(schur: &RealSchur, q: MatRef<'_, f64>, a_norm: f64) -> Result<Mat<f64>> {
+    let n = schur.t.nrows();
+    let ev = quasi_triangular_eigenvalues(schur.t.as_ref());
+    let tol = 10.0 * (n.max(1) as f64) * f64::EPSILON * a_norm;
+    check_pairs("lyap", &ev, &ev, tol, |l, mu| (l + mu).norm())?;
+    let c = mul3(schur.z.transpose(), q, schur.z.as_ref());
+    let rhs = reverse_columns(Mat::from_fn(n, n, |i, j| -c[(i, j)]).as_ref());
+    let r = flipped_transpose(schur.t.as_ref());
+    let y = reverse_columns(quasi_triangular_sylvester(schur.t.as_ref(), r.as_ref(), rhs.as_ref()).as_ref());
+    let x = mul3(schur.z.as_ref(), y.as_ref(), schur.z.transpose());
+    Ok(if is_symmetric(q) { symmetric_part(x.as_ref()) } else { x })
+}
+
+/// Solves A X Aᵀ − X + Q = 0 given A's Schur form.
+pub(crate) fn dlyap_with_schur(schur: &RealSchur, q: MatRef<'_, f64>, a_norm: f64) -> Result<Mat<f64>> {
+    let n = schur.t.nrows();
+    let ev = quasi_triangular_eigenvalues(schur.t.as_ref());
+    let tol = 10.0 * (n.max(1) as f64) * f64::EPSILON * a_norm.max(1.0).powi(2);
+    check_pairs("dlyap", &ev, &ev, tol, |l, mu| (l * mu - 1.0).norm())?;
+    let c = mul3(schur.z.transpose(), q, schur.z.as_ref());
+    let rhs = reverse_columns(Mat::from_fn(n, n, |i, j| -c[(i, j)]).as_ref());
+    let r = flipped_transpose(schur.t.as_ref());
+    let y = reverse_columns(quasi_triangular_stein(schur.t.as_ref(), r.as_ref(), rhs.as_ref()).as_ref());
+    let x = mul3(schur.z.as_ref(), y.as_ref(), schur.z.transpose());
+    Ok(if is_symmetric(q) { symmetric_part(x.as_ref()) } else { x })
+}
+
+/// Refuses a (nearly) singular equation: some pair of eigenvalues with `gap(λ, μ) ≤ tol`.
+fn check_pairs(
+    equation: &'static str,
+    lambdas: &[Complex64],
+    mus: &[Complex64],
+    tolerance: f64,
+    gap: impl Fn(Complex64, Complex64) -> f64,
+) -> Result<()> {
+    for &lambda in lambdas {
+        for &mu in mus {
+            let g = gap(lambda, mu);
+            if !(g > tolerance) {
+                return Err(Error::SingularEquation {
+                    equation,
+                    lambda,
+                    mu,
+                    gap: g,
+                    tolerance,
+                });
+            }
+        }
+    }
+    Ok(())
+}

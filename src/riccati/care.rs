@@ -1,0 +1,164 @@
+//! The continuous algebraic Riccati equation.
+
+use super::problem::{balancing_factor, closed_loop_poles, solution_from_basis, Problem, Reduced};
+use super::{refine, RiccatiSolution};
+use crate::cost::check_positive_definite;
+use crate::error::{Error, Result};
+use crate::linalg::reorder::reorder_schur;
+use crate::linalg::schur::real_schur;
+use crate::linalg::{mul, mul3, norm1, norm_fro, relative_residual, symmetric_part, transpose};
+use crate::lyapunov::lyap;
+use crate::lti::STABILITY_MARGIN;
+use faer::{Mat, MatRef};
+
+/// Builder for the general CARE **Aᵀ X E + Eᵀ X A − (Eᵀ X B + S) R⁻¹ (Bᵀ X E + Sᵀ) + Q = 0**,
+/// gain K = R⁻¹(Bᵀ X E + Sᵀ), closed loop (A − B K, E).
+///
+/// # Conditions
+/// R = Rᵀ > 0; Q = Qᵀ; E nonsingular; a stabilising solution exists — with
+/// [[Q, S], [Sᵀ, R]] ≥ 0 this holds iff (E⁻¹A, E⁻¹B) is stabilisable and the Hamiltonian has no
+/// eigenvalue on the imaginary axis.
+///
+/// # Algorithm
+/// E is eliminated (Ã = E⁻¹A, B̃ = E⁻¹B, Y = EᵀXE) and so is S (A_s = Ã − B̃R⁻¹Sᵀ,
+/// Q_s = Q − SR⁻¹Sᵀ). With the scaling X = σY, σ² = ‖Q_s‖₁/‖G‖₁, G = B̃R⁻¹B̃ᵀ, the Hamiltonian
+/// H = [[A_s, −σG], [−Q_s/σ, −A_sᵀ]] is reduced to real Schur form and its n stable eigenvalues
+/// are moved to the top (Laub, "A Schur method for solving algebraic Riccati equations",
+/// IEEE TAC 24 (1979)); Y = U₂U₁⁻¹ from the Schur vectors. Newton steps (Kleinman, IEEE TAC 13
+/// (1968)) refine Y while the relative residual exceeds 50ε and decreases. Finally the closed loop
+/// is checked to be stable.
+///
+/// # Errors
+/// [`Error::Shape`], [`Error::NonFinite`], [`Error::NotSymmetric`] (Q, R);
+/// [`Error::NotPositiveDefinite`] (R); [`Error::Singular`] (E);
+/// [`Error::EigenvalueOnBoundary`] when a Hamiltonian eigenvalue has |Re λ| ≤ 100·n·ε·‖H‖₁;
+/// [`Error::NoStabilizingSolution`] when U₁ is singular (not stabilisable) or the closed loop is
+/// not stable.
+///
+/// # Example
+/// ```
+/// use faer::mat;
+/// use lqcontrol::Care;
+/// // Double integrator with a cross term and a descriptor E = 2I.
+/// let a = mat![[0.0, 1.0], [0.0, 0.0]];
+/// let b = mat![[0.0], [1.0]];
+/// let q = mat![[1.0, 0.0], [0.0, 1.0]];
+/// let r = mat![[1.0]];
+/// let s = mat![[0.1], [0.0]];
+/// let e = mat![[2.0, 0.0], [0.0, 2.0]];
+/// let sol = Care::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+///     .cross(s.as_ref()).descriptor(e.as_ref()).solve().unwrap();
+/// assert!(sol.residual < 1e-14);
+/// assert!(sol.poles.iter().all(|p| p.re < 0.0));
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct Care<'a> {
+    a: MatRef<'a, f64>,
+    b: MatRef<'a, f64>,
+    q: MatRef<'a, f64>,
+    r: MatRef<'a, f64>,
+    s: Option<MatRef<'a, f64>>,
+    e: Option<MatRef<'a, f64>>,
+}
+
+impl<'a> Care<'a> {
+    /// The equation Aᵀ X + X A − X B R⁻¹ Bᵀ X + Q = 0 (S = 0, E = I).
+    pub fn new(a: MatRef<'a, f64>, b: MatRef<'a, f64>, q: MatRef<'a, f64>, r: MatRef<'a, f64>) -> Self {
+        Self { a, b, q, r, s: None, e: None }
+    }
+    /// Adds the cross term S (n×m).
+    pub fn cross(mut self, s: MatRef<'a, f64>) -> Self {
+        self.s = Some(s);
+        self
+    }
+    /// Adds the descriptor E (n×n, nonsingular).
+    pub fn descriptor(mut self, e: MatRef<'a, f64>) -> Self {
+        self.e = Some(e);
+        self
+    }
+
+    /// Computes the stabilising solution (see the type's documentation).
+    pub fn solve(&self) -> Result<RiccatiSolution> {
+        let p = Problem::new(self.a, self.b, self.q, self.r, self.s, self.e)?;
+        check_positive_definite("r", p.r.as_ref())?;
+        let red = Reduced::new(&p)?;
+        let n = p.n();
+        let sigma = balancing_factor(&red.q, &red.g);
+        let h = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+            (true, true) => red.a[(i, j)],
+            (true, false) => -sigma * red.g[(i, j - n)],
+            (false, true) => -red.q[(i - n, j)] / sigma,
+            (false, false) => -red.a[(j - n, i - n)],
+        });
+        let schur = real_schur(h.as_ref())?;
+        let tolerance = 100.0 * (n.max(1) as f64) * f64::EPSILON * norm1(h.as_ref());
+        if let Some(eigenvalue) = schur.eigenvalues().into_iter().find(|l| l.re.abs() <= tolerance) {
+            return Err(Error::EigenvalueOnBoundary {
+                equation: "care",
+                eigenvalue,
+                distance: eigenvalue.re.abs(),
+                tolerance,
+            });
+        }
+        let (mut t, mut z) = (schur.t, schur.z);
+        let stable = reorder_schur(&mut t, &mut z, |l| l.re < 0.0)?;
+        if stable != n {
+            return Err(Error::NoStabilizingSolution {
+                equation: "care",
+                reason: format!("the Hamiltonian has {stable} stable eigenvalues, not {n}"),
+                unstable_poles: Vec::new(),
+            });
+        }
+        let (y_scaled, rcond) = solution_from_basis("care", &z, n)?;
+        let y = Mat::from_fn(n, n, |i, j| sigma * y_scaled[(i, j)]);
+        let y = refine(y, |y| reduced_residual(&red, y), |y, res| newton_step(&red, y, res))?;
+        let x = red.to_original(&y);
+        let (k, residual) = gain_and_residual(&p, &x)?;
+        let poles = closed_loop_poles(&p, &red, &k)?;
+        let scale = norm1(red.a.as_ref()).max(1.0);
+        let unstable: Vec<_> = poles.iter().copied().filter(|l| l.re >= -STABILITY_MARGIN * scale).collect();
+        if !unstable.is_empty() {
+            return Err(Error::NoStabilizingSolution {
+                equation: "care",
+                reason: "the computed solution does not stabilise the closed loop".into(),
+                unstable_poles: unstable,
+            });
+        }
+        Ok(RiccatiSolution { x, k, poles, residual, rcond })
+    }
+}
+
+/// Res(Y) = A_sᵀY + YA_s − YGY + Q_s of the reduced equation, with its relative size.
+fn reduced_residual(red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
+    let aty = mul(red.a.transpose(), y.as_ref());
+    let ygy = mul3(y.as_ref(), red.g.as_ref(), y.as_ref());
+    let res = &(&aty + aty.transpose()) - &ygy + &red.q;
+    let res = symmetric_part(res.as_ref());
+    let n_aty = norm_fro(aty.as_ref());
+    let rel = relative_residual(res.as_ref(), &[n_aty, n_aty, norm_fro(ygy.as_ref()), norm_fro(red.q.as_ref())]);
+    Ok((res, rel))
+}
+
+/// Kleinman's Newton step: (A_s − GY)ᵀΔ + Δ(A_s − GY) + Res(Y) = 0.
+fn newton_step(red: &Reduced, y: &Mat<f64>, res: &Mat<f64>) -> Result<Mat<f64>> {
+    let acl = &red.a - mul(red.g.as_ref(), y.as_ref());
+    lyap(transpose(acl.as_ref()).as_ref(), res.as_ref())
+}
+
+/// K = R⁻¹(BᵀXE + Sᵀ) and the relative residual of the original equation.
+fn gain_and_residual(p: &Problem, x: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
+    let xe = match &p.e {
+        Some(e) => mul(x.as_ref(), e.as_ref()),
+        None => x.clone(),
+    };
+    // L = EᵀXB + S, K = R⁻¹Lᵀ.
+    let l = &mul(xe.transpose(), p.b.as_ref()) + &p.s;
+    let r_lu = crate::linalg::lu_checked("r", p.r.as_ref())?;
+    let k = r_lu.solve(transpose(l.as_ref()).as_ref());
+    let atxe = mul(p.a.transpose(), xe.as_ref());
+    let lk = mul(l.as_ref(), k.as_ref());
+    let res = &(&atxe + atxe.transpose()) - &lk + &p.q;
+    let n_atxe = norm_fro(atxe.as_ref());
+    let rel = relative_residual(res.as_ref(), &[n_atxe, n_atxe, norm_fro(lk.as_ref()), norm_fro(p.q.as_ref())]);
+    Ok((k, rel))
+}

@@ -1,0 +1,215 @@
+//! The discrete algebraic Riccati equation.
+
+use super::problem::{balancing_factor, closed_loop_poles, solution_from_basis, Problem, Reduced};
+use super::{refine, RiccatiSolution};
+use crate::error::{Error, Result};
+use crate::linalg::reorder::reorder_schur;
+use crate::linalg::schur::real_schur;
+use crate::linalg::{lu_checked, mul, mul3, norm1, norm_fro, relative_residual, symmetric_part, transpose};
+use crate::lti::STABILITY_MARGIN;
+use crate::lyapunov::dlyap;
+use faer::{Mat, MatRef};
+use num_complex::Complex64;
+
+/// Builder for the general DARE
+/// **Aᵀ X A − Eᵀ X E − (Aᵀ X B + S)(R + Bᵀ X B)⁻¹(Bᵀ X A + Sᵀ) + Q = 0**,
+/// gain K = (R + BᵀXB)⁻¹(BᵀXA + Sᵀ), closed loop (A − B K, E).
+///
+/// # Conditions
+/// R = Rᵀ nonsingular, R + BᵀXB nonsingular at the solution, Q = Qᵀ, E nonsingular, and a
+/// stabilising solution exists (for [[Q, S], [Sᵀ, R]] ≥ 0, R > 0: (E⁻¹A, E⁻¹B) stabilisable and
+/// no eigenvalue of the symplectic pencil on the unit circle). A may be singular.
+///
+/// # Algorithm
+/// E and S are eliminated as for [`Care`](super::Care), then the scaling X = σY is applied.
+/// The stable deflating subspace of the symplectic pencil M − zL, M = [[A_s, 0], [−Q_s/σ, I]],
+/// L = [[I, σG], [0, A_sᵀ]], is that of the Cayley transform C = (M ± L)⁻¹(M ∓ L) (the sign with
+/// the better conditioned factor), whose eigenvalues (z ∓ 1)/(z ± 1) lie in the open left half
+/// plane exactly for |z| < 1; singular A only moves eigenvalues to z = 0 and z = ∞, which the
+/// transform maps to −1 and 1. A real Schur form of C with the stable eigenvalues moved to the top
+/// gives Y = U₂U₁⁻¹; Newton steps (Hewer, IEEE TAC 16 (1971)) then refine Y while the relative
+/// residual exceeds 50ε and decreases, which restores working accuracy lost in the transform.
+///
+/// # Errors
+/// [`Error::Shape`], [`Error::NonFinite`], [`Error::NotSymmetric`] (Q, R); [`Error::Singular`]
+/// for E, R, both Cayley factors, or R + BᵀXB; [`Error::EigenvalueOnBoundary`] when some
+/// pencil eigenvalue has ||z| − 1| ≤ 100·n·ε·(1 + ‖C‖₁); [`Error::NoStabilizingSolution`].
+///
+/// # Example
+/// ```
+/// use faer::mat;
+/// use lqcontrol::Dare;
+/// // A singular A (a pure delay) with a cross term.
+/// let a = mat![[0.0, 1.0], [0.0, 0.0]];
+/// let b = mat![[0.0], [1.0]];
+/// let q = mat![[1.0, 0.0], [0.0, 0.0]];
+/// let r = mat![[1.0]];
+/// let s = mat![[0.0], [0.2]];
+/// let sol = Dare::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).cross(s.as_ref()).solve().unwrap();
+/// assert!(sol.residual < 1e-14);
+/// assert!(sol.poles.iter().all(|p| p.norm() < 1.0));
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct Dare<'a> {
+    a: MatRef<'a, f64>,
+    b: MatRef<'a, f64>,
+    q: MatRef<'a, f64>,
+    r: MatRef<'a, f64>,
+    s: Option<MatRef<'a, f64>>,
+    e: Option<MatRef<'a, f64>>,
+}
+
+impl<'a> Dare<'a> {
+    /// The equation Aᵀ X A − X − Aᵀ X B (R + Bᵀ X B)⁻¹ Bᵀ X A + Q = 0 (S = 0, E = I).
+    pub fn new(a: MatRef<'a, f64>, b: MatRef<'a, f64>, q: MatRef<'a, f64>, r: MatRef<'a, f64>) -> Self {
+        Self { a, b, q, r, s: None, e: None }
+    }
+    /// Adds the cross term S (n×m).
+    pub fn cross(mut self, s: MatRef<'a, f64>) -> Self {
+        self.s = Some(s);
+        self
+    }
+    /// Adds the descriptor E (n×n, nonsingular).
+    pub fn descriptor(mut self, e: MatRef<'a, f64>) -> Self {
+        self.e = Some(e);
+        self
+    }
+
+    /// Computes the stabilising solution (see the type's documentation).
+    pub fn solve(&self) -> Result<RiccatiSolution> {
+        let p = Problem::new(self.a, self.b, self.q, self.r, self.s, self.e)?;
+        let red = Reduced::new(&p)?;
+        let n = p.n();
+        let sigma = balancing_factor(&red.q, &red.g);
+        let big_m = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+            (true, true) => red.a[(i, j)],
+            (true, false) => 0.0,
+            (false, true) => -red.q[(i - n, j)] / sigma,
+            (false, false) => f64::from(u8::from(i == j)),
+        });
+        let big_l = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+            (true, true) => f64::from(u8::from(i == j)),
+            (true, false) => sigma * red.g[(i, j - n)],
+            (false, true) => 0.0,
+            (false, false) => red.a[(j - n, i - n)],
+        });
+        let plus = &big_m + &big_l;
+        let minus = &big_m - &big_l;
+        let lu_plus = lu_checked("M + L (Cayley transform)", plus.as_ref());
+        let lu_minus = lu_checked("M − L (Cayley transform)", minus.as_ref());
+        // C = (M + L)⁻¹(M − L): c = (z − 1)/(z + 1); C = (M − L)⁻¹(M + L): c = (z + 1)/(z − 1).
+        let use_plus = match (&lu_plus, &lu_minus) {
+            (Ok(lp), Ok(lm)) => lp.rcond >= lm.rcond,
+            (Ok(_), Err(_)) => true,
+            (Err(_), Ok(_)) => false,
+            (Err(e), Err(_)) => return Err(e.clone()),
+        };
+        let cayley = if use_plus {
+            lu_plus?.solve(minus.as_ref())
+        } else {
+            lu_minus?.solve(plus.as_ref())
+        };
+        let to_z = |c: Complex64| {
+            let one = Complex64::new(1.0, 0.0);
+            if use_plus {
+                (one + c) / (one - c)
+            } else {
+                (c + one) / (c - one)
+            }
+        };
+        let schur = real_schur(cayley.as_ref())?;
+        let tolerance = 100.0 * (n.max(1) as f64) * f64::EPSILON * (1.0 + norm1(cayley.as_ref()));
+        for c in schur.eigenvalues() {
+            let z = to_z(c);
+            let distance = if z.is_finite() { (z.norm() - 1.0).abs() } else { f64::INFINITY };
+            if distance <= tolerance {
+                return Err(Error::EigenvalueOnBoundary {
+                    equation: "dare",
+                    eigenvalue: z,
+                    distance,
+                    tolerance,
+                });
+            }
+        }
+        let (mut t, mut z) = (schur.t, schur.z);
+        let stable = reorder_schur(&mut t, &mut z, |c| c.re < 0.0)?;
+        if stable != n {
+            return Err(Error::NoStabilizingSolution {
+                equation: "dare",
+                reason: format!("the symplectic pencil has {stable} stable eigenvalues, not {n}"),
+                unstable_poles: Vec::new(),
+            });
+        }
+        let (y_scaled, rcond) = solution_from_basis("dare", &z, n)?;
+        let y = Mat::from_fn(n, n, |i, j| sigma * y_scaled[(i, j)]);
+        let y = refine(y, |y| reduced_residual(&p, &red, y), |y, res| hewer_step(&p, &red, y, res))?;
+        let x = red.to_original(&y);
+        let (k, residual) = gain_and_residual(&p, &x)?;
+        let poles = closed_loop_poles(&p, &red, &k)?;
+        let unstable: Vec<_> = poles.iter().copied().filter(|l| l.norm() >= 1.0 - STABILITY_MARGIN).collect();
+        if !unstable.is_empty() {
+            return Err(Error::NoStabilizingSolution {
+                equation: "dare",
+                reason: "the computed solution does not stabilise the closed loop".into(),
+                unstable_poles: unstable,
+            });
+        }
+        Ok(RiccatiSolution { x, k, poles, residual, rcond })
+    }
+}
+
+/// Parts of the DARE at Y: (AᵀYA, AᵀYB, R + BᵀYB) for the given A, B, R.
+struct DareTerms {
+    atya: Mat<f64>,
+    atyb: Mat<f64>,
+    gain_lu: crate::linalg::CheckedLu,
+}
+
+fn terms(a: &Mat<f64>, b: &Mat<f64>, r: &Mat<f64>, y: &Mat<f64>) -> Result<DareTerms> {
+    let ya = mul(y.as_ref(), a.as_ref());
+    let yb = mul(y.as_ref(), b.as_ref());
+    let atya = mul(a.transpose(), ya.as_ref());
+    let atyb = mul(a.transpose(), yb.as_ref());
+    let rbyb = r + mul(b.transpose(), yb.as_ref());
+    let gain_lu = lu_checked("R + BᵀXB", symmetric_part(rbyb.as_ref()).as_ref())?;
+    Ok(DareTerms { atya, atyb, gain_lu })
+}
+
+/// Res(Y) of the reduced equation (A_s, B̃, Q_s, R) and its relative size.
+fn reduced_residual(p: &Problem, red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
+    let t = terms(&red.a, &red.b, &p.r, y)?;
+    let k = t.gain_lu.solve(transpose(t.atyb.as_ref()).as_ref());
+    let quad = mul(t.atyb.as_ref(), k.as_ref());
+    let res = symmetric_part((&(&t.atya - y) - &quad + &red.q).as_ref());
+    let rel = relative_residual(
+        res.as_ref(),
+        &[norm_fro(t.atya.as_ref()), norm_fro(y.as_ref()), norm_fro(quad.as_ref()), norm_fro(red.q.as_ref())],
+    );
+    Ok((res, rel))
+}
+
+/// Hewer's Newton step: A_clᵀ Δ A_cl − Δ + Res(Y) = 0 with A_cl = A_s − B̃K.
+fn hewer_step(p: &Problem, red: &Reduced, y: &Mat<f64>, res: &Mat<f64>) -> Result<Mat<f64>> {
+    let t = terms(&red.a, &red.b, &p.r, y)?;
+    let k = t.gain_lu.solve(transpose(t.atyb.as_ref()).as_ref());
+    let acl = &red.a - mul(red.b.as_ref(), k.as_ref());
+    dlyap(transpose(acl.as_ref()).as_ref(), res.as_ref())
+}
+
+/// K = (R + BᵀXB)⁻¹(BᵀXA + Sᵀ) and the relative residual of the original equation.
+fn gain_and_residual(p: &Problem, x: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
+    let t = terms(&p.a, &p.b, &p.r, x)?;
+    let l = &t.atyb + &p.s;
+    let k = t.gain_lu.solve(transpose(l.as_ref()).as_ref());
+    let etxe = match &p.e {
+        Some(e) => mul3(e.transpose(), x.as_ref(), e.as_ref()),
+        None => x.clone(),
+    };
+    let quad = mul(l.as_ref(), k.as_ref());
+    let res = &(&t.atya - &etxe) - &quad + &p.q;
+    let rel = relative_residual(
+        res.as_ref(),
+        &[norm_fro(t.atya.as_ref()), norm_fro(etxe.as_ref()), norm_fro(quad.as_ref()), norm_fro(p.q.as_ref())],
+    );
+    Ok((k, rel))
+}

@@ -1,0 +1,113 @@
+//! Algebraic Riccati equations: the continuous (CARE) and discrete (DARE) ones, in their general
+//! forms with a cross term S and a nonsingular descriptor E.
+//!
+//! * CARE: Aᵀ X E + Eᵀ X A − (Eᵀ X B + S) R⁻¹ (Bᵀ X E + Sᵀ) + Q = 0, K = R⁻¹(Bᵀ X E + Sᵀ).
+//! * DARE: Aᵀ X A − Eᵀ X E − (Aᵀ X B + S)(R + Bᵀ X B)⁻¹(Bᵀ X A + Sᵀ) + Q = 0,
+//!   K = (R + Bᵀ X B)⁻¹(Bᵀ X A + Sᵀ).
+//!
+//! Both return the *stabilising* solution (closed loop A − B K stable, in the E-pencil sense) or
+//! an error that says why there is none. The algorithms are described in `docs/algorithms.md`:
+//! a Schur-vector method on the Hamiltonian matrix (CARE, Laub 1979) or on the Cayley transform of
+//! the symplectic pencil (DARE), with norm scaling, followed by Newton refinement (Kleinman 1968,
+//! Hewer 1971) whenever the residual is above working accuracy.
+
+mod care;
+mod dare;
+mod problem;
+
+pub use care::Care;
+pub use dare::Dare;
+
+use crate::error::Result;
+use faer::{Mat, MatRef};
+use num_complex::Complex64;
+
+/// The stabilising solution of a Riccati equation, with its diagnostics.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RiccatiSolution {
+    /// The stabilising solution X (symmetric).
+    pub x: Mat<f64>,
+    /// The optimal gain K (u = −K x).
+    pub k: Mat<f64>,
+    /// Closed-loop poles: eigenvalues of (A − B K, E).
+    pub poles: Vec<Complex64>,
+    /// Relative residual ‖Res(X)‖_F / (sum of the Frobenius norms of the equation's terms).
+    pub residual: f64,
+    /// Reciprocal condition number (1-norm estimate) of U₁₁, the upper half of the basis of the
+    /// stable subspace; small values signal a nearly unbounded X.
+    pub rcond: f64,
+}
+
+/// Solves the continuous algebraic Riccati equation **Aᵀ X + X A − X B R⁻¹ Bᵀ X + Q = 0** for
+/// its stabilising solution (MATLAB's `icare(A, B, Q, R)`, scipy's `solve_continuous_are`).
+///
+/// Conditions: R = Rᵀ > 0, Q = Qᵀ, and a stabilising solution exists — for Q ≥ 0 iff (A, B) is
+/// stabilisable and (Q, A) has no unobservable mode on the imaginary axis. See [`Care`] for the
+/// cross term and descriptor forms, the algorithm and every error.
+///
+/// # Example
+/// ```
+/// use faer::mat;
+/// use lqcontrol::care;
+/// // Scalar: 2ax − b²x²/r + q = 0 ⇒ x = r(a + √(a² + b²q/r))/b².
+/// let sol = care(mat![[1.0]].as_ref(), mat![[1.0]].as_ref(), mat![[3.0]].as_ref(), mat![[1.0]].as_ref()).unwrap();
+/// assert!((sol.x[(0, 0)] - 3.0).abs() < 1e-14);
+/// assert!((sol.poles[0].re + 2.0).abs() < 1e-14);
+/// assert!(sol.residual < 1e-15);
+/// ```
+pub fn care(a: MatRef<'_, f64>, b: MatRef<'_, f64>, q: MatRef<'_, f64>, r: MatRef<'_, f64>) -> Result<RiccatiSolution> {
+    Care::new(a, b, q, r).solve()
+}
+
+/// Solves the discrete algebraic Riccati equation
+/// **Aᵀ X A − X − Aᵀ X B (R + Bᵀ X B)⁻¹ Bᵀ X A + Q = 0** for its stabilising solution (MATLAB's
+/// `idare(A, B, Q, R)`, scipy's `solve_discrete_are`). A may be singular.
+///
+/// Conditions: R = Rᵀ nonsingular with R + BᵀXB > 0 at the solution, Q = Qᵀ, (A, B)
+/// stabilisable and no symplectic eigenvalue on the unit circle. See [`Dare`] for the general
+/// form, the algorithm and every error.
+///
+/// # Example
+/// ```
+/// use faer::mat;
+/// use lqcontrol::dare;
+/// // Scalar x⁺ = 2x + u, q = r = 1: x = 2 + √5 (from x² − 4x − 1 = 0).
+/// let sol = dare(mat![[2.0]].as_ref(), mat![[1.0]].as_ref(), mat![[1.0]].as_ref(), mat![[1.0]].as_ref()).unwrap();
+/// assert!((sol.x[(0, 0)] - (2.0 + 5f64.sqrt())).abs() < 1e-14);
+/// assert!(sol.poles[0].norm() < 1.0);
+/// ```
+pub fn dare(a: MatRef<'_, f64>, b: MatRef<'_, f64>, q: MatRef<'_, f64>, r: MatRef<'_, f64>) -> Result<RiccatiSolution> {
+    Dare::new(a, b, q, r).solve()
+}
+
+/// Relative residual above which the Schur solution is refined by Newton's method.
+const REFINE_ABOVE: f64 = 50.0 * f64::EPSILON;
+/// Newton refinement steps at most (each costs one Lyapunov/Stein solve).
+const MAX_NEWTON_STEPS: usize = 12;
+
+/// Newton refinement shared by both equations: `residual(Y)` returns (Res(Y), relative size) and
+/// `correction(Y, Res)` the Newton step Δ. Steps are taken while the relative residual is above
+/// [`REFINE_ABOVE`] and each step lowers it; a failed correction (e.g. a singular Lyapunov
+/// equation) keeps the best iterate so far.
+fn refine(
+    mut y: Mat<f64>,
+    residual: impl Fn(&Mat<f64>) -> Result<(Mat<f64>, f64)>,
+    correction: impl Fn(&Mat<f64>, &Mat<f64>) -> Result<Mat<f64>>,
+) -> Result<Mat<f64>> {
+    let (mut res, mut rel) = residual(&y)?;
+    for _ in 0..MAX_NEWTON_STEPS {
+        if !(rel > REFINE_ABOVE) {
+            break;
+        }
+        let Ok(delta) = correction(&y, &res) else { break };
+        let candidate = crate::linalg::symmetric_part((&y + &delta).as_ref());
+        let Ok((cand_res, cand_rel)) = residual(&candidate) else { break };
+        if !(cand_rel < rel) {
+            break;
+        }
+        y = candidate;
+        res = cand_res;
+        rel = cand_rel;
+    }
+    Ok(y)
+}

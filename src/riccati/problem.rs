@@ -1,0 +1,145 @@
+//! Validation of Riccati data and its reduction to the standard form both solvers work on:
+//! E eliminated (Ã = E⁻¹A, B̃ = E⁻¹B, Y = EᵀXE) and the cross term eliminated
+//! (A_s = Ã − B̃R⁻¹Sᵀ, Q_s = Q − SR⁻¹Sᵀ), with G = B̃R⁻¹B̃ᵀ.
+
+use crate::error::{Error, Result};
+use crate::linalg::schur::real_schur;
+use crate::linalg::{self, check_finite, check_shape, check_symmetric, lu_checked, mul, symmetric_part, transpose, CheckedLu};
+use faer::{Mat, MatRef};
+use num_complex::Complex64;
+
+/// Validated data of a Riccati equation (owned; Q, R symmetrised).
+pub(crate) struct Problem {
+    pub a: Mat<f64>,
+    pub b: Mat<f64>,
+    pub q: Mat<f64>,
+    pub r: Mat<f64>,
+    pub s: Mat<f64>,
+    pub e: Option<Mat<f64>>,
+}
+
+impl Problem {
+    pub fn new(
+        a: MatRef<'_, f64>,
+        b: MatRef<'_, f64>,
+        q: MatRef<'_, f64>,
+        r: MatRef<'_, f64>,
+        s: Option<MatRef<'_, f64>>,
+        e: Option<MatRef<'_, f64>>,
+    ) -> Result<Self> {
+        let n = a.nrows();
+        check_shape("a", a, n, n, "square")?;
+        let m = b.ncols();
+        check_shape("b", b, n, m, "rows = order of a")?;
+        check_shape("q", q, n, n, "same as a")?;
+        check_shape("r", r, m, m, "inputs × inputs (columns of b)")?;
+        if let Some(s) = s {
+            check_shape("s", s, n, m, "same as b")?;
+        }
+        if let Some(e) = e {
+            check_shape("e", e, n, n, "same as a")?;
+        }
+        for (name, mat) in [("a", Some(a)), ("b", Some(b)), ("q", Some(q)), ("r", Some(r)), ("s", s), ("e", e)] {
+            if let Some(mat) = mat {
+                check_finite(name, mat)?;
+            }
+        }
+        Ok(Self {
+            a: a.to_owned(),
+            b: b.to_owned(),
+            q: check_symmetric("q", q)?,
+            r: check_symmetric("r", r)?,
+            s: s.map(|s| s.to_owned()).unwrap_or_else(|| Mat::zeros(n, m)),
+            e: e.map(|e| e.to_owned()),
+        })
+    }
+
+    pub fn n(&self) -> usize {
+        self.a.nrows()
+    }
+}
+
+/// The standard-form problem the deflating-subspace methods solve, and how to map back.
+pub(crate) struct Reduced {
+    /// A_s = E⁻¹A − E⁻¹B R⁻¹ Sᵀ.
+    pub a: Mat<f64>,
+    /// B̃ = E⁻¹B.
+    pub b: Mat<f64>,
+    /// Q_s = Q − S R⁻¹ Sᵀ.
+    pub q: Mat<f64>,
+    /// G = B̃ R⁻¹ B̃ᵀ.
+    pub g: Mat<f64>,
+    /// LU of E, if a descriptor was given.
+    pub e_lu: Option<CheckedLu>,
+}
+
+impl Reduced {
+    pub fn new(p: &Problem) -> Result<Self> {
+        let e_lu = match &p.e {
+            Some(e) => Some(lu_checked("e", e.as_ref())?),
+            None => None,
+        };
+        let (a, b) = match &e_lu {
+            Some(lu) => (lu.solve(p.a.as_ref()), lu.solve(p.b.as_ref())),
+            None => (p.a.clone(), p.b.clone()),
+        };
+        let r_lu = lu_checked("r", p.r.as_ref())?;
+        let r_inv_st = r_lu.solve(transpose(p.s.as_ref()).as_ref());
+        let r_inv_bt = r_lu.solve(transpose(b.as_ref()).as_ref());
+        let a_s = &a - mul(b.as_ref(), r_inv_st.as_ref());
+        let q_s = symmetric_part((&p.q - mul(p.s.as_ref(), r_inv_st.as_ref())).as_ref());
+        let g = symmetric_part(mul(b.as_ref(), r_inv_bt.as_ref()).as_ref());
+        Ok(Self { a: a_s, b, q: q_s, g, e_lu })
+    }
+
+    /// X = E⁻ᵀ Y E⁻¹ (the solution of the original equation from the reduced one).
+    pub fn to_original(&self, y: &Mat<f64>) -> Mat<f64> {
+        match &self.e_lu {
+            None => y.clone(),
+            Some(lu) => {
+                let z = lu.solve_transpose(y.as_ref());
+                let x = transpose(lu.solve_transpose(transpose(z.as_ref()).as_ref()).as_ref());
+                symmetric_part(x.as_ref())
+            }
+        }
+    }
+}
+
+/// Norm scaling X = σY that balances ‖σG‖ against ‖Q/σ‖ (1 when either vanishes).
+pub(crate) fn balancing_factor(q: &Mat<f64>, g: &Mat<f64>) -> f64 {
+    let (qn, gn) = (linalg::norm1(q.as_ref()), linalg::norm1(g.as_ref()));
+    if qn > 0.0 && gn > 0.0 {
+        (qn / gn).sqrt()
+    } else {
+        1.0
+    }
+}
+
+/// Y = U₂ U₁⁻¹ from the stable basis [U₁; U₂] (symmetrised), with U₁'s reciprocal condition.
+pub(crate) fn solution_from_basis(equation: &'static str, z: &Mat<f64>, n: usize) -> Result<(Mat<f64>, f64)> {
+    let u1 = z.submatrix(0, 0, n, n);
+    let u2 = z.submatrix(n, 0, n, n);
+    let lu = lu_checked("U11", u1).map_err(|err| match err {
+        Error::Singular { rcond, .. } => Error::NoStabilizingSolution {
+            equation,
+            reason: format!(
+                "the stable subspace has no graph form (U11 singular, rcond {rcond:.3e}): (A, B) is not stabilisable or the solution is unbounded"
+            ),
+            unstable_poles: Vec::new(),
+        },
+        other => other,
+    })?;
+    // X U₁ = U₂ ⇔ U₁ᵀ X = U₂ᵀ (X symmetric).
+    let x = lu.solve_transpose(transpose(u2.as_ref()).as_ref());
+    Ok((symmetric_part(x.as_ref()), lu.rcond))
+}
+
+/// Eigenvalues of E⁻¹(A − B K), the closed loop.
+pub(crate) fn closed_loop_poles(p: &Problem, red: &Reduced, k: &Mat<f64>) -> Result<Vec<Complex64>> {
+    let acl = &p.a - mul(p.b.as_ref(), k.as_ref());
+    let acl = match &red.e_lu {
+        Some(lu) => lu.solve(acl.as_ref()),
+        None => acl,
+    };
+    Ok(real_schur(acl.as_ref())?.eigenvalues())
+}
