@@ -22,3 +22,4 @@ pub use lyapunov::{dlyap, lyap, sylvester};
 pub use riccati::{care, dare, Care, Dare, RiccatiSolution};
 pub mod lqr;
 pub use lqr::{dlqr, lqr, lqrd, DigitalLqr, Lqr};
+pub mod truck_seat;

@@ -18,22 +18,10 @@
 //! this is what keeps Rd accurate next to a Qd 10⁵ times larger.
 
 use super::expm::expm_unchecked;
+use super::quadrature::gauss_legendre_8;
 use super::{mul, mul3, norm1, symmetric_part, transpose};
 use crate::error::{Error, Result};
 use faer::{Mat, MatRef};
-
-const GAUSS_NODES: [f64; 4] = [
-    0.183_434_642_495_649_8,
-    0.525_532_409_916_329_0,
-    0.796_666_477_413_626_7,
-    0.960_289_856_497_536_3,
-];
-const GAUSS_WEIGHTS: [f64; 4] = [
-    0.362_683_783_378_362_0,
-    0.313_706_645_877_887_3,
-    0.222_381_034_453_374_5,
-    0.101_228_536_290_376_3,
-];
 
 /// The integral and the transition matrix at the horizon.
 pub(crate) struct ExpGramian {
@@ -54,13 +42,11 @@ pub(crate) fn exp_gramian(f: MatRef<'_, f64>, w: MatRef<'_, f64>, t: f64) -> Res
     };
     let h = t / 2f64.powi(doublings);
     let mut integral = Mat::<f64>::zeros(n, n);
-    for (x, wt) in GAUSS_NODES.iter().zip(GAUSS_WEIGHTS.iter()) {
-        for node in [0.5 * h * (1.0 - x), 0.5 * h * (1.0 + x)] {
-            let fe = Mat::from_fn(n, n, |i, j| f[(i, j)] * node);
-            let e = expm_unchecked(fe.as_ref())?;
-            let term = mul3(e.transpose(), w, e.as_ref());
-            integral += Mat::from_fn(n, n, |i, j| 0.5 * h * wt * term[(i, j)]);
-        }
+    for (node, weight) in gauss_legendre_8(0.0, h) {
+        let fe = Mat::from_fn(n, n, |i, j| f[(i, j)] * node);
+        let e = expm_unchecked(fe.as_ref())?;
+        let term = mul3(e.transpose(), w, e.as_ref());
+        integral += Mat::from_fn(n, n, |i, j| weight * term[(i, j)]);
     }
     let fh = Mat::from_fn(n, n, |i, j| f[(i, j)] * h);
     let mut phi = expm_unchecked(fh.as_ref())?;

@@ -3,6 +3,7 @@
 //! induced norms, validation that scales with the data.
 
 pub mod expm;
+pub mod quadrature;
 pub(crate) mod gramian;
 pub(crate) mod reorder;
 pub mod schur;

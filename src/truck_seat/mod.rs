@@ -1,0 +1,43 @@
+//! The active truck-seat suspension of Shimogo et al. (the paper in `shared/paper/`): a 2-DOF seat
+//! (seat frame m₁ on the suspension k₁, c₁; the driver's reduced mass m₂ on the cushion k₂, c₂),
+//! a DC servomotor with ball screw in parallel with the suspension, a second-order shaping filter
+//! for the cab-floor vibration, the augmented 6-state plant (eq. 1–11), the LQ cost (eq. 12–13),
+//! the optimal gains and the exact rms evaluation.
+//!
+//! Everything here is built on the crate's public generic API (`StateSpace`, `QuadraticCost`,
+//! `lqr`, `lqrd`, `covar`, `sampled_noise`, `dlyap`, `freqresp`).
+//!
+//! # Conventions
+//! * State y = [y₁, y₂, ẏ₁, ẏ₂, z, ż] (m, m/s), y₁ seat frame, y₂ hip point, z cab floor.
+//! * Actuator (eq. 5): ẏ₁ − ż = a v − b u, so the force is u = −(ẏ₁ − ż)/b + (a/b) v (N), v the
+//!   motor voltage (V). A physical motor has b > 0 (its back-EMF damps the suspension).
+//! * Noise: w is continuous white noise of intensity Φ, E[w(t)w(s)] = Φ δ(t − s), and drives the
+//!   floor acceleration through z̈ = s²/(s² + 2ζω s + ω²) · w. A one-sided PSD level W in
+//!   (m/s²)²/Hz is Φ = W/2.
+//! * Gains: v = −F y, F in V/m and V/(m/s). The paper prints F "×10³"; only the reading mV/m
+//!   (i.e. F/1000 in V/m) matches any actuator that reproduces the gains (`docs/truck_seat.md`).
+//!
+//! # Reproducing the published gains
+//! ```
+//! use lqcontrol::truck_seat::{Actuator, Sampling, Seat, Weights, PUBLISHED_GAINS};
+//! let seat = Seat::table1().with_actuator(Actuator::fitted_to_published_gains()).unwrap();
+//! let design = seat.design(&Weights::paper(), Sampling::Zoh { ts: 1e-3 }).unwrap();
+//! for (f, published) in design.gains().iter().zip(PUBLISHED_GAINS) {
+//!     let published_v_per_m = published / 1000.0; // printed ×10³, read as mV/m
+//!     assert!(((f - published_v_per_m) / published_v_per_m).abs() < 5e-4);
+//! }
+//! // Table 1's own actuator gives gains off by large factors.
+//! let table1 = Seat::table1().design(&Weights::paper(), Sampling::Zoh { ts: 1e-3 }).unwrap();
+//! assert!((table1.gains()[0] / (PUBLISHED_GAINS[0] / 1000.0)).abs() > 3.0);
+//! ```
+
+mod design;
+mod params;
+mod plant;
+mod report;
+
+pub use design::{Design, Sampling, Weights, PUBLISHED_GAINS};
+pub use params::{Actuator, FloorFilter, Seat};
+pub use plant::output;
+pub use report::{band_rms_from_psd, RmsReport, RmsValues, Spectra, TradeoffPoint};
+
