@@ -26,9 +26,18 @@
 //!     let published_v_per_m = published / 1000.0; // printed ×10³, read as mV/m
 //!     assert!(((f - published_v_per_m) / published_v_per_m).abs() < 5e-4);
 //! }
-//! // Table 1's own actuator gives gains off by large factors.
-//! let table1 = Seat::table1().design(&Weights::paper(), Sampling::Zoh { ts: 1e-3 }).unwrap();
-//! assert!((table1.gains()[0] / (PUBLISHED_GAINS[0] / 1000.0)).abs() > 3.0);
+//! // Table 1's own actuator (as printed, or with the physical sign of b) gives gains that
+//! // miss the published ones by far more than 95 %, for an analogue or a 1 ms digital design.
+//! let worst = |d: &lqcontrol::truck_seat::Design| {
+//!     d.gains().iter().zip(PUBLISHED_GAINS)
+//!         .map(|(f, p)| ((f - p / 1000.0) / (p / 1000.0)).abs())
+//!         .fold(0.0f64, f64::max)
+//! };
+//! let printed = Seat::table1().design(&Weights::paper(), Sampling::Continuous).unwrap();
+//! assert!(worst(&printed) > 10.0);
+//! let damping = Seat::table1().with_actuator(Actuator::table1_damping_sign()).unwrap()
+//!     .design(&Weights::paper(), Sampling::Zoh { ts: 1e-3 }).unwrap();
+//! assert!(worst(&damping) > 0.95);
 //! ```
 
 mod design;
