@@ -1,6 +1,6 @@
 //! The continuous algebraic Riccati equation.
 
-use super::problem::{balancing_factor, closed_loop_poles, solution_from_basis, Problem, Reduced};
+use super::problem::{balancing_factor, closed_loop_poles, solution_from_basis, unresolved_axis_eigenvalue, Problem, Reduced};
 use super::{refine, RiccatiSolution};
 use crate::cost::check_positive_definite;
 use crate::error::{Error, Result};
@@ -31,7 +31,11 @@ use faer::{Mat, MatRef};
 /// # Errors
 /// [`Error::Shape`], [`Error::NonFinite`], [`Error::NotSymmetric`] (Q, R);
 /// [`Error::NotPositiveDefinite`] (R); [`Error::Singular`] (E);
-/// [`Error::EigenvalueOnBoundary`] when a Hamiltonian eigenvalue has |Re λ| ≤ 100·n·ε·‖H‖₁;
+/// [`Error::EigenvalueOnBoundary`] when the sign of Re λ of a Hamiltonian eigenvalue cannot be
+/// resolved: |Re λ| ≤ 10·2n·ε·‖H‖₁·κ(λ), with κ(λ) the eigenvalue's condition number (computed
+/// only for |Re λ| ≤ √ε‖H‖₁). An axis eigenvalue with a Jordan block is moved off the axis by
+/// O(√ε‖H‖) in floating point; without the κ test the solver would return a closed loop that is
+/// only marginally stable (slycot's failure on CAREX 2.5);
 /// [`Error::NoStabilizingSolution`] when U₁ is singular (not stabilisable) or the closed loop is
 /// not stable.
 ///
@@ -91,14 +95,8 @@ impl<'a> Care<'a> {
             (false, false) => -red.a[(j - n, i - n)],
         });
         let schur = real_schur(h.as_ref())?;
-        let tolerance = 100.0 * (n.max(1) as f64) * f64::EPSILON * norm1(h.as_ref());
-        if let Some(eigenvalue) = schur.eigenvalues().into_iter().find(|l| l.re.abs() <= tolerance) {
-            return Err(Error::EigenvalueOnBoundary {
-                equation: "care",
-                eigenvalue,
-                distance: eigenvalue.re.abs(),
-                tolerance,
-            });
+        if let Some((eigenvalue, distance, tolerance)) = unresolved_axis_eigenvalue(&h, &schur.eigenvalues()) {
+            return Err(Error::EigenvalueOnBoundary { equation: "care", eigenvalue, distance, tolerance });
         }
         let (mut t, mut z) = (schur.t, schur.z);
         let stable = reorder_schur(&mut t, &mut z, |l| l.re < 0.0)?;

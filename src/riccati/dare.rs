@@ -1,11 +1,11 @@
 //! The discrete algebraic Riccati equation.
 
-use super::problem::{balancing_factor, closed_loop_poles, solution_from_basis, Problem, Reduced};
+use super::problem::{balancing_factor, closed_loop_poles, solution_from_basis, unresolved_axis_eigenvalue, Problem, Reduced};
 use super::{refine, RiccatiSolution};
 use crate::error::{Error, Result};
 use crate::linalg::reorder::reorder_schur;
 use crate::linalg::schur::real_schur;
-use crate::linalg::{lu_checked, mul, mul3, norm1, norm_fro, relative_residual, symmetric_part, transpose};
+use crate::linalg::{lu_checked, mul, mul3, norm_fro, relative_residual, symmetric_part, transpose};
 use crate::lti::STABILITY_MARGIN;
 use crate::lyapunov::dlyap;
 use faer::{Mat, MatRef};
@@ -32,8 +32,10 @@ use num_complex::Complex64;
 ///
 /// # Errors
 /// [`Error::Shape`], [`Error::NonFinite`], [`Error::NotSymmetric`] (Q, R); [`Error::Singular`]
-/// for E, R, both Cayley factors, or R + BᵀXB; [`Error::EigenvalueOnBoundary`] when some
-/// pencil eigenvalue has ||z| − 1| ≤ 100·n·ε·(1 + ‖C‖₁); [`Error::NoStabilizingSolution`].
+/// for E, R, both Cayley factors, or R + BᵀXB; [`Error::EigenvalueOnBoundary`] when for some
+/// pencil eigenvalue z the side of the unit circle cannot be resolved (the test of
+/// [`Care`](super::Care) applied to the Cayley transform, whose eigenvalue c has
+/// Re c ≈ (|z|² − 1)/|z + 1|²; the error's distance and tolerance are those of Re c); [`Error::NoStabilizingSolution`].
 ///
 /// # Example
 /// ```
@@ -118,18 +120,8 @@ impl<'a> Dare<'a> {
             }
         };
         let schur = real_schur(cayley.as_ref())?;
-        let tolerance = 100.0 * (n.max(1) as f64) * f64::EPSILON * (1.0 + norm1(cayley.as_ref()));
-        for c in schur.eigenvalues() {
-            let z = to_z(c);
-            let distance = if z.is_finite() { (z.norm() - 1.0).abs() } else { f64::INFINITY };
-            if distance <= tolerance {
-                return Err(Error::EigenvalueOnBoundary {
-                    equation: "dare",
-                    eigenvalue: z,
-                    distance,
-                    tolerance,
-                });
-            }
+        if let Some((c, distance, tolerance)) = unresolved_axis_eigenvalue(&cayley, &schur.eigenvalues()) {
+            return Err(Error::EigenvalueOnBoundary { equation: "dare", eigenvalue: to_z(c), distance, tolerance });
         }
         let (mut t, mut z) = (schur.t, schur.z);
         let stable = reorder_schur(&mut t, &mut z, |c| c.re < 0.0)?;

@@ -82,6 +82,9 @@ pub fn dare(a: MatRef<'_, f64>, b: MatRef<'_, f64>, q: MatRef<'_, f64>, r: MatRe
 
 /// Relative residual above which the Schur solution is refined by Newton's method.
 const REFINE_ABOVE: f64 = 50.0 * f64::EPSILON;
+/// Relative distance from the stability boundary below which an eigenvalue of the Hamiltonian
+/// or symplectic spectrum counts as on it: √ε (the perturbation a 2×2 Jordan block suffers).
+const BOUNDARY_TOLERANCE: f64 = 1.4901161193847656e-8;
 /// Newton refinement steps at most (each costs one Lyapunov/Stein solve).
 const MAX_NEWTON_STEPS: usize = 12;
 

@@ -143,3 +143,55 @@ pub(crate) fn closed_loop_poles(p: &Problem, red: &Reduced, k: &Mat<f64>) -> Res
     };
     Ok(real_schur(acl.as_ref())?.eigenvalues())
 }
+
+/// The first eigenvalue of `h` whose real part cannot be told from zero: |Re λ| ≤ 10·N·ε·‖H‖₁·κ(λ),
+/// κ(λ) = ‖x‖‖y‖/|yᴴx| the eigenvalue's condition number from its right and left eigenvectors.
+///
+/// Eigenvalues with |Re λ| > √ε·‖H‖₁ are accepted without computing κ. For the others the
+/// condition number decides: an eigenvalue pair on the axis with a Jordan block is split by
+/// floating point into ±δ with δ ~ √(ε‖H‖) and has κ ~ 1/δ, so it is refused (CAREX 2.5), while a
+/// well-conditioned eigenvalue genuinely 10⁻¹² from the axis is accepted (CAREX 2.8).
+/// Returns (λ, |Re λ|, threshold).
+pub(crate) fn unresolved_axis_eigenvalue(h: &Mat<f64>, eigenvalues: &[Complex64]) -> Option<(Complex64, f64, f64)> {
+    let dim = h.nrows();
+    let hnorm = linalg::norm1(h.as_ref()).max(f64::MIN_POSITIVE);
+    let screen = super::BOUNDARY_TOLERANCE * hnorm;
+    for &lambda in eigenvalues {
+        if lambda.re.abs() > screen {
+            continue;
+        }
+        let kappa = eigenvalue_condition(h, lambda, hnorm);
+        let threshold = 10.0 * dim as f64 * f64::EPSILON * hnorm * kappa;
+        if !(lambda.re.abs() > threshold) {
+            return Some((lambda, lambda.re.abs(), threshold));
+        }
+    }
+    None
+}
+
+/// κ(λ) by two steps of inverse iteration for the right and left eigenvectors (complex LU of
+/// H − μI with μ a hair off λ); ∞ when the iteration breaks down.
+fn eigenvalue_condition(h: &Mat<f64>, lambda: Complex64, hnorm: f64) -> f64 {
+    use faer::linalg::solvers::Solve;
+    let dim = h.nrows();
+    let mu = lambda + Complex64::new(1e-10 * hnorm, 1e-10 * hnorm);
+    let shifted = Mat::from_fn(dim, dim, |i, j| Complex64::new(h[(i, j)], 0.0) - if i == j { mu } else { Complex64::new(0.0, 0.0) });
+    let lu = shifted.partial_piv_lu();
+    let normalize = |v: Mat<Complex64>| {
+        let nrm = v.norm_l2();
+        Mat::from_fn(dim, 1, |i, _| v[(i, 0)] / nrm)
+    };
+    let start = Mat::from_fn(dim, 1, |i, _| Complex64::new(1.0 + (i as f64 * 0.618).fract(), 0.3));
+    let mut x = normalize(lu.solve(start.as_ref()));
+    let mut y = normalize(lu.solve_adjoint(start.as_ref()));
+    for _ in 0..2 {
+        x = normalize(lu.solve(x.as_ref()));
+        y = normalize(lu.solve_adjoint(y.as_ref()));
+    }
+    let mut dot = Complex64::new(0.0, 0.0);
+    for i in 0..dim {
+        dot += y[(i, 0)].conj() * x[(i, 0)];
+    }
+    let kappa = 1.0 / dot.norm();
+    if kappa.is_finite() { kappa } else { f64::INFINITY }
+}
