@@ -85,7 +85,7 @@ impl<'a> Care<'a> {
     pub fn solve(&self) -> Result<RiccatiSolution> {
         let p = Problem::new(self.a, self.b, self.q, self.r, self.s, self.e)?;
         check_positive_definite("r", p.r.as_ref())?;
-        let red = Reduced::new(&p)?;
+        let red = Reduced::new(&p, &p.r)?;
         let n = p.n();
         let sigma = balancing_factor(&red.q, &red.g);
         let h = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {

@@ -5,7 +5,7 @@ use super::{refine, RiccatiSolution};
 use crate::error::{Error, Result};
 use crate::linalg::reorder::reorder_schur;
 use crate::linalg::schur::real_schur;
-use crate::linalg::{lu_checked, mul, mul3, norm_fro, relative_residual, symmetric_part, transpose};
+use crate::linalg::{lu_checked, mul, mul3, norm1, norm_fro, relative_residual, symmetric_part, transpose};
 use crate::lti::STABILITY_MARGIN;
 use crate::lyapunov::dlyap;
 use faer::{Mat, MatRef};
@@ -16,7 +16,7 @@ use num_complex::Complex64;
 /// gain K = (R + BᵀXB)⁻¹(BᵀXA + Sᵀ), closed loop (A − B K, E).
 ///
 /// # Conditions
-/// R = Rᵀ nonsingular, R + BᵀXB nonsingular at the solution, Q = Qᵀ, E nonsingular, and a
+/// R = Rᵀ (possibly singular), R + BᵀXB nonsingular at the solution, Q = Qᵀ, E nonsingular, and a
 /// stabilising solution exists (for [[Q, S], [Sᵀ, R]] ≥ 0, R > 0: (E⁻¹A, E⁻¹B) stabilisable and
 /// no eigenvalue of the symplectic pencil on the unit circle). A may be singular.
 ///
@@ -27,8 +27,12 @@ use num_complex::Complex64;
 /// the better conditioned factor), whose eigenvalues (z ∓ 1)/(z ± 1) lie in the open left half
 /// plane exactly for |z| < 1; singular A only moves eigenvalues to z = 0 and z = ∞, which the
 /// transform maps to −1 and 1. A real Schur form of C with the stable eigenvalues moved to the top
-/// gives Y = U₂U₁⁻¹; Newton steps (Hewer, IEEE TAC 16 (1971)) then refine Y while the relative
-/// residual exceeds 50ε and decreases, which restores working accuracy lost in the transform.
+/// gives Y = U₂U₁⁻¹; Newton steps (Hewer, IEEE TAC 16 (1971)) on the equation with its cross
+/// term then refine Y while the relative residual exceeds 50ε and decreases, which restores
+/// working accuracy lost in the transform. A singular or nearly singular R (rcond < 10⁻⁸) is
+/// regularised to R + δI, δ = √ε·max(‖R‖₁, ‖B‖₁²‖Q‖₁), for the pencil only: its stabilising
+/// solution is a stabilising start for the Newton iteration on the true equation, which needs
+/// (R + BᵀXB)⁻¹ but never R⁻¹.
 ///
 /// # Errors
 /// [`Error::Shape`], [`Error::NonFinite`], [`Error::NotSymmetric`] (Q, R); [`Error::Singular`]
@@ -80,7 +84,8 @@ impl<'a> Dare<'a> {
     /// Computes the stabilising solution (see the type's documentation).
     pub fn solve(&self) -> Result<RiccatiSolution> {
         let p = Problem::new(self.a, self.b, self.q, self.r, self.s, self.e)?;
-        let red = Reduced::new(&p)?;
+        let r_pencil = pencil_weight(&p);
+        let red = Reduced::new(&p, &r_pencil)?;
         let n = p.n();
         let sigma = balancing_factor(&red.q, &red.g);
         let big_m = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
@@ -167,24 +172,45 @@ fn terms(a: &Mat<f64>, b: &Mat<f64>, r: &Mat<f64>, y: &Mat<f64>) -> Result<DareT
     Ok(DareTerms { atya, atyb, gain_lu })
 }
 
-/// Res(Y) of the reduced equation (A_s, B̃, Q_s, R) and its relative size.
-fn reduced_residual(p: &Problem, red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
-    let t = terms(&red.a, &red.b, &p.r, y)?;
-    let k = t.gain_lu.solve(transpose(t.atyb.as_ref()).as_ref());
-    let quad = mul(t.atyb.as_ref(), k.as_ref());
-    let res = symmetric_part((&(&t.atya - y) - &quad + &red.q).as_ref());
-    let rel = relative_residual(
-        res.as_ref(),
-        &[norm_fro(t.atya.as_ref()), norm_fro(y.as_ref()), norm_fro(quad.as_ref()), norm_fro(red.q.as_ref())],
-    );
-    Ok((res, rel))
+/// The R used to build the pencil: R itself, or R + δI with δ = √ε·max(‖R‖₁, ‖B‖₁²‖Q‖₁) when R
+/// is singular or nearly so (rcond < 10⁻⁸). The regularised problem has a stabilising gain for
+/// the same (A, B), from which Hewer's Newton iteration on the *true* equation — which needs only
+/// (R + BᵀXB)⁻¹, never R⁻¹ — converges to the true solution (DAREX 1.1, 1.2, 1.4).
+fn pencil_weight(p: &Problem) -> Mat<f64> {
+    match lu_checked("r", p.r.as_ref()) {
+        Ok(lu) if lu.rcond >= 1e-8 => p.r.clone(),
+        _ => {
+            let scale = norm1(p.r.as_ref()).max(norm1(p.b.as_ref()).powi(2) * norm1(p.q.as_ref())).max(f64::MIN_POSITIVE);
+            let delta = f64::EPSILON.sqrt() * scale;
+            let m = p.r.nrows();
+            Mat::from_fn(m, m, |i, j| p.r[(i, j)] + if i == j { delta } else { 0.0 })
+        }
+    }
 }
 
-/// Hewer's Newton step: A_clᵀ Δ A_cl − Δ + Res(Y) = 0 with A_cl = A_s − B̃K.
+/// The E-reduced equation with its cross term, (Ã, B̃, Q, R, S), at Y: the residual
+/// ÃᵀYÃ − Y − (ÃᵀYB̃ + S)(R + B̃ᵀYB̃)⁻¹(B̃ᵀYÃ + Sᵀ) + Q, its relative size, and the gain.
+fn s_form(p: &Problem, red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64, Mat<f64>)> {
+    let t = terms(&red.a_e, &red.b, &p.r, y)?;
+    let l = &t.atyb + &p.s;
+    let k = t.gain_lu.solve(transpose(l.as_ref()).as_ref());
+    let quad = mul(l.as_ref(), k.as_ref());
+    let res = symmetric_part((&(&t.atya - y) - &quad + &p.q).as_ref());
+    let rel = relative_residual(
+        res.as_ref(),
+        &[norm_fro(t.atya.as_ref()), norm_fro(y.as_ref()), norm_fro(quad.as_ref()), norm_fro(p.q.as_ref())],
+    );
+    Ok((res, rel, k))
+}
+
+fn reduced_residual(p: &Problem, red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
+    s_form(p, red, y).map(|(res, rel, _)| (res, rel))
+}
+
+/// Hewer's Newton step: A_clᵀ Δ A_cl − Δ + Res(Y) = 0 with A_cl = Ã − B̃K.
 fn hewer_step(p: &Problem, red: &Reduced, y: &Mat<f64>, res: &Mat<f64>) -> Result<Mat<f64>> {
-    let t = terms(&red.a, &red.b, &p.r, y)?;
-    let k = t.gain_lu.solve(transpose(t.atyb.as_ref()).as_ref());
-    let acl = &red.a - mul(red.b.as_ref(), k.as_ref());
+    let (_, _, k) = s_form(p, red, y)?;
+    let acl = &red.a_e - mul(red.b.as_ref(), k.as_ref());
     dlyap(transpose(acl.as_ref()).as_ref(), res.as_ref())
 }
 

@@ -63,7 +63,7 @@ pub fn care(a: MatRef<'_, f64>, b: MatRef<'_, f64>, q: MatRef<'_, f64>, r: MatRe
 /// **Aᵀ X A − X − Aᵀ X B (R + Bᵀ X B)⁻¹ Bᵀ X A + Q = 0** for its stabilising solution (MATLAB's
 /// `idare(A, B, Q, R)`, scipy's `solve_discrete_are`). A may be singular.
 ///
-/// Conditions: R = Rᵀ nonsingular with R + BᵀXB > 0 at the solution, Q = Qᵀ, (A, B)
+/// Conditions: R = Rᵀ (singular allowed) with R + BᵀXB nonsingular at the solution, Q = Qᵀ, (A, B)
 /// stabilisable and no symplectic eigenvalue on the unit circle. See [`Dare`] for the general
 /// form, the algorithm and every error.
 ///

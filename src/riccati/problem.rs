@@ -61,6 +61,8 @@ impl Problem {
 
 /// The standard-form problem the deflating-subspace methods solve, and how to map back.
 pub(crate) struct Reduced {
+    /// Ã = E⁻¹A (before the cross term is eliminated).
+    pub a_e: Mat<f64>,
     /// A_s = E⁻¹A − E⁻¹B R⁻¹ Sᵀ.
     pub a: Mat<f64>,
     /// B̃ = E⁻¹B.
@@ -74,7 +76,9 @@ pub(crate) struct Reduced {
 }
 
 impl Reduced {
-    pub fn new(p: &Problem) -> Result<Self> {
+    /// Reduces `p`, eliminating the cross term with `r` (p.r itself, or a regularised R for a
+    /// DARE whose R is singular).
+    pub fn new(p: &Problem, r: &Mat<f64>) -> Result<Self> {
         let e_lu = match &p.e {
             Some(e) => Some(lu_checked("e", e.as_ref())?),
             None => None,
@@ -83,13 +87,13 @@ impl Reduced {
             Some(lu) => (lu.solve(p.a.as_ref()), lu.solve(p.b.as_ref())),
             None => (p.a.clone(), p.b.clone()),
         };
-        let r_lu = lu_checked("r", p.r.as_ref())?;
+        let r_lu = lu_checked("r", r.as_ref())?;
         let r_inv_st = r_lu.solve(transpose(p.s.as_ref()).as_ref());
         let r_inv_bt = r_lu.solve(transpose(b.as_ref()).as_ref());
         let a_s = &a - mul(b.as_ref(), r_inv_st.as_ref());
         let q_s = symmetric_part((&p.q - mul(p.s.as_ref(), r_inv_st.as_ref())).as_ref());
         let g = symmetric_part(mul(b.as_ref(), r_inv_bt.as_ref()).as_ref());
-        Ok(Self { a: a_s, b, q: q_s, g, e_lu })
+        Ok(Self { a_e: a, a: a_s, b, q: q_s, g, e_lu })
     }
 
     /// X = E⁻ᵀ Y E⁻¹ (the solution of the original equation from the reduced one).
