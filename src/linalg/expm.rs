@@ -141,10 +141,60 @@ pub(crate) fn expm_unchecked(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     let sa4 = Mat::from_fn(n, n, |i, j| a4[(i, j)] * b4);
     let sa6 = Mat::from_fn(n, n, |i, j| a6[(i, j)] * b6);
     let mut r = pade13(sa.as_ref(), &sa2, &sa4, &sa6)?;
-    for _ in 0..s {
+    let triangle = triangular_structure(a);
+    fix_triangular(&mut r, a, f, triangle);
+    for k in 1..=s {
         r = mul(r.as_ref(), r.as_ref());
+        fix_triangular(&mut r, a, 2f64.powi(k - s), triangle);
     }
     Ok(r)
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Triangle {
+    Upper,
+    Lower,
+    Neither,
+}
+
+fn triangular_structure(a: MatRef<'_, f64>) -> Triangle {
+    let n = a.nrows();
+    let upper = (0..n).all(|j| (j + 1..n).all(|i| a[(i, j)] == 0.0));
+    let lower = (0..n).all(|j| (0..j).all(|i| a[(i, j)] == 0.0));
+    match (upper, lower) {
+        (true, _) => Triangle::Upper,
+        (false, true) => Triangle::Lower,
+        _ => Triangle::Neither,
+    }
+}
+
+/// For triangular A, replaces the diagonal and first off-diagonal of the squaring iterate
+/// r ≈ e^{cA} by their exact values (Al-Mohy & Higham 2009, Code Fragment 2.1): the repeated
+/// squaring otherwise loses relative accuracy in tiny diagonal entries such as e^{−494}.
+fn fix_triangular(r: &mut Mat<f64>, a: MatRef<'_, f64>, c: f64, triangle: Triangle) {
+    if triangle == Triangle::Neither {
+        return;
+    }
+    let n = a.nrows();
+    for i in 0..n {
+        r[(i, i)] = (c * a[(i, i)]).exp();
+    }
+    for i in 0..n.saturating_sub(1) {
+        let (x, y) = (c * a[(i, i)], c * a[(i + 1, i + 1)]);
+        // (e^y − e^x)/(y − x); for close x, y as e^{(x+y)/2} sinh(δ)/δ, δ = (y − x)/2, which
+        // avoids the cancellation (for distant x, y the direct form has none and cannot overflow).
+        let delta = 0.5 * (y - x);
+        let divided = if delta.abs() < 0.5 {
+            let sinhc = if delta.abs() < 1e-8 { 1.0 + delta * delta / 6.0 } else { delta.sinh() / delta };
+            (0.5 * (x + y)).exp() * sinhc
+        } else {
+            (y.exp() - x.exp()) / (y - x)
+        };
+        match triangle {
+            Triangle::Upper => r[(i, i + 1)] = c * a[(i, i + 1)] * divided,
+            _ => r[(i + 1, i)] = c * a[(i + 1, i)] * divided,
+        }
+    }
 }
 
 /// ℓₘ of Al-Mohy & Higham (2009), eq. (5.3): extra squarings needed so that the truncation term

@@ -27,6 +27,33 @@ impl RealSchur {
     pub fn eigenvalues(&self) -> Vec<Complex64> {
         quasi_triangular_eigenvalues(self.t.as_ref())
     }
+
+    /// Reorders the form (as MATLAB's `ordschur`, LAPACK `dtrsen`) so that the eigenvalues for
+    /// which `select` is true lead the diagonal; Z's leading columns then span their invariant
+    /// subspace. Returns how many eigenvalues were selected. For a complex pair the predicate sees
+    /// the member with positive imaginary part and the pair moves together.
+    ///
+    /// # Algorithm
+    /// Adjacent 1×1/2×2 block swaps by orthogonal similarities (Bai & Demmel 1993, as LAPACK
+    /// `dlaexc`), each checked for stability; swapped 2×2 blocks are re-standardised.
+    ///
+    /// # Errors
+    /// [`Error::SwapRejected`] when a swap would not be backward stable (the blocks' eigenvalues
+    /// are too close to be separated); the form is then left as far as it was reordered.
+    ///
+    /// # Example
+    /// ```
+    /// use faer::mat;
+    /// use lqcontrol::linalg::schur::real_schur;
+    /// let a = mat![[1.0, 2.0, 0.0], [0.0, -1.0, 3.0], [0.0, 0.0, -2.0]];
+    /// let mut s = real_schur(a.as_ref()).unwrap();
+    /// let k = s.reorder(|l| l.re < 0.0).unwrap();
+    /// assert_eq!(k, 2);
+    /// assert!(s.eigenvalues()[..2].iter().all(|l| l.re < 0.0));
+    /// ```
+    pub fn reorder(&mut self, select: impl Fn(Complex64) -> bool) -> Result<usize> {
+        super::reorder::reorder_schur(&mut self.t, &mut self.z, select)
+    }
 }
 
 /// Computes the real Schur decomposition of a square matrix.

@@ -1,0 +1,111 @@
+//! Matrix exponential: closed forms, the stiff matrix of scipy issue #19584, badly scaled input,
+//! and algebraic identities as property tests.
+
+mod common;
+use common::{mat, rel_err, Rng};
+use faer::Mat;
+use lqcontrol::{expm, Error};
+use proptest::prelude::*;
+
+#[test]
+fn stiff_lower_triangular_matrix_of_scipy_issue_19584() {
+    // e^{[[a, 0], [c, d]]} = [[e^a, 0], [c (e^a − e^d)/(a − d), e^d]], here at several scales t.
+    for &t in &[1e-4, 1e-3, 1e-2, 0.1, 1.0, 10.0] {
+        let (a, c, d) = (-494.0 * t, 12566.0 * t, -12566.0 * t);
+        let e = expm(mat(&[&[a, 0.0], &[c, d]]).as_ref()).unwrap();
+        let off = c * (a.exp() - d.exp()) / (a - d);
+        let exact = mat(&[&[a.exp(), 0.0], &[off, d.exp()]]);
+        for i in 0..2 {
+            for j in 0..2 {
+                let (got, want) = (e[(i, j)], exact[(i, j)]);
+                assert!(got.is_finite(), "t = {t}: entry ({i},{j}) not finite");
+                assert!((got - want).abs() <= 1e-13 * want.abs() + 1e-300, "t = {t}: ({i},{j}) {got:e} vs {want:e}");
+            }
+        }
+    }
+}
+
+#[test]
+fn rotation_generator() {
+    for &th in &[0.1, 1.0, 3.0, 30.0] {
+        let e = expm(mat(&[&[0.0, th], &[-th, 0.0]]).as_ref()).unwrap();
+        let exact = mat(&[&[th.cos(), th.sin()], &[-th.sin(), th.cos()]]);
+        assert!((&e - &exact).norm_max() < 1e-14 * th.max(1.0), "θ = {th}");
+    }
+}
+
+#[test]
+fn nilpotent_jordan_block_gives_the_finite_series() {
+    // N⁵ = 0: e^{N} = I + N + N²/2 + N³/6 + N⁴/24, entries 1/(j − i)!.
+    let n = 5;
+    let nil = Mat::from_fn(n, n, |i, j| if j == i + 1 { 1.0 } else { 0.0 });
+    let e = expm(nil.as_ref()).unwrap();
+    let fact = [1.0, 1.0, 2.0, 6.0, 24.0];
+    for i in 0..n {
+        for j in 0..n {
+            let want = if j >= i { 1.0 / fact[j - i] } else { 0.0 };
+            assert!((e[(i, j)] - want).abs() < 1e-15, "({i},{j})");
+        }
+    }
+}
+
+#[test]
+fn diagonalisable_matrix_with_known_exponent() {
+    // A = V diag(λ) V⁻¹ with V = [[1, 1, 0], [0, 1, 1], [0, 0, 1]] (V⁻¹ known exactly).
+    let v = mat(&[&[1.0, 1.0, 0.0], &[0.0, 1.0, 1.0], &[0.0, 0.0, 1.0]]);
+    let vinv = mat(&[&[1.0, -1.0, 1.0], &[0.0, 1.0, -1.0], &[0.0, 0.0, 1.0]]);
+    let lam: [f64; 3] = [-1.0, 0.5, -3.0];
+    let d = Mat::from_fn(3, 3, |i, j| if i == j { lam[i] } else { 0.0 });
+    let ed = Mat::from_fn(3, 3, |i, j| if i == j { lam[i].exp() } else { 0.0 });
+    let a = &v * &d * &vinv;
+    let exact = &v * &ed * &vinv;
+    assert!(rel_err(&expm(a.as_ref()).unwrap(), &exact) < 1e-14);
+}
+
+#[test]
+fn matrix_with_norm_1e4() {
+    // Upper triangular [[−1e4, 1e4], [0, −1]]: e = [[e^{-1e4}, 1e4 (e^{-1} − e^{-1e4})/(1e4 − 1)], [0, e^{-1}]].
+    let a = mat(&[&[-1e4, 1e4], &[0.0, -1.0]]);
+    let e = expm(a.as_ref()).unwrap();
+    let off = 1e4 * ((-1f64).exp() - (-1e4f64).exp()) / (1e4 - 1.0);
+    assert!((e[(0, 1)] - off).abs() < 1e-14 * off);
+    assert!((e[(1, 1)] - (-1f64).exp()).abs() < 1e-15);
+    assert!(e[(0, 0)].abs() < 1e-300 && e[(1, 0)] == 0.0);
+}
+
+#[test]
+fn bad_input_is_an_error() {
+    assert!(matches!(expm(Mat::<f64>::zeros(2, 3).as_ref()), Err(Error::Shape { .. })));
+    assert!(matches!(expm(mat(&[&[f64::NAN]]).as_ref()), Err(Error::NonFinite { .. })));
+    assert!(matches!(expm(mat(&[&[1.0, f64::INFINITY], &[0.0, 1.0]]).as_ref()), Err(Error::NonFinite { .. })));
+    // e^{1000} overflows: an error, not ∞.
+    assert!(expm(mat(&[&[1000.0]]).as_ref()).is_err());
+    assert_eq!(expm(Mat::<f64>::zeros(0, 0).as_ref()).unwrap().nrows(), 0);
+}
+
+fn random_matrix(seed: u64, n: usize, scale: f64) -> Mat<f64> {
+    let mut rng = Rng::new(seed);
+    let m = rng.matrix(n, n);
+    let norm = m.norm_l2();
+    Mat::from_fn(n, n, |i, j| m[(i, j)] * scale / norm)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    #[test]
+    fn exponential_identities_hold(seed in any::<u64>(), n in 1usize..8, scale in 0.01f64..4.0) {
+        let a = random_matrix(seed, n, scale);
+        let e = expm(a.as_ref()).unwrap();
+        // Condition-scaled tolerance: errors grow with e^{‖A‖} for non-normal A.
+        let tol = 200.0 * n as f64 * f64::EPSILON * (2.0 * scale).exp();
+        let minus = Mat::from_fn(n, n, |i, j| -a[(i, j)]);
+        let prod = &e * expm(minus.as_ref()).unwrap();
+        prop_assert!((&prod - Mat::<f64>::identity(n, n)).norm_max() <= tol);
+        let et = expm(a.transpose().to_owned().as_ref()).unwrap();
+        prop_assert!((&et - e.transpose()).norm_max() <= tol * e.norm_max().max(1.0));
+        let twice = Mat::from_fn(n, n, |i, j| 2.0 * a[(i, j)]);
+        let e2 = expm(twice.as_ref()).unwrap();
+        prop_assert!((&e2 - &e * &e).norm_max() <= tol * e2.norm_max().max(1.0));
+    }
+}
