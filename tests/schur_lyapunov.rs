@@ -1,0 +1,201 @@
+//! Real Schur form and its reordering; Lyapunov, Stein and Sylvester equations.
+
+mod common;
+use common::{mat, read_reference, rel_err, Rng};
+use faer::Mat;
+use lqcontrol::linalg::schur::real_schur;
+use lqcontrol::{dlyap, lyap, sylvester, Error};
+use num_complex::Complex64;
+use proptest::prelude::*;
+
+fn eps() -> f64 {
+    f64::EPSILON
+}
+
+/// Reconstruction, orthogonality and standard form of a Schur decomposition.
+fn check_schur(a: &Mat<f64>, t: &Mat<f64>, z: &Mat<f64>) {
+    let n = a.nrows();
+    let scale = a.norm_l2().max(f64::MIN_POSITIVE);
+    let recon = z * t * z.transpose();
+    assert!((&recon - a).norm_l2() <= 100.0 * n as f64 * eps() * scale, "reconstruction");
+    let orth = z.transpose() * z - Mat::<f64>::identity(n, n);
+    assert!(orth.norm_l2() <= 100.0 * n as f64 * eps(), "orthogonality");
+    for j in 0..n {
+        for i in j + 2..n {
+            assert_eq!(t[(i, j)], 0.0, "below the subdiagonal");
+        }
+    }
+    for j in 0..n.saturating_sub(1) {
+        if t[(j + 1, j)] != 0.0 {
+            assert_eq!(t[(j, j)], t[(j + 1, j + 1)], "2×2 block not standardised");
+            assert!(t[(j, j + 1)] * t[(j + 1, j)] < 0.0, "2×2 block with real eigenvalues");
+            assert!(j + 2 >= n || t[(j + 2, j + 1)] == 0.0, "adjacent 2×2 blocks");
+        }
+    }
+}
+
+fn sorted(mut v: Vec<Complex64>) -> Vec<Complex64> {
+    v.sort_by(|a, b| a.re.partial_cmp(&b.re).unwrap().then(a.im.partial_cmp(&b.im).unwrap()));
+    v
+}
+
+#[test]
+fn schur_of_sizes_1_2_and_100() {
+    let mut rng = Rng::new(7);
+    for n in [1usize, 2, 100] {
+        let a = rng.matrix(n, n);
+        let s = real_schur(a.as_ref()).unwrap();
+        check_schur(&a, &s.t, &s.z);
+    }
+}
+
+#[test]
+fn close_repeated_and_defective_eigenvalues() {
+    // Repeated eigenvalue with a Jordan block, close pair, and a companion matrix of (s+1)^4.
+    let cases = [
+        mat(&[&[2.0, 1.0, 0.0], &[0.0, 2.0, 1.0], &[0.0, 0.0, 2.0]]),
+        mat(&[&[1.0, 1e-9, 0.0], &[0.0, 1.0 + 1e-12, 1.0], &[0.0, 0.0, 3.0]]),
+        mat(&[&[-4.0, -6.0, -4.0, -1.0], &[1.0, 0.0, 0.0, 0.0], &[0.0, 1.0, 0.0, 0.0], &[0.0, 0.0, 1.0, 0.0]]),
+    ];
+    for a in &cases {
+        let s = real_schur(a.as_ref()).unwrap();
+        check_schur(a, &s.t, &s.z);
+    }
+    // A random orthogonal similarity of a matrix with a double eigenvalue pair ±i.
+    let rot = mat(&[&[0.0, 1.0, 1.0, 0.0], &[-1.0, 0.0, 0.0, 1.0], &[0.0, 0.0, 0.0, 1.0], &[0.0, 0.0, -1.0, 0.0]]);
+    let s = real_schur(rot.as_ref()).unwrap();
+    check_schur(&rot, &s.t, &s.z);
+}
+
+#[test]
+fn reordering_keeps_the_decomposition_and_the_spectrum() {
+    let mut rng = Rng::new(11);
+    for n in [6usize, 20, 60] {
+        let a = rng.matrix(n, n);
+        let mut s = real_schur(a.as_ref()).unwrap();
+        let before = sorted(s.eigenvalues());
+        let k = s.reorder(|l| l.re < 0.0).unwrap();
+        check_schur(&a, &s.t, &s.z);
+        let after = s.eigenvalues();
+        assert!(after[..k].iter().all(|l| l.re < 0.0) && after[k..].iter().all(|l| l.re >= 0.0));
+        for (x, y) in before.iter().zip(sorted(after).iter()) {
+            assert!((x - y).norm() <= 1e-10 * (1.0 + x.norm()), "eigenvalue moved: {x} vs {y}");
+        }
+        // The leading Schur vectors span an invariant subspace: A Z₁ = Z₁ T₁₁.
+        let z1 = s.z.subcols(0, k).to_owned();
+        let t11 = s.t.submatrix(0, 0, k, k).to_owned();
+        let res = &a * &z1 - &z1 * &t11;
+        assert!(res.norm_l2() <= 1e3 * n as f64 * eps() * a.norm_l2());
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 32, ..ProptestConfig::default() })]
+
+    #[test]
+    fn schur_and_reorder_on_random_matrices(seed in any::<u64>(), n in 1usize..12, by_modulus in any::<bool>()) {
+        let a = Rng::new(seed).matrix(n, n);
+        let mut s = real_schur(a.as_ref()).unwrap();
+        check_schur(&a, &s.t, &s.z);
+        let select = |l: Complex64| if by_modulus { l.norm() < 1.5 } else { l.re < 0.0 };
+        let k = s.reorder(select).unwrap();
+        check_schur(&a, &s.t, &s.z);
+        let ev = s.eigenvalues();
+        prop_assert!(ev[..k].iter().all(|&l| select(l)));
+        prop_assert!(ev[k..].iter().all(|&l| !select(l)));
+    }
+
+    #[test]
+    fn lyapunov_residuals_on_random_stable_systems(seed in any::<u64>(), n in 1usize..10) {
+        let mut rng = Rng::new(seed);
+        let m = rng.matrix(n, n);
+        let shift = real_schur(m.as_ref()).unwrap().eigenvalues().iter().map(|l| l.re).fold(f64::MIN, f64::max) + 0.3;
+        let a = Mat::from_fn(n, n, |i, j| m[(i, j)] - if i == j { shift } else { 0.0 });
+        let g = rng.matrix(n, n);
+        let q = &g * g.transpose();
+        let x = lyap(a.as_ref(), q.as_ref()).unwrap();
+        let res = &a * &x + &x * a.transpose() + &q;
+        let scale = 2.0 * (&a * &x).norm_l2() + q.norm_l2();
+        prop_assert!(res.norm_l2() <= 1e-13 * scale);
+        prop_assert_eq!((&x - x.transpose()).norm_max(), 0.0);
+        // dlyap on the scaled matrix A / (1.1 ρ(A)).
+        let rho = real_schur(a.as_ref()).unwrap().eigenvalues().iter().map(|l| l.norm()).fold(0.0, f64::max);
+        let ad = Mat::from_fn(n, n, |i, j| a[(i, j)] / (1.1 * rho));
+        let xd = dlyap(ad.as_ref(), q.as_ref()).unwrap();
+        let res = &ad * &xd * ad.transpose() - &xd + &q;
+        let scale = (&ad * &xd * ad.transpose()).norm_l2() + xd.norm_l2() + q.norm_l2();
+        prop_assert!(res.norm_l2() <= 1e-13 * scale);
+    }
+}
+
+#[test]
+fn lyapunov_and_sylvester_agree_with_scipy() {
+    let r = read_reference("reference.txt");
+    for n in [3, 7] {
+        let (a, q) = (&r[&format!("lyap{n}_a")], &r[&format!("lyap{n}_q")]);
+        let x = lyap(a.as_ref(), q.as_ref()).unwrap();
+        assert!(rel_err(&x, &r[&format!("lyap{n}_x")]) < 1e-12, "lyap n = {n}");
+        let ad = &r[&format!("dlyap{n}_a")];
+        let xd = dlyap(ad.as_ref(), q.as_ref()).unwrap();
+        assert!(rel_err(&xd, &r[&format!("dlyap{n}_x")]) < 1e-12, "dlyap n = {n}");
+    }
+    let x = sylvester(r["sylv_a"].as_ref(), r["sylv_b"].as_ref(), r["sylv_c"].as_ref()).unwrap();
+    assert!(rel_err(&x, &r["sylv_x"]) < 1e-12);
+}
+
+#[test]
+fn closed_forms() {
+    // 2×2 continuous: A = diag(−1, −2), Q = [[2, 1], [1, 4]]: xᵢⱼ = qᵢⱼ / −(aᵢ + aⱼ).
+    let a = mat(&[&[-1.0, 0.0], &[0.0, -2.0]]);
+    let q = mat(&[&[2.0, 1.0], &[1.0, 4.0]]);
+    let x = lyap(a.as_ref(), q.as_ref()).unwrap();
+    assert!(rel_err(&x, &mat(&[&[1.0, 1.0 / 3.0], &[1.0 / 3.0, 1.0]])) < 1e-15);
+    // Discrete: xᵢⱼ = qᵢⱼ / (1 − aᵢaⱼ).
+    let ad = mat(&[&[0.5, 0.0], &[0.0, -0.25]]);
+    let xd = dlyap(ad.as_ref(), q.as_ref()).unwrap();
+    let want = mat(&[&[2.0 / 0.75, 1.0 / 1.125], &[1.0 / 1.125, 4.0 / (1.0 - 0.0625)]]);
+    assert!(rel_err(&xd, &want) < 1e-15);
+    // Rotation-like A with complex eigenvalues −1 ± 2i, Q = I: X = I/2 (A + Aᵀ = −2I).
+    let a = mat(&[&[-1.0, 2.0], &[-2.0, -1.0]]);
+    let x = lyap(a.as_ref(), Mat::<f64>::identity(2, 2).as_ref()).unwrap();
+    assert!(rel_err(&x, &mat(&[&[0.5, 0.0], &[0.0, 0.5]])) < 1e-15);
+}
+
+#[test]
+fn asymmetric_right_hand_side_is_solved_not_symmetrised() {
+    let a = mat(&[&[-1.0, 0.3], &[0.0, -2.0]]);
+    let q = mat(&[&[1.0, 2.0], &[-1.0, 0.5]]);
+    let x = lyap(a.as_ref(), q.as_ref()).unwrap();
+    let res = &a * &x + &x * a.transpose() + &q;
+    assert!(res.norm_max() < 1e-15);
+}
+
+#[test]
+fn singular_equations_name_the_eigenvalues() {
+    // λ = ±1: λ₁ + λ₂ = 0.
+    let a = mat(&[&[1.0, 0.0], &[0.0, -1.0]]);
+    match lyap(a.as_ref(), Mat::<f64>::identity(2, 2).as_ref()) {
+        Err(Error::SingularEquation { equation: "lyap", lambda, mu, .. }) => assert!((lambda + mu).norm() < 1e-15),
+        other => panic!("{other:?}"),
+    }
+    // λ = 2, 1/2: λμ = 1.
+    let a = mat(&[&[2.0, 0.0], &[0.0, 0.5]]);
+    assert!(matches!(dlyap(a.as_ref(), Mat::<f64>::identity(2, 2).as_ref()), Err(Error::SingularEquation { equation: "dlyap", .. })));
+    // Purely imaginary pair ±i: λ + λ̄ = 0.
+    let a = mat(&[&[0.0, 1.0], &[-1.0, 0.0]]);
+    assert!(matches!(lyap(a.as_ref(), Mat::<f64>::identity(2, 2).as_ref()), Err(Error::SingularEquation { .. })));
+    let b = mat(&[&[-3.0]]);
+    let a = mat(&[&[3.0]]);
+    assert!(matches!(sylvester(a.as_ref(), b.as_ref(), mat(&[&[1.0]]).as_ref()), Err(Error::SingularEquation { .. })));
+}
+
+#[test]
+fn bad_input_is_an_error() {
+    let a = mat(&[&[-1.0, 0.0], &[0.0, -2.0]]);
+    assert!(matches!(lyap(Mat::<f64>::zeros(2, 3).as_ref(), a.as_ref()), Err(Error::Shape { .. })));
+    assert!(matches!(lyap(a.as_ref(), Mat::<f64>::zeros(3, 3).as_ref()), Err(Error::Shape { .. })));
+    assert!(matches!(dlyap(a.as_ref(), mat(&[&[f64::NAN, 0.0], &[0.0, 1.0]]).as_ref()), Err(Error::NonFinite { .. })));
+    assert!(matches!(sylvester(a.as_ref(), a.as_ref(), Mat::<f64>::zeros(3, 2).as_ref()), Err(Error::Shape { .. })));
+    assert!(matches!(real_schur(mat(&[&[f64::INFINITY]]).as_ref()), Err(Error::NonFinite { .. })));
+    assert_eq!(lyap(Mat::<f64>::zeros(0, 0).as_ref(), Mat::<f64>::zeros(0, 0).as_ref()).unwrap().nrows(), 0);
+}
