@@ -91,7 +91,7 @@ fn random_matrix(seed: u64, n: usize, scale: f64) -> Mat<f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+    #![proptest_config(common::proptest_config(48))]
 
     #[test]
     fn exponential_identities_hold(seed in any::<u64>(), n in 1usize..8, scale in 0.01f64..4.0) {

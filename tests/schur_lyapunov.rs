@@ -90,7 +90,7 @@ fn reordering_keeps_the_decomposition_and_the_spectrum() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 32, ..ProptestConfig::default() })]
+    #![proptest_config(common::proptest_config(32))]
 
     #[test]
     fn schur_and_reorder_on_random_matrices(seed in any::<u64>(), n in 1usize..12, by_modulus in any::<bool>()) {

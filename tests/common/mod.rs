@@ -82,3 +82,19 @@ pub fn read_reference(file: &str) -> std::collections::HashMap<String, Mat<f64>>
     }
     out
 }
+
+/// Proptest configuration: a fixed seed and algorithm (reproducible runs), no regression files.
+pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
+    proptest::test_runner::Config {
+        cases,
+        rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5eed_2026_1213),
+        failure_persistence: None,
+        ..proptest::test_runner::Config::default()
+    }
+}
+
+/// Entrywise absolute value.
+pub fn abs(m: &Mat<f64>) -> Mat<f64> {
+    Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)].abs())
+}
