@@ -1,0 +1,157 @@
+//! `discretize_cost` and `lqrd`: against an independent composite Gauss–Legendre quadrature of the
+//! defining integral (stiff truck-seat plant, random stable and unstable plants), closed forms,
+//! the Ts → 0 limit and python-control's `dlqr` on Van Loan weights.
+
+mod common;
+use common::{mat, read_reference, rel_err, Rng};
+use faer::Mat;
+use lqcontrol::linalg::quadrature::gauss_legendre_8;
+use lqcontrol::truck_seat::{Actuator, Seat, Weights};
+use lqcontrol::{discretize_cost, expm, lqr, lqrd, Error, QuadraticCost, StateSpace};
+
+/// ∫₀^Ts Mᵀ W M dt with M(t) = e^{[[A, B], [0, 0]] t} (= [[Φ, Γ], [0, I]]), by composite 8-point
+/// Gauss–Legendre on panels short enough that ‖F‖·h ≤ 1/4; e^{Ft} at every node by `expm`
+/// directly (no doubling, no recursion: independent of the crate's algorithm).
+fn quadrature(sys: &StateSpace, cost: &QuadraticCost, ts: f64) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
+    let (n, m) = (sys.n_states(), sys.n_inputs());
+    let f = Mat::from_fn(n + m, n + m, |i, j| if i < n && j < n { sys.a()[(i, j)] } else if i < n { sys.b()[(i, j - n)] } else { 0.0 });
+    let w = Mat::from_fn(n + m, n + m, |i, j| match (i < n, j < n) {
+        (true, true) => cost.q()[(i, j)],
+        (true, false) => cost.n()[(i, j - n)],
+        (false, true) => cost.n()[(j, i - n)],
+        (false, false) => cost.r()[(i - n, j - n)],
+    });
+    let fnorm = (0..n + m).map(|j| (0..n + m).map(|i| f[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max);
+    let panels = ((4.0 * fnorm * ts).ceil() as usize).max(64);
+    let h = ts / panels as f64;
+    let mut total = Mat::<f64>::zeros(n + m, n + m);
+    for p in 0..panels {
+        for (t, wt) in gauss_legendre_8(p as f64 * h, (p + 1) as f64 * h) {
+            let e = expm(Mat::from_fn(n + m, n + m, |i, j| f[(i, j)] * t).as_ref()).unwrap();
+            total += Mat::from_fn(n + m, n + m, |i, j| wt * (e.transpose() * &w * &e)[(i, j)]);
+        }
+    }
+    (
+        total.submatrix(0, 0, n, n).to_owned(),
+        total.submatrix(n, n, m, m).to_owned(),
+        total.submatrix(0, n, n, m).to_owned(),
+    )
+}
+
+fn check_against_quadrature(label: &str, sys: &StateSpace, cost: &QuadraticCost, ts: f64) {
+    let d = discretize_cost(sys, cost, ts).unwrap();
+    let (qd, rd, nd) = quadrature(sys, cost, ts);
+    // Each block against its own size: their scales differ by orders of magnitude.
+    for (name, got, want) in [("Qd", &d.qd, &qd), ("Rd", &d.rd, &rd), ("Nd", &d.nd, &nd)] {
+        let err = rel_err(got, want);
+        assert!(err <= 1e-10, "{label}, Ts = {ts}: {name} relative error {err:e}");
+    }
+}
+
+#[test]
+fn stiff_truck_seat_plant_matches_quadrature() {
+    // Table 1 with the physical sign of b: a pole near −3.3e4 rad/s.
+    let seat = Seat::table1().with_actuator(Actuator::table1_damping_sign()).unwrap();
+    let plant = seat.augmented_plant().unwrap().select_inputs(&[0]).unwrap();
+    let poles = plant.poles().unwrap();
+    assert!(poles.iter().any(|p| p.re < -3.0e4), "the plant should be stiff");
+    let cost = Weights::paper().cost().unwrap();
+    for ts in [1e-4, 1e-3, 1e-2] {
+        check_against_quadrature("truck seat", &plant, &cost, ts);
+    }
+}
+
+#[test]
+fn random_stable_and_unstable_plants_match_quadrature() {
+    let mut rng = Rng::new(99);
+    for (k, shift) in [(0usize, 1.0), (1, -0.5), (2, 0.0)] {
+        let (n, m) = (4, 2);
+        let a = rng.matrix(n, n);
+        let a = Mat::from_fn(n, n, |i, j| a[(i, j)] - if i == j { shift } else { 0.0 });
+        let b = rng.matrix(n, m);
+        let sys = StateSpace::continuous(a.as_ref(), b.as_ref(), Mat::<f64>::identity(n, n).as_ref(), Mat::<f64>::zeros(n, m).as_ref()).unwrap();
+        let g = rng.matrix(n, n);
+        let q = &g * g.transpose();
+        let cost = QuadraticCost::new(q.as_ref(), Mat::<f64>::identity(m, m).as_ref())
+            .unwrap()
+            .with_cross(Mat::from_fn(n, m, |i, j| 0.05 * (i as f64 - j as f64)).as_ref())
+            .unwrap();
+        for ts in [0.01, 0.3, 2.0] {
+            check_against_quadrature(&format!("random plant {k}"), &sys, &cost, ts);
+        }
+    }
+}
+
+#[test]
+fn integrator_matches_the_textbook_closed_form() {
+    // ẋ = u, J = ∫ q x² + r u²: Qd = qT, Nd = qT²/2, Rd = rT + qT³/3,
+    // X = √(qr + q²T²/12), K = (TX + qT²/2)/(rT + qT³/3 + T²X).
+    let (q, r) = (3.0f64, 0.5f64);
+    let sys = StateSpace::continuous(mat(&[&[0.0]]).as_ref(), mat(&[&[1.0]]).as_ref(), mat(&[&[1.0]]).as_ref(), mat(&[&[0.0]]).as_ref()).unwrap();
+    let cost = QuadraticCost::new(mat(&[&[q]]).as_ref(), mat(&[&[r]]).as_ref()).unwrap();
+    for t in [0.01f64, 0.2, 1.5] {
+        let d = lqrd(&sys, &cost, t).unwrap();
+        assert!((d.qd[(0, 0)] - q * t).abs() <= 1e-15 * q * t);
+        assert!((d.nd[(0, 0)] - q * t * t / 2.0).abs() <= 1e-15 * q * t * t);
+        assert!((d.rd[(0, 0)] - (r * t + q * t.powi(3) / 3.0)).abs() <= 1e-15 * (r * t + q * t.powi(3)));
+        let x = (q * r + q * q * t * t / 12.0).sqrt();
+        let k = (t * x + q * t * t / 2.0) / (r * t + q * t.powi(3) / 3.0 + t * t * x);
+        assert!((d.x[(0, 0)] - x).abs() <= 1e-13 * x, "T = {t}");
+        assert!((d.k[(0, 0)] - k).abs() <= 1e-13 * k, "T = {t}");
+    }
+}
+
+#[test]
+fn digital_gain_tends_to_the_continuous_gain() {
+    // First-order convergence K(Ts) = K + O(Ts): each decade of Ts gains a factor ≈ 10. The
+    // truck seat's fast closed-loop mode (|λ| ≈ 2e4 rad/s) sets the constant, so at 1 µs the gap
+    // is still ~2 % (and the asymptotic regime starts below 10 µs); on a non-stiff plant the gap
+    // is below 1e-4 at Ts = 1e-5.
+    let seat = Seat::table1().with_actuator(Actuator::fitted_to_published_gains()).unwrap();
+    let plant = seat.augmented_plant().unwrap().select_inputs(&[0]).unwrap();
+    let cost = Weights::paper().cost().unwrap();
+    let k = lqr(&plant, &cost).unwrap().k;
+    let errors: Vec<f64> = [1e-5, 1e-6, 1e-7].iter().map(|&ts| rel_err(&lqrd(&plant, &cost, ts).unwrap().k, &k)).collect();
+    for pair in errors.windows(2) {
+        assert!(pair[1] < pair[0] / 5.0, "not first-order convergence: {errors:?}");
+    }
+    let di = StateSpace::continuous(mat(&[&[0.0, 1.0], &[0.0, 0.0]]).as_ref(), mat(&[&[0.0], &[1.0]]).as_ref(), mat(&[&[1.0, 0.0]]).as_ref(), mat(&[&[0.0]]).as_ref()).unwrap();
+    let cost = QuadraticCost::new(Mat::<f64>::identity(2, 2).as_ref(), mat(&[&[1.0]]).as_ref()).unwrap();
+    let k = lqr(&di, &cost).unwrap().k;
+    let err = rel_err(&lqrd(&di, &cost, 1e-5).unwrap().k, &k);
+    assert!(err < 1e-4, "{err:e}");
+}
+
+#[test]
+fn agrees_with_python_control_dlqr_on_van_loan_weights() {
+    let r = read_reference("reference.txt");
+    let sys = StateSpace::continuous(r["lqrd_a"].as_ref(), r["lqrd_b"].as_ref(), Mat::<f64>::identity(3, 3).as_ref(), Mat::<f64>::zeros(3, 1).as_ref()).unwrap();
+    let cost = QuadraticCost::new(r["lqrd_q"].as_ref(), r["lqrd_r"].as_ref()).unwrap().with_cross(r["lqrd_n"].as_ref()).unwrap();
+    let ts = r["lqrd_ts"][(0, 0)];
+    let d = lqrd(&sys, &cost, ts).unwrap();
+    assert!(rel_err(&d.qd, &r["lqrd_qd"]) < 1e-12);
+    assert!(rel_err(&d.rd, &r["lqrd_rd"]) < 1e-12);
+    assert!(rel_err(&d.nd, &r["lqrd_nd"]) < 1e-12);
+    assert!(rel_err(&d.k, &r["lqrd_k"]) < 1e-11, "{:e}", rel_err(&d.k, &r["lqrd_k"]));
+    assert!(rel_err(&d.x, &r["lqrd_x"]) < 1e-11);
+    assert!(d.residual < 1e-13);
+}
+
+#[test]
+fn any_sample_time_on_a_stable_plant_gives_a_result_or_an_error_never_nan() {
+    let seat = Seat::table1().with_actuator(Actuator::table1_damping_sign()).unwrap();
+    let plant = seat.augmented_plant().unwrap().select_inputs(&[0]).unwrap();
+    let cost = Weights::paper().cost().unwrap();
+    for ts in [1e-7, 1e-3, 0.1, 1.0, 100.0, 1e4] {
+        let d = discretize_cost(&plant, &cost, ts).unwrap();
+        for m in [&d.qd, &d.rd, &d.nd, &d.ad, &d.bd] {
+            assert!((0..m.nrows()).all(|i| (0..m.ncols()).all(|j| m[(i, j)].is_finite())), "Ts = {ts}");
+        }
+        if let Ok(design) = lqrd(&plant, &cost, ts) {
+            assert!(design.k.norm_max().is_finite() && design.poles.iter().all(|p| p.norm() < 1.0), "Ts = {ts}");
+        }
+    }
+    for ts in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+        assert!(matches!(lqrd(&plant, &cost, ts), Err(Error::InvalidParameter { name: "ts", .. })));
+    }
+}
