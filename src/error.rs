@@ -249,7 +249,7 @@ impl fmt::Display for Error {
                 tolerance,
             } => write!(
                 f,
-                "{equation}: eigenvalue {:.6e}{:+.6e}i lies on the stability boundary (distance {distance:.3e} ≤ {tolerance:.3e}); no stabilising solution can be computed",
+                "{equation}: eigenvalue {:.6e}{:+.6e}i cannot be separated from the stability boundary (distance {distance:.3e} ≤ {tolerance:.3e}, a threshold that grows with the eigenvalue's condition number); no stabilising solution can be computed reliably",
                 eigenvalue.re, eigenvalue.im
             ),
             Error::NoStabilizingSolution {
