@@ -3,7 +3,6 @@ use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criteri
 use faer::Mat;
 
 #[path = "../tests/common/mod.rs"]
-#[allow(dead_code)]
 mod common;
 
 fn scaled(n: usize, seed: u64) -> Mat<f64> {
@@ -16,7 +15,9 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("expm");
     for n in [6usize, 50, 200] {
         let a = scaled(n, n as u64);
-        g.bench_with_input(BenchmarkId::from_parameter(n), &a, |b, a| b.iter(|| lqcontrol::expm(black_box(a.as_ref())).unwrap()));
+        g.bench_with_input(BenchmarkId::from_parameter(n), &a, |b, a| {
+            b.iter(|| lqcontrol::expm(black_box(a.as_ref())).unwrap())
+        });
     }
     g.finish();
 }

@@ -4,15 +4,21 @@ use faer::Mat;
 use lqcontrol::truck_seat::{Actuator, Sampling, Seat, Weights};
 
 #[path = "../tests/common/mod.rs"]
-#[allow(dead_code)]
 mod common;
 
 /// A stable random matrix (spectral abscissa −0.5) and a random Q = GGᵀ.
 fn problem(n: usize) -> (Mat<f64>, Mat<f64>) {
     let mut rng = common::Rng::new(n as u64 + 17);
     let m = rng.matrix(n, n);
-    let abscissa = lqcontrol::linalg::schur::real_schur(m.as_ref()).unwrap().eigenvalues().iter().map(|l| l.re).fold(f64::MIN, f64::max);
-    let a = Mat::from_fn(n, n, |i, j| m[(i, j)] - if i == j { abscissa + 0.5 } else { 0.0 });
+    let abscissa = lqcontrol::linalg::schur::real_schur(m.as_ref())
+        .unwrap()
+        .eigenvalues()
+        .iter()
+        .map(|l| l.re)
+        .fold(f64::MIN, f64::max);
+    let a = Mat::from_fn(n, n, |i, j| {
+        m[(i, j)] - if i == j { abscissa + 0.5 } else { 0.0 }
+    });
     let g = rng.matrix(n, n);
     (a, &g * g.transpose())
 }
@@ -21,18 +27,45 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("lyapunov");
     for n in [6usize, 50, 200] {
         let (a, q) = problem(n);
-        let rho = lqcontrol::linalg::schur::real_schur(a.as_ref()).unwrap().eigenvalues().iter().map(|l| l.norm()).fold(0.0, f64::max);
+        let rho = lqcontrol::linalg::schur::real_schur(a.as_ref())
+            .unwrap()
+            .eigenvalues()
+            .iter()
+            .map(|l| l.norm())
+            .fold(0.0, f64::max);
         let ad = Mat::from_fn(n, n, |i, j| a[(i, j)] / (1.1 * rho));
-        g.bench_with_input(BenchmarkId::new("lyap", n), &(&a, &q), |b, (a, q)| b.iter(|| lqcontrol::lyap(black_box(a.as_ref()), q.as_ref()).unwrap()));
-        g.bench_with_input(BenchmarkId::new("dlyap", n), &(&ad, &q), |b, (a, q)| b.iter(|| lqcontrol::dlyap(black_box(a.as_ref()), q.as_ref()).unwrap()));
-        let sys = lqcontrol::StateSpace::continuous(a.as_ref(), Mat::<f64>::identity(n, n).as_ref(), Mat::<f64>::identity(n, n).as_ref(), Mat::<f64>::zeros(n, n).as_ref()).unwrap();
-        g.bench_with_input(BenchmarkId::new("covar", n), &(&sys, &q), |b, (s, q)| b.iter(|| lqcontrol::covar(black_box(s), q.as_ref()).unwrap()));
+        g.bench_with_input(BenchmarkId::new("lyap", n), &(&a, &q), |b, (a, q)| {
+            b.iter(|| lqcontrol::lyap(black_box(a.as_ref()), q.as_ref()).unwrap())
+        });
+        g.bench_with_input(BenchmarkId::new("dlyap", n), &(&ad, &q), |b, (a, q)| {
+            b.iter(|| lqcontrol::dlyap(black_box(a.as_ref()), q.as_ref()).unwrap())
+        });
+        let sys = lqcontrol::StateSpace::continuous(
+            a.as_ref(),
+            Mat::<f64>::identity(n, n).as_ref(),
+            Mat::<f64>::identity(n, n).as_ref(),
+            Mat::<f64>::zeros(n, n).as_ref(),
+        )
+        .unwrap();
+        g.bench_with_input(BenchmarkId::new("covar", n), &(&sys, &q), |b, (s, q)| {
+            b.iter(|| lqcontrol::covar(black_box(s), q.as_ref()).unwrap())
+        });
     }
-    let seat = Seat::table1().with_actuator(Actuator::fitted_to_published_gains()).unwrap();
-    let design = seat.design(&Weights::paper(), Sampling::Continuous).unwrap();
-    let closed = seat.augmented_plant().unwrap().with_state_feedback(design.k.as_ref(), 0..1).unwrap();
+    let seat = Seat::table1()
+        .with_actuator(Actuator::fitted_to_published_gains())
+        .unwrap();
+    let design = seat
+        .design(&Weights::paper(), Sampling::Continuous)
+        .unwrap();
+    let closed = seat
+        .augmented_plant()
+        .unwrap()
+        .with_state_feedback(design.k.as_ref(), 0..1)
+        .unwrap();
     let w = faer::mat![[seat.floor.intensity]];
-    g.bench_function("covar/truck_seat_6", |b| b.iter(|| lqcontrol::covar(black_box(&closed), w.as_ref()).unwrap()));
+    g.bench_function("covar/truck_seat_6", |b| {
+        b.iter(|| lqcontrol::covar(black_box(&closed), w.as_ref()).unwrap())
+    });
     g.finish();
 }
 

@@ -4,7 +4,6 @@ use faer::Mat;
 use lqcontrol::truck_seat::{Actuator, Seat, Weights};
 
 #[path = "../tests/common/mod.rs"]
-#[allow(dead_code)]
 mod common;
 
 struct Problem {
@@ -22,7 +21,12 @@ fn problem(n: usize) -> Problem {
     let b = rng.matrix(n, m);
     let g = rng.matrix(n, n);
     let q = &g * g.transpose() + Mat::<f64>::identity(n, n);
-    Problem { a, b, q, r: Mat::identity(m, m) }
+    Problem {
+        a,
+        b,
+        q,
+        r: Mat::identity(m, m),
+    }
 }
 
 fn bench(c: &mut Criterion) {
@@ -30,16 +34,48 @@ fn bench(c: &mut Criterion) {
     g.sample_size(20);
     for n in [6usize, 20, 50, 200] {
         let p = problem(n);
-        g.bench_with_input(BenchmarkId::new("care", n), &p, |bch, p| bch.iter(|| lqcontrol::care(black_box(p.a.as_ref()), p.b.as_ref(), p.q.as_ref(), p.r.as_ref()).unwrap()));
-        g.bench_with_input(BenchmarkId::new("dare", n), &p, |bch, p| bch.iter(|| lqcontrol::dare(black_box(p.a.as_ref()), p.b.as_ref(), p.q.as_ref(), p.r.as_ref()).unwrap()));
-        let sys = lqcontrol::StateSpace::continuous(p.a.as_ref(), p.b.as_ref(), Mat::<f64>::identity(n, n).as_ref(), Mat::<f64>::zeros(n, p.b.ncols()).as_ref()).unwrap();
+        g.bench_with_input(BenchmarkId::new("care", n), &p, |bch, p| {
+            bch.iter(|| {
+                lqcontrol::care(
+                    black_box(p.a.as_ref()),
+                    p.b.as_ref(),
+                    p.q.as_ref(),
+                    p.r.as_ref(),
+                )
+                .unwrap()
+            })
+        });
+        g.bench_with_input(BenchmarkId::new("dare", n), &p, |bch, p| {
+            bch.iter(|| {
+                lqcontrol::dare(
+                    black_box(p.a.as_ref()),
+                    p.b.as_ref(),
+                    p.q.as_ref(),
+                    p.r.as_ref(),
+                )
+                .unwrap()
+            })
+        });
+        let sys = lqcontrol::StateSpace::continuous(
+            p.a.as_ref(),
+            p.b.as_ref(),
+            Mat::<f64>::identity(n, n).as_ref(),
+            Mat::<f64>::zeros(n, p.b.ncols()).as_ref(),
+        )
+        .unwrap();
         let cost = lqcontrol::QuadraticCost::new(p.q.as_ref(), p.r.as_ref()).unwrap();
-        g.bench_with_input(BenchmarkId::new("lqr", n), &(sys, cost), |bch, (s, c)| bch.iter(|| lqcontrol::lqr(black_box(s), c).unwrap()));
+        g.bench_with_input(BenchmarkId::new("lqr", n), &(sys, cost), |bch, (s, c)| {
+            bch.iter(|| lqcontrol::lqr(black_box(s), c).unwrap())
+        });
     }
-    let seat = Seat::table1().with_actuator(Actuator::fitted_to_published_gains()).unwrap();
+    let seat = Seat::table1()
+        .with_actuator(Actuator::fitted_to_published_gains())
+        .unwrap();
     let plant = seat.augmented_plant().unwrap().select_inputs(&[0]).unwrap();
     let cost = Weights::paper().cost().unwrap();
-    g.bench_function("lqr/truck_seat_6", |bch| bch.iter(|| lqcontrol::lqr(black_box(&plant), &cost).unwrap()));
+    g.bench_function("lqr/truck_seat_6", |bch| {
+        bch.iter(|| lqcontrol::lqr(black_box(&plant), &cost).unwrap())
+    });
     g.finish();
 }
 

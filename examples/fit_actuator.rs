@@ -13,13 +13,20 @@ use lqcontrol::truck_seat::{Actuator, Sampling, Seat, Weights, PUBLISHED_GAINS};
 
 /// θ = (ln(−a), ln b, ln Ts, ln r): the six relative gain errors, or None if no design exists.
 fn residuals(theta: &[f64]) -> Option<[f64; 6]> {
-    let actuator = Actuator { a: -theta[0].exp(), b: theta[1].exp() };
+    let actuator = Actuator {
+        a: -theta[0].exp(),
+        b: theta[1].exp(),
+    };
     let ts = theta[2].exp();
     let r = theta.get(3).map_or(Weights::paper().r, |v| v.exp());
     let seat = Seat::table1().with_actuator(actuator).ok()?;
-    let design = seat.design(&Weights::paper().with_r(r), Sampling::Zoh { ts }).ok()?;
+    let design = seat
+        .design(&Weights::paper().with_r(r), Sampling::Zoh { ts })
+        .ok()?;
     let g = design.gains();
-    Some(std::array::from_fn(|i| (g[i] - PUBLISHED_GAINS[i] / 1000.0) / (PUBLISHED_GAINS[i] / 1000.0)))
+    Some(std::array::from_fn(|i| {
+        (g[i] - PUBLISHED_GAINS[i] / 1000.0) / (PUBLISHED_GAINS[i] / 1000.0)
+    }))
 }
 
 fn cost(theta: &[f64]) -> f64 {
@@ -41,7 +48,9 @@ fn levenberg_marquardt(mut theta: Vec<f64>) -> (Vec<f64>, f64) {
             let mut dn = theta.clone();
             up[k] += h;
             dn[k] -= h;
-            let (Some(ru), Some(rd)) = (residuals(&up), residuals(&dn)) else { return (theta, current) };
+            let (Some(ru), Some(rd)) = (residuals(&up), residuals(&dn)) else {
+                return (theta, current);
+            };
             for i in 0..6 {
                 jac[k][i] = (ru[i] - rd[i]) / (2.0 * h);
             }
@@ -57,7 +66,9 @@ fn levenberg_marquardt(mut theta: Vec<f64>) -> (Vec<f64>, f64) {
         }
         let mut improved = false;
         for _ in 0..20 {
-            let damped = faer::Mat::from_fn(p, p, |a, b| m[(a, b)] * if a == b { 1.0 + lambda } else { 1.0 });
+            let damped = faer::Mat::from_fn(p, p, |a, b| {
+                m[(a, b)] * if a == b { 1.0 + lambda } else { 1.0 }
+            });
             let delta = faer::linalg::solvers::Solve::solve(&damped.partial_piv_lu(), g.as_ref());
             let trial: Vec<f64> = (0..p).map(|k| theta[k] + delta[(k, 0)]).collect();
             let c = cost(&trial);
@@ -88,7 +99,13 @@ fn report(label: &str, theta: &[f64], c: f64) {
         (c / 6.0).sqrt()
     );
     if let Some(r) = residuals(theta) {
-        println!("    relative errors per gain: {}", r.iter().map(|v| format!("{v:+.1e}")).collect::<Vec<_>>().join(", "));
+        println!(
+            "    relative errors per gain: {}",
+            r.iter()
+                .map(|v| format!("{v:+.1e}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
     }
 }
 
@@ -117,5 +134,10 @@ fn main() {
     let fitted = Actuator::fitted_to_published_gains();
     let shipped = [(-fitted.a).ln(), fitted.b.ln(), f64::ln(1e-3)];
     report("shipped constants (Ts = 1 ms)", &shipped, cost(&shipped));
-    println!("Table 1 prints a = {:.4e}, b = {:.4e}; the fitted b is {:.1}× |b| with the opposite sign.", table1.a, table1.b, theta[1].exp() / table1.b.abs());
+    println!(
+        "Table 1 prints a = {:.4e}, b = {:.4e}; the fitted b is {:.1}× |b| with the opposite sign.",
+        table1.a,
+        table1.b,
+        theta[1].exp() / table1.b.abs()
+    );
 }

@@ -1,7 +1,9 @@
 //! Quadratic cost weights J = ∫ (xᵀQx + uᵀRu + 2xᵀNu) dt (or the sum over samples), validated once.
 
 use crate::error::{Error, Result};
-use crate::linalg::{self, check_finite, check_shape, check_square_finite, check_symmetric, mul, transpose};
+use crate::linalg::{
+    self, check_finite, check_shape, check_square_finite, check_symmetric, mul, transpose,
+};
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
 
@@ -49,7 +51,11 @@ impl QuadraticCost {
     pub fn with_cross(mut self, n: MatRef<'_, f64>) -> Result<Self> {
         check_shape("n", n, self.q.nrows(), self.r.nrows(), "states × inputs")?;
         check_finite("n", n)?;
-        let r_inv_nt = self.r.as_ref().partial_piv_lu().solve(transpose(n).as_ref());
+        let r_inv_nt = self
+            .r
+            .as_ref()
+            .partial_piv_lu()
+            .solve(transpose(n).as_ref());
         let schur = &self.q - mul(n, r_inv_nt.as_ref());
         let schur = linalg::symmetric_part(schur.as_ref());
         linalg::check_psd("Q − N R⁻¹ Nᵀ", schur.as_ref())?;

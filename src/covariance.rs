@@ -21,11 +21,15 @@ pub struct Covariance {
 impl Covariance {
     /// Root-mean-square value of each output, √(output[(i, i)]) (∞ where undefined).
     pub fn output_rms(&self) -> Vec<f64> {
-        (0..self.output.nrows()).map(|i| self.output[(i, i)].max(0.0).sqrt()).collect()
+        (0..self.output.nrows())
+            .map(|i| self.output[(i, i)].max(0.0).sqrt())
+            .collect()
     }
     /// Root-mean-square value of each state.
     pub fn state_rms(&self) -> Vec<f64> {
-        (0..self.state.nrows()).map(|i| self.state[(i, i)].max(0.0).sqrt()).collect()
+        (0..self.state.nrows())
+            .map(|i| self.state[(i, i)].max(0.0).sqrt())
+            .collect()
     }
 }
 

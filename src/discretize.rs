@@ -86,13 +86,24 @@ pub fn c2d(sys: &StateSpace, ts: f64, method: Discretization) -> Result<StateSpa
         }
         Discretization::Tustin => {
             let alpha = 0.5 * ts;
-            let ima = Mat::from_fn(n, n, |i, j| if i == j { 1.0 } else { 0.0 } - alpha * sys.a()[(i, j)]);
-            let ipa = Mat::from_fn(n, n, |i, j| if i == j { 1.0 } else { 0.0 } + alpha * sys.a()[(i, j)]);
+            let ima = Mat::from_fn(
+                n,
+                n,
+                |i, j| if i == j { 1.0 } else { 0.0 } - alpha * sys.a()[(i, j)],
+            );
+            let ipa = Mat::from_fn(
+                n,
+                n,
+                |i, j| if i == j { 1.0 } else { 0.0 } + alpha * sys.a()[(i, j)],
+            );
             let lu = lu_checked("tustin: I − A·ts/2", ima.as_ref())?;
             let ad = lu.solve(ipa.as_ref());
             let bts = Mat::from_fn(n, m, |i, j| sys.b()[(i, j)] * ts);
             let bd = lu.solve(bts.as_ref());
-            let cd = linalg::transpose(lu.solve_transpose(linalg::transpose(sys.c()).as_ref()).as_ref());
+            let cd = linalg::transpose(
+                lu.solve_transpose(linalg::transpose(sys.c()).as_ref())
+                    .as_ref(),
+            );
             let mut dd = sys.d().to_owned();
             linalg::mul_add(&mut dd, sys.c(), bd.as_ref(), 0.5);
             StateSpace::discrete(ad.as_ref(), bd.as_ref(), cd.as_ref(), dd.as_ref(), ts)
@@ -105,7 +116,8 @@ fn expm_checked(m: MatRef<'_, f64>, ts: f64) -> Result<Mat<f64>> {
     check_finite("expm", e.as_ref()).map_err(|_| Error::InvalidParameter {
         name: "ts",
         value: ts,
-        requirement: "makes e^{A·ts} overflow (the plant grows beyond the range of f64 within one sample)",
+        requirement:
+            "makes e^{A·ts} overflow (the plant grows beyond the range of f64 within one sample)",
     })?;
     Ok(e)
 }
@@ -123,7 +135,10 @@ pub(crate) fn zoh(a: MatRef<'_, f64>, b: MatRef<'_, f64>, ts: f64) -> Result<(Ma
         }
     });
     let e = expm_checked(em.as_ref(), ts)?;
-    Ok((e.submatrix(0, 0, n, n).to_owned(), e.submatrix(0, n, n, m).to_owned()))
+    Ok((
+        e.submatrix(0, 0, n, n).to_owned(),
+        e.submatrix(0, n, n, m).to_owned(),
+    ))
 }
 
 /// The exactly discretised quadratic cost of a sampled (ZOH) control.
@@ -247,5 +262,8 @@ pub fn sampled_noise(sys: &StateSpace, w: MatRef<'_, f64>, ts: f64) -> Result<Sa
     let w = crate::covariance::check_noise_intensity(w, sys.n_inputs())?;
     let v = linalg::mul3(sys.b(), w.as_ref(), sys.b().transpose());
     let g = sampled_covariance(sys.a(), v.as_ref(), ts)?;
-    Ok(SampledNoise { ad: g.phi, qd: g.integral })
+    Ok(SampledNoise {
+        ad: g.phi,
+        qd: g.integral,
+    })
 }

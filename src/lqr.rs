@@ -26,7 +26,13 @@ pub struct Lqr {
 
 impl From<RiccatiSolution> for Lqr {
     fn from(s: RiccatiSolution) -> Self {
-        Self { k: s.k, x: s.x, poles: s.poles, residual: s.residual, rcond: s.rcond }
+        Self {
+            k: s.k,
+            x: s.x,
+            poles: s.poles,
+            residual: s.residual,
+            rcond: s.rcond,
+        }
     }
 }
 
@@ -51,10 +57,16 @@ impl From<RiccatiSolution> for Lqr {
 /// ```
 pub fn lqr(sys: &StateSpace, cost: &QuadraticCost) -> Result<Lqr> {
     if !sys.is_continuous() {
-        return Err(Error::WrongDomain { function: "lqr", expected: "continuous" });
+        return Err(Error::WrongDomain {
+            function: "lqr",
+            expected: "continuous",
+        });
     }
     cost.check_fits(sys.n_states(), sys.n_inputs())?;
-    Ok(Care::new(sys.a(), sys.b(), cost.q(), cost.r()).cross(cost.n()).solve()?.into())
+    Ok(Care::new(sys.a(), sys.b(), cost.q(), cost.r())
+        .cross(cost.n())
+        .solve()?
+        .into())
 }
 
 /// Discrete LQR: minimises Σₖ xₖᵀQxₖ + uₖᵀRuₖ + 2xₖᵀNuₖ for xₖ₊₁ = A xₖ + B uₖ (MATLAB's
@@ -76,10 +88,16 @@ pub fn lqr(sys: &StateSpace, cost: &QuadraticCost) -> Result<Lqr> {
 /// ```
 pub fn dlqr(sys: &StateSpace, cost: &QuadraticCost) -> Result<Lqr> {
     if sys.is_continuous() {
-        return Err(Error::WrongDomain { function: "dlqr", expected: "discrete" });
+        return Err(Error::WrongDomain {
+            function: "dlqr",
+            expected: "discrete",
+        });
     }
     cost.check_fits(sys.n_states(), sys.n_inputs())?;
-    Ok(Dare::new(sys.a(), sys.b(), cost.q(), cost.r()).cross(cost.n()).solve()?.into())
+    Ok(Dare::new(sys.a(), sys.b(), cost.q(), cost.r())
+        .cross(cost.n())
+        .solve()?
+        .into())
 }
 
 /// A digital (sample-and-hold) controller for a continuous plant, optimal for the continuous cost.
@@ -135,7 +153,10 @@ pub struct DigitalLqr {
 /// ```
 pub fn lqrd(sys: &StateSpace, cost: &QuadraticCost, ts: f64) -> Result<DigitalLqr> {
     if !sys.is_continuous() {
-        return Err(Error::WrongDomain { function: "lqrd", expected: "continuous" });
+        return Err(Error::WrongDomain {
+            function: "lqrd",
+            expected: "continuous",
+        });
     }
     let d = discretize_cost(sys, cost, ts)?;
     let sol = Dare::new(d.ad.as_ref(), d.bd.as_ref(), d.qd.as_ref(), d.rd.as_ref())

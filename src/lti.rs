@@ -245,7 +245,10 @@ impl StateSpace {
                 Mat::from_fn(n, n, |i, j| if i == j { 1.0 } else { 0.0 } - self.a[(i, j)])
             }
         };
-        let lu = linalg::lu_checked("dcgain: the pole at s = 0 (z = 1) makes (sI − A)", m_shift.as_ref())?;
+        let lu = linalg::lu_checked(
+            "dcgain: the pole at s = 0 (z = 1) makes (sI − A)",
+            m_shift.as_ref(),
+        )?;
         let x = lu.solve(self.b());
         let mut g = self.d.clone();
         linalg::mul_add(&mut g, self.c(), x.as_ref(), 1.0);
@@ -273,7 +276,11 @@ impl StateSpace {
     /// assert_eq!(cl.n_inputs(), 1);
     /// assert!(cl.is_stable().unwrap()); // s² + 2s + 1
     /// ```
-    pub fn with_state_feedback(&self, k: MatRef<'_, f64>, control_inputs: Range<usize>) -> Result<Self> {
+    pub fn with_state_feedback(
+        &self,
+        k: MatRef<'_, f64>,
+        control_inputs: Range<usize>,
+    ) -> Result<Self> {
         let (n, m) = (self.n_states(), self.n_inputs());
         if control_inputs.end > m || control_inputs.start > control_inputs.end {
             return Err(Error::IndexOutOfRange {
@@ -292,7 +299,13 @@ impl StateSpace {
         let exo: Vec<usize> = (0..m).filter(|j| !control_inputs.contains(j)).collect();
         let b = Mat::from_fn(n, exo.len(), |i, j| self.b[(i, exo[j])]);
         let d = Mat::from_fn(self.n_outputs(), exo.len(), |i, j| self.d[(i, exo[j])]);
-        Ok(Self { a, b, c, d, domain: self.domain })
+        Ok(Self {
+            a,
+            b,
+            c,
+            d,
+            domain: self.domain,
+        })
     }
 
     /// The subsystem from the listed inputs (in the given order; repetition allowed).
@@ -302,8 +315,14 @@ impl StateSpace {
     pub fn select_inputs(&self, inputs: &[usize]) -> Result<Self> {
         check_indices("inputs", inputs, self.n_inputs())?;
         let b = Mat::from_fn(self.n_states(), inputs.len(), |i, j| self.b[(i, inputs[j])]);
-        let d = Mat::from_fn(self.n_outputs(), inputs.len(), |i, j| self.d[(i, inputs[j])]);
-        Ok(Self { b, d, ..self.clone() })
+        let d = Mat::from_fn(self.n_outputs(), inputs.len(), |i, j| {
+            self.d[(i, inputs[j])]
+        });
+        Ok(Self {
+            b,
+            d,
+            ..self.clone()
+        })
     }
 
     /// The subsystem to the listed outputs (in the given order; repetition allowed).
@@ -312,9 +331,17 @@ impl StateSpace {
     /// [`Error::IndexOutOfRange`] for an index ≥ the number of outputs.
     pub fn select_outputs(&self, outputs: &[usize]) -> Result<Self> {
         check_indices("outputs", outputs, self.n_outputs())?;
-        let c = Mat::from_fn(outputs.len(), self.n_states(), |i, j| self.c[(outputs[i], j)]);
-        let d = Mat::from_fn(outputs.len(), self.n_inputs(), |i, j| self.d[(outputs[i], j)]);
-        Ok(Self { c, d, ..self.clone() })
+        let c = Mat::from_fn(outputs.len(), self.n_states(), |i, j| {
+            self.c[(outputs[i], j)]
+        });
+        let d = Mat::from_fn(outputs.len(), self.n_inputs(), |i, j| {
+            self.d[(outputs[i], j)]
+        });
+        Ok(Self {
+            c,
+            d,
+            ..self.clone()
+        })
     }
 
     /// The same system with extra outputs y_extra = C_extra x + D_extra u appended below.
@@ -325,19 +352,45 @@ impl StateSpace {
     pub fn with_outputs(&self, c_extra: MatRef<'_, f64>, d_extra: MatRef<'_, f64>) -> Result<Self> {
         let q = c_extra.nrows();
         check_shape("c_extra", c_extra, q, self.n_states(), "rows × states")?;
-        check_shape("d_extra", d_extra, q, self.n_inputs(), "rows of c_extra × inputs")?;
+        check_shape(
+            "d_extra",
+            d_extra,
+            q,
+            self.n_inputs(),
+            "rows of c_extra × inputs",
+        )?;
         check_finite("c_extra", c_extra)?;
         check_finite("d_extra", d_extra)?;
         let p = self.n_outputs();
-        let c = Mat::from_fn(p + q, self.n_states(), |i, j| if i < p { self.c[(i, j)] } else { c_extra[(i - p, j)] });
-        let d = Mat::from_fn(p + q, self.n_inputs(), |i, j| if i < p { self.d[(i, j)] } else { d_extra[(i - p, j)] });
-        Ok(Self { c, d, ..self.clone() })
+        let c = Mat::from_fn(p + q, self.n_states(), |i, j| {
+            if i < p {
+                self.c[(i, j)]
+            } else {
+                c_extra[(i - p, j)]
+            }
+        });
+        let d = Mat::from_fn(p + q, self.n_inputs(), |i, j| {
+            if i < p {
+                self.d[(i, j)]
+            } else {
+                d_extra[(i - p, j)]
+            }
+        });
+        Ok(Self {
+            c,
+            d,
+            ..self.clone()
+        })
     }
 }
 
 fn check_indices(argument: &'static str, idx: &[usize], len: usize) -> Result<()> {
     match idx.iter().find(|&&i| i >= len) {
-        Some(&index) => Err(Error::IndexOutOfRange { argument, index, len }),
+        Some(&index) => Err(Error::IndexOutOfRange {
+            argument,
+            index,
+            len,
+        }),
         None => Ok(()),
     }
 }
@@ -356,14 +409,19 @@ pub(crate) fn check_sample_time(ts: f64) -> Result<()> {
 }
 
 /// Solves (sI − A) X = B in complex arithmetic, refusing s at (or numerically at) a pole.
-fn solve_complex(m: MatRef<'_, Complex64>, b: MatRef<'_, Complex64>, s: Complex64) -> Result<Mat<Complex64>> {
+fn solve_complex(
+    m: MatRef<'_, Complex64>,
+    b: MatRef<'_, Complex64>,
+    s: Complex64,
+) -> Result<Mat<Complex64>> {
     let n = m.nrows();
     if n == 0 {
         return Ok(Mat::zeros(0, b.ncols()));
     }
     let lu = m.partial_piv_lu();
     let x = lu.solve(b);
-    let finite = (0..x.nrows()).all(|i| (0..x.ncols()).all(|j| x[(i, j)].re.is_finite() && x[(i, j)].im.is_finite()));
+    let finite = (0..x.nrows())
+        .all(|i| (0..x.ncols()).all(|j| x[(i, j)].re.is_finite() && x[(i, j)].im.is_finite()));
     let u = lu.U();
     let mut umin = f64::INFINITY;
     let mut umax = 0.0f64;

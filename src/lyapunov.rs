@@ -8,7 +8,9 @@
 
 use crate::error::{Error, Result};
 use crate::linalg::schur::{quasi_triangular_eigenvalues, real_schur, RealSchur};
-use crate::linalg::sylvester::{flipped_transpose, quasi_triangular_stein, quasi_triangular_sylvester, reverse_columns};
+use crate::linalg::sylvester::{
+    flipped_transpose, quasi_triangular_stein, quasi_triangular_sylvester, reverse_columns,
+};
 use crate::linalg::{self, check_shape, check_square_finite, mul3, symmetric_part};
 use faer::{Mat, MatRef};
 use num_complex::Complex64;
@@ -95,8 +97,15 @@ pub fn sylvester(a: MatRef<'_, f64>, b: MatRef<'_, f64>, c: MatRef<'_, f64>) -> 
     check_rhs("c", c, m, n)?;
     let sa = real_schur(a)?;
     let sb = real_schur(b)?;
-    let tol = 10.0 * (m.max(n).max(1) as f64) * f64::EPSILON * (linalg::norm1(a) + linalg::norm1(b));
-    check_pairs("sylvester", &sa.eigenvalues(), &sb.eigenvalues(), tol, |l, mu| (l + mu).norm())?;
+    let tol =
+        10.0 * (m.max(n).max(1) as f64) * f64::EPSILON * (linalg::norm1(a) + linalg::norm1(b));
+    check_pairs(
+        "sylvester",
+        &sa.eigenvalues(),
+        &sb.eigenvalues(),
+        tol,
+        |l, mu| (l + mu).norm(),
+    )?;
     let rhs = mul3(sa.z.transpose(), c, sb.z.as_ref());
     let y = quasi_triangular_sylvester(sa.t.as_ref(), sb.t.as_ref(), rhs.as_ref());
     Ok(mul3(sa.z.as_ref(), y.as_ref(), sb.z.transpose()))
@@ -113,7 +122,11 @@ fn is_symmetric(q: MatRef<'_, f64>) -> bool {
 }
 
 /// Solves A X + X Aᵀ + Q = 0 given A's Schur form (shared with the Riccati refinement).
-pub(crate) fn lyap_with_schur(schur: &RealSchur, q: MatRef<'_, f64>, a_norm: f64) -> Result<Mat<f64>> {
+pub(crate) fn lyap_with_schur(
+    schur: &RealSchur,
+    q: MatRef<'_, f64>,
+    a_norm: f64,
+) -> Result<Mat<f64>> {
     let n = schur.t.nrows();
     let ev = quasi_triangular_eigenvalues(schur.t.as_ref());
     let tol = 10.0 * (n.max(1) as f64) * f64::EPSILON * a_norm;
@@ -121,13 +134,23 @@ pub(crate) fn lyap_with_schur(schur: &RealSchur, q: MatRef<'_, f64>, a_norm: f64
     let c = mul3(schur.z.transpose(), q, schur.z.as_ref());
     let rhs = reverse_columns(Mat::from_fn(n, n, |i, j| -c[(i, j)]).as_ref());
     let r = flipped_transpose(schur.t.as_ref());
-    let y = reverse_columns(quasi_triangular_sylvester(schur.t.as_ref(), r.as_ref(), rhs.as_ref()).as_ref());
+    let y = reverse_columns(
+        quasi_triangular_sylvester(schur.t.as_ref(), r.as_ref(), rhs.as_ref()).as_ref(),
+    );
     let x = mul3(schur.z.as_ref(), y.as_ref(), schur.z.transpose());
-    Ok(if is_symmetric(q) { symmetric_part(x.as_ref()) } else { x })
+    Ok(if is_symmetric(q) {
+        symmetric_part(x.as_ref())
+    } else {
+        x
+    })
 }
 
 /// Solves A X Aᵀ − X + Q = 0 given A's Schur form.
-pub(crate) fn dlyap_with_schur(schur: &RealSchur, q: MatRef<'_, f64>, a_norm: f64) -> Result<Mat<f64>> {
+pub(crate) fn dlyap_with_schur(
+    schur: &RealSchur,
+    q: MatRef<'_, f64>,
+    a_norm: f64,
+) -> Result<Mat<f64>> {
     let n = schur.t.nrows();
     let ev = quasi_triangular_eigenvalues(schur.t.as_ref());
     let tol = 10.0 * (n.max(1) as f64) * f64::EPSILON * a_norm.max(1.0).powi(2);
@@ -135,9 +158,15 @@ pub(crate) fn dlyap_with_schur(schur: &RealSchur, q: MatRef<'_, f64>, a_norm: f6
     let c = mul3(schur.z.transpose(), q, schur.z.as_ref());
     let rhs = reverse_columns(Mat::from_fn(n, n, |i, j| -c[(i, j)]).as_ref());
     let r = flipped_transpose(schur.t.as_ref());
-    let y = reverse_columns(quasi_triangular_stein(schur.t.as_ref(), r.as_ref(), rhs.as_ref()).as_ref());
+    let y = reverse_columns(
+        quasi_triangular_stein(schur.t.as_ref(), r.as_ref(), rhs.as_ref()).as_ref(),
+    );
     let x = mul3(schur.z.as_ref(), y.as_ref(), schur.z.transpose());
-    Ok(if is_symmetric(q) { symmetric_part(x.as_ref()) } else { x })
+    Ok(if is_symmetric(q) {
+        symmetric_part(x.as_ref())
+    } else {
+        x
+    })
 }
 
 /// Refuses a (nearly) singular equation: some pair of eigenvalues with `gap(λ, μ) ≤ tol`.

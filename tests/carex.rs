@@ -62,7 +62,10 @@ fn examples() -> Vec<Example> {
         b: mat(&[&[e], &[0.0]]),
         q: mat(&[&[1.0, 1.0], &[1.0, 1.0]]),
         r: eye(1),
-        exact: Some(mat(&[&[(1.0 + temp) / e / e, x12], &[x12, (1.0 - e * x12) * (1.0 + e * x12) / 4.0]])),
+        exact: Some(mat(&[
+            &[(1.0 + temp) / e / e, x12],
+            &[x12, (1.0 - e * x12) * (1.0 + e * x12) / 4.0],
+        ])),
     });
     // 2.2 Arnold/Laub 1984, Ex. 3, ε = 1e-8: R nearly singular.
     let e: f64 = 1e-8;
@@ -103,7 +106,11 @@ fn examples() -> Vec<Example> {
     let vv = Mat::from_fn(3, 3, |i, j| if i == j { 1.0 } else { 0.0 } - 2.0 / 3.0);
     let d = |x: [f64; 3]| Mat::from_fn(3, 3, |i, j| if i == j { x[i] } else { 0.0 });
     let e2 = e * e;
-    let xd = [e2 + (e2 * e2 + 1.0).sqrt(), 2.0 * e2 + (4.0 * e2 * e2 + e).sqrt(), 3.0 * e2 + e * (9.0 * e2 + 1.0).sqrt()];
+    let xd = [
+        e2 + (e2 * e2 + 1.0).sqrt(),
+        2.0 * e2 + (4.0 * e2 * e2 + e).sqrt(),
+        3.0 * e2 + e * (9.0 * e2 + 1.0).sqrt(),
+    ];
     v.push(Example {
         name: "2.6",
         a: &vv * d([e, 2.0 * e, 3.0 * e]) * &vv,
@@ -123,7 +130,10 @@ fn examples() -> Vec<Example> {
             &[0.0, 0.0, 0.0, -1.0 / e],
         ]),
         b: mat(&[&[0.0], &[0.0], &[0.0], &[1.0 / e]]),
-        q: ctwc(&mat(&[&[1.0, 0.0, 0.0, 0.0], &[0.0, 0.0, 1.0, 0.0]]), &eye(2)),
+        q: ctwc(
+            &mat(&[&[1.0, 0.0, 0.0, 0.0], &[0.0, 0.0, 1.0, 0.0]]),
+            &eye(2),
+        ),
         r: eye(1),
         exact: None,
     });
@@ -131,7 +141,12 @@ fn examples() -> Vec<Example> {
     let e: f64 = 1e-6;
     v.push(Example {
         name: "2.8",
-        a: mat(&[&[-e, 1.0, 0.0, 0.0], &[-1.0, -e, 0.0, 0.0], &[0.0, 0.0, e, 1.0], &[0.0, 0.0, -1.0, e]]),
+        a: mat(&[
+            &[-e, 1.0, 0.0, 0.0],
+            &[-1.0, -e, 0.0, 0.0],
+            &[0.0, 0.0, e, 1.0],
+            &[0.0, 0.0, -1.0, e],
+        ]),
         b: mat(&[&[1.0], &[1.0], &[1.0], &[1.0]]),
         q: ctwc(&mat(&[&[1.0, 1.0, 1.0, 1.0]]), &eye(1)),
         r: eye(1),
@@ -146,7 +161,7 @@ fn examples() -> Vec<Example> {
     for i in 1..=n {
         if i % 2 == 1 {
             a[(i - 1, i - 1)] = -1.0;
-            b[(i - 1, (i + 1) / 2 - 1)] = 1.0;
+            b[(i - 1, i.div_ceil(2) - 1)] = 1.0;
         } else {
             a[(i - 1, i - 2)] = 1.0;
             a[(i - 1, i)] = -1.0;
@@ -154,7 +169,14 @@ fn examples() -> Vec<Example> {
         }
     }
     let w = Mat::from_fn(l - 1, l - 1, |i, j| if i == j { 10.0 } else { 0.0 });
-    v.push(Example { name: "3.1", q: ctwc(&c, &w), a, b, r: eye(l), exact: None });
+    v.push(Example {
+        name: "3.1",
+        q: ctwc(&c, &w),
+        a,
+        b,
+        r: eye(l),
+        exact: None,
+    });
     // 3.2 Laub 1979, Ex. 5: circulant matrices (n = 64), exact circulant X.
     let n = 64;
     let a = Mat::from_fn(n, n, |i, j| {
@@ -175,16 +197,35 @@ fn examples() -> Vec<Example> {
         })
         .collect();
     let first: Vec<f64> = (0..n)
-        .map(|j| (0..n).map(|i| lam[i] * (theta * i as f64 * j as f64).cos()).sum::<f64>() / n as f64)
+        .map(|j| {
+            (0..n)
+                .map(|i| lam[i] * (theta * i as f64 * j as f64).cos())
+                .sum::<f64>()
+                / n as f64
+        })
         .collect();
     let x = Mat::from_fn(n, n, |i, j| first[(i + n - j) % n]);
-    v.push(Example { name: "3.2", a, b: eye(n), q: eye(n), r: eye(n), exact: Some(x) });
+    v.push(Example {
+        name: "3.2",
+        a,
+        b: eye(n),
+        q: eye(n),
+        r: eye(n),
+        exact: Some(x),
+    });
     // 4.1 Laub 1979, Ex. 6 (n = 21, q = r = 1): ill-conditioned Riccati equation.
     let n = 21;
     let a = Mat::from_fn(n, n, |i, j| if j == i + 1 { 1.0 } else { 0.0 });
     let b = Mat::from_fn(n, 1, |i, _| if i == n - 1 { 1.0 } else { 0.0 });
     let c = Mat::from_fn(1, n, |_, j| if j == 0 { 1.0 } else { 0.0 });
-    v.push(Example { name: "4.1", q: ctwc(&c, &eye(1)), a, b, r: eye(1), exact: None });
+    v.push(Example {
+        name: "4.1",
+        q: ctwc(&c, &eye(1)),
+        a,
+        b,
+        r: eye(1),
+        exact: None,
+    });
     // 4.3 Hench et al. 1995: l = 30 coupled springs, dashpots and masses (n = 60), μ = δ = 4, κ = 1.
     let l = 30;
     let n = 2 * l;
@@ -207,7 +248,14 @@ fn examples() -> Vec<Example> {
     let mut b = Mat::zeros(n, 2);
     b[(l, 0)] = 1.0 / mu;
     b[(n - 1, 1)] = -1.0 / mu;
-    v.push(Example { name: "4.3", a, b, q: eye(n), r: eye(2), exact: None });
+    v.push(Example {
+        name: "4.3",
+        a,
+        b,
+        q: eye(n),
+        r: eye(2),
+        exact: None,
+    });
     v
 }
 
@@ -222,8 +270,17 @@ fn every_solvable_carex_example_is_solved_to_working_accuracy() {
         // crate 9.4e-10 (its own estimate: 1.0e-9); the extended pencil that would avoid R⁻¹ is
         // not implemented yet.
         let residual_bound = if ex.name == "2.2" { 2e-9 } else { 1e-13 };
-        assert!(sol.residual <= residual_bound, "CAREX {}: residual {:e}", ex.name, sol.residual);
-        assert!(sol.poles.iter().all(|p| p.re < 0.0), "CAREX {}: unstable closed loop", ex.name);
+        assert!(
+            sol.residual <= residual_bound,
+            "CAREX {}: residual {:e}",
+            ex.name,
+            sol.residual
+        );
+        assert!(
+            sol.poles.iter().all(|p| p.re < 0.0),
+            "CAREX {}: unstable closed loop",
+            ex.name
+        );
         let asym = (&sol.x - sol.x.transpose()).norm_max();
         assert_eq!(asym, 0.0, "CAREX {}: X not symmetric", ex.name);
         if let Some(exact) = &ex.exact {
@@ -234,7 +291,11 @@ fn every_solvable_carex_example_is_solved_to_working_accuracy() {
                 "2.1" | "2.3" => 1e-9,
                 _ => 1e-12,
             };
-            assert!(err <= bound, "CAREX {}: forward error {err:e} > {bound:e}", ex.name);
+            assert!(
+                err <= bound,
+                "CAREX {}: forward error {err:e} > {bound:e}",
+                ex.name
+            );
         }
     }
 }
@@ -247,7 +308,16 @@ fn carex_2_5_with_eigenvalues_on_the_imaginary_axis_is_refused() {
     let a = mat(&[&[3.0, 1.0], &[4.0, 2.0]]);
     let b = mat(&[&[1.0], &[1.0]]);
     let err = care(a.as_ref(), b.as_ref(), q.as_ref(), eye(1).as_ref()).unwrap_err();
-    assert!(matches!(err, Error::EigenvalueOnBoundary { equation: "care", .. }), "{err}");
+    assert!(
+        matches!(
+            err,
+            Error::EigenvalueOnBoundary {
+                equation: "care",
+                ..
+            }
+        ),
+        "{err}"
+    );
 }
 
 #[test]
@@ -256,7 +326,10 @@ fn carex_2_5_off_the_axis_has_the_exact_solution() {
     let e: f64 = 0.5;
     let a = mat(&[&[3.0 - e, 1.0], &[4.0, 2.0 - e]]);
     let b = mat(&[&[1.0], &[1.0]]);
-    let q = mat(&[&[4.0 * e - 11.0, 2.0 * e - 5.0], &[2.0 * e - 5.0, 2.0 * e - 2.0]]);
+    let q = mat(&[
+        &[4.0 * e - 11.0, 2.0 * e - 5.0],
+        &[2.0 * e - 5.0, 2.0 * e - 2.0],
+    ]);
     let sol = care(a.as_ref(), b.as_ref(), q.as_ref(), eye(1).as_ref()).unwrap();
     assert!(rel_err(&sol.x, &mat(&[&[2.0, 1.0], &[1.0, 1.0]])) < 1e-13);
 }
@@ -264,6 +337,18 @@ fn carex_2_5_off_the_axis_has_the_exact_solution() {
 #[test]
 fn unstabilisable_pair_is_refused_with_a_reason() {
     // ẋ = x (uncontrollable, unstable), Q = 1.
-    let err = care(mat(&[&[1.0]]).as_ref(), mat(&[&[0.0]]).as_ref(), mat(&[&[1.0]]).as_ref(), mat(&[&[1.0]]).as_ref()).unwrap_err();
-    assert!(matches!(err, Error::NoStabilizingSolution { .. } | Error::EigenvalueOnBoundary { .. }), "{err}");
+    let err = care(
+        mat(&[&[1.0]]).as_ref(),
+        mat(&[&[0.0]]).as_ref(),
+        mat(&[&[1.0]]).as_ref(),
+        mat(&[&[1.0]]).as_ref(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            Error::NoStabilizingSolution { .. } | Error::EigenvalueOnBoundary { .. }
+        ),
+        "{err}"
+    );
 }

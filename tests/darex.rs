@@ -80,13 +80,24 @@ fn examples() -> Vec<Example> {
     let mut b = Mat::zeros(6, 2);
     b[(2, 0)] = 1.0;
     b[(5, 1)] = 1.0;
-    let c = mat(&[&[1.0, 1.0, 0.0, 0.0, 0.0, 0.0], &[0.0, 0.0, 0.0, 1.0, -1.0, 0.0]]);
+    let c = mat(&[
+        &[1.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+        &[0.0, 0.0, 0.0, 1.0, -1.0, 0.0],
+    ]);
     let mut s = Mat::zeros(6, 2);
     s[(0, 0)] = 1.0;
     s[(1, 0)] = 1.0;
     s[(3, 0)] = 1.0;
     s[(4, 0)] = -1.0;
-    v.push(Example { name: "1.9", a, b, q: c.transpose() * &c, r: diag(&[3.0, 1.0]), s: Some(s), exact: None });
+    v.push(Example {
+        name: "1.9",
+        a,
+        b,
+        q: c.transpose() * &c,
+        r: diag(&[3.0, 1.0]),
+        s: Some(s),
+        exact: None,
+    });
     // 1.12 Sima 1996, Ex. 2.6: paper machine model with disturbances (n = 13).
     let mut a = Mat::zeros(13, 13);
     for i in 0..10 {
@@ -117,7 +128,15 @@ fn examples() -> Vec<Example> {
     c[(2, 11)] = 1.0;
     c[(3, 12)] = 1.0;
     let w = diag(&[0.5, 5.0, 0.5, 5.0]);
-    v.push(Example { name: "1.12", q: c.transpose() * &w * &c, a, b, r: diag(&[400.0, 700.0]), s: None, exact: None });
+    v.push(Example {
+        name: "1.12",
+        q: c.transpose() * &w * &c,
+        a,
+        b,
+        r: diag(&[400.0, 700.0]),
+        s: None,
+        exact: None,
+    });
     // 2.1 Laub 1979, Ex. 2 with r = 1e6: uncontrollable-unobservable data.
     let eps: f64 = 1e6;
     let w = mat(&[&[9.0, 6.0], &[6.0, 4.0]]);
@@ -160,7 +179,13 @@ fn examples() -> Vec<Example> {
         q: &vv * diag(&[eps, eps, eps]) * &vv,
         r: diag(&[eps, eps, eps]),
         s: None,
-        exact: Some(&vv * diag(&[eps, eps * (1.0 + 5f64.sqrt()) / 2.0, eps * (9.0 + 85f64.sqrt()) / 2.0]) * &vv),
+        exact: Some(
+            &vv * diag(&[
+                eps,
+                eps * (1.0 + 5f64.sqrt()) / 2.0,
+                eps * (9.0 + 85f64.sqrt()) / 2.0,
+            ]) * &vv,
+        ),
     });
     // 2.5 Pappas et al. 1980 (ε = 1e8, r = 0.25): process control of a paper machine.
     let (e5, r5): (f64, f64) = (1e8, 0.25);
@@ -178,7 +203,15 @@ fn examples() -> Vec<Example> {
     let t5 = r5 * (alpha + 1.0) * (alpha - 1.0) + b2;
     let mut x = eye(4);
     x[(0, 0)] = (t5 + (t5 * t5 + 4.0 * b2 * r5).sqrt()) / 2.0 / b2;
-    v.push(Example { name: "2.5", a, b, q: c.transpose() * &c, r: mat(&[&[r5]]), s: None, exact: Some(x) });
+    v.push(Example {
+        name: "2.5",
+        a,
+        b,
+        q: c.transpose() * &c,
+        r: mat(&[&[r5]]),
+        s: None,
+        exact: Some(x),
+    });
     // 4.1 (n = 100, r = 1): X = diag(1, …, n).
     let n = 100;
     v.push(Example {
@@ -188,7 +221,13 @@ fn examples() -> Vec<Example> {
         q: eye(n),
         r: eye(1),
         s: None,
-        exact: Some(Mat::from_fn(n, n, |i, j| if i == j { (i + 1) as f64 } else { 0.0 })),
+        exact: Some(Mat::from_fn(n, n, |i, j| {
+            if i == j {
+                (i + 1) as f64
+            } else {
+                0.0
+            }
+        })),
     });
     v
 }
@@ -200,9 +239,20 @@ fn every_solvable_darex_example_is_solved_to_working_accuracy() {
         if let Some(s) = &ex.s {
             problem = problem.cross(s.as_ref());
         }
-        let sol = problem.solve().unwrap_or_else(|e| panic!("DAREX {}: {e}", ex.name));
-        assert!(sol.residual <= 1e-13, "DAREX {}: residual {:e}", ex.name, sol.residual);
-        assert!(sol.poles.iter().all(|p| p.norm() < 1.0), "DAREX {}: unstable closed loop", ex.name);
+        let sol = problem
+            .solve()
+            .unwrap_or_else(|e| panic!("DAREX {}: {e}", ex.name));
+        assert!(
+            sol.residual <= 1e-13,
+            "DAREX {}: residual {:e}",
+            ex.name,
+            sol.residual
+        );
+        assert!(
+            sol.poles.iter().all(|p| p.norm() < 1.0),
+            "DAREX {}: unstable closed loop",
+            ex.name
+        );
         if let Some(exact) = &ex.exact {
             let err = rel_err(&sol.x, exact);
             // 2.5 (ε = 1e8) is ill conditioned by construction: X₁₁ ≈ 1e8 is determined by
@@ -214,7 +264,11 @@ fn every_solvable_darex_example_is_solved_to_working_accuracy() {
                 "2.1" => 1e-11,
                 _ => 1e-12,
             };
-            assert!(err <= bound, "DAREX {}: forward error {err:e} > {bound:e}", ex.name);
+            assert!(
+                err <= bound,
+                "DAREX {}: forward error {err:e} > {bound:e}",
+                ex.name
+            );
         }
     }
 }
@@ -222,11 +276,21 @@ fn every_solvable_darex_example_is_solved_to_working_accuracy() {
 #[test]
 fn unit_circle_eigenvalue_is_refused() {
     // x⁺ = x (integrator), B = 0: not stabilisable, symplectic eigenvalue 1 on the circle.
-    let err = Dare::new(mat(&[&[1.0]]).as_ref(), mat(&[&[0.0]]).as_ref(), mat(&[&[1.0]]).as_ref(), mat(&[&[1.0]]).as_ref())
-        .solve()
-        .unwrap_err();
+    let err = Dare::new(
+        mat(&[&[1.0]]).as_ref(),
+        mat(&[&[0.0]]).as_ref(),
+        mat(&[&[1.0]]).as_ref(),
+        mat(&[&[1.0]]).as_ref(),
+    )
+    .solve()
+    .unwrap_err();
     assert!(
-        matches!(err, Error::EigenvalueOnBoundary { .. } | Error::NoStabilizingSolution { .. } | Error::Singular { .. }),
+        matches!(
+            err,
+            Error::EigenvalueOnBoundary { .. }
+                | Error::NoStabilizingSolution { .. }
+                | Error::Singular { .. }
+        ),
         "{err}"
     );
 }
@@ -236,6 +300,14 @@ fn unstabilisable_unstable_mode_is_refused() {
     // x⁺ = 2x, no input authority on it.
     let a = mat(&[&[2.0, 0.0], &[0.0, 0.5]]);
     let b = mat(&[&[0.0], &[1.0]]);
-    let err = Dare::new(a.as_ref(), b.as_ref(), eye(2).as_ref(), eye(1).as_ref()).solve().unwrap_err();
-    assert!(matches!(err, Error::NoStabilizingSolution { .. } | Error::EigenvalueOnBoundary { .. }), "{err}");
+    let err = Dare::new(a.as_ref(), b.as_ref(), eye(2).as_ref(), eye(1).as_ref())
+        .solve()
+        .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            Error::NoStabilizingSolution { .. } | Error::EigenvalueOnBoundary { .. }
+        ),
+        "{err}"
+    );
 }

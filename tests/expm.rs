@@ -19,7 +19,10 @@ fn stiff_lower_triangular_matrix_of_scipy_issue_19584() {
             for j in 0..2 {
                 let (got, want) = (e[(i, j)], exact[(i, j)]);
                 assert!(got.is_finite(), "t = {t}: entry ({i},{j}) not finite");
-                assert!((got - want).abs() <= 1e-13 * want.abs() + 1e-300, "t = {t}: ({i},{j}) {got:e} vs {want:e}");
+                assert!(
+                    (got - want).abs() <= 1e-13 * want.abs() + 1e-300,
+                    "t = {t}: ({i},{j}) {got:e} vs {want:e}"
+                );
             }
         }
     }
@@ -75,9 +78,18 @@ fn matrix_with_norm_1e4() {
 
 #[test]
 fn bad_input_is_an_error() {
-    assert!(matches!(expm(Mat::<f64>::zeros(2, 3).as_ref()), Err(Error::Shape { .. })));
-    assert!(matches!(expm(mat(&[&[f64::NAN]]).as_ref()), Err(Error::NonFinite { .. })));
-    assert!(matches!(expm(mat(&[&[1.0, f64::INFINITY], &[0.0, 1.0]]).as_ref()), Err(Error::NonFinite { .. })));
+    assert!(matches!(
+        expm(Mat::<f64>::zeros(2, 3).as_ref()),
+        Err(Error::Shape { .. })
+    ));
+    assert!(matches!(
+        expm(mat(&[&[f64::NAN]]).as_ref()),
+        Err(Error::NonFinite { .. })
+    ));
+    assert!(matches!(
+        expm(mat(&[&[1.0, f64::INFINITY], &[0.0, 1.0]]).as_ref()),
+        Err(Error::NonFinite { .. })
+    ));
     // e^{1000} overflows: an error, not ∞.
     assert!(expm(mat(&[&[1000.0]]).as_ref()).is_err());
     assert_eq!(expm(Mat::<f64>::zeros(0, 0).as_ref()).unwrap().nrows(), 0);

@@ -14,14 +14,24 @@ use lqcontrol::{discretize_cost, expm, lqr, lqrd, Error, QuadraticCost, StateSpa
 /// directly (no doubling, no recursion: independent of the crate's algorithm).
 fn quadrature(sys: &StateSpace, cost: &QuadraticCost, ts: f64) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
     let (n, m) = (sys.n_states(), sys.n_inputs());
-    let f = Mat::from_fn(n + m, n + m, |i, j| if i < n && j < n { sys.a()[(i, j)] } else if i < n { sys.b()[(i, j - n)] } else { 0.0 });
+    let f = Mat::from_fn(n + m, n + m, |i, j| {
+        if i < n && j < n {
+            sys.a()[(i, j)]
+        } else if i < n {
+            sys.b()[(i, j - n)]
+        } else {
+            0.0
+        }
+    });
     let w = Mat::from_fn(n + m, n + m, |i, j| match (i < n, j < n) {
         (true, true) => cost.q()[(i, j)],
         (true, false) => cost.n()[(i, j - n)],
         (false, true) => cost.n()[(j, i - n)],
         (false, false) => cost.r()[(i - n, j - n)],
     });
-    let fnorm = (0..n + m).map(|j| (0..n + m).map(|i| f[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max);
+    let fnorm = (0..n + m)
+        .map(|j| (0..n + m).map(|i| f[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max);
     let panels = ((4.0 * fnorm * ts).ceil() as usize).max(64);
     let h = ts / panels as f64;
     let mut total = Mat::<f64>::zeros(n + m, n + m);
@@ -44,17 +54,25 @@ fn check_against_quadrature(label: &str, sys: &StateSpace, cost: &QuadraticCost,
     // Each block against its own size: their scales differ by orders of magnitude.
     for (name, got, want) in [("Qd", &d.qd, &qd), ("Rd", &d.rd, &rd), ("Nd", &d.nd, &nd)] {
         let err = rel_err(got, want);
-        assert!(err <= 1e-10, "{label}, Ts = {ts}: {name} relative error {err:e}");
+        assert!(
+            err <= 1e-10,
+            "{label}, Ts = {ts}: {name} relative error {err:e}"
+        );
     }
 }
 
 #[test]
 fn stiff_truck_seat_plant_matches_quadrature() {
     // Table 1 with the physical sign of b: a pole near −3.3e4 rad/s.
-    let seat = Seat::table1().with_actuator(Actuator::table1_damping_sign()).unwrap();
+    let seat = Seat::table1()
+        .with_actuator(Actuator::table1_damping_sign())
+        .unwrap();
     let plant = seat.augmented_plant().unwrap().select_inputs(&[0]).unwrap();
     let poles = plant.poles().unwrap();
-    assert!(poles.iter().any(|p| p.re < -3.0e4), "the plant should be stiff");
+    assert!(
+        poles.iter().any(|p| p.re < -3.0e4),
+        "the plant should be stiff"
+    );
     let cost = Weights::paper().cost().unwrap();
     for ts in [1e-4, 1e-3, 1e-2] {
         check_against_quadrature("truck seat", &plant, &cost, ts);
@@ -69,7 +87,13 @@ fn random_stable_and_unstable_plants_match_quadrature() {
         let a = rng.matrix(n, n);
         let a = Mat::from_fn(n, n, |i, j| a[(i, j)] - if i == j { shift } else { 0.0 });
         let b = rng.matrix(n, m);
-        let sys = StateSpace::continuous(a.as_ref(), b.as_ref(), Mat::<f64>::identity(n, n).as_ref(), Mat::<f64>::zeros(n, m).as_ref()).unwrap();
+        let sys = StateSpace::continuous(
+            a.as_ref(),
+            b.as_ref(),
+            Mat::<f64>::identity(n, n).as_ref(),
+            Mat::<f64>::zeros(n, m).as_ref(),
+        )
+        .unwrap();
         let g = rng.matrix(n, n);
         let q = &g * g.transpose();
         let cost = QuadraticCost::new(q.as_ref(), Mat::<f64>::identity(m, m).as_ref())
@@ -87,13 +111,21 @@ fn integrator_matches_the_textbook_closed_form() {
     // ẋ = u, J = ∫ q x² + r u²: Qd = qT, Nd = qT²/2, Rd = rT + qT³/3,
     // X = √(qr + q²T²/12), K = (TX + qT²/2)/(rT + qT³/3 + T²X).
     let (q, r) = (3.0f64, 0.5f64);
-    let sys = StateSpace::continuous(mat(&[&[0.0]]).as_ref(), mat(&[&[1.0]]).as_ref(), mat(&[&[1.0]]).as_ref(), mat(&[&[0.0]]).as_ref()).unwrap();
+    let sys = StateSpace::continuous(
+        mat(&[&[0.0]]).as_ref(),
+        mat(&[&[1.0]]).as_ref(),
+        mat(&[&[1.0]]).as_ref(),
+        mat(&[&[0.0]]).as_ref(),
+    )
+    .unwrap();
     let cost = QuadraticCost::new(mat(&[&[q]]).as_ref(), mat(&[&[r]]).as_ref()).unwrap();
     for t in [0.01f64, 0.2, 1.5] {
         let d = lqrd(&sys, &cost, t).unwrap();
         assert!((d.qd[(0, 0)] - q * t).abs() <= 1e-15 * q * t);
         assert!((d.nd[(0, 0)] - q * t * t / 2.0).abs() <= 1e-15 * q * t * t);
-        assert!((d.rd[(0, 0)] - (r * t + q * t.powi(3) / 3.0)).abs() <= 1e-15 * (r * t + q * t.powi(3)));
+        assert!(
+            (d.rd[(0, 0)] - (r * t + q * t.powi(3) / 3.0)).abs() <= 1e-15 * (r * t + q * t.powi(3))
+        );
         let x = (q * r + q * q * t * t / 12.0).sqrt();
         let k = (t * x + q * t * t / 2.0) / (r * t + q * t.powi(3) / 3.0 + t * t * x);
         assert!((d.x[(0, 0)] - x).abs() <= 1e-13 * x, "T = {t}");
@@ -107,16 +139,31 @@ fn digital_gain_tends_to_the_continuous_gain() {
     // truck seat's fast closed-loop mode (|λ| ≈ 2e4 rad/s) sets the constant, so at 1 µs the gap
     // is still ~2 % (and the asymptotic regime starts below 10 µs); on a non-stiff plant the gap
     // is below 1e-4 at Ts = 1e-5.
-    let seat = Seat::table1().with_actuator(Actuator::fitted_to_published_gains()).unwrap();
+    let seat = Seat::table1()
+        .with_actuator(Actuator::fitted_to_published_gains())
+        .unwrap();
     let plant = seat.augmented_plant().unwrap().select_inputs(&[0]).unwrap();
     let cost = Weights::paper().cost().unwrap();
     let k = lqr(&plant, &cost).unwrap().k;
-    let errors: Vec<f64> = [1e-5, 1e-6, 1e-7].iter().map(|&ts| rel_err(&lqrd(&plant, &cost, ts).unwrap().k, &k)).collect();
+    let errors: Vec<f64> = [1e-5, 1e-6, 1e-7]
+        .iter()
+        .map(|&ts| rel_err(&lqrd(&plant, &cost, ts).unwrap().k, &k))
+        .collect();
     for pair in errors.windows(2) {
-        assert!(pair[1] < pair[0] / 5.0, "not first-order convergence: {errors:?}");
+        assert!(
+            pair[1] < pair[0] / 5.0,
+            "not first-order convergence: {errors:?}"
+        );
     }
-    let di = StateSpace::continuous(mat(&[&[0.0, 1.0], &[0.0, 0.0]]).as_ref(), mat(&[&[0.0], &[1.0]]).as_ref(), mat(&[&[1.0, 0.0]]).as_ref(), mat(&[&[0.0]]).as_ref()).unwrap();
-    let cost = QuadraticCost::new(Mat::<f64>::identity(2, 2).as_ref(), mat(&[&[1.0]]).as_ref()).unwrap();
+    let di = StateSpace::continuous(
+        mat(&[&[0.0, 1.0], &[0.0, 0.0]]).as_ref(),
+        mat(&[&[0.0], &[1.0]]).as_ref(),
+        mat(&[&[1.0, 0.0]]).as_ref(),
+        mat(&[&[0.0]]).as_ref(),
+    )
+    .unwrap();
+    let cost =
+        QuadraticCost::new(Mat::<f64>::identity(2, 2).as_ref(), mat(&[&[1.0]]).as_ref()).unwrap();
     let k = lqr(&di, &cost).unwrap().k;
     let err = rel_err(&lqrd(&di, &cost, 1e-5).unwrap().k, &k);
     assert!(err < 1e-4, "{err:e}");
@@ -125,33 +172,57 @@ fn digital_gain_tends_to_the_continuous_gain() {
 #[test]
 fn agrees_with_python_control_dlqr_on_van_loan_weights() {
     let r = read_reference("reference.txt");
-    let sys = StateSpace::continuous(r["lqrd_a"].as_ref(), r["lqrd_b"].as_ref(), Mat::<f64>::identity(3, 3).as_ref(), Mat::<f64>::zeros(3, 1).as_ref()).unwrap();
-    let cost = QuadraticCost::new(r["lqrd_q"].as_ref(), r["lqrd_r"].as_ref()).unwrap().with_cross(r["lqrd_n"].as_ref()).unwrap();
+    let sys = StateSpace::continuous(
+        r["lqrd_a"].as_ref(),
+        r["lqrd_b"].as_ref(),
+        Mat::<f64>::identity(3, 3).as_ref(),
+        Mat::<f64>::zeros(3, 1).as_ref(),
+    )
+    .unwrap();
+    let cost = QuadraticCost::new(r["lqrd_q"].as_ref(), r["lqrd_r"].as_ref())
+        .unwrap()
+        .with_cross(r["lqrd_n"].as_ref())
+        .unwrap();
     let ts = r["lqrd_ts"][(0, 0)];
     let d = lqrd(&sys, &cost, ts).unwrap();
     assert!(rel_err(&d.qd, &r["lqrd_qd"]) < 1e-12);
     assert!(rel_err(&d.rd, &r["lqrd_rd"]) < 1e-12);
     assert!(rel_err(&d.nd, &r["lqrd_nd"]) < 1e-12);
-    assert!(rel_err(&d.k, &r["lqrd_k"]) < 1e-11, "{:e}", rel_err(&d.k, &r["lqrd_k"]));
+    assert!(
+        rel_err(&d.k, &r["lqrd_k"]) < 1e-11,
+        "{:e}",
+        rel_err(&d.k, &r["lqrd_k"])
+    );
     assert!(rel_err(&d.x, &r["lqrd_x"]) < 1e-11);
     assert!(d.residual < 1e-13);
 }
 
 #[test]
 fn any_sample_time_on_a_stable_plant_gives_a_result_or_an_error_never_nan() {
-    let seat = Seat::table1().with_actuator(Actuator::table1_damping_sign()).unwrap();
+    let seat = Seat::table1()
+        .with_actuator(Actuator::table1_damping_sign())
+        .unwrap();
     let plant = seat.augmented_plant().unwrap().select_inputs(&[0]).unwrap();
     let cost = Weights::paper().cost().unwrap();
     for ts in [1e-7, 1e-3, 0.1, 1.0, 100.0, 1e4] {
         let d = discretize_cost(&plant, &cost, ts).unwrap();
         for m in [&d.qd, &d.rd, &d.nd, &d.ad, &d.bd] {
-            assert!((0..m.nrows()).all(|i| (0..m.ncols()).all(|j| m[(i, j)].is_finite())), "Ts = {ts}");
+            assert!(
+                (0..m.nrows()).all(|i| (0..m.ncols()).all(|j| m[(i, j)].is_finite())),
+                "Ts = {ts}"
+            );
         }
         if let Ok(design) = lqrd(&plant, &cost, ts) {
-            assert!(design.k.norm_max().is_finite() && design.poles.iter().all(|p| p.norm() < 1.0), "Ts = {ts}");
+            assert!(
+                design.k.norm_max().is_finite() && design.poles.iter().all(|p| p.norm() < 1.0),
+                "Ts = {ts}"
+            );
         }
     }
     for ts in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
-        assert!(matches!(lqrd(&plant, &cost, ts), Err(Error::InvalidParameter { name: "ts", .. })));
+        assert!(matches!(
+            lqrd(&plant, &cost, ts),
+            Err(Error::InvalidParameter { name: "ts", .. })
+        ));
     }
 }

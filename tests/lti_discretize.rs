@@ -6,7 +6,13 @@ use faer::Mat;
 use lqcontrol::{c2d, Discretization, Domain, Error, StateSpace};
 
 fn siso(a: f64, b: f64, c: f64, d: f64) -> StateSpace {
-    StateSpace::continuous(mat(&[&[a]]).as_ref(), mat(&[&[b]]).as_ref(), mat(&[&[c]]).as_ref(), mat(&[&[d]]).as_ref()).unwrap()
+    StateSpace::continuous(
+        mat(&[&[a]]).as_ref(),
+        mat(&[&[b]]).as_ref(),
+        mat(&[&[c]]).as_ref(),
+        mat(&[&[d]]).as_ref(),
+    )
+    .unwrap()
 }
 
 #[test]
@@ -17,26 +23,72 @@ fn constructors_validate_shapes_finiteness_and_sample_time() {
     let d = mat(&[&[0.0]]);
     assert!(StateSpace::continuous(a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref()).is_ok());
     let bad_a = Mat::<f64>::zeros(2, 3);
-    assert!(matches!(StateSpace::continuous(bad_a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref()), Err(Error::Shape { argument: "a", .. })));
-    assert!(matches!(StateSpace::continuous(a.as_ref(), Mat::<f64>::zeros(3, 1).as_ref(), c.as_ref(), d.as_ref()), Err(Error::Shape { argument: "b", .. })));
-    assert!(matches!(StateSpace::continuous(a.as_ref(), b.as_ref(), Mat::<f64>::zeros(1, 3).as_ref(), d.as_ref()), Err(Error::Shape { argument: "c", .. })));
-    assert!(matches!(StateSpace::continuous(a.as_ref(), b.as_ref(), c.as_ref(), Mat::<f64>::zeros(2, 1).as_ref()), Err(Error::Shape { argument: "d", .. })));
+    assert!(matches!(
+        StateSpace::continuous(bad_a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref()),
+        Err(Error::Shape { argument: "a", .. })
+    ));
+    assert!(matches!(
+        StateSpace::continuous(
+            a.as_ref(),
+            Mat::<f64>::zeros(3, 1).as_ref(),
+            c.as_ref(),
+            d.as_ref()
+        ),
+        Err(Error::Shape { argument: "b", .. })
+    ));
+    assert!(matches!(
+        StateSpace::continuous(
+            a.as_ref(),
+            b.as_ref(),
+            Mat::<f64>::zeros(1, 3).as_ref(),
+            d.as_ref()
+        ),
+        Err(Error::Shape { argument: "c", .. })
+    ));
+    assert!(matches!(
+        StateSpace::continuous(
+            a.as_ref(),
+            b.as_ref(),
+            c.as_ref(),
+            Mat::<f64>::zeros(2, 1).as_ref()
+        ),
+        Err(Error::Shape { argument: "d", .. })
+    ));
     let nan_b = mat(&[&[0.0], &[f64::NAN]]);
-    assert!(matches!(StateSpace::continuous(a.as_ref(), nan_b.as_ref(), c.as_ref(), d.as_ref()), Err(Error::NonFinite { argument: "b", row: 1, col: 0, .. })));
+    assert!(matches!(
+        StateSpace::continuous(a.as_ref(), nan_b.as_ref(), c.as_ref(), d.as_ref()),
+        Err(Error::NonFinite {
+            argument: "b",
+            row: 1,
+            col: 0,
+            ..
+        })
+    ));
     for ts in [0.0, -1.0, f64::NAN, f64::INFINITY] {
-        assert!(matches!(StateSpace::discrete(a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref(), ts), Err(Error::InvalidParameter { name: "ts", .. })));
+        assert!(matches!(
+            StateSpace::discrete(a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref(), ts),
+            Err(Error::InvalidParameter { name: "ts", .. })
+        ));
     }
     let sysd = StateSpace::discrete(a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref(), 0.1).unwrap();
     assert_eq!(sysd.ts(), Some(0.1));
     assert_eq!(sysd.domain(), Domain::Discrete { ts: 0.1 });
-    let msg = StateSpace::continuous(a.as_ref(), nan_b.as_ref(), c.as_ref(), d.as_ref()).unwrap_err().to_string();
+    let msg = StateSpace::continuous(a.as_ref(), nan_b.as_ref(), c.as_ref(), d.as_ref())
+        .unwrap_err()
+        .to_string();
     assert!(msg.contains("`b`") && msg.contains("(1, 0)"), "{msg}");
 }
 
 #[test]
 fn zero_state_system_is_a_pure_gain() {
     let d = mat(&[&[2.0, -1.0]]);
-    let sys = StateSpace::continuous(Mat::<f64>::zeros(0, 0).as_ref(), Mat::<f64>::zeros(0, 2).as_ref(), Mat::<f64>::zeros(1, 0).as_ref(), d.as_ref()).unwrap();
+    let sys = StateSpace::continuous(
+        Mat::<f64>::zeros(0, 0).as_ref(),
+        Mat::<f64>::zeros(0, 2).as_ref(),
+        Mat::<f64>::zeros(1, 0).as_ref(),
+        d.as_ref(),
+    )
+    .unwrap();
     assert!(sys.poles().unwrap().is_empty());
     assert!(sys.is_stable().unwrap());
     assert_eq!(sys.dcgain().unwrap(), d);
@@ -44,9 +96,16 @@ fn zero_state_system_is_a_pure_gain() {
     assert_eq!(h[1][(0, 0)].re, 2.0);
     let sd = c2d(&sys, 0.1, Discretization::Zoh).unwrap();
     assert_eq!(sd.d(), d.as_ref());
-    let cl = sys.with_state_feedback(Mat::<f64>::zeros(1, 0).as_ref(), 0..1).unwrap();
+    let cl = sys
+        .with_state_feedback(Mat::<f64>::zeros(1, 0).as_ref(), 0..1)
+        .unwrap();
     assert_eq!(cl.n_inputs(), 1);
-    assert_eq!(lqcontrol::covar(&sys, Mat::<f64>::identity(2, 2).as_ref()).unwrap().output[(0, 0)], f64::INFINITY);
+    assert_eq!(
+        lqcontrol::covar(&sys, Mat::<f64>::identity(2, 2).as_ref())
+            .unwrap()
+            .output[(0, 0)],
+        f64::INFINITY
+    );
 }
 
 #[test]
@@ -62,7 +121,9 @@ fn poles_stability_freqresp_and_dcgain_of_a_second_order_system() {
     .unwrap();
     let poles = sys.poles().unwrap();
     for p in &poles {
-        assert!((p.re + z * w).abs() < 1e-14 && (p.im.abs() - w * (1.0 - z * z).sqrt()).abs() < 1e-14);
+        assert!(
+            (p.re + z * w).abs() < 1e-14 && (p.im.abs() - w * (1.0 - z * z).sqrt()).abs() < 1e-14
+        );
     }
     assert!(sys.is_stable().unwrap());
     let h = sys.freqresp(&[w]).unwrap()[0][(0, 0)];
@@ -73,13 +134,23 @@ fn poles_stability_freqresp_and_dcgain_of_a_second_order_system() {
     assert!(!int.is_stable().unwrap());
     assert!(matches!(int.dcgain(), Err(Error::Singular { .. })));
     assert!(matches!(int.freqresp(&[0.0]), Err(Error::Singular { .. })));
-    assert!(matches!(sys.freqresp(&[f64::NAN]), Err(Error::NonFinite { .. })));
+    assert!(matches!(
+        sys.freqresp(&[f64::NAN]),
+        Err(Error::NonFinite { .. })
+    ));
 }
 
 #[test]
 fn discrete_frequency_response_uses_the_unit_circle() {
     // x⁺ = a x + u, y = x: H(e^{jωT}) = 1/(e^{jωT} − a).
-    let sys = StateSpace::discrete(mat(&[&[0.5]]).as_ref(), mat(&[&[1.0]]).as_ref(), mat(&[&[1.0]]).as_ref(), mat(&[&[0.0]]).as_ref(), 0.1).unwrap();
+    let sys = StateSpace::discrete(
+        mat(&[&[0.5]]).as_ref(),
+        mat(&[&[1.0]]).as_ref(),
+        mat(&[&[1.0]]).as_ref(),
+        mat(&[&[0.0]]).as_ref(),
+        0.1,
+    )
+    .unwrap();
     let w = 7.0;
     let z = num_complex::Complex64::from_polar(1.0, w * 0.1);
     let want = 1.0 / (z - 0.5);
@@ -102,12 +173,29 @@ fn state_feedback_and_selection() {
     assert!(rel_err(&cl.a().to_owned(), &mat(&[&[0.0, 1.0], &[-2.0, -3.0]])) < 1e-16);
     assert!(rel_err(&cl.b().to_owned(), &mat(&[&[1.0], &[0.0]])) < 1e-16);
     assert!(rel_err(&cl.c().to_owned(), &mat(&[&[0.0, -1.5], &[0.0, 1.0]])) < 1e-16);
-    assert!(matches!(sys.with_state_feedback(k.as_ref(), 1..3), Err(Error::IndexOutOfRange { .. })));
-    assert!(matches!(sys.with_state_feedback(mat(&[&[1.0]]).as_ref(), 0..1), Err(Error::Shape { .. })));
-    let sel = sys.select_inputs(&[1]).unwrap().select_outputs(&[1, 0]).unwrap();
+    assert!(matches!(
+        sys.with_state_feedback(k.as_ref(), 1..3),
+        Err(Error::IndexOutOfRange { .. })
+    ));
+    assert!(matches!(
+        sys.with_state_feedback(mat(&[&[1.0]]).as_ref(), 0..1),
+        Err(Error::Shape { .. })
+    ));
+    let sel = sys
+        .select_inputs(&[1])
+        .unwrap()
+        .select_outputs(&[1, 0])
+        .unwrap();
     assert_eq!(sel.b()[(0, 0)], 1.0);
     assert_eq!(sel.c()[(0, 1)], 1.0);
-    assert!(matches!(sys.select_outputs(&[2]), Err(Error::IndexOutOfRange { index: 2, len: 2, .. })));
+    assert!(matches!(
+        sys.select_outputs(&[2]),
+        Err(Error::IndexOutOfRange {
+            index: 2,
+            len: 2,
+            ..
+        })
+    ));
 }
 
 #[test]
@@ -118,7 +206,13 @@ fn zoh_closed_forms() {
     assert!((d.a()[(0, 0)] - (-a * t).exp()).abs() <= 2.0 * f64::EPSILON);
     assert!((d.b()[(0, 0)] + b * (-a * t).exp_m1() / a).abs() <= 2.0 * f64::EPSILON);
     // Double integrator: Ad = [[1, T], [0, 1]], Bd = [T²/2, T].
-    let di = StateSpace::continuous(mat(&[&[0.0, 1.0], &[0.0, 0.0]]).as_ref(), mat(&[&[0.0], &[1.0]]).as_ref(), mat(&[&[1.0, 0.0]]).as_ref(), mat(&[&[0.0]]).as_ref()).unwrap();
+    let di = StateSpace::continuous(
+        mat(&[&[0.0, 1.0], &[0.0, 0.0]]).as_ref(),
+        mat(&[&[0.0], &[1.0]]).as_ref(),
+        mat(&[&[1.0, 0.0]]).as_ref(),
+        mat(&[&[0.0]]).as_ref(),
+    )
+    .unwrap();
     let d = c2d(&di, 0.3, Discretization::Zoh).unwrap();
     assert!(rel_err(&d.a().to_owned(), &mat(&[&[1.0, 0.3], &[0.0, 1.0]])) < 1e-16);
     assert!(rel_err(&d.b().to_owned(), &mat(&[&[0.045], &[0.3]])) < 1e-15);
@@ -132,10 +226,25 @@ fn c2d_matches_scipy_cont2discrete() {
     let r = read_reference("reference.txt");
     for name in ["c2d_lag", "c2d_osc", "c2d_rand"] {
         let g = |s: &str| &r[&format!("{name}_{s}")];
-        let sys = StateSpace::continuous(g("a").as_ref(), g("b").as_ref(), g("c").as_ref(), g("d").as_ref()).unwrap();
-        for (method, tag) in [(Discretization::Zoh, "zoh"), (Discretization::Foh, "foh"), (Discretization::Tustin, "tustin")] {
+        let sys = StateSpace::continuous(
+            g("a").as_ref(),
+            g("b").as_ref(),
+            g("c").as_ref(),
+            g("d").as_ref(),
+        )
+        .unwrap();
+        for (method, tag) in [
+            (Discretization::Zoh, "zoh"),
+            (Discretization::Foh, "foh"),
+            (Discretization::Tustin, "tustin"),
+        ] {
             let d = c2d(&sys, 0.1, method).unwrap();
-            for (got, want) in [(d.a(), g(&format!("{tag}_ad"))), (d.b(), g(&format!("{tag}_bd"))), (d.c(), g(&format!("{tag}_cd"))), (d.d(), g(&format!("{tag}_dd")))] {
+            for (got, want) in [
+                (d.a(), g(&format!("{tag}_ad"))),
+                (d.b(), g(&format!("{tag}_bd"))),
+                (d.c(), g(&format!("{tag}_cd"))),
+                (d.d(), g(&format!("{tag}_dd"))),
+            ] {
                 let err = rel_err(&got.to_owned(), want);
                 assert!(err < 1e-13, "{name} {tag}: {err:e}");
             }
@@ -147,12 +256,21 @@ fn c2d_matches_scipy_cont2discrete() {
 fn c2d_refuses_bad_input() {
     let sys = siso(-1.0, 1.0, 1.0, 0.0);
     for ts in [0.0, -0.1, f64::NAN] {
-        assert!(matches!(c2d(&sys, ts, Discretization::Zoh), Err(Error::InvalidParameter { .. })));
+        assert!(matches!(
+            c2d(&sys, ts, Discretization::Zoh),
+            Err(Error::InvalidParameter { .. })
+        ));
     }
     let sd = c2d(&sys, 0.1, Discretization::Zoh).unwrap();
-    assert!(matches!(c2d(&sd, 0.1, Discretization::Zoh), Err(Error::WrongDomain { .. })));
+    assert!(matches!(
+        c2d(&sd, 0.1, Discretization::Zoh),
+        Err(Error::WrongDomain { .. })
+    ));
     // e^{1e4·1} overflows: an error, never ∞ or NaN.
     assert!(c2d(&siso(1e4, 1.0, 1.0, 0.0), 1.0, Discretization::Zoh).is_err());
     // Tustin at the singular sample time 2/a.
-    assert!(matches!(c2d(&siso(2.0, 1.0, 1.0, 0.0), 1.0, Discretization::Tustin), Err(Error::Singular { .. })));
+    assert!(matches!(
+        c2d(&siso(2.0, 1.0, 1.0, 0.0), 1.0, Discretization::Tustin),
+        Err(Error::Singular { .. })
+    ));
 }

@@ -14,13 +14,27 @@ fn care_and_dare_agree_with_scipy() {
         let g = |s: &str| &r[&format!("ric{n}_{s}")];
         let (a, b, q, rr, s) = (g("a"), g("b"), g("q"), g("r"), g("s"));
         let x = care(a.as_ref(), b.as_ref(), q.as_ref(), rr.as_ref()).unwrap();
-        assert!(rel_err(&x.x, g("care_x")) < 1e-10, "care n = {n}: {:e}", rel_err(&x.x, g("care_x")));
-        let xs = Care::new(a.as_ref(), b.as_ref(), q.as_ref(), rr.as_ref()).cross(s.as_ref()).solve().unwrap();
+        assert!(
+            rel_err(&x.x, g("care_x")) < 1e-10,
+            "care n = {n}: {:e}",
+            rel_err(&x.x, g("care_x"))
+        );
+        let xs = Care::new(a.as_ref(), b.as_ref(), q.as_ref(), rr.as_ref())
+            .cross(s.as_ref())
+            .solve()
+            .unwrap();
         assert!(rel_err(&xs.x, g("care_s_x")) < 1e-10, "care+s n = {n}");
         let ad = g("ad");
         let xd = dare(ad.as_ref(), b.as_ref(), q.as_ref(), rr.as_ref()).unwrap();
-        assert!(rel_err(&xd.x, g("dare_x")) < 1e-10, "dare n = {n}: {:e}", rel_err(&xd.x, g("dare_x")));
-        let xds = Dare::new(ad.as_ref(), b.as_ref(), q.as_ref(), rr.as_ref()).cross(s.as_ref()).solve().unwrap();
+        assert!(
+            rel_err(&xd.x, g("dare_x")) < 1e-10,
+            "dare n = {n}: {:e}",
+            rel_err(&xd.x, g("dare_x"))
+        );
+        let xds = Dare::new(ad.as_ref(), b.as_ref(), q.as_ref(), rr.as_ref())
+            .cross(s.as_ref())
+            .solve()
+            .unwrap();
         assert!(rel_err(&xds.x, g("dare_s_x")) < 1e-10, "dare+s n = {n}");
         for sol in [&x, &xs, &xd, &xds] {
             assert!(sol.residual < 1e-13);
@@ -36,18 +50,27 @@ fn descriptor_forms_are_equivalent_to_the_reduced_equations() {
     let (n, m) = (5, 2);
     let a = rng.matrix(n, n);
     let b = rng.matrix(n, m);
-    let e = Mat::from_fn(n, n, |i, j| if i == j { 2.0 } else { 0.0 }) + Mat::from_fn(n, n, |i, j| 0.1 * ((i + 2 * j) % 3) as f64);
+    let e = Mat::from_fn(n, n, |i, j| if i == j { 2.0 } else { 0.0 })
+        + Mat::from_fn(n, n, |i, j| 0.1 * ((i + 2 * j) % 3) as f64);
     let g = rng.matrix(n, n);
     let q = &g * g.transpose();
     let r = Mat::<f64>::identity(m, m);
     let s = Mat::from_fn(n, m, |i, j| 0.05 * (i as f64 - j as f64));
-    let sol = Care::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).cross(s.as_ref()).descriptor(e.as_ref()).solve().unwrap();
+    let sol = Care::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+        .cross(s.as_ref())
+        .descriptor(e.as_ref())
+        .solve()
+        .unwrap();
     let l = e.transpose() * &sol.x * &b + &s;
     let res = a.transpose() * &sol.x * &e + e.transpose() * &sol.x * &a - &l * l.transpose() + &q;
     assert!(res.norm_l2() < 1e-12 * q.norm_l2().max(1.0) * sol.x.norm_l2().max(1.0));
     assert!(sol.poles.iter().all(|p| p.re < 0.0));
     let ad = Mat::from_fn(n, n, |i, j| a[(i, j)] / 3.0);
-    let sol = Dare::new(ad.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).cross(s.as_ref()).descriptor(e.as_ref()).solve().unwrap();
+    let sol = Dare::new(ad.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+        .cross(s.as_ref())
+        .descriptor(e.as_ref())
+        .solve()
+        .unwrap();
     let l = ad.transpose() * &sol.x * &b + &s;
     let gain = &r + b.transpose() * &sol.x * &b;
     let k = gain.partial_piv_lu();
@@ -69,24 +92,40 @@ fn care_rounding_floor(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>, x: &Mat<f64>) -
     let n = a.nrows() as f64;
     let atx = a.transpose() * x;
     let xgx = x * g * x;
-    let floor = n * f64::EPSILON * (2.0 * (abs(&a.transpose().to_owned()) * abs(x)).norm_l2() + (abs(x) * abs(g) * abs(x)).norm_l2() + q.norm_l2());
+    let floor = n
+        * f64::EPSILON
+        * (2.0 * (abs(&a.transpose().to_owned()) * abs(x)).norm_l2()
+            + (abs(x) * abs(g) * abs(x)).norm_l2()
+            + q.norm_l2());
     floor / (2.0 * atx.norm_l2() + xgx.norm_l2() + q.norm_l2())
 }
 
 /// The same floor for the DARE: n·ε·(‖|A|ᵀ|X||A|‖ + ‖X‖ + ‖|AᵀXB| |(R + BᵀXB)⁻¹| |BᵀXA|‖ + ‖Q‖)
 /// over the sum of the terms' norms.
-fn dare_rounding_floor(a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>, x: &Mat<f64>) -> f64 {
+fn dare_rounding_floor(
+    a: &Mat<f64>,
+    b: &Mat<f64>,
+    q: &Mat<f64>,
+    r: &Mat<f64>,
+    x: &Mat<f64>,
+) -> f64 {
     use common::abs;
     let n = a.nrows() as f64;
     let m = b.ncols();
     let atxa = a.transpose() * x * a;
     let atxb = a.transpose() * x * b;
     let gain = r + b.transpose() * x * b;
-    let inv = faer::linalg::solvers::Solve::solve(&gain.partial_piv_lu(), Mat::<f64>::identity(m, m));
+    let inv =
+        faer::linalg::solvers::Solve::solve(&gain.partial_piv_lu(), Mat::<f64>::identity(m, m));
     let quad = &atxb * &inv * atxb.transpose();
     let big = abs(&a.transpose().to_owned()) * abs(x) * abs(a);
     let abig = abs(&a.transpose().to_owned()) * abs(x) * abs(b);
-    let floor = n * f64::EPSILON * (big.norm_l2() + x.norm_l2() + (&abig * abs(&inv) * abig.transpose()).norm_l2() + q.norm_l2());
+    let floor = n
+        * f64::EPSILON
+        * (big.norm_l2()
+            + x.norm_l2()
+            + (&abig * abs(&inv) * abig.transpose()).norm_l2()
+            + q.norm_l2());
     floor / (atxa.norm_l2() + x.norm_l2() + quad.norm_l2() + q.norm_l2())
 }
 
@@ -146,14 +185,31 @@ fn errors_name_the_argument_and_the_numbers() {
     let b = mat(&[&[0.0], &[1.0]]);
     let q = mat(&[&[1.0, 0.5], &[0.0, 1.0]]);
     let err = care(a.as_ref(), b.as_ref(), q.as_ref(), mat(&[&[1.0]]).as_ref()).unwrap_err();
-    assert!(matches!(err, Error::NotSymmetric { argument: "q", .. }), "{err}");
+    assert!(
+        matches!(err, Error::NotSymmetric { argument: "q", .. }),
+        "{err}"
+    );
     assert!(err.to_string().contains("`q`"));
-    let err = care(a.as_ref(), b.as_ref(), Mat::<f64>::identity(2, 2).as_ref(), mat(&[&[-2.0]]).as_ref()).unwrap_err();
-    assert!(matches!(err, Error::NotPositiveDefinite { argument: "r", .. }), "{err}");
-    let err = Care::new(a.as_ref(), b.as_ref(), Mat::<f64>::identity(2, 2).as_ref(), mat(&[&[1.0]]).as_ref())
-        .descriptor(mat(&[&[1.0, 1.0], &[1.0, 1.0]]).as_ref())
-        .solve()
-        .unwrap_err();
+    let err = care(
+        a.as_ref(),
+        b.as_ref(),
+        Mat::<f64>::identity(2, 2).as_ref(),
+        mat(&[&[-2.0]]).as_ref(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(err, Error::NotPositiveDefinite { argument: "r", .. }),
+        "{err}"
+    );
+    let err = Care::new(
+        a.as_ref(),
+        b.as_ref(),
+        Mat::<f64>::identity(2, 2).as_ref(),
+        mat(&[&[1.0]]).as_ref(),
+    )
+    .descriptor(mat(&[&[1.0, 1.0], &[1.0, 1.0]]).as_ref())
+    .solve()
+    .unwrap_err();
     assert!(matches!(err, Error::Singular { what: "e", .. }), "{err}");
     // A rounding-level asymmetry passes and is symmetrised.
     let q = mat(&[&[1.0, 0.5], &[0.5 + 1e-17, 1.0]]);
@@ -162,20 +218,60 @@ fn errors_name_the_argument_and_the_numbers() {
 
 #[test]
 fn lqr_wrappers_check_the_domain_and_the_cost() {
-    let cont = StateSpace::continuous(mat(&[&[0.0, 1.0], &[0.0, 0.0]]).as_ref(), mat(&[&[0.0], &[1.0]]).as_ref(), mat(&[&[1.0, 0.0]]).as_ref(), mat(&[&[0.0]]).as_ref()).unwrap();
-    let disc = StateSpace::discrete(mat(&[&[1.0, 0.1], &[0.0, 1.0]]).as_ref(), mat(&[&[0.005], &[0.1]]).as_ref(), mat(&[&[1.0, 0.0]]).as_ref(), mat(&[&[0.0]]).as_ref(), 0.1).unwrap();
-    let cost = QuadraticCost::new(Mat::<f64>::identity(2, 2).as_ref(), mat(&[&[1.0]]).as_ref()).unwrap();
-    assert!(matches!(lqr(&disc, &cost), Err(Error::WrongDomain { function: "lqr", .. })));
-    assert!(matches!(dlqr(&cont, &cost), Err(Error::WrongDomain { function: "dlqr", .. })));
-    let wrong = QuadraticCost::new(Mat::<f64>::identity(3, 3).as_ref(), mat(&[&[1.0]]).as_ref()).unwrap();
+    let cont = StateSpace::continuous(
+        mat(&[&[0.0, 1.0], &[0.0, 0.0]]).as_ref(),
+        mat(&[&[0.0], &[1.0]]).as_ref(),
+        mat(&[&[1.0, 0.0]]).as_ref(),
+        mat(&[&[0.0]]).as_ref(),
+    )
+    .unwrap();
+    let disc = StateSpace::discrete(
+        mat(&[&[1.0, 0.1], &[0.0, 1.0]]).as_ref(),
+        mat(&[&[0.005], &[0.1]]).as_ref(),
+        mat(&[&[1.0, 0.0]]).as_ref(),
+        mat(&[&[0.0]]).as_ref(),
+        0.1,
+    )
+    .unwrap();
+    let cost =
+        QuadraticCost::new(Mat::<f64>::identity(2, 2).as_ref(), mat(&[&[1.0]]).as_ref()).unwrap();
+    assert!(matches!(
+        lqr(&disc, &cost),
+        Err(Error::WrongDomain {
+            function: "lqr",
+            ..
+        })
+    ));
+    assert!(matches!(
+        dlqr(&cont, &cost),
+        Err(Error::WrongDomain {
+            function: "dlqr",
+            ..
+        })
+    ));
+    let wrong =
+        QuadraticCost::new(Mat::<f64>::identity(3, 3).as_ref(), mat(&[&[1.0]]).as_ref()).unwrap();
     assert!(matches!(lqr(&cont, &wrong), Err(Error::Shape { .. })));
     // Cross term: N that makes the joint weight indefinite is refused.
-    assert!(matches!(cost.clone().with_cross(mat(&[&[2.0], &[0.0]]).as_ref()), Err(Error::NotPositiveSemidefinite { .. })));
-    let with_n = cost.clone().with_cross(mat(&[&[0.5], &[0.0]]).as_ref()).unwrap();
+    assert!(matches!(
+        cost.clone().with_cross(mat(&[&[2.0], &[0.0]]).as_ref()),
+        Err(Error::NotPositiveSemidefinite { .. })
+    ));
+    let with_n = cost
+        .clone()
+        .with_cross(mat(&[&[0.5], &[0.0]]).as_ref())
+        .unwrap();
     let d = lqr(&cont, &with_n).unwrap();
     // K = R⁻¹(BᵀX + Nᵀ).
     let k = mat(&[&[0.0, 1.0]]) * &d.x + mat(&[&[0.5, 0.0]]);
     assert!(rel_err(&d.k, &k) < 1e-14);
-    assert!(dlqr(&disc, &with_n).unwrap().poles.iter().all(|p| p.norm() < 1.0));
-    assert!(matches!(QuadraticCost::new(mat(&[&[-1.0]]).as_ref(), mat(&[&[1.0]]).as_ref()), Err(Error::NotPositiveSemidefinite { argument: "q", .. })));
+    assert!(dlqr(&disc, &with_n)
+        .unwrap()
+        .poles
+        .iter()
+        .all(|p| p.norm() < 1.0));
+    assert!(matches!(
+        QuadraticCost::new(mat(&[&[-1.0]]).as_ref(), mat(&[&[1.0]]).as_ref()),
+        Err(Error::NotPositiveSemidefinite { argument: "q", .. })
+    ));
 }

@@ -17,7 +17,10 @@ fn check_schur(a: &Mat<f64>, t: &Mat<f64>, z: &Mat<f64>) {
     let n = a.nrows();
     let scale = a.norm_l2().max(f64::MIN_POSITIVE);
     let recon = z * t * z.transpose();
-    assert!((&recon - a).norm_l2() <= 100.0 * n as f64 * eps() * scale, "reconstruction");
+    assert!(
+        (&recon - a).norm_l2() <= 100.0 * n as f64 * eps() * scale,
+        "reconstruction"
+    );
     let orth = z.transpose() * z - Mat::<f64>::identity(n, n);
     assert!(orth.norm_l2() <= 100.0 * n as f64 * eps(), "orthogonality");
     for j in 0..n {
@@ -28,14 +31,24 @@ fn check_schur(a: &Mat<f64>, t: &Mat<f64>, z: &Mat<f64>) {
     for j in 0..n.saturating_sub(1) {
         if t[(j + 1, j)] != 0.0 {
             assert_eq!(t[(j, j)], t[(j + 1, j + 1)], "2×2 block not standardised");
-            assert!(t[(j, j + 1)] * t[(j + 1, j)] < 0.0, "2×2 block with real eigenvalues");
-            assert!(j + 2 >= n || t[(j + 2, j + 1)] == 0.0, "adjacent 2×2 blocks");
+            assert!(
+                t[(j, j + 1)] * t[(j + 1, j)] < 0.0,
+                "2×2 block with real eigenvalues"
+            );
+            assert!(
+                j + 2 >= n || t[(j + 2, j + 1)] == 0.0,
+                "adjacent 2×2 blocks"
+            );
         }
     }
 }
 
 fn sorted(mut v: Vec<Complex64>) -> Vec<Complex64> {
-    v.sort_by(|a, b| a.re.partial_cmp(&b.re).unwrap().then(a.im.partial_cmp(&b.im).unwrap()));
+    v.sort_by(|a, b| {
+        a.re.partial_cmp(&b.re)
+            .unwrap()
+            .then(a.im.partial_cmp(&b.im).unwrap())
+    });
     v
 }
 
@@ -54,15 +67,29 @@ fn close_repeated_and_defective_eigenvalues() {
     // Repeated eigenvalue with a Jordan block, close pair, and a companion matrix of (s+1)^4.
     let cases = [
         mat(&[&[2.0, 1.0, 0.0], &[0.0, 2.0, 1.0], &[0.0, 0.0, 2.0]]),
-        mat(&[&[1.0, 1e-9, 0.0], &[0.0, 1.0 + 1e-12, 1.0], &[0.0, 0.0, 3.0]]),
-        mat(&[&[-4.0, -6.0, -4.0, -1.0], &[1.0, 0.0, 0.0, 0.0], &[0.0, 1.0, 0.0, 0.0], &[0.0, 0.0, 1.0, 0.0]]),
+        mat(&[
+            &[1.0, 1e-9, 0.0],
+            &[0.0, 1.0 + 1e-12, 1.0],
+            &[0.0, 0.0, 3.0],
+        ]),
+        mat(&[
+            &[-4.0, -6.0, -4.0, -1.0],
+            &[1.0, 0.0, 0.0, 0.0],
+            &[0.0, 1.0, 0.0, 0.0],
+            &[0.0, 0.0, 1.0, 0.0],
+        ]),
     ];
     for a in &cases {
         let s = real_schur(a.as_ref()).unwrap();
         check_schur(a, &s.t, &s.z);
     }
     // A random orthogonal similarity of a matrix with a double eigenvalue pair ±i.
-    let rot = mat(&[&[0.0, 1.0, 1.0, 0.0], &[-1.0, 0.0, 0.0, 1.0], &[0.0, 0.0, 0.0, 1.0], &[0.0, 0.0, -1.0, 0.0]]);
+    let rot = mat(&[
+        &[0.0, 1.0, 1.0, 0.0],
+        &[-1.0, 0.0, 0.0, 1.0],
+        &[0.0, 0.0, 0.0, 1.0],
+        &[0.0, 0.0, -1.0, 0.0],
+    ]);
     let s = real_schur(rot.as_ref()).unwrap();
     check_schur(&rot, &s.t, &s.z);
 }
@@ -79,7 +106,10 @@ fn reordering_keeps_the_decomposition_and_the_spectrum() {
         let after = s.eigenvalues();
         assert!(after[..k].iter().all(|l| l.re < 0.0) && after[k..].iter().all(|l| l.re >= 0.0));
         for (x, y) in before.iter().zip(sorted(after).iter()) {
-            assert!((x - y).norm() <= 1e-10 * (1.0 + x.norm()), "eigenvalue moved: {x} vs {y}");
+            assert!(
+                (x - y).norm() <= 1e-10 * (1.0 + x.norm()),
+                "eigenvalue moved: {x} vs {y}"
+            );
         }
         // The leading Schur vectors span an invariant subspace: A Z₁ = Z₁ T₁₁.
         let z1 = s.z.subcols(0, k).to_owned();
@@ -134,12 +164,23 @@ fn lyapunov_and_sylvester_agree_with_scipy() {
     for n in [3, 7] {
         let (a, q) = (&r[&format!("lyap{n}_a")], &r[&format!("lyap{n}_q")]);
         let x = lyap(a.as_ref(), q.as_ref()).unwrap();
-        assert!(rel_err(&x, &r[&format!("lyap{n}_x")]) < 1e-12, "lyap n = {n}");
+        assert!(
+            rel_err(&x, &r[&format!("lyap{n}_x")]) < 1e-12,
+            "lyap n = {n}"
+        );
         let ad = &r[&format!("dlyap{n}_a")];
         let xd = dlyap(ad.as_ref(), q.as_ref()).unwrap();
-        assert!(rel_err(&xd, &r[&format!("dlyap{n}_x")]) < 1e-12, "dlyap n = {n}");
+        assert!(
+            rel_err(&xd, &r[&format!("dlyap{n}_x")]) < 1e-12,
+            "dlyap n = {n}"
+        );
     }
-    let x = sylvester(r["sylv_a"].as_ref(), r["sylv_b"].as_ref(), r["sylv_c"].as_ref()).unwrap();
+    let x = sylvester(
+        r["sylv_a"].as_ref(),
+        r["sylv_b"].as_ref(),
+        r["sylv_c"].as_ref(),
+    )
+    .unwrap();
     assert!(rel_err(&x, &r["sylv_x"]) < 1e-12);
 }
 
@@ -153,7 +194,10 @@ fn closed_forms() {
     // Discrete: xᵢⱼ = qᵢⱼ / (1 − aᵢaⱼ).
     let ad = mat(&[&[0.5, 0.0], &[0.0, -0.25]]);
     let xd = dlyap(ad.as_ref(), q.as_ref()).unwrap();
-    let want = mat(&[&[2.0 / 0.75, 1.0 / 1.125], &[1.0 / 1.125, 4.0 / (1.0 - 0.0625)]]);
+    let want = mat(&[
+        &[2.0 / 0.75, 1.0 / 1.125],
+        &[1.0 / 1.125, 4.0 / (1.0 - 0.0625)],
+    ]);
     assert!(rel_err(&xd, &want) < 1e-15);
     // Rotation-like A with complex eigenvalues −1 ± 2i, Q = I: X = I/2 (A + Aᵀ = −2I).
     let a = mat(&[&[-1.0, 2.0], &[-2.0, -1.0]]);
@@ -175,27 +219,67 @@ fn singular_equations_name_the_eigenvalues() {
     // λ = ±1: λ₁ + λ₂ = 0.
     let a = mat(&[&[1.0, 0.0], &[0.0, -1.0]]);
     match lyap(a.as_ref(), Mat::<f64>::identity(2, 2).as_ref()) {
-        Err(Error::SingularEquation { equation: "lyap", lambda, mu, .. }) => assert!((lambda + mu).norm() < 1e-15),
+        Err(Error::SingularEquation {
+            equation: "lyap",
+            lambda,
+            mu,
+            ..
+        }) => assert!((lambda + mu).norm() < 1e-15),
         other => panic!("{other:?}"),
     }
     // λ = 2, 1/2: λμ = 1.
     let a = mat(&[&[2.0, 0.0], &[0.0, 0.5]]);
-    assert!(matches!(dlyap(a.as_ref(), Mat::<f64>::identity(2, 2).as_ref()), Err(Error::SingularEquation { equation: "dlyap", .. })));
+    assert!(matches!(
+        dlyap(a.as_ref(), Mat::<f64>::identity(2, 2).as_ref()),
+        Err(Error::SingularEquation {
+            equation: "dlyap",
+            ..
+        })
+    ));
     // Purely imaginary pair ±i: λ + λ̄ = 0.
     let a = mat(&[&[0.0, 1.0], &[-1.0, 0.0]]);
-    assert!(matches!(lyap(a.as_ref(), Mat::<f64>::identity(2, 2).as_ref()), Err(Error::SingularEquation { .. })));
+    assert!(matches!(
+        lyap(a.as_ref(), Mat::<f64>::identity(2, 2).as_ref()),
+        Err(Error::SingularEquation { .. })
+    ));
     let b = mat(&[&[-3.0]]);
     let a = mat(&[&[3.0]]);
-    assert!(matches!(sylvester(a.as_ref(), b.as_ref(), mat(&[&[1.0]]).as_ref()), Err(Error::SingularEquation { .. })));
+    assert!(matches!(
+        sylvester(a.as_ref(), b.as_ref(), mat(&[&[1.0]]).as_ref()),
+        Err(Error::SingularEquation { .. })
+    ));
 }
 
 #[test]
 fn bad_input_is_an_error() {
     let a = mat(&[&[-1.0, 0.0], &[0.0, -2.0]]);
-    assert!(matches!(lyap(Mat::<f64>::zeros(2, 3).as_ref(), a.as_ref()), Err(Error::Shape { .. })));
-    assert!(matches!(lyap(a.as_ref(), Mat::<f64>::zeros(3, 3).as_ref()), Err(Error::Shape { .. })));
-    assert!(matches!(dlyap(a.as_ref(), mat(&[&[f64::NAN, 0.0], &[0.0, 1.0]]).as_ref()), Err(Error::NonFinite { .. })));
-    assert!(matches!(sylvester(a.as_ref(), a.as_ref(), Mat::<f64>::zeros(3, 2).as_ref()), Err(Error::Shape { .. })));
-    assert!(matches!(real_schur(mat(&[&[f64::INFINITY]]).as_ref()), Err(Error::NonFinite { .. })));
-    assert_eq!(lyap(Mat::<f64>::zeros(0, 0).as_ref(), Mat::<f64>::zeros(0, 0).as_ref()).unwrap().nrows(), 0);
+    assert!(matches!(
+        lyap(Mat::<f64>::zeros(2, 3).as_ref(), a.as_ref()),
+        Err(Error::Shape { .. })
+    ));
+    assert!(matches!(
+        lyap(a.as_ref(), Mat::<f64>::zeros(3, 3).as_ref()),
+        Err(Error::Shape { .. })
+    ));
+    assert!(matches!(
+        dlyap(a.as_ref(), mat(&[&[f64::NAN, 0.0], &[0.0, 1.0]]).as_ref()),
+        Err(Error::NonFinite { .. })
+    ));
+    assert!(matches!(
+        sylvester(a.as_ref(), a.as_ref(), Mat::<f64>::zeros(3, 2).as_ref()),
+        Err(Error::Shape { .. })
+    ));
+    assert!(matches!(
+        real_schur(mat(&[&[f64::INFINITY]]).as_ref()),
+        Err(Error::NonFinite { .. })
+    ));
+    assert_eq!(
+        lyap(
+            Mat::<f64>::zeros(0, 0).as_ref(),
+            Mat::<f64>::zeros(0, 0).as_ref()
+        )
+        .unwrap()
+        .nrows(),
+        0
+    );
 }

@@ -2,28 +2,44 @@
 //! rms evaluation and the trade-off, and bad parameters.
 
 use faer::Mat;
-use lqcontrol::truck_seat::{band_rms_from_psd, output, Actuator, FloorFilter, Sampling, Seat, Weights, PUBLISHED_GAINS};
+use lqcontrol::truck_seat::{
+    band_rms_from_psd, output, Actuator, FloorFilter, Sampling, Seat, Weights, PUBLISHED_GAINS,
+};
 use lqcontrol::{covar, Error};
 
 fn fitted() -> Seat {
-    Seat::table1().with_actuator(Actuator::fitted_to_published_gains()).unwrap()
+    Seat::table1()
+        .with_actuator(Actuator::fitted_to_published_gains())
+        .unwrap()
 }
 
 fn calibrated() -> Seat {
     let s = fitted();
-    s.with_floor(s.floor.with_floor_rms(1.158, 0.0..20.0).unwrap()).unwrap()
+    s.with_floor(s.floor.with_floor_rms(1.158, 0.0..20.0).unwrap())
+        .unwrap()
 }
 
 fn worst(gains: [f64; 6]) -> f64 {
-    gains.iter().zip(PUBLISHED_GAINS).map(|(f, p)| ((f - p / 1000.0) / (p / 1000.0)).abs()).fold(0.0, f64::max)
+    gains
+        .iter()
+        .zip(PUBLISHED_GAINS)
+        .map(|(f, p)| ((f - p / 1000.0) / (p / 1000.0)).abs())
+        .fold(0.0, f64::max)
 }
 
 #[test]
 fn fitted_actuator_reproduces_all_six_published_gains() {
-    let design = fitted().design(&Weights::paper(), Sampling::Zoh { ts: 1e-3 }).unwrap();
+    let design = fitted()
+        .design(&Weights::paper(), Sampling::Zoh { ts: 1e-3 })
+        .unwrap();
     for (j, (f, p)) in design.gains().iter().zip(PUBLISHED_GAINS).enumerate() {
         let rel = (f - p / 1000.0) / (p / 1000.0);
-        assert!(rel.abs() <= 5e-4, "f{}: {f} vs {} (rel {rel:e})", j + 1, p / 1000.0);
+        assert!(
+            rel.abs() <= 5e-4,
+            "f{}: {f} vs {} (rel {rel:e})",
+            j + 1,
+            p / 1000.0
+        );
     }
     assert!(design.residual < 1e-14);
     assert!(design.poles.iter().all(|z| z.norm() < 1.0));
@@ -32,18 +48,32 @@ fn fitted_actuator_reproduces_all_six_published_gains() {
 
 #[test]
 fn table1_actuator_does_not_reproduce_the_gains() {
-    let printed = Seat::table1().design(&Weights::paper(), Sampling::Continuous).unwrap();
-    assert!(worst(printed.gains()) > 10.0, "printed actuator, continuous: {:?}", printed.gains());
+    let printed = Seat::table1()
+        .design(&Weights::paper(), Sampling::Continuous)
+        .unwrap();
+    assert!(
+        worst(printed.gains()) > 10.0,
+        "printed actuator, continuous: {:?}",
+        printed.gains()
+    );
     for ts in [1e-4, 2e-4, 5e-4] {
-        let d = Seat::table1().design(&Weights::paper(), Sampling::Zoh { ts }).unwrap();
+        let d = Seat::table1()
+            .design(&Weights::paper(), Sampling::Zoh { ts })
+            .unwrap();
         assert!(worst(d.gains()) > 0.95, "printed actuator at Ts = {ts}");
     }
     // At 1 ms the printed (unstable, +3.27e4 rad/s) plant grows by e^{32.7} per sample: the DARE
     // is refused with a reason instead of returning an unreliable gain.
-    assert!(Seat::table1().design(&Weights::paper(), Sampling::Zoh { ts: 1e-3 }).is_err());
-    let physical = Seat::table1().with_actuator(Actuator::table1_damping_sign()).unwrap();
+    assert!(Seat::table1()
+        .design(&Weights::paper(), Sampling::Zoh { ts: 1e-3 })
+        .is_err());
+    let physical = Seat::table1()
+        .with_actuator(Actuator::table1_damping_sign())
+        .unwrap();
     for ts in [1e-4, 1e-3, 1e-2] {
-        let d = physical.design(&Weights::paper(), Sampling::Zoh { ts }).unwrap();
+        let d = physical
+            .design(&Weights::paper(), Sampling::Zoh { ts })
+            .unwrap();
         assert!(worst(d.gains()) > 0.95, "b > 0 at Ts = {ts}");
     }
 }
@@ -54,17 +84,29 @@ fn model_matches_the_paper_equations() {
     assert!((seat.suspension_frequency_hz() - 2.573).abs() < 1e-3);
     assert!((seat.cushion_frequency_hz() - 5.400).abs() < 1e-3);
     let plant = seat.augmented_plant().unwrap();
-    assert_eq!((plant.n_states(), plant.n_inputs(), plant.n_outputs()), (6, 2, 7));
+    assert_eq!(
+        (plant.n_states(), plant.n_inputs(), plant.n_outputs()),
+        (6, 2, 7)
+    );
     // The printed actuator has a pole near +3.27e4 rad/s, the physical sign one near −3.31e4.
     let p = plant.poles().unwrap();
     assert!(p.iter().any(|l| (l.re - 3.27e4).abs() < 0.01e4));
-    let q = Seat::table1().with_actuator(Actuator::table1_damping_sign()).unwrap().augmented_plant().unwrap().poles().unwrap();
+    let q = Seat::table1()
+        .with_actuator(Actuator::table1_damping_sign())
+        .unwrap()
+        .augmented_plant()
+        .unwrap()
+        .poles()
+        .unwrap();
     assert!(q.iter().any(|l| (l.re + 3.31e4).abs() < 0.01e4));
     // Eq. 5: the force output equals −(ẏ1 − ż)/b + (a/b) v.
     let act = seat.actuator;
     let c = plant.c();
     let d = plant.d();
-    assert!((c[(output::FORCE, 2)] + 1.0 / act.b).abs() < 1e-6 && (c[(output::FORCE, 5)] - 1.0 / act.b).abs() < 1e-6);
+    assert!(
+        (c[(output::FORCE, 2)] + 1.0 / act.b).abs() < 1e-6
+            && (c[(output::FORCE, 5)] - 1.0 / act.b).abs() < 1e-6
+    );
     assert!((d[(output::FORCE, 0)] - act.a / act.b).abs() < 1e-6);
     assert_eq!(act.force(0.1, 0.0), -0.1 / act.b);
     // Floor filter eq. 8: z̈/w = s²/(s² + 2ζωs + ω²) → 1 at high frequency, 0 at dc.
@@ -98,7 +140,9 @@ fn floor_calibration_and_rms_report() {
     assert!((w_rms - 0.115).abs() < 0.001, "{w_rms}");
     let seat = calibrated();
     assert!((seat.floor.band_rms(0.0..20.0).unwrap() - 1.158).abs() < 1e-12);
-    let design = seat.design(&Weights::paper(), Sampling::Zoh { ts: 1e-3 }).unwrap();
+    let design = seat
+        .design(&Weights::paper(), Sampling::Zoh { ts: 1e-3 })
+        .unwrap();
     let report = seat.rms_report(&design).unwrap();
     // Without actuator ≈ 1 m/s² at the hip (paper); the controller needs ≈ 1 V (paper: 1.0 V).
     assert!((report.passive.hip_accel - 1.0886).abs() < 1e-3);
@@ -119,14 +163,28 @@ fn floor_calibration_and_rms_report() {
 fn continuous_rms_is_consistent_with_the_spectra() {
     // Band-limited integral of the PSD over 0–40 Hz against the exact (Lyapunov) variance.
     let seat = calibrated();
-    let design = seat.design(&Weights::paper(), Sampling::Continuous).unwrap();
+    let design = seat
+        .design(&Weights::paper(), Sampling::Continuous)
+        .unwrap();
     let freqs: Vec<f64> = (0..=16000).map(|k| k as f64 * 0.0025).collect();
     let spectra = seat.spectra(&design, &freqs).unwrap();
     let report = seat.rms_report(&design).unwrap();
     let band = band_rms_from_psd(&freqs, &spectra.hip_passive, 0.0..40.0);
-    assert!((band - report.passive.hip_accel).abs() < 0.01 * report.passive.hip_accel, "{band} vs {}", report.passive.hip_accel);
-    let closed = seat.augmented_plant().unwrap().with_state_feedback(design.k.as_ref(), 0..1).unwrap();
-    let exact = covar(&closed, Mat::from_fn(1, 1, |_, _| seat.floor.intensity).as_ref()).unwrap();
+    assert!(
+        (band - report.passive.hip_accel).abs() < 0.01 * report.passive.hip_accel,
+        "{band} vs {}",
+        report.passive.hip_accel
+    );
+    let closed = seat
+        .augmented_plant()
+        .unwrap()
+        .with_state_feedback(design.k.as_ref(), 0..1)
+        .unwrap();
+    let exact = covar(
+        &closed,
+        Mat::from_fn(1, 1, |_, _| seat.floor.intensity).as_ref(),
+    )
+    .unwrap();
     assert_eq!(exact.output_rms()[output::FLOOR_ACCEL], f64::INFINITY);
     assert!((exact.output_rms()[output::HIP_ACCEL] - report.active.hip_accel).abs() < 1e-12);
 }
@@ -135,7 +193,9 @@ fn continuous_rms_is_consistent_with_the_spectra() {
 fn tradeoff_follows_fig_7() {
     let seat = calibrated();
     let r: Vec<f64> = (0..=8).map(|k| 10f64.powf(1.5 + 0.25 * k as f64)).collect();
-    let sweep = seat.tradeoff(&Weights::paper(), Sampling::Zoh { ts: 1e-3 }, &r).unwrap();
+    let sweep = seat
+        .tradeoff(&Weights::paper(), Sampling::Zoh { ts: 1e-3 }, &r)
+        .unwrap();
     for w in sweep.windows(2) {
         assert!(w[1].voltage < w[0].voltage);
         assert!(w[1].hip_accel > w[0].hip_accel);
@@ -147,25 +207,60 @@ fn tradeoff_follows_fig_7() {
 fn bad_parameters_are_errors() {
     let mut s = Seat::table1();
     s.m1 = -15.0;
-    assert!(matches!(s.augmented_plant(), Err(Error::InvalidParameter { name: "m1", .. })));
+    assert!(matches!(
+        s.augmented_plant(),
+        Err(Error::InvalidParameter { name: "m1", .. })
+    ));
     let mut s = Seat::table1();
     s.k2 = f64::NAN;
-    assert!(matches!(s.design(&Weights::paper(), Sampling::Continuous), Err(Error::InvalidParameter { name: "k2", .. })));
+    assert!(matches!(
+        s.design(&Weights::paper(), Sampling::Continuous),
+        Err(Error::InvalidParameter { name: "k2", .. })
+    ));
     let mut s = Seat::table1();
     s.c1 = 0.0;
     assert!(s.plant().is_err());
-    assert!(Seat::table1().with_actuator(Actuator { a: -0.05, b: 0.0 }).is_err());
-    assert!(Seat::table1().with_actuator(Actuator { a: f64::INFINITY, b: 1e-5 }).is_err());
-    assert!(matches!(fitted().design(&Weights::paper().with_r(0.0), Sampling::Continuous), Err(Error::InvalidParameter { name: "r", .. })));
-    assert!(matches!(fitted().design(&Weights::paper().with_r(-1.0), Sampling::Continuous), Err(Error::InvalidParameter { .. })));
-    assert!(matches!(fitted().design(&Weights::paper(), Sampling::Zoh { ts: 0.0 }), Err(Error::InvalidParameter { name: "ts", .. })));
+    assert!(Seat::table1()
+        .with_actuator(Actuator { a: -0.05, b: 0.0 })
+        .is_err());
+    assert!(Seat::table1()
+        .with_actuator(Actuator {
+            a: f64::INFINITY,
+            b: 1e-5
+        })
+        .is_err());
+    assert!(matches!(
+        fitted().design(&Weights::paper().with_r(0.0), Sampling::Continuous),
+        Err(Error::InvalidParameter { name: "r", .. })
+    ));
+    assert!(matches!(
+        fitted().design(&Weights::paper().with_r(-1.0), Sampling::Continuous),
+        Err(Error::InvalidParameter { .. })
+    ));
+    assert!(matches!(
+        fitted().design(&Weights::paper(), Sampling::Zoh { ts: 0.0 }),
+        Err(Error::InvalidParameter { name: "ts", .. })
+    ));
     let mut w = Weights::paper();
     w.q[2] = -1.0;
     assert!(w.cost().is_err());
-    assert!(FloorFilter::table1().with_floor_rms(-1.0, 0.0..20.0).is_err());
+    assert!(FloorFilter::table1()
+        .with_floor_rms(-1.0, 0.0..20.0)
+        .is_err());
     assert!(FloorFilter::table1().band_rms(20.0..10.0).is_err());
-    assert!(Seat::table1().with_floor(FloorFilter { omega: 0.0, zeta: 0.15, intensity: 1.0 }).is_err());
+    assert!(Seat::table1()
+        .with_floor(FloorFilter {
+            omega: 0.0,
+            zeta: 0.15,
+            intensity: 1.0
+        })
+        .is_err());
     // The printed actuator installed but off is unstable: the rms report is an error, not NaN.
-    let d = Seat::table1().design(&Weights::paper(), Sampling::Continuous).unwrap();
-    assert!(matches!(Seat::table1().rms_report(&d), Err(Error::Unstable { .. })));
+    let d = Seat::table1()
+        .design(&Weights::paper(), Sampling::Continuous)
+        .unwrap();
+    assert!(matches!(
+        Seat::table1().rms_report(&d),
+        Err(Error::Unstable { .. })
+    ));
 }

@@ -11,6 +11,9 @@
 //! induced 1-norm (‖Aᵖ‖₁ of computed powers, ‖|A|ᵖ‖₁ by vector products), so the choice of s never
 //! depends on a randomised estimate.
 
+// The constants are quoted digit for digit from the papers.
+#![allow(clippy::excessive_precision)]
+
 use super::{mul, norm1, UNIT_ROUNDOFF};
 use crate::error::Result;
 use faer::{Mat, MatRef};
@@ -185,7 +188,11 @@ fn fix_triangular(r: &mut Mat<f64>, a: MatRef<'_, f64>, c: f64, triangle: Triang
         // avoids the cancellation (for distant x, y the direct form has none and cannot overflow).
         let delta = 0.5 * (y - x);
         let divided = if delta.abs() < 0.5 {
-            let sinhc = if delta.abs() < 1e-8 { 1.0 + delta * delta / 6.0 } else { delta.sinh() / delta };
+            let sinhc = if delta.abs() < 1e-8 {
+                1.0 + delta * delta / 6.0
+            } else {
+                delta.sinh() / delta
+            };
             (0.5 * (x + y)).exp() * sinhc
         } else {
             (y.exp() - x.exp()) / (y - x)
@@ -299,7 +306,11 @@ mod tests {
     #[test]
     fn small_norm_takes_a_low_degree_and_is_accurate() {
         let e = expm(mat![[1e-3, 0.0], [0.0, -2e-3]].as_ref()).unwrap();
-        assert!((e[(0, 0)] - 1e-3f64.exp()).abs() <= 2.0 * f64::EPSILON, "{}", e[(0, 0)] - 1e-3f64.exp());
+        assert!(
+            (e[(0, 0)] - 1e-3f64.exp()).abs() <= 2.0 * f64::EPSILON,
+            "{}",
+            e[(0, 0)] - 1e-3f64.exp()
+        );
         assert!((e[(1, 1)] - (-2e-3f64).exp()).abs() <= 2.0 * f64::EPSILON);
     }
 }

@@ -68,7 +68,11 @@ pub(crate) fn exp_gramian(f: MatRef<'_, f64>, w: MatRef<'_, f64>, t: f64) -> Res
 
 /// ∫₀ᵀ e^{At} V e^{Aᵀt} dt (the sampled covariance of continuous white noise of intensity V),
 /// together with e^{AT}.
-pub(crate) fn sampled_covariance(a: MatRef<'_, f64>, v: MatRef<'_, f64>, t: f64) -> Result<ExpGramian> {
+pub(crate) fn sampled_covariance(
+    a: MatRef<'_, f64>,
+    v: MatRef<'_, f64>,
+    t: f64,
+) -> Result<ExpGramian> {
     let at = transpose(a);
     let g = exp_gramian(at.as_ref(), v, t)?;
     Ok(ExpGramian {
@@ -89,7 +93,10 @@ mod tests {
             let w = Mat::from_fn(1, 1, |_, _| 1.7);
             let g = exp_gramian(f.as_ref(), w.as_ref(), t).unwrap();
             let exact = 1.7 * (2.0 * fv * t).exp_m1() / (2.0 * fv);
-            assert!((g.integral[(0, 0)] - exact).abs() <= 1e-14 * exact.abs(), "{fv} {t}");
+            assert!(
+                (g.integral[(0, 0)] - exact).abs() <= 1e-14 * exact.abs(),
+                "{fv} {t}"
+            );
             assert!((g.phi[(0, 0)] - (fv * t).exp()).abs() <= 1e-13 * (fv * t).exp());
         }
     }

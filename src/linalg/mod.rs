@@ -3,8 +3,8 @@
 //! induced norms, validation that scales with the data.
 
 pub mod expm;
-pub mod quadrature;
 pub(crate) mod gramian;
+pub mod quadrature;
 pub(crate) mod reorder;
 pub mod schur;
 pub(crate) mod sylvester;
@@ -162,12 +162,12 @@ pub(crate) fn check_psd(argument: &'static str, a: MatRef<'_, f64>) -> Result<()
     if n == 0 {
         return Ok(());
     }
-    let values = a
-        .self_adjoint_eigenvalues(faer::Side::Lower)
-        .map_err(|_| Error::NoConvergence {
-            algorithm: "symmetric eigenvalue decomposition",
-            iterations: 0,
-        })?;
+    let values =
+        a.self_adjoint_eigenvalues(faer::Side::Lower)
+            .map_err(|_| Error::NoConvergence {
+                algorithm: "symmetric eigenvalue decomposition",
+                iterations: 0,
+            })?;
     let lo = values[0];
     let hi = values[n - 1];
     let tolerance = 100.0 * (n as f64) * f64::EPSILON * lo.abs().max(hi.abs());

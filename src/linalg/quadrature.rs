@@ -1,6 +1,9 @@
 //! Gauss–Legendre quadrature, for the few integrals the crate evaluates numerically (cost and
 //! noise integrals over one small step, band-limited spectra).
 
+// Nodes and weights as tabulated (round to the nearest double).
+#![allow(clippy::excessive_precision)]
+
 /// Abscissae (positive half) of the 8-point Gauss–Legendre rule on [−1, 1].
 const NODES: [f64; 4] = [
     0.183_434_642_495_649_8,
@@ -42,7 +45,10 @@ pub fn integrate(f: impl Fn(f64) -> f64, lo: f64, hi: f64, panels: usize) -> f64
     (0..panels)
         .map(|p| {
             let a = lo + p as f64 * h;
-            gauss_legendre_8(a, a + h).iter().map(|&(x, w)| w * f(x)).sum::<f64>()
+            gauss_legendre_8(a, a + h)
+                .iter()
+                .map(|&(x, w)| w * f(x))
+                .sum::<f64>()
         })
         .sum()
 }

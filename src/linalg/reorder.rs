@@ -7,8 +7,11 @@
 //! when the would-be-zero block of the swapped matrix is below 10·ε·‖D‖_max (LAPACK's test);
 //! otherwise [`Error::SwapRejected`] is returned. Swapped 2×2 blocks are re-standardised.
 
-use super::sylvester::solve_small;
+// Block kernels index several arrays with the same offsets.
+#![allow(clippy::needless_range_loop)]
+
 use super::schur::{block_eigenvalue, householder, rotate_cols, rotate_rows, standardize_block};
+use super::sylvester::solve_small;
 use crate::error::{Error, Result};
 use faer::Mat;
 use num_complex::Complex64;
@@ -53,7 +56,13 @@ pub(crate) fn reorder_schur<F: Fn(Complex64) -> bool>(
 }
 
 /// Swaps the adjacent diagonal blocks of sizes n1 (at row j1) and n2 (LAPACK `dlaexc`).
-pub(crate) fn swap_blocks(t: &mut Mat<f64>, z: &mut Mat<f64>, j1: usize, n1: usize, n2: usize) -> Result<()> {
+pub(crate) fn swap_blocks(
+    t: &mut Mat<f64>,
+    z: &mut Mat<f64>,
+    j1: usize,
+    n1: usize,
+    n2: usize,
+) -> Result<()> {
     let n = t.nrows();
     let j2 = j1 + 1;
     if n1 == 1 && n2 == 1 {
@@ -134,7 +143,11 @@ pub(crate) fn swap_blocks(t: &mut Mat<f64>, z: &mut Mat<f64>, j1: usize, n1: usi
             apply_right_small(&mut d, &u1, tau1, 0, 0..4);
             apply_left_small(&mut d, &u2, tau2, 1, 0..4);
             apply_right_small(&mut d, &u2, tau2, 1, 0..4);
-            let res = d[2][0].abs().max(d[2][1].abs()).max(d[3][0].abs()).max(d[3][1].abs());
+            let res = d[2][0]
+                .abs()
+                .max(d[2][1].abs())
+                .max(d[3][0].abs())
+                .max(d[3][1].abs());
             if res > thresh {
                 return Err(reject(res));
             }
@@ -191,7 +204,13 @@ fn apply_right(m: &mut Mat<f64>, u: &[f64; 3], tau: f64, c0: usize, rows: std::o
     }
 }
 
-fn apply_left_small(d: &mut [[f64; 4]; 4], u: &[f64; 3], tau: f64, r0: usize, cols: std::ops::Range<usize>) {
+fn apply_left_small(
+    d: &mut [[f64; 4]; 4],
+    u: &[f64; 3],
+    tau: f64,
+    r0: usize,
+    cols: std::ops::Range<usize>,
+) {
     for j in cols {
         let s = tau * (u[0] * d[r0][j] + u[1] * d[r0 + 1][j] + u[2] * d[r0 + 2][j]);
         for (k, uk) in u.iter().enumerate() {
@@ -200,7 +219,13 @@ fn apply_left_small(d: &mut [[f64; 4]; 4], u: &[f64; 3], tau: f64, r0: usize, co
     }
 }
 
-fn apply_right_small(d: &mut [[f64; 4]; 4], u: &[f64; 3], tau: f64, c0: usize, rows: std::ops::Range<usize>) {
+fn apply_right_small(
+    d: &mut [[f64; 4]; 4],
+    u: &[f64; 3],
+    tau: f64,
+    c0: usize,
+    rows: std::ops::Range<usize>,
+) {
     for row in d[rows].iter_mut() {
         let s = tau * (u[0] * row[c0] + u[1] * row[c0 + 1] + u[2] * row[c0 + 2]);
         for (k, uk) in u.iter().enumerate() {
@@ -228,7 +253,12 @@ fn small_sylvester(d: &[[f64; 4]; 4], n1: usize, n2: usize) -> [[f64; 2]; 2] {
             rhs[r] = d[i][n1 + j];
         }
     }
-    solve_small(&mut m, &mut rhs, n1 * n2, (f64::EPSILON * scale).max(f64::MIN_POSITIVE));
+    solve_small(
+        &mut m,
+        &mut rhs,
+        n1 * n2,
+        (f64::EPSILON * scale).max(f64::MIN_POSITIVE),
+    );
     let mut x = [[0.0f64; 2]; 2];
     for j in 0..n2 {
         for i in 0..n1 {

@@ -9,6 +9,9 @@
 //! blocks by a plane rotation (`dlanv2`). The iteration is backward stable: the computed T and Z
 //! satisfy ‖A − Z T Zᵀ‖ = O(ε‖A‖) and ‖ZᵀZ − I‖ = O(ε).
 
+// LAPACK-style index loops.
+#![allow(clippy::needless_range_loop)]
+
 use crate::error::{Error, Result};
 use faer::{Mat, MatRef};
 use num_complex::Complex64;
@@ -171,7 +174,14 @@ fn hessenberg_reduce(h: &mut Mat<f64>, z: &mut Mat<f64>) {
 }
 
 /// Applies the plane rotation [c s; −s c] to rows `r1`, `r2` of `m`, columns `cols`.
-pub(crate) fn rotate_rows(m: &mut Mat<f64>, r1: usize, r2: usize, cols: std::ops::Range<usize>, c: f64, s: f64) {
+pub(crate) fn rotate_rows(
+    m: &mut Mat<f64>,
+    r1: usize,
+    r2: usize,
+    cols: std::ops::Range<usize>,
+    c: f64,
+    s: f64,
+) {
     for j in cols {
         let (x, y) = (m[(r1, j)], m[(r2, j)]);
         m[(r1, j)] = c * x + s * y;
@@ -180,7 +190,14 @@ pub(crate) fn rotate_rows(m: &mut Mat<f64>, r1: usize, r2: usize, cols: std::ops
 }
 
 /// Applies the plane rotation to columns `c1`, `c2` of `m`, rows `rows` (M ← M Gᵀ).
-pub(crate) fn rotate_cols(m: &mut Mat<f64>, c1: usize, c2: usize, rows: std::ops::Range<usize>, c: f64, s: f64) {
+pub(crate) fn rotate_cols(
+    m: &mut Mat<f64>,
+    c1: usize,
+    c2: usize,
+    rows: std::ops::Range<usize>,
+    c: f64,
+    s: f64,
+) {
     for i in rows {
         let (x, y) = (m[(i, c1)], m[(i, c2)]);
         m[(i, c1)] = c * x + s * y;
@@ -289,7 +306,11 @@ fn hessenberg_qr(h: &mut Mat<f64>, z: &mut Mat<f64>) -> Result<()> {
                 } else {
                     let a1 = tr + rtdisc;
                     let a2 = tr - rtdisc;
-                    let pick = if (a1 - h22).abs() <= (a2 - h22).abs() { a1 } else { a2 };
+                    let pick = if (a1 - h22).abs() <= (a2 - h22).abs() {
+                        a1
+                    } else {
+                        a2
+                    };
                     rt1r = pick * s;
                     rt2r = rt1r;
                     rt1i = 0.0;
@@ -315,7 +336,8 @@ fn hessenberg_qr(h: &mut Mat<f64>, z: &mut Mat<f64>) -> Result<()> {
                     break;
                 }
                 let h00 = h[(m, m - 1)].abs() * (v[1].abs() + v[2].abs());
-                let h01 = v[0].abs() * (h[(m - 1, m - 1)].abs() + h[(m, m)].abs() + h[(m + 1, m + 1)].abs());
+                let h01 = v[0].abs()
+                    * (h[(m - 1, m - 1)].abs() + h[(m, m)].abs() + h[(m + 1, m + 1)].abs());
                 if h00 <= ulp * h01 {
                     break;
                 }
@@ -526,7 +548,9 @@ mod tests {
 
     #[test]
     fn companion_and_random_like_matrices() {
-        let a = Mat::from_fn(7, 7, |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0 + if i == j { 0.5 } else { 0.0 });
+        let a = Mat::from_fn(7, 7, |i, j| {
+            ((i * 7 + j * 3) % 11) as f64 - 5.0 + if i == j { 0.5 } else { 0.0 }
+        });
         check(&a);
         let mut c = Mat::<f64>::zeros(5, 5);
         for i in 1..5 {

@@ -4,6 +4,9 @@
 //! Gaussian elimination with complete pivoting. Callers check beforehand that the equation is not
 //! singular (from the eigenvalues), so the kernels only guard against exact zero pivots.
 
+// Block kernels index several arrays with the same offsets.
+#![allow(clippy::needless_range_loop)]
+
 use faer::{Mat, MatRef};
 
 /// Diagonal blocks (start, size) of a quasi-upper-triangular matrix, from its subdiagonal.
@@ -84,7 +87,15 @@ enum Kind {
 
 /// Solves the p×q block equation `s_kk Y + Y r_ll = rhs` (Sylvester) or `s_kk Y r_ll − Y = rhs`
 /// (Stein) with p, q ≤ 2; `rhs` is overwritten by Y.
-fn solve_block(kind: Kind, s: &[[f64; 2]; 2], r: &[[f64; 2]; 2], p: usize, q: usize, rhs: &mut [[f64; 2]; 2], smin: f64) {
+fn solve_block(
+    kind: Kind,
+    s: &[[f64; 2]; 2],
+    r: &[[f64; 2]; 2],
+    p: usize,
+    q: usize,
+    rhs: &mut [[f64; 2]; 2],
+    smin: f64,
+) {
     let dim = p * q;
     let mut m = [[0.0f64; 4]; 4];
     let mut b = [0.0f64; 4];
@@ -98,9 +109,12 @@ fn solve_block(kind: Kind, s: &[[f64; 2]; 2], r: &[[f64; 2]; 2], p: usize, q: us
                     let col = ii + p * jj;
                     m[row][col] += match kind {
                         Kind::Sylvester => {
-                            (if jj == j { s[i][ii] } else { 0.0 }) + if ii == i { r[jj][j] } else { 0.0 }
+                            (if jj == j { s[i][ii] } else { 0.0 })
+                                + if ii == i { r[jj][j] } else { 0.0 }
                         }
-                        Kind::Stein => s[i][ii] * r[jj][j] - if ii == i && jj == j { 1.0 } else { 0.0 },
+                        Kind::Stein => {
+                            s[i][ii] * r[jj][j] - if ii == i && jj == j { 1.0 } else { 0.0 }
+                        }
                     };
                 }
             }
@@ -130,7 +144,11 @@ fn smin_for(s: MatRef<'_, f64>, r: MatRef<'_, f64>) -> f64 {
 }
 
 /// Solves S Y + Y R = C with S (m×m) and R (n×n) upper quasi-triangular.
-pub(crate) fn quasi_triangular_sylvester(s: MatRef<'_, f64>, r: MatRef<'_, f64>, c: MatRef<'_, f64>) -> Mat<f64> {
+pub(crate) fn quasi_triangular_sylvester(
+    s: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+) -> Mat<f64> {
     let (m, n) = (s.nrows(), r.nrows());
     let sb = diagonal_blocks(s);
     let rb = diagonal_blocks(r);
@@ -151,7 +169,15 @@ pub(crate) fn quasi_triangular_sylvester(s: MatRef<'_, f64>, r: MatRef<'_, f64>,
                     rhs[ii][jj] = v;
                 }
             }
-            solve_block(Kind::Sylvester, &block_of(s, (k0, p)), &block_of(r, (l0, q)), p, q, &mut rhs, smin);
+            solve_block(
+                Kind::Sylvester,
+                &block_of(s, (k0, p)),
+                &block_of(r, (l0, q)),
+                p,
+                q,
+                &mut rhs,
+                smin,
+            );
             for jj in 0..q {
                 for ii in 0..p {
                     y[(k0 + ii, l0 + jj)] = rhs[ii][jj];
@@ -163,7 +189,11 @@ pub(crate) fn quasi_triangular_sylvester(s: MatRef<'_, f64>, r: MatRef<'_, f64>,
 }
 
 /// Solves S Y R − Y = C with S (m×m) and R (n×n) upper quasi-triangular.
-pub(crate) fn quasi_triangular_stein(s: MatRef<'_, f64>, r: MatRef<'_, f64>, c: MatRef<'_, f64>) -> Mat<f64> {
+pub(crate) fn quasi_triangular_stein(
+    s: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+) -> Mat<f64> {
     let (m, n) = (s.nrows(), r.nrows());
     let sb = diagonal_blocks(s);
     let rb = diagonal_blocks(r);
@@ -199,7 +229,15 @@ pub(crate) fn quasi_triangular_stein(s: MatRef<'_, f64>, r: MatRef<'_, f64>, c: 
                     rhs[ii][jj] = v;
                 }
             }
-            solve_block(Kind::Stein, &block_of(s, (k0, p)), &block_of(r, (l0, q)), p, q, &mut rhs, smin);
+            solve_block(
+                Kind::Stein,
+                &block_of(s, (k0, p)),
+                &block_of(r, (l0, q)),
+                p,
+                q,
+                &mut rhs,
+                smin,
+            );
             for ii in 0..p {
                 for jj in 0..q {
                     y[(k0 + ii, l0 + jj)] = rhs[ii][jj];
@@ -236,7 +274,13 @@ mod tests {
     use crate::linalg::mul;
 
     fn upper_quasi(n: usize, seed: usize) -> Mat<f64> {
-        let mut t = Mat::from_fn(n, n, |i, j| if j >= i { ((i * 3 + j * 5 + seed) % 7) as f64 - 3.0 } else { 0.0 });
+        let mut t = Mat::from_fn(n, n, |i, j| {
+            if j >= i {
+                ((i * 3 + j * 5 + seed) % 7) as f64 - 3.0
+            } else {
+                0.0
+            }
+        });
         if n >= 3 {
             t[(1, 0)] = -2.0;
             t[(0, 0)] = t[(1, 1)];

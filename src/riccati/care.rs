@@ -1,14 +1,17 @@
 //! The continuous algebraic Riccati equation.
 
-use super::problem::{balancing_factor, closed_loop_poles, solution_from_basis, unresolved_axis_eigenvalue, Problem, Reduced};
+use super::problem::{
+    balancing_factor, closed_loop_poles, solution_from_basis, unresolved_axis_eigenvalue, Problem,
+    Reduced,
+};
 use super::{refine, RiccatiSolution};
 use crate::cost::check_positive_definite;
 use crate::error::{Error, Result};
 use crate::linalg::reorder::reorder_schur;
 use crate::linalg::schur::real_schur;
 use crate::linalg::{mul, mul3, norm1, norm_fro, relative_residual, symmetric_part, transpose};
-use crate::lyapunov::lyap;
 use crate::lti::STABILITY_MARGIN;
+use crate::lyapunov::lyap;
 use faer::{Mat, MatRef};
 
 /// Builder for the general CARE **Aᵀ X E + Eᵀ X A − (Eᵀ X B + S) R⁻¹ (Bᵀ X E + Sᵀ) + Q = 0**,
@@ -67,8 +70,20 @@ pub struct Care<'a> {
 
 impl<'a> Care<'a> {
     /// The equation Aᵀ X + X A − X B R⁻¹ Bᵀ X + Q = 0 (S = 0, E = I).
-    pub fn new(a: MatRef<'a, f64>, b: MatRef<'a, f64>, q: MatRef<'a, f64>, r: MatRef<'a, f64>) -> Self {
-        Self { a, b, q, r, s: None, e: None }
+    pub fn new(
+        a: MatRef<'a, f64>,
+        b: MatRef<'a, f64>,
+        q: MatRef<'a, f64>,
+        r: MatRef<'a, f64>,
+    ) -> Self {
+        Self {
+            a,
+            b,
+            q,
+            r,
+            s: None,
+            e: None,
+        }
     }
     /// Adds the cross term S (n×m).
     pub fn cross(mut self, s: MatRef<'a, f64>) -> Self {
@@ -95,8 +110,15 @@ impl<'a> Care<'a> {
             (false, false) => -red.a[(j - n, i - n)],
         });
         let schur = real_schur(h.as_ref())?;
-        if let Some((eigenvalue, distance, tolerance)) = unresolved_axis_eigenvalue(&h, &schur.eigenvalues()) {
-            return Err(Error::EigenvalueOnBoundary { equation: "care", eigenvalue, distance, tolerance });
+        if let Some((eigenvalue, distance, tolerance)) =
+            unresolved_axis_eigenvalue(&h, &schur.eigenvalues())
+        {
+            return Err(Error::EigenvalueOnBoundary {
+                equation: "care",
+                eigenvalue,
+                distance,
+                tolerance,
+            });
         }
         let (mut t, mut z) = (schur.t, schur.z);
         let stable = reorder_schur(&mut t, &mut z, |l| l.re < 0.0)?;
@@ -109,12 +131,20 @@ impl<'a> Care<'a> {
         }
         let (y_scaled, rcond) = solution_from_basis("care", &z, n)?;
         let y = Mat::from_fn(n, n, |i, j| sigma * y_scaled[(i, j)]);
-        let y = refine(y, |y| reduced_residual(&red, y), |y, res| newton_step(&red, y, res))?;
+        let y = refine(
+            y,
+            |y| reduced_residual(&red, y),
+            |y, res| newton_step(&red, y, res),
+        )?;
         let x = red.to_original(&y);
         let (k, residual) = gain_and_residual(&p, &x)?;
         let poles = closed_loop_poles(&p, &red, &k)?;
         let scale = norm1(red.a.as_ref()).max(1.0);
-        let unstable: Vec<_> = poles.iter().copied().filter(|l| l.re >= -STABILITY_MARGIN * scale).collect();
+        let unstable: Vec<_> = poles
+            .iter()
+            .copied()
+            .filter(|l| l.re >= -STABILITY_MARGIN * scale)
+            .collect();
         if !unstable.is_empty() {
             return Err(Error::NoStabilizingSolution {
                 equation: "care",
@@ -122,7 +152,13 @@ impl<'a> Care<'a> {
                 unstable_poles: unstable,
             });
         }
-        Ok(RiccatiSolution { x, k, poles, residual, rcond })
+        Ok(RiccatiSolution {
+            x,
+            k,
+            poles,
+            residual,
+            rcond,
+        })
     }
 }
 
@@ -133,7 +169,15 @@ fn reduced_residual(red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
     let res = &(&aty + aty.transpose()) - &ygy + &red.q;
     let res = symmetric_part(res.as_ref());
     let n_aty = norm_fro(aty.as_ref());
-    let rel = relative_residual(res.as_ref(), &[n_aty, n_aty, norm_fro(ygy.as_ref()), norm_fro(red.q.as_ref())]);
+    let rel = relative_residual(
+        res.as_ref(),
+        &[
+            n_aty,
+            n_aty,
+            norm_fro(ygy.as_ref()),
+            norm_fro(red.q.as_ref()),
+        ],
+    );
     Ok((res, rel))
 }
 
@@ -157,6 +201,14 @@ fn gain_and_residual(p: &Problem, x: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
     let lk = mul(l.as_ref(), k.as_ref());
     let res = &(&atxe + atxe.transpose()) - &lk + &p.q;
     let n_atxe = norm_fro(atxe.as_ref());
-    let rel = relative_residual(res.as_ref(), &[n_atxe, n_atxe, norm_fro(lk.as_ref()), norm_fro(p.q.as_ref())]);
+    let rel = relative_residual(
+        res.as_ref(),
+        &[
+            n_atxe,
+            n_atxe,
+            norm_fro(lk.as_ref()),
+            norm_fro(p.q.as_ref()),
+        ],
+    );
     Ok((k, rel))
 }

@@ -1,11 +1,16 @@
 //! The discrete algebraic Riccati equation.
 
-use super::problem::{balancing_factor, closed_loop_poles, solution_from_basis, unresolved_axis_eigenvalue, Problem, Reduced};
+use super::problem::{
+    balancing_factor, closed_loop_poles, solution_from_basis, unresolved_axis_eigenvalue, Problem,
+    Reduced,
+};
 use super::{refine, RiccatiSolution};
 use crate::error::{Error, Result};
 use crate::linalg::reorder::reorder_schur;
 use crate::linalg::schur::real_schur;
-use crate::linalg::{lu_checked, mul, mul3, norm1, norm_fro, relative_residual, symmetric_part, transpose};
+use crate::linalg::{
+    lu_checked, mul, mul3, norm1, norm_fro, relative_residual, symmetric_part, transpose,
+};
 use crate::lti::STABILITY_MARGIN;
 use crate::lyapunov::dlyap;
 use faer::{Mat, MatRef};
@@ -67,8 +72,20 @@ pub struct Dare<'a> {
 
 impl<'a> Dare<'a> {
     /// The equation Aᵀ X A − X − Aᵀ X B (R + Bᵀ X B)⁻¹ Bᵀ X A + Q = 0 (S = 0, E = I).
-    pub fn new(a: MatRef<'a, f64>, b: MatRef<'a, f64>, q: MatRef<'a, f64>, r: MatRef<'a, f64>) -> Self {
-        Self { a, b, q, r, s: None, e: None }
+    pub fn new(
+        a: MatRef<'a, f64>,
+        b: MatRef<'a, f64>,
+        q: MatRef<'a, f64>,
+        r: MatRef<'a, f64>,
+    ) -> Self {
+        Self {
+            a,
+            b,
+            q,
+            r,
+            s: None,
+            e: None,
+        }
     }
     /// Adds the cross term S (n×m).
     pub fn cross(mut self, s: MatRef<'a, f64>) -> Self {
@@ -125,8 +142,15 @@ impl<'a> Dare<'a> {
             }
         };
         let schur = real_schur(cayley.as_ref())?;
-        if let Some((c, distance, tolerance)) = unresolved_axis_eigenvalue(&cayley, &schur.eigenvalues()) {
-            return Err(Error::EigenvalueOnBoundary { equation: "dare", eigenvalue: to_z(c), distance, tolerance });
+        if let Some((c, distance, tolerance)) =
+            unresolved_axis_eigenvalue(&cayley, &schur.eigenvalues())
+        {
+            return Err(Error::EigenvalueOnBoundary {
+                equation: "dare",
+                eigenvalue: to_z(c),
+                distance,
+                tolerance,
+            });
         }
         let (mut t, mut z) = (schur.t, schur.z);
         let stable = reorder_schur(&mut t, &mut z, |c| c.re < 0.0)?;
@@ -139,11 +163,19 @@ impl<'a> Dare<'a> {
         }
         let (y_scaled, rcond) = solution_from_basis("dare", &z, n)?;
         let y = Mat::from_fn(n, n, |i, j| sigma * y_scaled[(i, j)]);
-        let y = refine(y, |y| reduced_residual(&p, &red, y), |y, res| hewer_step(&p, &red, y, res))?;
+        let y = refine(
+            y,
+            |y| reduced_residual(&p, &red, y),
+            |y, res| hewer_step(&p, &red, y, res),
+        )?;
         let x = red.to_original(&y);
         let (k, residual) = gain_and_residual(&p, &x)?;
         let poles = closed_loop_poles(&p, &red, &k)?;
-        let unstable: Vec<_> = poles.iter().copied().filter(|l| l.norm() >= 1.0 - STABILITY_MARGIN).collect();
+        let unstable: Vec<_> = poles
+            .iter()
+            .copied()
+            .filter(|l| l.norm() >= 1.0 - STABILITY_MARGIN)
+            .collect();
         if !unstable.is_empty() {
             return Err(Error::NoStabilizingSolution {
                 equation: "dare",
@@ -151,7 +183,13 @@ impl<'a> Dare<'a> {
                 unstable_poles: unstable,
             });
         }
-        Ok(RiccatiSolution { x, k, poles, residual, rcond })
+        Ok(RiccatiSolution {
+            x,
+            k,
+            poles,
+            residual,
+            rcond,
+        })
     }
 }
 
@@ -169,7 +207,11 @@ fn terms(a: &Mat<f64>, b: &Mat<f64>, r: &Mat<f64>, y: &Mat<f64>) -> Result<DareT
     let atyb = mul(a.transpose(), yb.as_ref());
     let rbyb = r + mul(b.transpose(), yb.as_ref());
     let gain_lu = lu_checked("R + BᵀXB", symmetric_part(rbyb.as_ref()).as_ref())?;
-    Ok(DareTerms { atya, atyb, gain_lu })
+    Ok(DareTerms {
+        atya,
+        atyb,
+        gain_lu,
+    })
 }
 
 /// The R used to build the pencil: R itself, or R + δI with δ = √ε·max(‖R‖₁, ‖B‖₁²‖Q‖₁) when R
@@ -180,7 +222,9 @@ fn pencil_weight(p: &Problem) -> Mat<f64> {
     match lu_checked("r", p.r.as_ref()) {
         Ok(lu) if lu.rcond >= 1e-8 => p.r.clone(),
         _ => {
-            let scale = norm1(p.r.as_ref()).max(norm1(p.b.as_ref()).powi(2) * norm1(p.q.as_ref())).max(f64::MIN_POSITIVE);
+            let scale = norm1(p.r.as_ref())
+                .max(norm1(p.b.as_ref()).powi(2) * norm1(p.q.as_ref()))
+                .max(f64::MIN_POSITIVE);
             let delta = f64::EPSILON.sqrt() * scale;
             let m = p.r.nrows();
             Mat::from_fn(m, m, |i, j| p.r[(i, j)] + if i == j { delta } else { 0.0 })
@@ -198,7 +242,12 @@ fn s_form(p: &Problem, red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64, Ma
     let res = symmetric_part((&(&t.atya - y) - &quad + &p.q).as_ref());
     let rel = relative_residual(
         res.as_ref(),
-        &[norm_fro(t.atya.as_ref()), norm_fro(y.as_ref()), norm_fro(quad.as_ref()), norm_fro(p.q.as_ref())],
+        &[
+            norm_fro(t.atya.as_ref()),
+            norm_fro(y.as_ref()),
+            norm_fro(quad.as_ref()),
+            norm_fro(p.q.as_ref()),
+        ],
     );
     Ok((res, rel, k))
 }
@@ -227,7 +276,12 @@ fn gain_and_residual(p: &Problem, x: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
     let res = &(&t.atya - &etxe) - &quad + &p.q;
     let rel = relative_residual(
         res.as_ref(),
-        &[norm_fro(t.atya.as_ref()), norm_fro(etxe.as_ref()), norm_fro(quad.as_ref()), norm_fro(p.q.as_ref())],
+        &[
+            norm_fro(t.atya.as_ref()),
+            norm_fro(etxe.as_ref()),
+            norm_fro(quad.as_ref()),
+            norm_fro(p.q.as_ref()),
+        ],
     );
     Ok((k, rel))
 }

@@ -55,7 +55,12 @@ pub struct RiccatiSolution {
 /// assert!((sol.poles[0].re + 2.0).abs() < 1e-14);
 /// assert!(sol.residual < 1e-15);
 /// ```
-pub fn care(a: MatRef<'_, f64>, b: MatRef<'_, f64>, q: MatRef<'_, f64>, r: MatRef<'_, f64>) -> Result<RiccatiSolution> {
+pub fn care(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+) -> Result<RiccatiSolution> {
     Care::new(a, b, q, r).solve()
 }
 
@@ -76,7 +81,12 @@ pub fn care(a: MatRef<'_, f64>, b: MatRef<'_, f64>, q: MatRef<'_, f64>, r: MatRe
 /// assert!((sol.x[(0, 0)] - (2.0 + 5f64.sqrt())).abs() < 1e-14);
 /// assert!(sol.poles[0].norm() < 1.0);
 /// ```
-pub fn dare(a: MatRef<'_, f64>, b: MatRef<'_, f64>, q: MatRef<'_, f64>, r: MatRef<'_, f64>) -> Result<RiccatiSolution> {
+pub fn dare(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+) -> Result<RiccatiSolution> {
     Dare::new(a, b, q, r).solve()
 }
 
@@ -102,9 +112,13 @@ fn refine(
         if !(rel > REFINE_ABOVE) {
             break;
         }
-        let Ok(delta) = correction(&y, &res) else { break };
+        let Ok(delta) = correction(&y, &res) else {
+            break;
+        };
         let candidate = crate::linalg::symmetric_part((&y + &delta).as_ref());
-        let Ok((cand_res, cand_rel)) = residual(&candidate) else { break };
+        let Ok((cand_res, cand_rel)) = residual(&candidate) else {
+            break;
+        };
         if !(cand_rel < rel) {
             break;
         }

@@ -4,7 +4,10 @@
 
 use crate::error::{Error, Result};
 use crate::linalg::schur::real_schur;
-use crate::linalg::{self, check_finite, check_shape, check_symmetric, lu_checked, mul, symmetric_part, transpose, CheckedLu};
+use crate::linalg::{
+    self, check_finite, check_shape, check_symmetric, lu_checked, mul, symmetric_part, transpose,
+    CheckedLu,
+};
 use faer::{Mat, MatRef};
 use num_complex::Complex64;
 
@@ -39,7 +42,14 @@ impl Problem {
         if let Some(e) = e {
             check_shape("e", e, n, n, "same as a")?;
         }
-        for (name, mat) in [("a", Some(a)), ("b", Some(b)), ("q", Some(q)), ("r", Some(r)), ("s", s), ("e", e)] {
+        for (name, mat) in [
+            ("a", Some(a)),
+            ("b", Some(b)),
+            ("q", Some(q)),
+            ("r", Some(r)),
+            ("s", s),
+            ("e", e),
+        ] {
             if let Some(mat) = mat {
                 check_finite(name, mat)?;
             }
@@ -93,7 +103,14 @@ impl Reduced {
         let a_s = &a - mul(b.as_ref(), r_inv_st.as_ref());
         let q_s = symmetric_part((&p.q - mul(p.s.as_ref(), r_inv_st.as_ref())).as_ref());
         let g = symmetric_part(mul(b.as_ref(), r_inv_bt.as_ref()).as_ref());
-        Ok(Self { a_e: a, a: a_s, b, q: q_s, g, e_lu })
+        Ok(Self {
+            a_e: a,
+            a: a_s,
+            b,
+            q: q_s,
+            g,
+            e_lu,
+        })
     }
 
     /// X = E⁻ᵀ Y E⁻¹ (the solution of the original equation from the reduced one).
@@ -120,7 +137,11 @@ pub(crate) fn balancing_factor(q: &Mat<f64>, g: &Mat<f64>) -> f64 {
 }
 
 /// Y = U₂ U₁⁻¹ from the stable basis [U₁; U₂] (symmetrised), with U₁'s reciprocal condition.
-pub(crate) fn solution_from_basis(equation: &'static str, z: &Mat<f64>, n: usize) -> Result<(Mat<f64>, f64)> {
+pub(crate) fn solution_from_basis(
+    equation: &'static str,
+    z: &Mat<f64>,
+    n: usize,
+) -> Result<(Mat<f64>, f64)> {
     let u1 = z.submatrix(0, 0, n, n);
     let u2 = z.submatrix(n, 0, n, n);
     let lu = lu_checked("U11", u1).map_err(|err| match err {
@@ -139,7 +160,11 @@ pub(crate) fn solution_from_basis(equation: &'static str, z: &Mat<f64>, n: usize
 }
 
 /// Eigenvalues of E⁻¹(A − B K), the closed loop.
-pub(crate) fn closed_loop_poles(p: &Problem, red: &Reduced, k: &Mat<f64>) -> Result<Vec<Complex64>> {
+pub(crate) fn closed_loop_poles(
+    p: &Problem,
+    red: &Reduced,
+    k: &Mat<f64>,
+) -> Result<Vec<Complex64>> {
     let acl = &p.a - mul(p.b.as_ref(), k.as_ref());
     let acl = match &red.e_lu {
         Some(lu) => lu.solve(acl.as_ref()),
@@ -156,7 +181,10 @@ pub(crate) fn closed_loop_poles(p: &Problem, red: &Reduced, k: &Mat<f64>) -> Res
 /// floating point into ±δ with δ ~ √(ε‖H‖) and has κ ~ 1/δ, so it is refused (CAREX 2.5), while a
 /// well-conditioned eigenvalue genuinely 10⁻¹² from the axis is accepted (CAREX 2.8).
 /// Returns (λ, |Re λ|, threshold).
-pub(crate) fn unresolved_axis_eigenvalue(h: &Mat<f64>, eigenvalues: &[Complex64]) -> Option<(Complex64, f64, f64)> {
+pub(crate) fn unresolved_axis_eigenvalue(
+    h: &Mat<f64>,
+    eigenvalues: &[Complex64],
+) -> Option<(Complex64, f64, f64)> {
     let dim = h.nrows();
     let hnorm = linalg::norm1(h.as_ref()).max(f64::MIN_POSITIVE);
     let screen = super::BOUNDARY_TOLERANCE * hnorm;
@@ -179,13 +207,17 @@ fn eigenvalue_condition(h: &Mat<f64>, lambda: Complex64, hnorm: f64) -> f64 {
     use faer::linalg::solvers::Solve;
     let dim = h.nrows();
     let mu = lambda + Complex64::new(1e-10 * hnorm, 1e-10 * hnorm);
-    let shifted = Mat::from_fn(dim, dim, |i, j| Complex64::new(h[(i, j)], 0.0) - if i == j { mu } else { Complex64::new(0.0, 0.0) });
+    let shifted = Mat::from_fn(dim, dim, |i, j| {
+        Complex64::new(h[(i, j)], 0.0) - if i == j { mu } else { Complex64::new(0.0, 0.0) }
+    });
     let lu = shifted.partial_piv_lu();
     let normalize = |v: Mat<Complex64>| {
         let nrm = v.norm_l2();
         Mat::from_fn(dim, 1, |i, _| v[(i, 0)] / nrm)
     };
-    let start = Mat::from_fn(dim, 1, |i, _| Complex64::new(1.0 + (i as f64 * 0.618).fract(), 0.3));
+    let start = Mat::from_fn(dim, 1, |i, _| {
+        Complex64::new(1.0 + (i as f64 * 0.618).fract(), 0.3)
+    });
     let mut x = normalize(lu.solve(start.as_ref()));
     let mut y = normalize(lu.solve_adjoint(start.as_ref()));
     for _ in 0..2 {
@@ -197,5 +229,9 @@ fn eigenvalue_condition(h: &Mat<f64>, lambda: Complex64, hnorm: f64) -> f64 {
         dot += y[(i, 0)].conj() * x[(i, 0)];
     }
     let kappa = 1.0 / dot.norm();
-    if kappa.is_finite() { kappa } else { f64::INFINITY }
+    if kappa.is_finite() {
+        kappa
+    } else {
+        f64::INFINITY
+    }
 }

@@ -8,7 +8,9 @@ use num_complex::Complex64;
 use std::fmt;
 
 /// The gains printed in Section 6, f₁…f₆, as printed (each "×10³"; units not stated).
-pub const PUBLISHED_GAINS: [f64; 6] = [16.8429e3, -18.2267e3, -2.7056e3, -0.2216e3, -3.7431e3, -18.7855e3];
+pub const PUBLISHED_GAINS: [f64; 6] = [
+    16.8429e3, -18.2267e3, -2.7056e3, -0.2216e3, -3.7431e3, -18.7855e3,
+];
 
 /// The weights of the criterion J = E[q₁(y₁ − z)² + q₂(y₂ − y₁)² + q₃ẏ₁² + q₄ẏ₂² + q₅y₁² + q₆y₂²
 /// + r v²] (eq. 12).
@@ -33,7 +35,10 @@ const COST_ROWS: [[f64; 6]; 6] = [
 impl Weights {
     /// Section 6: q = (10⁵, 0, 10⁶, 10³, 10², 10²), r = 10^1.5.
     pub fn paper() -> Self {
-        Self { q: [1e5, 0.0, 1e6, 1e3, 1e2, 1e2], r: 10f64.powf(1.5) }
+        Self {
+            q: [1e5, 0.0, 1e6, 1e3, 1e2, 1e2],
+            r: 10f64.powf(1.5),
+        }
     }
 
     /// The same weights with another r (the Fig. 7 sweep).
@@ -48,13 +53,25 @@ impl Weights {
     pub fn cost(&self) -> Result<QuadraticCost> {
         for &qi in &self.q {
             if !(qi.is_finite() && qi >= 0.0) {
-                return Err(Error::InvalidParameter { name: "q", value: qi, requirement: "each qᵢ must be finite and ≥ 0" });
+                return Err(Error::InvalidParameter {
+                    name: "q",
+                    value: qi,
+                    requirement: "each qᵢ must be finite and ≥ 0",
+                });
             }
         }
         if !(self.r.is_finite() && self.r > 0.0) {
-            return Err(Error::InvalidParameter { name: "r", value: self.r, requirement: "must be finite and > 0" });
+            return Err(Error::InvalidParameter {
+                name: "r",
+                value: self.r,
+                requirement: "must be finite and > 0",
+            });
         }
-        let q = Mat::from_fn(6, 6, |i, j| (0..6).map(|k| self.q[k] * COST_ROWS[k][i] * COST_ROWS[k][j]).sum::<f64>());
+        let q = Mat::from_fn(6, 6, |i, j| {
+            (0..6)
+                .map(|k| self.q[k] * COST_ROWS[k][i] * COST_ROWS[k][j])
+                .sum::<f64>()
+        });
         QuadraticCost::new(q.as_ref(), faer::mat![[self.r]].as_ref())
     }
 }
@@ -108,7 +125,11 @@ impl fmt::Display for Design {
         for (j, g) in self.gains_millivolt().iter().enumerate() {
             writeln!(f, "  f{} = {:>10.4} ×10³ mV/m", j + 1, g / 1000.0)?;
         }
-        write!(f, "  Riccati residual {:.2e}, rcond {:.2e}", self.residual, self.rcond)
+        write!(
+            f,
+            "  Riccati residual {:.2e}, rcond {:.2e}",
+            self.residual, self.rcond
+        )
     }
 }
 
@@ -126,11 +147,23 @@ impl Seat {
         match sampling {
             Sampling::Continuous => {
                 let d = lqr(&plant, &cost)?;
-                Ok(Design { sampling, k: d.k, poles: d.poles, residual: d.residual, rcond: d.rcond })
+                Ok(Design {
+                    sampling,
+                    k: d.k,
+                    poles: d.poles,
+                    residual: d.residual,
+                    rcond: d.rcond,
+                })
             }
             Sampling::Zoh { ts } => {
                 let d = lqrd(&plant, &cost, ts)?;
-                Ok(Design { sampling, k: d.k, poles: d.poles, residual: d.residual, rcond: d.rcond })
+                Ok(Design {
+                    sampling,
+                    k: d.k,
+                    poles: d.poles,
+                    residual: d.residual,
+                    rcond: d.rcond,
+                })
             }
         }
     }

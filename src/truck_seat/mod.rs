@@ -49,4 +49,3 @@ pub use design::{Design, Sampling, Weights, PUBLISHED_GAINS};
 pub use params::{Actuator, FloorFilter, Seat};
 pub use plant::output;
 pub use report::{band_rms_from_psd, RmsReport, RmsValues, Spectra, TradeoffPoint};
-

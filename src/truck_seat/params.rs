@@ -19,13 +19,19 @@ impl Actuator {
     /// motor term is a *negative* damping of ≈ 4.9·10⁵ N·s/m: the open-loop plant has a pole
     /// near +3.27·10⁴ rad/s.
     pub const fn table1() -> Self {
-        Self { a: -4.640e-2, b: -2.026e-6 }
+        Self {
+            a: -4.640e-2,
+            b: -2.026e-6,
+        }
     }
 
     /// Table 1 with the physical sign of b (b = +2.026·10⁻⁶): a stable but very stiff plant with
     /// a pole near −3.31·10⁴ rad/s.
     pub const fn table1_damping_sign() -> Self {
-        Self { a: -4.640e-2, b: 2.026e-6 }
+        Self {
+            a: -4.640e-2,
+            b: 2.026e-6,
+        }
     }
 
     /// **Fitted**, not printed: a = −0.054137 (m/s)/V, b = +1.5394·10⁻⁵ (m/s)/N, the constants
@@ -34,7 +40,10 @@ impl Actuator {
     /// by a least-squares fit of (a, b) to the six printed gains; `examples/fit_actuator.rs`
     /// repeats that fit with this crate's own `lqrd`, and `docs/truck_seat.md` shows the result.
     pub const fn fitted_to_published_gains() -> Self {
-        Self { a: -0.054137, b: 1.5394e-5 }
+        Self {
+            a: -0.054137,
+            b: 1.5394e-5,
+        }
     }
 
     /// The actuator's force u = −(ẏ₁ − ż)/b + (a/b) v (eq. 5), in N.
@@ -70,7 +79,11 @@ impl FloorFilter {
 
     /// A filter whose white-noise input has the one-sided PSD level `w_one_sided` (m/s²)²/Hz.
     pub fn from_psd_level(omega: f64, zeta: f64, w_one_sided: f64) -> Self {
-        Self { omega, zeta, intensity: 0.5 * w_one_sided }
+        Self {
+            omega,
+            zeta,
+            intensity: 0.5 * w_one_sided,
+        }
     }
 
     /// |G_f(jω)|².
@@ -88,7 +101,12 @@ impl FloorFilter {
     pub fn band_rms(&self, band: Range<f64>) -> Result<f64> {
         check_band(&band)?;
         let two_pi = 2.0 * std::f64::consts::PI;
-        let integral = integrate(|w| self.gain_squared(w), two_pi * band.start, two_pi * band.end, 400);
+        let integral = integrate(
+            |w| self.gain_squared(w),
+            two_pi * band.start,
+            two_pi * band.end,
+            400,
+        );
         Ok((self.intensity * integral / std::f64::consts::PI).sqrt())
     }
 
@@ -99,8 +117,15 @@ impl FloorFilter {
     /// [`Error::InvalidParameter`] for a non-positive or non-finite rms or a bad band.
     pub fn with_floor_rms(self, rms: f64, band: Range<f64>) -> Result<Self> {
         positive_or_err("rms", rms, rms)?;
-        let unit = Self { intensity: 1.0, ..self }.band_rms(band)?;
-        Ok(Self { intensity: (rms / unit).powi(2), ..self })
+        let unit = Self {
+            intensity: 1.0,
+            ..self
+        }
+        .band_rms(band)?;
+        Ok(Self {
+            intensity: (rms / unit).powi(2),
+            ..self
+        })
     }
 
     pub(crate) fn validate(&self) -> Result<()> {
@@ -189,7 +214,14 @@ impl Seat {
     /// # Errors
     /// [`Error::InvalidParameter`] naming the first offending parameter.
     pub fn validate(&self) -> Result<()> {
-        for (name, v) in [("k1", self.k1), ("c1", self.c1), ("k2", self.k2), ("c2", self.c2), ("m1", self.m1), ("m2", self.m2)] {
+        for (name, v) in [
+            ("k1", self.k1),
+            ("c1", self.c1),
+            ("k2", self.k2),
+            ("c2", self.c2),
+            ("m1", self.m1),
+            ("m2", self.m2),
+        ] {
             positive_or_err(name, v, v)?;
         }
         self.actuator.validate()?;
@@ -201,12 +233,20 @@ fn positive_or_err(name: &'static str, v: f64, shown: f64) -> Result<()> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(Error::InvalidParameter { name, value: shown, requirement: "must be finite and > 0" })
+        Err(Error::InvalidParameter {
+            name,
+            value: shown,
+            requirement: "must be finite and > 0",
+        })
     }
 }
 
 pub(crate) fn check_band(band: &Range<f64>) -> Result<()> {
-    if !(band.start.is_finite() && band.end.is_finite() && band.start >= 0.0 && band.end > band.start) {
+    if !(band.start.is_finite()
+        && band.end.is_finite()
+        && band.start >= 0.0
+        && band.end > band.start)
+    {
         return Err(Error::InvalidParameter {
             name: "band",
             value: band.end,
@@ -215,4 +255,3 @@ pub(crate) fn check_band(band: &Range<f64>) -> Result<()> {
     }
     Ok(())
 }
-

@@ -60,11 +60,21 @@ impl Seat {
             a: [
                 [0.0, 0.0, 1.0, 0.0],
                 [0.0, 0.0, 0.0, 1.0],
-                [-(k1 + k2) / m1, k2 / m1, -(c1 + c2 + motor_damping) / m1, c2 / m1],
+                [
+                    -(k1 + k2) / m1,
+                    k2 / m1,
+                    -(c1 + c2 + motor_damping) / m1,
+                    c2 / m1,
+                ],
                 [k2 / m2, -k2 / m2, c2 / m2, -c2 / m2],
             ],
             b_v: [0.0, 0.0, volt_gain / m1, 0.0],
-            d_floor: [[0.0, 0.0], [0.0, 0.0], [k1 / m1, (c1 + motor_damping) / m1], [0.0, 0.0]],
+            d_floor: [
+                [0.0, 0.0],
+                [0.0, 0.0],
+                [k1 / m1, (c1 + motor_damping) / m1],
+                [0.0, 0.0],
+            ],
         }
     }
 
@@ -77,13 +87,27 @@ impl Seat {
         self.validate()?;
         let s = self.seat_matrices(Mount::Actuator);
         let a = Mat::from_fn(4, 4, |i, j| s.a[i][j]);
-        let b = Mat::from_fn(4, 3, |i, j| if j == 0 { s.b_v[i] } else { s.d_floor[i][j - 1] });
+        let b = Mat::from_fn(4, 3, |i, j| {
+            if j == 0 {
+                s.b_v[i]
+            } else {
+                s.d_floor[i][j - 1]
+            }
+        });
         // Output rows over [x (4) | v, z, ż].
         let row = |i: usize| -> [f64; 7] {
             let (ab, bb) = (1.0 / self.actuator.b, self.actuator.a / self.actuator.b);
             match i {
                 0 => [s.a[3][0], s.a[3][1], s.a[3][2], s.a[3][3], 0.0, 0.0, 0.0],
-                1 => [s.a[2][0], s.a[2][1], s.a[2][2], s.a[2][3], s.b_v[2], s.d_floor[2][0], s.d_floor[2][1]],
+                1 => [
+                    s.a[2][0],
+                    s.a[2][1],
+                    s.a[2][2],
+                    s.a[2][3],
+                    s.b_v[2],
+                    s.d_floor[2][0],
+                    s.d_floor[2][1],
+                ],
                 2 => [1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0],
                 3 => [-1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 4 => [0.0, 0.0, -ab, 0.0, bb, 0.0, ab],
@@ -101,7 +125,10 @@ impl Seat {
     /// [`crate::Error::InvalidParameter`] for an invalid floor model.
     pub fn floor_filter(&self) -> Result<StateSpace> {
         self.floor.validate()?;
-        let (w2, two_zw) = (self.floor.omega.powi(2), 2.0 * self.floor.zeta * self.floor.omega);
+        let (w2, two_zw) = (
+            self.floor.omega.powi(2),
+            2.0 * self.floor.zeta * self.floor.omega,
+        );
         let a = faer::mat![[0.0, 1.0], [-w2, -two_zw]];
         let b = faer::mat![[0.0], [1.0]];
         let c = faer::mat![[1.0, 0.0], [0.0, 1.0], [-w2, -two_zw]];
@@ -132,7 +159,10 @@ impl Seat {
 
     fn augmented(&self, mount: Mount) -> Result<StateSpace> {
         let s = self.seat_matrices(mount);
-        let (w2, two_zw) = (self.floor.omega.powi(2), 2.0 * self.floor.zeta * self.floor.omega);
+        let (w2, two_zw) = (
+            self.floor.omega.powi(2),
+            2.0 * self.floor.zeta * self.floor.omega,
+        );
         let mut a = Mat::<f64>::zeros(6, 6);
         for i in 0..4 {
             for j in 0..4 {
@@ -156,11 +186,38 @@ impl Seat {
         let voltage_passes = if mount == Mount::Actuator { 1.0 } else { 0.0 };
         // Rows over [y (6) | v, w].
         let rows: [[f64; 8]; 7] = [
-            [a[(3, 0)], a[(3, 1)], a[(3, 2)], a[(3, 3)], a[(3, 4)], a[(3, 5)], 0.0, 0.0],
-            [a[(2, 0)], a[(2, 1)], a[(2, 2)], a[(2, 3)], a[(2, 4)], a[(2, 5)], s.b_v[2], 0.0],
+            [
+                a[(3, 0)],
+                a[(3, 1)],
+                a[(3, 2)],
+                a[(3, 3)],
+                a[(3, 4)],
+                a[(3, 5)],
+                0.0,
+                0.0,
+            ],
+            [
+                a[(2, 0)],
+                a[(2, 1)],
+                a[(2, 2)],
+                a[(2, 3)],
+                a[(2, 4)],
+                a[(2, 5)],
+                s.b_v[2],
+                0.0,
+            ],
             [1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0],
             [-1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-            [0.0, 0.0, -force_damping, 0.0, 0.0, force_damping, force_volt, 0.0],
+            [
+                0.0,
+                0.0,
+                -force_damping,
+                0.0,
+                0.0,
+                force_damping,
+                force_volt,
+                0.0,
+            ],
             [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, voltage_passes, 0.0],
             [0.0, 0.0, 0.0, 0.0, -w2, -two_zw, 0.0, 1.0],
         ];

@@ -113,7 +113,12 @@ impl Seat {
         let acl = control.a() - control.b() * &design.k;
         let c = plant.c() - plant.d().subcols(0, 1) * &design.k;
         let p = dlyap(acl.as_ref(), noise.qd.as_ref())?;
-        Ok(SampledLoop { acl, qn: noise.qd, c, p })
+        Ok(SampledLoop {
+            acl,
+            qn: noise.qd,
+            c,
+            p,
+        })
     }
 
     /// Exact rms responses for a design (see [`RmsReport`]).
@@ -127,8 +132,13 @@ impl Seat {
         let off = covar(&self.augmented_plant()?.select_inputs(&[1])?, w.as_ref())?;
         let (active, active_intersample) = match design.sampling {
             Sampling::Continuous => {
-                let closed = self.augmented_plant()?.with_state_feedback(design.k.as_ref(), 0..1)?;
-                (RmsValues::from_output_covariance(&covar(&closed, w.as_ref())?.output), None)
+                let closed = self
+                    .augmented_plant()?
+                    .with_state_feedback(design.k.as_ref(), 0..1)?;
+                (
+                    RmsValues::from_output_covariance(&covar(&closed, w.as_ref())?.output),
+                    None,
+                )
             }
             Sampling::Zoh { ts } => {
                 let lp = self.sampled_loop(design, ts)?;
@@ -155,15 +165,44 @@ impl Seat {
     /// ξ the noise accumulated since the sample, E[ξξᵀ](τ) = Qn(τ). The average of the first
     /// part is a Gramian integral; that of the second, R = ∫₀^Ts Qn(τ)dτ, solves the Lyapunov
     /// equation A R + R Aᵀ = Qn(Ts) − Ts·G Φ Gᵀ (integrate Q̇n = A Qn + Qn Aᵀ + GΦGᵀ).
-    fn intersample_output_covariance(&self, design: &Design, lp: &SampledLoop, ts: f64) -> Result<Mat<f64>> {
+    fn intersample_output_covariance(
+        &self,
+        design: &Design,
+        lp: &SampledLoop,
+        ts: f64,
+    ) -> Result<Mat<f64>> {
         let plant = self.augmented_plant()?;
         let (a, g) = (plant.a(), plant.b().subcols(1, 1));
         let n = 6;
-        let f = Mat::from_fn(n + 1, n + 1, |i, j| if i < n && j < n { a[(i, j)] } else if i < n { plant.b()[(i, 0)] } else { 0.0 });
-        let t = Mat::from_fn(n + 1, n, |i, j| if i < n { f64::from(u8::from(i == j)) } else { -design.k[(0, j)] });
+        let f = Mat::from_fn(n + 1, n + 1, |i, j| {
+            if i < n && j < n {
+                a[(i, j)]
+            } else if i < n {
+                plant.b()[(i, 0)]
+            } else {
+                0.0
+            }
+        });
+        let t = Mat::from_fn(n + 1, n, |i, j| {
+            if i < n {
+                f64::from(u8::from(i == j))
+            } else {
+                -design.k[(0, j)]
+            }
+        });
         let start = &t * &lp.p * t.transpose();
-        let augmented = StateSpace::continuous(f.as_ref(), Mat::<f64>::identity(n + 1, n + 1).as_ref(), Mat::<f64>::zeros(0, n + 1).as_ref(), Mat::<f64>::zeros(0, n + 1).as_ref())?;
-        let deterministic = sampled_noise(&augmented, crate::linalg::symmetric_part(start.as_ref()).as_ref(), ts)?.qd;
+        let augmented = StateSpace::continuous(
+            f.as_ref(),
+            Mat::<f64>::identity(n + 1, n + 1).as_ref(),
+            Mat::<f64>::zeros(0, n + 1).as_ref(),
+            Mat::<f64>::zeros(0, n + 1).as_ref(),
+        )?;
+        let deterministic = sampled_noise(
+            &augmented,
+            crate::linalg::symmetric_part(start.as_ref()).as_ref(),
+            ts,
+        )?
+        .qd;
         let gpg = g * &self.noise() * g.transpose();
         let rhs = Mat::from_fn(n, n, |i, j| ts * gpg[(i, j)] - lp.qn[(i, j)]);
         let noise_part = lyap(a, rhs.as_ref())?;
@@ -175,7 +214,13 @@ impl Seat {
         }
         let s = Mat::from_fn(n + 1, n + 1, |i, j| s[(i, j)] / ts);
         // Outputs over z = [x; v]: [C, D_v].
-        let cz = Mat::from_fn(7, n + 1, |i, j| if j < n { plant.c()[(i, j)] } else { plant.d()[(i, 0)] });
+        let cz = Mat::from_fn(7, n + 1, |i, j| {
+            if j < n {
+                plant.c()[(i, j)]
+            } else {
+                plant.d()[(i, 0)]
+            }
+        });
         Ok(&cz * &s * cz.transpose())
     }
 
@@ -185,13 +230,24 @@ impl Seat {
     ///
     /// # Errors
     /// As [`Seat::design`] and [`Seat::rms_report`].
-    pub fn tradeoff(&self, weights: &Weights, sampling: Sampling, r_values: &[f64]) -> Result<Vec<TradeoffPoint>> {
+    pub fn tradeoff(
+        &self,
+        weights: &Weights,
+        sampling: Sampling,
+        r_values: &[f64],
+    ) -> Result<Vec<TradeoffPoint>> {
         r_values
             .iter()
             .map(|&r| {
                 let design = self.design(&weights.with_r(r), sampling)?;
                 let rms = self.rms_report(&design)?.active;
-                Ok(TradeoffPoint { r, voltage: rms.voltage, hip_accel: rms.hip_accel, seat_accel: rms.seat_accel, stroke: rms.stroke })
+                Ok(TradeoffPoint {
+                    r,
+                    voltage: rms.voltage,
+                    hip_accel: rms.hip_accel,
+                    seat_accel: rms.seat_accel,
+                    stroke: rms.stroke,
+                })
             })
             .collect()
     }
@@ -203,21 +259,42 @@ impl Seat {
     /// # Errors
     /// [`crate::Error::NonFinite`] for a non-finite frequency and the solvers' errors.
     pub fn spectra(&self, design: &Design, freq_hz: &[f64]) -> Result<Spectra> {
-        let w: Vec<f64> = freq_hz.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
+        let w: Vec<f64> = freq_hz
+            .iter()
+            .map(|f| 2.0 * std::f64::consts::PI * f)
+            .collect();
         let phi = self.floor.intensity;
-        let passive = self.passive_plant()?.select_inputs(&[1])?.select_outputs(&[output::HIP_ACCEL, output::SEAT_ACCEL, output::FLOOR_ACCEL])?;
+        let passive = self
+            .passive_plant()?
+            .select_inputs(&[1])?
+            .select_outputs(&[output::HIP_ACCEL, output::SEAT_ACCEL, output::FLOOR_ACCEL])?;
         let hp = passive.freqresp(&w)?;
         let psd = |h: &Mat<num_complex::Complex64>, i: usize| 2.0 * phi * h[(i, 0)].norm_sqr();
         let (hip_active, seat_active) = match design.sampling {
             Sampling::Continuous => {
-                let closed = self.augmented_plant()?.with_state_feedback(design.k.as_ref(), 0..1)?;
-                let h = closed.select_outputs(&[output::HIP_ACCEL, output::SEAT_ACCEL])?.freqresp(&w)?;
-                (h.iter().map(|h| psd(h, 0)).collect(), h.iter().map(|h| psd(h, 1)).collect())
+                let closed = self
+                    .augmented_plant()?
+                    .with_state_feedback(design.k.as_ref(), 0..1)?;
+                let h = closed
+                    .select_outputs(&[output::HIP_ACCEL, output::SEAT_ACCEL])?
+                    .freqresp(&w)?;
+                (
+                    h.iter().map(|h| psd(h, 0)).collect(),
+                    h.iter().map(|h| psd(h, 1)).collect(),
+                )
             }
             Sampling::Zoh { ts } => {
                 let lp = self.sampled_loop(design, ts)?;
-                let c = Mat::from_fn(2, 6, |i, j| lp.c[([output::HIP_ACCEL, output::SEAT_ACCEL][i], j)]);
-                let sys = StateSpace::discrete(lp.acl.as_ref(), Mat::<f64>::identity(6, 6).as_ref(), c.as_ref(), Mat::<f64>::zeros(2, 6).as_ref(), ts)?;
+                let c = Mat::from_fn(2, 6, |i, j| {
+                    lp.c[([output::HIP_ACCEL, output::SEAT_ACCEL][i], j)]
+                });
+                let sys = StateSpace::discrete(
+                    lp.acl.as_ref(),
+                    Mat::<f64>::identity(6, 6).as_ref(),
+                    c.as_ref(),
+                    Mat::<f64>::zeros(2, 6).as_ref(),
+                    ts,
+                )?;
                 let h = sys.freqresp(&w)?;
                 let qn = Mat::from_fn(6, 6, |i, j| num_complex::Complex64::new(lp.qn[(i, j)], 0.0));
                 let quad = |h: &Mat<num_complex::Complex64>, i: usize| {
@@ -225,7 +302,10 @@ impl Seat {
                     let v = row * &qn * row.adjoint();
                     2.0 * ts * v[(0, 0)].re
                 };
-                (h.iter().map(|h| quad(h, 0)).collect(), h.iter().map(|h| quad(h, 1)).collect())
+                (
+                    h.iter().map(|h| quad(h, 0)).collect(),
+                    h.iter().map(|h| quad(h, 1)).collect(),
+                )
             }
         };
         Ok(Spectra {

@@ -31,7 +31,9 @@ impl Rng {
             x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
             x ^ (x >> 31)
         };
-        Self { s: [next(), next(), next(), next()] }
+        Self {
+            s: [next(), next(), next(), next()],
+        }
     }
     pub fn next_u64(&mut self) -> u64 {
         let result = self.s[1].wrapping_mul(5).rotate_left(7).wrapping_mul(9);
@@ -64,7 +66,9 @@ pub fn read_reference(file: &str) -> std::collections::HashMap<String, Mat<f64>>
     let path = format!("{}/tests/data/{}", env!("CARGO_MANIFEST_DIR"), file);
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
     let mut out = std::collections::HashMap::new();
-    let mut lines = text.lines().filter(|l| !l.trim().is_empty() && !l.starts_with('#'));
+    let mut lines = text
+        .lines()
+        .filter(|l| !l.trim().is_empty() && !l.starts_with('#'));
     while let Some(header) = lines.next() {
         let mut parts = header.split_whitespace();
         let name = parts.next().unwrap().to_string();
@@ -72,7 +76,12 @@ pub fn read_reference(file: &str) -> std::collections::HashMap<String, Mat<f64>>
         let cols: usize = parts.next().unwrap().parse().unwrap();
         let mut m = Mat::zeros(rows, cols);
         for i in 0..rows {
-            let vals: Vec<f64> = lines.next().unwrap().split_whitespace().map(|v| v.parse().unwrap()).collect();
+            let vals: Vec<f64> = lines
+                .next()
+                .unwrap()
+                .split_whitespace()
+                .map(|v| v.parse().unwrap())
+                .collect();
             assert_eq!(vals.len(), cols, "{name} row {i}");
             for j in 0..cols {
                 m[(i, j)] = vals[j];
