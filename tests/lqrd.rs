@@ -226,3 +226,54 @@ fn any_sample_time_on_a_stable_plant_gives_a_result_or_an_error_never_nan() {
         ));
     }
 }
+
+/// The textbook formula (MATLAB's `lqrd`): one exponential of [[−Fᵀ, W], [0, F]]·Ts, then
+/// I = e^{FᵀTs} · (upper-right block). Kept here only to document why the crate does not use it.
+fn van_loan(sys: &StateSpace, cost: &QuadraticCost, ts: f64) -> Option<Mat<f64>> {
+    let (n, m) = (sys.n_states(), sys.n_inputs());
+    let k = n + m;
+    let f = Mat::from_fn(k, k, |i, j| if i < n && j < n { sys.a()[(i, j)] } else if i < n { sys.b()[(i, j - n)] } else { 0.0 });
+    let w = Mat::from_fn(k, k, |i, j| match (i < n, j < n) {
+        (true, true) => cost.q()[(i, j)],
+        (true, false) => cost.n()[(i, j - n)],
+        (false, true) => cost.n()[(j, i - n)],
+        (false, false) => cost.r()[(i - n, j - n)],
+    });
+    let big = Mat::from_fn(2 * k, 2 * k, |i, j| match (i < k, j < k) {
+        (true, true) => -f[(j, i)] * ts,
+        (true, false) => w[(i, j - k)] * ts,
+        (false, true) => 0.0,
+        (false, false) => f[(i - k, j - k)] * ts,
+    });
+    let e = expm(big.as_ref()).ok()?;
+    let phi = e.submatrix(k, k, k, k).to_owned();
+    let g12 = e.submatrix(0, k, k, k).to_owned();
+    Some(phi.transpose() * g12)
+}
+
+#[test]
+fn textbook_van_loan_formula_fails_on_the_stiff_plant() {
+    // The claim of docs/algorithms.md, checked: on the b > 0 Table 1 plant the single-exponential
+    // formula is accurate at 0.1 ms, misses the 1e-10 bar by orders of magnitude at 1 ms and
+    // returns garbage at 10 ms (measured 2026-12-13: worst block 2.1e-15, 1.6e-3, 7e125).
+    let seat = Seat::table1().with_actuator(Actuator::table1_damping_sign()).unwrap();
+    let plant = seat.augmented_plant().unwrap().select_inputs(&[0]).unwrap();
+    let cost = Weights::paper().cost().unwrap();
+    let worst_block_error = |ts: f64| {
+        let (qd, rd, nd) = quadrature(&plant, &cost, ts);
+        match van_loan(&plant, &cost, ts) {
+            Some(i) => {
+                let q = i.submatrix(0, 0, 6, 6).to_owned();
+                let r = i.submatrix(6, 6, 1, 1).to_owned();
+                let n = i.submatrix(0, 6, 6, 1).to_owned();
+                rel_err(&q, &qd).max(rel_err(&r, &rd)).max(rel_err(&n, &nd))
+            }
+            None => f64::INFINITY,
+        }
+    };
+    let errors: Vec<f64> = [1e-4, 1e-3, 1e-2].iter().map(|&ts| worst_block_error(ts)).collect();
+    eprintln!("Van Loan worst relative block error at 0.1, 1, 10 ms: {errors:?}");
+    assert!(errors[0] < 1e-10, "Van Loan should still be fine at 0.1 ms");
+    assert!(errors[1] > 1e-6, "Van Loan at 1 ms: {:e}", errors[1]);
+    assert!(!(errors[2] < 1.0), "Van Loan at 10 ms: {:e}", errors[2]);
+}
