@@ -2,9 +2,10 @@
 //! exact, from one Lyapunov equation, no simulation.
 
 use crate::error::{Error, Result};
+use crate::linalg::schur::real_schur;
 use crate::linalg::{self, check_shape, check_square_finite, check_symmetric, mul3};
 use crate::lti::{Domain, StateSpace};
-use crate::lyapunov::{dlyap, lyap};
+use crate::lyapunov::{dlyap_with_schur, lyap_with_schur};
 use faer::{Mat, MatRef};
 
 /// Stationary covariances of state and output.
@@ -59,7 +60,9 @@ impl Covariance {
 /// ```
 pub fn covar(sys: &StateSpace, w: MatRef<'_, f64>) -> Result<Covariance> {
     let w = check_noise_intensity(w, sys.n_inputs())?;
-    let unstable = sys.unstable_poles()?;
+    // One Schur form serves the stability test and the Lyapunov solve.
+    let schur = real_schur(sys.a())?;
+    let unstable = sys.unstable_among(&schur.eigenvalues());
     if !unstable.is_empty() {
         return Err(Error::Unstable {
             context: "covar",
@@ -67,9 +70,10 @@ pub fn covar(sys: &StateSpace, w: MatRef<'_, f64>) -> Result<Covariance> {
         });
     }
     let bwb = mul3(sys.b(), w.as_ref(), sys.b().transpose());
+    let a_norm = linalg::norm1(sys.a());
     let state = match sys.domain() {
-        Domain::Continuous => lyap(sys.a(), bwb.as_ref())?,
-        Domain::Discrete { .. } => dlyap(sys.a(), bwb.as_ref())?,
+        Domain::Continuous => lyap_with_schur(&schur, bwb.as_ref(), a_norm)?,
+        Domain::Discrete { .. } => dlyap_with_schur(&schur, bwb.as_ref(), a_norm)?,
     };
     let state = linalg::symmetric_part(state.as_ref());
     let mut output = mul3(sys.c(), state.as_ref(), sys.c().transpose());

@@ -170,15 +170,20 @@ impl StateSpace {
 
     /// The poles that fail the test of [`StateSpace::is_stable`].
     pub fn unstable_poles(&self) -> Result<Vec<Complex64>> {
+        Ok(self.unstable_among(&self.poles()?))
+    }
+
+    /// The members of `poles` (eigenvalues of A) that fail the test of [`StateSpace::is_stable`].
+    pub(crate) fn unstable_among(&self, poles: &[Complex64]) -> Vec<Complex64> {
         let scale = linalg::norm1(self.a()).max(1.0);
-        let poles = self.poles()?;
-        Ok(poles
-            .into_iter()
+        poles
+            .iter()
+            .copied()
             .filter(|p| match self.domain {
                 Domain::Continuous => p.re >= -STABILITY_MARGIN * scale,
                 Domain::Discrete { .. } => p.norm() >= 1.0 - STABILITY_MARGIN,
             })
-            .collect())
+            .collect()
     }
 
     /// Frequency response at the angular frequencies `w` (rad/s): H(jω) = C (jωI − A)⁻¹ B + D,

@@ -232,7 +232,15 @@ fn any_sample_time_on_a_stable_plant_gives_a_result_or_an_error_never_nan() {
 fn van_loan(sys: &StateSpace, cost: &QuadraticCost, ts: f64) -> Option<Mat<f64>> {
     let (n, m) = (sys.n_states(), sys.n_inputs());
     let k = n + m;
-    let f = Mat::from_fn(k, k, |i, j| if i < n && j < n { sys.a()[(i, j)] } else if i < n { sys.b()[(i, j - n)] } else { 0.0 });
+    let f = Mat::from_fn(k, k, |i, j| {
+        if i < n && j < n {
+            sys.a()[(i, j)]
+        } else if i < n {
+            sys.b()[(i, j - n)]
+        } else {
+            0.0
+        }
+    });
     let w = Mat::from_fn(k, k, |i, j| match (i < n, j < n) {
         (true, true) => cost.q()[(i, j)],
         (true, false) => cost.n()[(i, j - n)],
@@ -256,7 +264,9 @@ fn textbook_van_loan_formula_fails_on_the_stiff_plant() {
     // The claim of docs/algorithms.md, checked: on the b > 0 Table 1 plant the single-exponential
     // formula is accurate at 0.1 ms, misses the 1e-10 bar by orders of magnitude at 1 ms and
     // returns garbage at 10 ms (measured 2026-12-13: worst block 2.1e-15, 1.6e-3, 7e125).
-    let seat = Seat::table1().with_actuator(Actuator::table1_damping_sign()).unwrap();
+    let seat = Seat::table1()
+        .with_actuator(Actuator::table1_damping_sign())
+        .unwrap();
     let plant = seat.augmented_plant().unwrap().select_inputs(&[0]).unwrap();
     let cost = Weights::paper().cost().unwrap();
     let worst_block_error = |ts: f64| {
@@ -271,7 +281,10 @@ fn textbook_van_loan_formula_fails_on_the_stiff_plant() {
             None => f64::INFINITY,
         }
     };
-    let errors: Vec<f64> = [1e-4, 1e-3, 1e-2].iter().map(|&ts| worst_block_error(ts)).collect();
+    let errors: Vec<f64> = [1e-4, 1e-3, 1e-2]
+        .iter()
+        .map(|&ts| worst_block_error(ts))
+        .collect();
     eprintln!("Van Loan worst relative block error at 0.1, 1, 10 ms: {errors:?}");
     assert!(errors[0] < 1e-10, "Van Loan should still be fine at 0.1 ms");
     assert!(errors[1] > 1e-6, "Van Loan at 1 ms: {:e}", errors[1]);

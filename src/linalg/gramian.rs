@@ -7,18 +7,17 @@
 //! e^{−FᵀT}, which for a fast stable mode is e^{+|λ|T}: 3.3·10⁴ rad/s at T = 10 ms is e^{330}, and
 //! every digit of the result is lost to cancellation long before that overflows. Instead:
 //!
-//! 1. choose h = T/2ᵏ with ‖F‖₁ h ≤ 1, so nothing in the integrand grows by more than e² over
+//! 1. choose h = T/2ᵏ with ‖F‖₁ h ≤ 1/2, so nothing in the integrand grows by more than e over
 //!    [0, h];
-//! 2. integrate I(h) by 8-point Gauss–Legendre (exact to degree 15; for ‖F‖h ≤ 1 the truncation
-//!    error is below 10⁻¹⁸ relative), with e^{Ft} from [`expm`](super::expm::expm);
+//! 2. sum the Taylor series of the integral on that step,
+//!    I(h) = Σₖ h^{k+1}/(k+1)! Mₖ with M₀ = W, Mₖ₊₁ = FᵀMₖ + MₖF, and e^{Fh} = Σₖ (Fh)ᵏ/k!,
+//!    each to 18 terms (the first omitted term is below h‖W‖/19! ≈ 10⁻¹⁷ h‖W‖);
 //! 3. double back up: I(2h) = I(h) + e^{Fᵀh} I(h) e^{Fh}, e^{2Fh} = (e^{Fh})².
 //!
 //! Every step is a sum of products of the integrand's own blocks, so each block of the result is
 //! accurate relative to the terms that make it up (not merely relative to the largest block):
 //! this is what keeps Rd accurate next to a Qd 10⁵ times larger.
 
-use super::expm::expm_unchecked;
-use super::quadrature::gauss_legendre_8;
 use super::{mul, mul3, norm1, symmetric_part, transpose};
 use crate::error::{Error, Result};
 use faer::{Mat, MatRef};
@@ -33,23 +32,14 @@ pub(crate) struct ExpGramian {
 
 /// Computes [`ExpGramian`] for a finite square `f`, symmetric `w` and horizon `t > 0`.
 pub(crate) fn exp_gramian(f: MatRef<'_, f64>, w: MatRef<'_, f64>, t: f64) -> Result<ExpGramian> {
-    let n = f.nrows();
     let fnorm = norm1(f);
-    let doublings = if fnorm * t > 1.0 {
-        (fnorm * t).log2().ceil() as i32
+    let doublings = if 2.0 * fnorm * t > 1.0 {
+        (2.0 * fnorm * t).log2().ceil() as i32
     } else {
         0
     };
     let h = t / 2f64.powi(doublings);
-    let mut integral = Mat::<f64>::zeros(n, n);
-    for (node, weight) in gauss_legendre_8(0.0, h) {
-        let fe = Mat::from_fn(n, n, |i, j| f[(i, j)] * node);
-        let e = expm_unchecked(fe.as_ref())?;
-        let term = mul3(e.transpose(), w, e.as_ref());
-        integral += Mat::from_fn(n, n, |i, j| weight * term[(i, j)]);
-    }
-    let fh = Mat::from_fn(n, n, |i, j| f[(i, j)] * h);
-    let mut phi = expm_unchecked(fh.as_ref())?;
+    let (mut phi, mut integral) = taylor_step(f, w, h);
     for _ in 0..doublings {
         let carried = mul3(phi.transpose(), integral.as_ref(), phi.as_ref());
         integral = symmetric_part((&integral + &carried).as_ref());
@@ -64,6 +54,32 @@ pub(crate) fn exp_gramian(f: MatRef<'_, f64>, w: MatRef<'_, f64>, t: f64) -> Res
         })?;
     }
     Ok(ExpGramian { phi, integral })
+}
+
+/// Terms of the two Taylor series on a step with ‖F‖h ≤ 1/2.
+const TAYLOR_TERMS: usize = 18;
+
+/// (e^{Fh}, ∫₀ʰ e^{Fᵀt} W e^{Ft} dt) by their Taylor series, for ‖F‖₁h ≤ 1/2.
+fn taylor_step(f: MatRef<'_, f64>, w: MatRef<'_, f64>, h: f64) -> (Mat<f64>, Mat<f64>) {
+    let n = f.nrows();
+    let fh = Mat::from_fn(n, n, |i, j| f[(i, j)] * h);
+    // Mₖ·hᵏ/k! carried as `m`, so each term is scaled once: term = h·m/(k+1).
+    let mut m = w.to_owned();
+    let mut integral = Mat::from_fn(n, n, |i, j| h * w[(i, j)]);
+    let mut power = Mat::<f64>::identity(n, n);
+    let mut phi = Mat::<f64>::identity(n, n);
+    for k in 1..=TAYLOR_TERMS {
+        let mut next = mul(fh.transpose(), m.as_ref());
+        super::mul_add(&mut next, m.as_ref(), fh.as_ref(), 1.0);
+        let scale = 1.0 / k as f64;
+        m = Mat::from_fn(n, n, |i, j| next[(i, j)] * scale);
+        let weight = h / (k + 1) as f64;
+        integral += Mat::from_fn(n, n, |i, j| weight * m[(i, j)]);
+        let p = mul(power.as_ref(), fh.as_ref());
+        power = Mat::from_fn(n, n, |i, j| p[(i, j)] * scale);
+        phi += &power;
+    }
+    (phi, integral)
 }
 
 /// ∫₀ᵀ e^{At} V e^{Aᵀt} dt (the sampled covariance of continuous white noise of intensity V),

@@ -10,21 +10,35 @@
 // Block kernels index several arrays with the same offsets.
 #![allow(clippy::needless_range_loop)]
 
-use super::schur::{block_eigenvalue, householder, rotate_cols, rotate_rows, standardize_block};
+use super::dense::Dense;
+use super::schur::{block_eigenvalue_of, householder, rotate_cols, rotate_rows, standardize_block};
 use super::sylvester::solve_small;
 use crate::error::{Error, Result};
 use faer::Mat;
 use num_complex::Complex64;
 
 /// Block structure of a quasi-triangular T: (first row, size) for each diagonal block.
-fn blocks(t: &Mat<f64>) -> Vec<(usize, usize)> {
-    super::sylvester::diagonal_blocks(t.as_ref())
+fn blocks(t: &Dense) -> Vec<(usize, usize)> {
+    let n = t.nrows();
+    let mut out = Vec::with_capacity(n);
+    let mut k = 0;
+    while k < n {
+        let size = if k + 1 < n && t[(k + 1, k)] != 0.0 {
+            2
+        } else {
+            1
+        };
+        out.push((k, size));
+        k += size;
+    }
+    out
 }
-fn block_value(t: &Mat<f64>, (k, size): (usize, usize)) -> Complex64 {
+fn block_value(t: &Dense, (k, size): (usize, usize)) -> Complex64 {
     if size == 1 {
         Complex64::new(t[(k, k)], 0.0)
     } else {
-        let (re, im) = block_eigenvalue(t.as_ref(), k);
+        let (a, b, c, d) = (t[(k, k)], t[(k, k + 1)], t[(k + 1, k)], t[(k + 1, k + 1)]);
+        let (re, im) = block_eigenvalue_of(a, b, c, d);
         Complex64::new(re, im)
     }
 }
@@ -35,6 +49,19 @@ fn block_value(t: &Mat<f64>, (k, size): (usize, usize)) -> Complex64 {
 pub(crate) fn reorder_schur<F: Fn(Complex64) -> bool>(
     t: &mut Mat<f64>,
     z: &mut Mat<f64>,
+    select: F,
+) -> Result<usize> {
+    let mut td = Dense::from_mat(t.as_ref());
+    let mut zd = Dense::from_mat(z.as_ref());
+    let result = reorder_dense(&mut td, &mut zd, select);
+    td.write_to(t);
+    zd.write_to(z);
+    result
+}
+
+fn reorder_dense<F: Fn(Complex64) -> bool>(
+    t: &mut Dense,
+    z: &mut Dense,
     select: F,
 ) -> Result<usize> {
     loop {
@@ -57,8 +84,8 @@ pub(crate) fn reorder_schur<F: Fn(Complex64) -> bool>(
 
 /// Swaps the adjacent diagonal blocks of sizes n1 (at row j1) and n2 (LAPACK `dlaexc`).
 pub(crate) fn swap_blocks(
-    t: &mut Mat<f64>,
-    z: &mut Mat<f64>,
+    t: &mut Dense,
+    z: &mut Dense,
     j1: usize,
     n1: usize,
     n2: usize,
@@ -185,7 +212,7 @@ fn givens(f: f64, g: f64) -> (f64, f64) {
 }
 
 /// M[r0.., cols] ← (I − τ u uᵀ) M[r0.., cols] for a 3-vector u.
-fn apply_left(m: &mut Mat<f64>, u: &[f64; 3], tau: f64, r0: usize, cols: std::ops::Range<usize>) {
+fn apply_left(m: &mut Dense, u: &[f64; 3], tau: f64, r0: usize, cols: std::ops::Range<usize>) {
     for j in cols {
         let s = tau * (u[0] * m[(r0, j)] + u[1] * m[(r0 + 1, j)] + u[2] * m[(r0 + 2, j)]);
         for (k, uk) in u.iter().enumerate() {
@@ -195,7 +222,7 @@ fn apply_left(m: &mut Mat<f64>, u: &[f64; 3], tau: f64, r0: usize, cols: std::op
 }
 
 /// M[rows, c0..] ← M[rows, c0..] (I − τ u uᵀ) for a 3-vector u.
-fn apply_right(m: &mut Mat<f64>, u: &[f64; 3], tau: f64, c0: usize, rows: std::ops::Range<usize>) {
+fn apply_right(m: &mut Dense, u: &[f64; 3], tau: f64, c0: usize, rows: std::ops::Range<usize>) {
     for i in rows {
         let s = tau * (u[0] * m[(i, c0)] + u[1] * m[(i, c0 + 1)] + u[2] * m[(i, c0 + 2)]);
         for (k, uk) in u.iter().enumerate() {

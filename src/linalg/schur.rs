@@ -12,6 +12,7 @@
 // LAPACK-style index loops.
 #![allow(clippy::needless_range_loop)]
 
+use super::dense::{hypot, Dense};
 use crate::error::{Error, Result};
 use faer::{Mat, MatRef};
 use num_complex::Complex64;
@@ -79,11 +80,14 @@ impl RealSchur {
 /// ```
 pub fn real_schur(a: MatRef<'_, f64>) -> Result<RealSchur> {
     let n = super::check_square_finite("a", a)?;
-    let mut t = a.to_owned();
-    let mut z = Mat::identity(n, n);
+    let mut t = Dense::from_mat(a);
+    let mut z = Dense::identity(n);
     hessenberg_reduce(&mut t, &mut z);
     hessenberg_qr(&mut t, &mut z)?;
-    Ok(RealSchur { t, z })
+    Ok(RealSchur {
+        t: t.to_mat(),
+        z: z.to_mat(),
+    })
 }
 
 /// Eigenvalues of a quasi-upper-triangular matrix in standard form, block by block.
@@ -107,10 +111,12 @@ pub(crate) fn quasi_triangular_eigenvalues(t: MatRef<'_, f64>) -> Vec<Complex64>
 
 /// The eigenvalue (re, |im|) of the standardised 2×2 block whose first row is `k`.
 pub(crate) fn block_eigenvalue(t: MatRef<'_, f64>, k: usize) -> (f64, f64) {
-    let (a, b, c, d) = (t[(k, k)], t[(k, k + 1)], t[(k + 1, k)], t[(k + 1, k + 1)]);
-    let re = 0.5 * (a + d);
-    let im = (b.abs().sqrt() * c.abs().sqrt()).abs();
-    (re, im)
+    block_eigenvalue_of(t[(k, k)], t[(k, k + 1)], t[(k + 1, k)], t[(k + 1, k + 1)])
+}
+
+/// The eigenvalue (re, |im|) of a standardised 2×2 block [[a, b], [c, d]].
+pub(crate) fn block_eigenvalue_of(a: f64, b: f64, c: f64, d: f64) -> (f64, f64) {
+    (0.5 * (a + d), b.abs().sqrt() * c.abs().sqrt())
 }
 
 /// Generates a Householder reflector H = I − τ v vᵀ, v = [1, x...], with H [α; x] = [β; 0]
@@ -120,7 +126,7 @@ pub(crate) fn householder(alpha: f64, x: &mut [f64]) -> (f64, f64) {
     if xnorm == 0.0 {
         return (alpha, 0.0);
     }
-    let beta = -alpha.signum() * alpha.hypot(xnorm);
+    let beta = -alpha.signum() * hypot(alpha, xnorm);
     let tau = (beta - alpha) / beta;
     let scale = 1.0 / (alpha - beta);
     for v in x.iter_mut() {
@@ -130,7 +136,7 @@ pub(crate) fn householder(alpha: f64, x: &mut [f64]) -> (f64, f64) {
 }
 
 /// Reduces `h` to upper Hessenberg form by Householder similarities, accumulating them in `z`.
-fn hessenberg_reduce(h: &mut Mat<f64>, z: &mut Mat<f64>) {
+fn hessenberg_reduce(h: &mut Dense, z: &mut Dense) {
     let n = h.nrows();
     if n < 3 {
         return;
@@ -139,13 +145,14 @@ fn hessenberg_reduce(h: &mut Mat<f64>, z: &mut Mat<f64>) {
     for k in 0..n - 2 {
         let len = n - k - 1;
         let alpha = h[(k + 1, k)];
-        let mut tail: Vec<f64> = (k + 2..n).map(|i| h[(i, k)]).collect();
-        let (beta, tau) = householder(alpha, &mut tail);
+        for (t, slot) in v[1..len].iter_mut().enumerate() {
+            *slot = h[(k + 2 + t, k)];
+        }
+        let (beta, tau) = householder(alpha, &mut v[1..len]);
         if tau == 0.0 {
             continue;
         }
         v[0] = 1.0;
-        v[1..len].copy_from_slice(&tail);
         let v = &v[..len];
         // H ← P H P with P = I − τ v vᵀ acting on rows/columns k+1..n.
         for j in k..n {
@@ -175,7 +182,7 @@ fn hessenberg_reduce(h: &mut Mat<f64>, z: &mut Mat<f64>) {
 
 /// Applies the plane rotation [c s; −s c] to rows `r1`, `r2` of `m`, columns `cols`.
 pub(crate) fn rotate_rows(
-    m: &mut Mat<f64>,
+    m: &mut Dense,
     r1: usize,
     r2: usize,
     cols: std::ops::Range<usize>,
@@ -191,7 +198,7 @@ pub(crate) fn rotate_rows(
 
 /// Applies the plane rotation to columns `c1`, `c2` of `m`, rows `rows` (M ← M Gᵀ).
 pub(crate) fn rotate_cols(
-    m: &mut Mat<f64>,
+    m: &mut Dense,
     c1: usize,
     c2: usize,
     rows: std::ops::Range<usize>,
@@ -206,7 +213,7 @@ pub(crate) fn rotate_cols(
 }
 
 /// Francis double-shift QR on an upper Hessenberg matrix (LAPACK `dlahqr`, wantt = wantz = true).
-fn hessenberg_qr(h: &mut Mat<f64>, z: &mut Mat<f64>) -> Result<()> {
+fn hessenberg_qr(h: &mut Dense, z: &mut Dense) -> Result<()> {
     let n = h.nrows();
     if n == 0 {
         return Ok(());
@@ -422,7 +429,7 @@ fn hessenberg_qr(h: &mut Mat<f64>, z: &mut Mat<f64>) -> Result<()> {
 /// Brings the 2×2 diagonal block at rows/columns (k, k+1) of `t` to standard form by a rotation
 /// (LAPACK `dlanv2`), applying it to the rest of `t` and to `z`. A block with real eigenvalues
 /// becomes upper triangular (its subdiagonal exactly zero).
-pub(crate) fn standardize_block(t: &mut Mat<f64>, z: &mut Mat<f64>, k: usize) {
+pub(crate) fn standardize_block(t: &mut Dense, z: &mut Dense, k: usize) {
     let n = t.nrows();
     let (a, b, c, d, cs, sn) = lanv2(t[(k, k)], t[(k, k + 1)], t[(k + 1, k)], t[(k + 1, k + 1)]);
     t[(k, k)] = a;
@@ -465,7 +472,7 @@ fn lanv2(mut a: f64, mut b: f64, mut c: f64, mut d: f64) -> (f64, f64, f64, f64,
             zz = p + (scale.sqrt() * zz.sqrt()).copysign(p);
             a = d + zz;
             d -= (bcmax / zz) * bcmis;
-            let tau = c.hypot(zz);
+            let tau = hypot(c, zz);
             cs = zz / tau;
             sn = c / tau;
             b -= c;
@@ -473,7 +480,7 @@ fn lanv2(mut a: f64, mut b: f64, mut c: f64, mut d: f64) -> (f64, f64, f64, f64,
         } else {
             // Complex or nearly equal real eigenvalues: make the diagonal equal.
             let sigma = b + c;
-            let tau = sigma.hypot(temp);
+            let tau = hypot(sigma, temp);
             cs = (0.5 * (1.0 + sigma.abs() / tau)).sqrt();
             sn = -(p / (tau * cs)) * if sigma >= 0.0 { 1.0 } else { -1.0 };
             let aa = a * cs + b * sn;

@@ -1,0 +1,88 @@
+//! A plain column-major matrix for the element-wise inner loops of the Schur kernels.
+//!
+//! faer's `Mat` indexing goes through its generic view machinery; in the QR sweeps and block
+//! swaps, which touch single entries millions of times, a `Vec<f64>` with `i + j·rows` indexing
+//! is several times faster (measured: the 12×12 Hamiltonian Schur form of the truck seat went
+//! from 15.6 µs to the figure in docs/performance.md). Only these kernels use it; everything at
+//! the API stays `faer::Mat`.
+
+use faer::{Mat, MatRef};
+use std::ops::{Index, IndexMut};
+
+/// Column-major dense matrix.
+#[derive(Clone, Debug)]
+pub(crate) struct Dense {
+    rows: usize,
+    data: Vec<f64>,
+}
+
+impl Dense {
+    pub fn from_mat(m: MatRef<'_, f64>) -> Self {
+        let (rows, cols) = (m.nrows(), m.ncols());
+        let mut data = Vec::with_capacity(rows * cols);
+        for j in 0..cols {
+            for i in 0..rows {
+                data.push(m[(i, j)]);
+            }
+        }
+        Self { rows, data }
+    }
+
+    pub fn identity(n: usize) -> Self {
+        let mut data = vec![0.0; n * n];
+        for i in 0..n {
+            data[i + i * n] = 1.0;
+        }
+        Self { rows: n, data }
+    }
+
+    pub fn nrows(&self) -> usize {
+        self.rows
+    }
+
+    pub fn to_mat(&self) -> Mat<f64> {
+        let cols = if self.rows == 0 {
+            0
+        } else {
+            self.data.len() / self.rows
+        };
+        Mat::from_fn(self.rows, cols, |i, j| self.data[i + j * self.rows])
+    }
+
+    pub fn write_to(&self, m: &mut Mat<f64>) {
+        for j in 0..m.ncols() {
+            for i in 0..m.nrows() {
+                m[(i, j)] = self.data[i + j * self.rows];
+            }
+        }
+    }
+}
+
+impl Index<(usize, usize)> for Dense {
+    type Output = f64;
+    #[inline(always)]
+    fn index(&self, (i, j): (usize, usize)) -> &f64 {
+        &self.data[i + j * self.rows]
+    }
+}
+
+impl IndexMut<(usize, usize)> for Dense {
+    #[inline(always)]
+    fn index_mut(&mut self, (i, j): (usize, usize)) -> &mut f64 {
+        &mut self.data[i + j * self.rows]
+    }
+}
+
+/// √(a² + b²) without glibc's slow correctly-rounded `hypot`, scaling only when a² + b² could
+/// overflow or underflow.
+#[inline]
+pub(crate) fn hypot(a: f64, b: f64) -> f64 {
+    let (x, y) = (a.abs(), b.abs());
+    let big = x.max(y);
+    if big > 1e150 || (big < 1e-150 && big > 0.0) {
+        let (xs, ys) = (x / big, y / big);
+        big * (xs * xs + ys * ys).sqrt()
+    } else {
+        (x * x + y * y).sqrt()
+    }
+}
