@@ -31,6 +31,7 @@ pub mod lqr;
 pub mod lti;
 pub mod lyapunov;
 pub mod riccati;
+pub mod simulate;
 pub mod truck_seat;
 
 pub use cost::QuadraticCost;

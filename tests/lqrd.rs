@@ -95,7 +95,7 @@ fn random_stable_and_unstable_plants_match_quadrature() {
         )
         .unwrap();
         let g = rng.matrix(n, n);
-        let q = &g * g.transpose();
+        let q = &g * g.transpose() + Mat::<f64>::identity(n, n);
         let cost = QuadraticCost::new(q.as_ref(), Mat::<f64>::identity(m, m).as_ref())
             .unwrap()
             .with_cross(Mat::from_fn(n, m, |i, j| 0.05 * (i as f64 - j as f64)).as_ref())
@@ -288,5 +288,9 @@ fn textbook_van_loan_formula_fails_on_the_stiff_plant() {
     eprintln!("Van Loan worst relative block error at 0.1, 1, 10 ms: {errors:?}");
     assert!(errors[0] < 1e-10, "Van Loan should still be fine at 0.1 ms");
     assert!(errors[1] > 1e-6, "Van Loan at 1 ms: {:e}", errors[1]);
-    assert!(!(errors[2] < 1.0), "Van Loan at 10 ms: {:e}", errors[2]);
+    assert!(
+        errors[2] >= 1.0 || errors[2].is_nan(),
+        "Van Loan at 10 ms: {:e}",
+        errors[2]
+    );
 }

@@ -85,7 +85,8 @@ fn descriptor_forms_are_equivalent_to_the_reduced_equations() {
 /// of its terms: n·ε·(2‖|Aᵀ||X|‖ + ‖|X||G||X|‖ + ‖Q‖)/(2‖AᵀX‖ + ‖XGX‖ + ‖Q‖). No solver can
 /// certify a residual below it. On random systems with a nearly uncontrollable mode (rcond of the
 /// Riccati basis ~1e-6) it reaches 1e-14…1e-13: there the bound is 100× this floor. Example:
-/// seed 1711127703343530132 (n = 7, m = 1) has an exact (40-digit) relative residual of 3.0e-13
+/// a case found during development (n = 7, m = 1, rcond 2.6e-6, ‖X‖ = 2.9e5) has an exact
+/// (40-digit) relative residual of 3.0e-13
 /// with this crate and 1.2e-11 with scipy 1.17.
 fn care_rounding_floor(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>, x: &Mat<f64>) -> f64 {
     use common::abs;

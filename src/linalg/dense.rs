@@ -41,11 +41,7 @@ impl Dense {
     }
 
     pub fn to_mat(&self) -> Mat<f64> {
-        let cols = if self.rows == 0 {
-            0
-        } else {
-            self.data.len() / self.rows
-        };
+        let cols = self.data.len().checked_div(self.rows).unwrap_or(0);
         Mat::from_fn(self.rows, cols, |i, j| self.data[i + j * self.rows])
     }
 

@@ -1,5 +1,5 @@
-//! Helpers shared by the integration tests: matrix literals, a seeded random generator with a
-//! stream that never changes (SplitMix64 → xoshiro256**, Blackman & Vigna), norms.
+//! Helpers shared by the integration tests: matrix literals, seeded random matrices, the reader of
+//! the reference data, proptest configuration.
 #![allow(dead_code)]
 
 use faer::Mat;
@@ -16,48 +16,20 @@ pub fn rel_err(a: &Mat<f64>, b: &Mat<f64>) -> f64 {
     (a - b).norm_l2() / b.norm_l2().max(f64::MIN_POSITIVE)
 }
 
-/// xoshiro256** seeded through SplitMix64: a small generator whose stream is fixed forever.
-pub struct Rng {
-    s: [u64; 4],
-}
+/// Seeded random matrices from the crate's own fixed-stream generator
+/// (`lqcontrol::simulate::GaussianSource`: xoshiro256** seeded by SplitMix64, Box–Muller).
+pub struct Rng(lqcontrol::simulate::GaussianSource);
 
 impl Rng {
     pub fn new(seed: u64) -> Self {
-        let mut z = seed;
-        let mut next = || {
-            z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut x = z;
-            x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            x ^ (x >> 31)
-        };
-        Self {
-            s: [next(), next(), next(), next()],
-        }
+        Self(lqcontrol::simulate::GaussianSource::new(seed))
     }
-    pub fn next_u64(&mut self) -> u64 {
-        let result = self.s[1].wrapping_mul(5).rotate_left(7).wrapping_mul(9);
-        let t = self.s[1] << 17;
-        self.s[2] ^= self.s[0];
-        self.s[3] ^= self.s[1];
-        self.s[1] ^= self.s[2];
-        self.s[0] ^= self.s[3];
-        self.s[2] ^= t;
-        self.s[3] = self.s[3].rotate_left(45);
-        result
-    }
-    /// Uniform in [0, 1).
-    pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-    /// Standard normal (Box–Muller).
+    /// Standard normal deviate.
     pub fn normal(&mut self) -> f64 {
-        let u1 = 1.0 - self.uniform();
-        let u2 = self.uniform();
-        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+        self.0.normal()
     }
     pub fn matrix(&mut self, r: usize, c: usize) -> Mat<f64> {
-        Mat::from_fn(r, c, |_, _| self.normal())
+        Mat::from_fn(r, c, |_, _| self.0.normal())
     }
 }
 
