@@ -121,47 +121,71 @@ fn is_symmetric(q: MatRef<'_, f64>) -> bool {
     linalg::check_symmetric("q", q).is_ok()
 }
 
-/// Solves A X + X Aᵀ + Q = 0 given A's Schur form (shared with the Riccati refinement).
+/// The two Lyapunov equations the Schur-form solver handles.
+#[derive(Clone, Copy, PartialEq)]
+enum Equation {
+    /// A X + X Aᵀ + Q = 0.
+    Continuous,
+    /// A X Aᵀ − X + Q = 0.
+    Discrete,
+}
+
+/// Solves A X + X Aᵀ + Q = 0 given A's Schur form (shared with `covar`).
 pub(crate) fn lyap_with_schur(
     schur: &RealSchur,
     q: MatRef<'_, f64>,
     a_norm: f64,
 ) -> Result<Mat<f64>> {
-    let n = schur.t.nrows();
-    let ev = quasi_triangular_eigenvalues(schur.t.as_ref());
-    let tol = 10.0 * (n.max(1) as f64) * f64::EPSILON * a_norm;
-    check_pairs("lyap", &ev, &ev, tol, |l, mu| (l + mu).norm())?;
-    let c = mul3(schur.z.transpose(), q, schur.z.as_ref());
-    let rhs = reverse_columns(Mat::from_fn(n, n, |i, j| -c[(i, j)]).as_ref());
-    let r = flipped_transpose(schur.t.as_ref());
-    let y = reverse_columns(
-        quasi_triangular_sylvester(schur.t.as_ref(), r.as_ref(), rhs.as_ref()).as_ref(),
-    );
-    let x = mul3(schur.z.as_ref(), y.as_ref(), schur.z.transpose());
-    Ok(if is_symmetric(q) {
-        symmetric_part(x.as_ref())
-    } else {
-        x
-    })
+    solve_with_schur(Equation::Continuous, schur, q, a_norm)
 }
 
-/// Solves A X Aᵀ − X + Q = 0 given A's Schur form.
+/// Solves A X Aᵀ − X + Q = 0 given A's Schur form (shared with `covar`).
 pub(crate) fn dlyap_with_schur(
+    schur: &RealSchur,
+    q: MatRef<'_, f64>,
+    a_norm: f64,
+) -> Result<Mat<f64>> {
+    solve_with_schur(Equation::Discrete, schur, q, a_norm)
+}
+
+/// Bartels–Stewart for either equation: refuse a singular one from the eigenvalue pairs, then
+/// T Y' + Y' R = −ZᵀQZ·J (continuous) or T Y' R − Y' = −ZᵀQZ·J (discrete) with R = J Tᵀ J
+/// upper quasi-triangular and Y = Y' J, X = Z Y Zᵀ.
+fn solve_with_schur(
+    equation: Equation,
     schur: &RealSchur,
     q: MatRef<'_, f64>,
     a_norm: f64,
 ) -> Result<Mat<f64>> {
     let n = schur.t.nrows();
     let ev = quasi_triangular_eigenvalues(schur.t.as_ref());
-    let tol = 10.0 * (n.max(1) as f64) * f64::EPSILON * a_norm.max(1.0).powi(2);
-    check_pairs("dlyap", &ev, &ev, tol, |l, mu| (l * mu - 1.0).norm())?;
+    let scale = 10.0 * (n.max(1) as f64) * f64::EPSILON;
+    match equation {
+        Equation::Continuous => {
+            check_pairs("lyap", &ev, &ev, scale * a_norm, |l, mu| (l + mu).norm())?
+        }
+        Equation::Discrete => check_pairs(
+            "dlyap",
+            &ev,
+            &ev,
+            scale * a_norm.max(1.0).powi(2),
+            |l, mu| (l * mu - 1.0).norm(),
+        )?,
+    }
     let c = mul3(schur.z.transpose(), q, schur.z.as_ref());
     let rhs = reverse_columns(Mat::from_fn(n, n, |i, j| -c[(i, j)]).as_ref());
     let r = flipped_transpose(schur.t.as_ref());
-    let y = reverse_columns(
-        quasi_triangular_stein(schur.t.as_ref(), r.as_ref(), rhs.as_ref()).as_ref(),
+    let y = match equation {
+        Equation::Continuous => {
+            quasi_triangular_sylvester(schur.t.as_ref(), r.as_ref(), rhs.as_ref())
+        }
+        Equation::Discrete => quasi_triangular_stein(schur.t.as_ref(), r.as_ref(), rhs.as_ref()),
+    };
+    let x = mul3(
+        schur.z.as_ref(),
+        reverse_columns(y.as_ref()).as_ref(),
+        schur.z.transpose(),
     );
-    let x = mul3(schur.z.as_ref(), y.as_ref(), schur.z.transpose());
     Ok(if is_symmetric(q) {
         symmetric_part(x.as_ref())
     } else {

@@ -4,7 +4,7 @@ use super::problem::{
     balancing_factor, closed_loop_poles, solution_from_basis, unresolved_axis_eigenvalue, Problem,
     Reduced,
 };
-use super::{refine, RiccatiSolution};
+use super::{refine, Continuous, Riccati, RiccatiSolution};
 use crate::cost::check_positive_definite;
 use crate::error::{Error, Result};
 use crate::linalg::reorder::reorder_schur;
@@ -12,7 +12,7 @@ use crate::linalg::schur::real_schur;
 use crate::linalg::{mul, mul3, norm1, norm_fro, relative_residual, symmetric_part, transpose};
 use crate::lti::STABILITY_MARGIN;
 use crate::lyapunov::lyap;
-use faer::{Mat, MatRef};
+use faer::Mat;
 
 /// Builder for the general CARE **Aᵀ X E + Eᵀ X A − (Eᵀ X B + S) R⁻¹ (Bᵀ X E + Sᵀ) + Q = 0**,
 /// gain K = R⁻¹(Bᵀ X E + Sᵀ), closed loop (A − B K, E).
@@ -58,47 +58,12 @@ use faer::{Mat, MatRef};
 /// assert!(sol.residual < 1e-14);
 /// assert!(sol.poles.iter().all(|p| p.re < 0.0));
 /// ```
-#[derive(Debug, Clone, Copy)]
-pub struct Care<'a> {
-    a: MatRef<'a, f64>,
-    b: MatRef<'a, f64>,
-    q: MatRef<'a, f64>,
-    r: MatRef<'a, f64>,
-    s: Option<MatRef<'a, f64>>,
-    e: Option<MatRef<'a, f64>>,
-}
+pub type Care<'a> = Riccati<'a, Continuous>;
 
-impl<'a> Care<'a> {
-    /// The equation Aᵀ X + X A − X B R⁻¹ Bᵀ X + Q = 0 (S = 0, E = I).
-    pub fn new(
-        a: MatRef<'a, f64>,
-        b: MatRef<'a, f64>,
-        q: MatRef<'a, f64>,
-        r: MatRef<'a, f64>,
-    ) -> Self {
-        Self {
-            a,
-            b,
-            q,
-            r,
-            s: None,
-            e: None,
-        }
-    }
-    /// Adds the cross term S (n×m).
-    pub fn cross(mut self, s: MatRef<'a, f64>) -> Self {
-        self.s = Some(s);
-        self
-    }
-    /// Adds the descriptor E (n×n, nonsingular).
-    pub fn descriptor(mut self, e: MatRef<'a, f64>) -> Self {
-        self.e = Some(e);
-        self
-    }
-
+impl Care<'_> {
     /// Computes the stabilising solution (see the type's documentation).
     pub fn solve(&self) -> Result<RiccatiSolution> {
-        let p = Problem::new(self.a, self.b, self.q, self.r, self.s, self.e)?;
+        let p = self.problem()?;
         check_positive_definite("r", p.r.as_ref())?;
         let red = Reduced::new(&p, &p.r)?;
         let n = p.n();

@@ -4,7 +4,7 @@ use super::problem::{
     balancing_factor, closed_loop_poles, solution_from_basis, unresolved_axis_eigenvalue, Problem,
     Reduced,
 };
-use super::{refine, RiccatiSolution};
+use super::{refine, Discrete, Riccati, RiccatiSolution};
 use crate::error::{Error, Result};
 use crate::linalg::reorder::reorder_schur;
 use crate::linalg::schur::real_schur;
@@ -13,7 +13,7 @@ use crate::linalg::{
 };
 use crate::lti::STABILITY_MARGIN;
 use crate::lyapunov::dlyap;
-use faer::{Mat, MatRef};
+use faer::Mat;
 use num_complex::Complex64;
 
 /// Builder for the general DARE
@@ -60,47 +60,12 @@ use num_complex::Complex64;
 /// assert!(sol.residual < 1e-14);
 /// assert!(sol.poles.iter().all(|p| p.norm() < 1.0));
 /// ```
-#[derive(Debug, Clone, Copy)]
-pub struct Dare<'a> {
-    a: MatRef<'a, f64>,
-    b: MatRef<'a, f64>,
-    q: MatRef<'a, f64>,
-    r: MatRef<'a, f64>,
-    s: Option<MatRef<'a, f64>>,
-    e: Option<MatRef<'a, f64>>,
-}
+pub type Dare<'a> = Riccati<'a, Discrete>;
 
-impl<'a> Dare<'a> {
-    /// The equation Aᵀ X A − X − Aᵀ X B (R + Bᵀ X B)⁻¹ Bᵀ X A + Q = 0 (S = 0, E = I).
-    pub fn new(
-        a: MatRef<'a, f64>,
-        b: MatRef<'a, f64>,
-        q: MatRef<'a, f64>,
-        r: MatRef<'a, f64>,
-    ) -> Self {
-        Self {
-            a,
-            b,
-            q,
-            r,
-            s: None,
-            e: None,
-        }
-    }
-    /// Adds the cross term S (n×m).
-    pub fn cross(mut self, s: MatRef<'a, f64>) -> Self {
-        self.s = Some(s);
-        self
-    }
-    /// Adds the descriptor E (n×n, nonsingular).
-    pub fn descriptor(mut self, e: MatRef<'a, f64>) -> Self {
-        self.e = Some(e);
-        self
-    }
-
+impl Dare<'_> {
     /// Computes the stabilising solution (see the type's documentation).
     pub fn solve(&self) -> Result<RiccatiSolution> {
-        let p = Problem::new(self.a, self.b, self.q, self.r, self.s, self.e)?;
+        let p = self.problem()?;
         let r_pencil = pencil_weight(&p);
         let red = Reduced::new(&p, &r_pencil)?;
         let n = p.n();

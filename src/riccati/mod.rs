@@ -21,6 +21,62 @@ pub use dare::Dare;
 use crate::error::Result;
 use faer::{Mat, MatRef};
 use num_complex::Complex64;
+use std::marker::PhantomData;
+
+/// Marker of the continuous-time equation (see [`Care`]).
+#[derive(Debug, Clone, Copy)]
+pub enum Continuous {}
+
+/// Marker of the discrete-time equation (see [`Dare`]).
+#[derive(Debug, Clone, Copy)]
+pub enum Discrete {}
+
+/// The data of a Riccati equation, built up before solving: [`Care`] and [`Dare`] are this
+/// builder for the continuous and the discrete equation.
+#[derive(Debug, Clone, Copy)]
+pub struct Riccati<'a, Equation> {
+    a: MatRef<'a, f64>,
+    b: MatRef<'a, f64>,
+    q: MatRef<'a, f64>,
+    r: MatRef<'a, f64>,
+    s: Option<MatRef<'a, f64>>,
+    e: Option<MatRef<'a, f64>>,
+    equation: PhantomData<Equation>,
+}
+
+impl<'a, Equation> Riccati<'a, Equation> {
+    /// The equation with data (A, B, Q, R), without cross term (S = 0) or descriptor (E = I).
+    pub fn new(
+        a: MatRef<'a, f64>,
+        b: MatRef<'a, f64>,
+        q: MatRef<'a, f64>,
+        r: MatRef<'a, f64>,
+    ) -> Self {
+        Self {
+            a,
+            b,
+            q,
+            r,
+            s: None,
+            e: None,
+            equation: PhantomData,
+        }
+    }
+    /// Adds the cross term S (n×m).
+    pub fn cross(mut self, s: MatRef<'a, f64>) -> Self {
+        self.s = Some(s);
+        self
+    }
+    /// Adds the descriptor E (n×n, nonsingular).
+    pub fn descriptor(mut self, e: MatRef<'a, f64>) -> Self {
+        self.e = Some(e);
+        self
+    }
+    /// The validated data.
+    fn problem(&self) -> Result<problem::Problem> {
+        problem::Problem::new(self.a, self.b, self.q, self.r, self.s, self.e)
+    }
+}
 
 /// The stabilising solution of a Riccati equation, with its diagnostics.
 #[derive(Debug, Clone, PartialEq)]

@@ -2,7 +2,7 @@
 
 use super::params::Seat;
 use crate::error::{Error, Result};
-use crate::{lqr, lqrd, QuadraticCost};
+use crate::{lqr, lqrd, Lqr, QuadraticCost};
 use faer::Mat;
 use num_complex::Complex64;
 use std::fmt;
@@ -144,27 +144,26 @@ impl Seat {
     pub fn design(&self, weights: &Weights, sampling: Sampling) -> Result<Design> {
         let plant = self.augmented_plant()?.select_inputs(&[0])?;
         let cost = weights.cost()?;
-        match sampling {
-            Sampling::Continuous => {
-                let d = lqr(&plant, &cost)?;
-                Ok(Design {
-                    sampling,
-                    k: d.k,
-                    poles: d.poles,
-                    residual: d.residual,
-                    rcond: d.rcond,
-                })
-            }
+        // A DigitalLqr carries more (Ad, Bd, Qd, …); the design keeps what both realisations share.
+        let d: Lqr = match sampling {
+            Sampling::Continuous => lqr(&plant, &cost)?,
             Sampling::Zoh { ts } => {
                 let d = lqrd(&plant, &cost, ts)?;
-                Ok(Design {
-                    sampling,
+                Lqr {
                     k: d.k,
+                    x: d.x,
                     poles: d.poles,
                     residual: d.residual,
                     rcond: d.rcond,
-                })
+                }
             }
-        }
+        };
+        Ok(Design {
+            sampling,
+            k: d.k,
+            poles: d.poles,
+            residual: d.residual,
+            rcond: d.rcond,
+        })
     }
 }
