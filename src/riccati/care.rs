@@ -1,13 +1,12 @@
 //! The continuous algebraic Riccati equation.
 
 use super::problem::{
-    balancing_factor, closed_loop_poles, solution_from_basis, unresolved_axis_eigenvalue, Problem,
-    Reduced,
+    balancing_factor, closed_loop_poles, stable_subspace_solution, unresolved_axis_eigenvalue,
+    Problem, Reduced,
 };
 use super::{refine, Continuous, Riccati, RiccatiSolution};
 use crate::cost::check_positive_definite;
 use crate::error::{Error, Result};
-use crate::linalg::reorder::reorder_schur;
 use crate::linalg::schur::real_schur;
 use crate::linalg::{mul, mul3, norm1, norm_fro, relative_residual, symmetric_part, transpose};
 use crate::lti::STABILITY_MARGIN;
@@ -85,17 +84,7 @@ impl Care<'_> {
                 tolerance,
             });
         }
-        let (mut t, mut z) = (schur.t, schur.z);
-        let stable = reorder_schur(&mut t, &mut z, |l| l.re < 0.0)?;
-        if stable != n {
-            return Err(Error::NoStabilizingSolution {
-                equation: "care",
-                reason: format!("the Hamiltonian has {stable} stable eigenvalues, not {n}"),
-                unstable_poles: Vec::new(),
-            });
-        }
-        let (y_scaled, rcond) = solution_from_basis("care", &z, n)?;
-        let y = Mat::from_fn(n, n, |i, j| sigma * y_scaled[(i, j)]);
+        let (y, rcond) = stable_subspace_solution("care", "the Hamiltonian", schur, n, sigma)?;
         let y = refine(
             y,
             |y| reduced_residual(&red, y),

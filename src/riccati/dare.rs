@@ -1,12 +1,11 @@
 //! The discrete algebraic Riccati equation.
 
 use super::problem::{
-    balancing_factor, closed_loop_poles, solution_from_basis, unresolved_axis_eigenvalue, Problem,
-    Reduced,
+    balancing_factor, closed_loop_poles, stable_subspace_solution, unresolved_axis_eigenvalue,
+    Problem, Reduced,
 };
 use super::{refine, Discrete, Riccati, RiccatiSolution};
 use crate::error::{Error, Result};
-use crate::linalg::reorder::reorder_schur;
 use crate::linalg::schur::real_schur;
 use crate::linalg::{
     lu_checked, mul, mul3, norm1, norm_fro, relative_residual, symmetric_part, transpose,
@@ -117,17 +116,8 @@ impl Dare<'_> {
                 tolerance,
             });
         }
-        let (mut t, mut z) = (schur.t, schur.z);
-        let stable = reorder_schur(&mut t, &mut z, |c| c.re < 0.0)?;
-        if stable != n {
-            return Err(Error::NoStabilizingSolution {
-                equation: "dare",
-                reason: format!("the symplectic pencil has {stable} stable eigenvalues, not {n}"),
-                unstable_poles: Vec::new(),
-            });
-        }
-        let (y_scaled, rcond) = solution_from_basis("dare", &z, n)?;
-        let y = Mat::from_fn(n, n, |i, j| sigma * y_scaled[(i, j)]);
+        let (y, rcond) =
+            stable_subspace_solution("dare", "the symplectic pencil", schur, n, sigma)?;
         let y = refine(
             y,
             |y| reduced_residual(&p, &red, y),

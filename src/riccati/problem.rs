@@ -3,7 +3,7 @@
 //! (A_s = Ã − B̃R⁻¹Sᵀ, Q_s = Q − SR⁻¹Sᵀ), with G = B̃R⁻¹B̃ᵀ.
 
 use crate::error::{Error, Result};
-use crate::linalg::schur::real_schur;
+use crate::linalg::schur::{real_schur, RealSchur};
 use crate::linalg::{
     self, check_finite, check_shape, check_symmetric, lu_checked, mul, symmetric_part, transpose,
     CheckedLu,
@@ -136,12 +136,30 @@ pub(crate) fn balancing_factor(q: &Mat<f64>, g: &Mat<f64>) -> f64 {
     }
 }
 
-/// Y = U₂ U₁⁻¹ from the stable basis [U₁; U₂] (symmetrised), with U₁'s reciprocal condition.
-pub(crate) fn solution_from_basis(
+/// Y = σ·U₂U₁⁻¹ from the invariant subspace of the eigenvalues with Re < 0 of `schur` (of the
+/// scaled Hamiltonian, or of the Cayley transform of the symplectic pencil), with U₁'s rcond.
+/// The subspace must have dimension n; `spectrum` names the matrix in the error otherwise.
+pub(crate) fn stable_subspace_solution(
     equation: &'static str,
-    z: &Mat<f64>,
+    spectrum: &str,
+    mut schur: RealSchur,
     n: usize,
+    sigma: f64,
 ) -> Result<(Mat<f64>, f64)> {
+    let stable = schur.reorder(|l| l.re < 0.0)?;
+    if stable != n {
+        return Err(Error::NoStabilizingSolution {
+            equation,
+            reason: format!("{spectrum} has {stable} stable eigenvalues, not {n}"),
+            unstable_poles: Vec::new(),
+        });
+    }
+    let (y, rcond) = solution_from_basis(equation, &schur.z, n)?;
+    Ok((Mat::from_fn(n, n, |i, j| sigma * y[(i, j)]), rcond))
+}
+
+/// Y = U₂ U₁⁻¹ from the stable basis [U₁; U₂] (symmetrised), with U₁'s reciprocal condition.
+fn solution_from_basis(equation: &'static str, z: &Mat<f64>, n: usize) -> Result<(Mat<f64>, f64)> {
     let u1 = z.submatrix(0, 0, n, n);
     let u2 = z.submatrix(n, 0, n, n);
     let lu = lu_checked("U11", u1).map_err(|err| match err {
