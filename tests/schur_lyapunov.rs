@@ -145,16 +145,18 @@ proptest! {
         let q = &g * g.transpose();
         let x = lyap(a.as_ref(), q.as_ref()).unwrap();
         let res = &a * &x + &x * a.transpose() + &q;
-        let scale = 2.0 * (&a * &x).norm_l2() + q.norm_l2();
-        prop_assert!(res.norm_l2() <= 1e-13 * scale);
+        // Normwise backward-error scaling (Higham, Accuracy and Stability, §16.2):
+        // ‖Res‖ ≤ c·ε·(2‖A‖‖X‖ + ‖Q‖); the bar is 1e-14 on that scale.
+        let scale = 2.0 * a.norm_l2() * x.norm_l2() + q.norm_l2();
+        prop_assert!(res.norm_l2() <= 1e-14 * scale, "lyap: {:e}", res.norm_l2() / scale);
         prop_assert_eq!((&x - x.transpose()).norm_max(), 0.0);
         // dlyap on the scaled matrix A / (1.1 ρ(A)).
         let rho = real_schur(a.as_ref()).unwrap().eigenvalues().iter().map(|l| l.norm()).fold(0.0, f64::max);
         let ad = Mat::from_fn(n, n, |i, j| a[(i, j)] / (1.1 * rho));
         let xd = dlyap(ad.as_ref(), q.as_ref()).unwrap();
         let res = &ad * &xd * ad.transpose() - &xd + &q;
-        let scale = (&ad * &xd * ad.transpose()).norm_l2() + xd.norm_l2() + q.norm_l2();
-        prop_assert!(res.norm_l2() <= 1e-13 * scale);
+        let scale = ad.norm_l2().powi(2) * xd.norm_l2() + xd.norm_l2() + q.norm_l2();
+        prop_assert!(res.norm_l2() <= 1e-14 * scale, "dlyap: {:e}", res.norm_l2() / scale);
     }
 }
 
