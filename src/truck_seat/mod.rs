@@ -40,11 +40,15 @@
 //! assert!(worst(&damping) > 0.95);
 //! ```
 
+mod closed_loop;
+mod controller;
 mod design;
 mod params;
 mod plant;
 mod report;
 
+pub use closed_loop::{LoopRms, LoopRun, SensorLoop, DEFAULT_ANTI_ALIAS_HZ};
+pub use controller::{Accelerations, Controller, Limits, Status, DEFAULT_CORNER_HZ};
 pub use design::{Design, Sampling, Weights, PUBLISHED_GAINS};
 pub use params::{Actuator, FloorFilter, Seat};
 pub use plant::output;
