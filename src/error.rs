@@ -153,6 +153,12 @@ pub enum Error {
         /// The threshold it exceeded.
         threshold: f64,
     },
+    /// A result does not fit in double precision (an entry overflowed to ±∞ or became NaN),
+    /// e.g. the solution of an equation whose data are near the top of the f64 range.
+    Overflow {
+        /// What overflowed (`"lyap solution"`, `"e^A"`, …).
+        what: &'static str,
+    },
     /// A solver could not reach the accuracy it promises.
     AccuracyNotMet {
         /// The solver.
@@ -291,6 +297,9 @@ impl fmt::Display for Error {
                 f,
                 "Schur reordering: swapping the blocks at row {position} was rejected ({residual:.3e} > {threshold:.3e}); the eigenvalues are too close to separate"
             ),
+            Error::Overflow { what } => {
+                write!(f, "{what} overflows the range of f64 (an entry is ±∞ or NaN)")
+            }
             Error::AccuracyNotMet {
                 solver,
                 residual,

@@ -27,7 +27,8 @@ use num_complex::Complex64;
 ///
 /// # Errors
 /// [`Error::Shape`] for non-square A or Q of another size, [`Error::NonFinite`],
-/// [`Error::SingularEquation`] when some |λᵢ + λⱼ| ≤ 10·n·ε·‖A‖₁ (naming λᵢ, λⱼ).
+/// [`Error::SingularEquation`] when some |λᵢ + λⱼ| ≤ 10·n·ε·‖A‖₁ (naming λᵢ, λⱼ);
+/// [`Error::Overflow`] if X does not fit in double precision.
 ///
 /// # Example
 /// ```
@@ -108,7 +109,9 @@ pub fn sylvester(a: MatRef<'_, f64>, b: MatRef<'_, f64>, c: MatRef<'_, f64>) -> 
     )?;
     let rhs = mul3(sa.z.transpose(), c, sb.z.as_ref());
     let y = quasi_triangular_sylvester(sa.t.as_ref(), sb.t.as_ref(), rhs.as_ref());
-    Ok(mul3(sa.z.as_ref(), y.as_ref(), sb.z.transpose()))
+    let x = mul3(sa.z.as_ref(), y.as_ref(), sb.z.transpose());
+    linalg::check_result("sylvester solution", x.as_ref())?;
+    Ok(x)
 }
 
 fn check_rhs(argument: &'static str, q: MatRef<'_, f64>, rows: usize, cols: usize) -> Result<()> {

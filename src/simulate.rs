@@ -56,8 +56,8 @@ fn stepping_system(sys: &StateSpace, ts: Option<f64>) -> Result<(StateSpace, f64
 /// # Errors
 /// [`Error::Shape`] unless u has m columns and x0 n entries; [`Error::NonFinite`] for NaN/∞ in
 /// u or x0; [`Error::InvalidParameter`] for a missing, non-positive or mismatched `ts`, or one
-/// at which the plant overflows; [`Error::NonFinite`] (argument `"x"`) if the response itself
-/// overflows (an unstable system simulated too long).
+/// at which the plant overflows; [`Error::Overflow`] if the response itself overflows (an
+/// unstable system simulated too long).
 ///
 /// # Example
 /// ```
@@ -95,7 +95,7 @@ pub fn lsim(
             state = next;
         }
     }
-    check_finite("x", x.as_ref())?;
+    crate::linalg::check_result("simulated state", x.as_ref())?;
     let y = &x * sys.c().transpose() + u * sys.d().transpose();
     debug_assert_eq!(y.ncols(), p);
     Ok(Response {
@@ -238,7 +238,7 @@ impl GaussianSource {
 ///
 /// # Errors
 /// [`Error::WrongDomain`] for a discrete system, the errors of [`sampled_noise`], and
-/// [`Error::NonFinite`] (argument `"x"`) if the simulation overflows.
+/// [`Error::Overflow`] if the simulation overflows.
 ///
 /// # Example
 /// ```
@@ -280,7 +280,7 @@ pub fn simulate_white_noise(
             .collect();
         state = next;
     }
-    check_finite("x", x.as_ref())?;
+    crate::linalg::check_result("simulated state", x.as_ref())?;
     let y = &x * sys.c().transpose();
     Ok(Response {
         t: (0..samples).map(|k| k as f64 * ts).collect(),

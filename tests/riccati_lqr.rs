@@ -212,6 +212,33 @@ fn errors_name_the_argument_and_the_numbers() {
     .solve()
     .unwrap_err();
     assert!(matches!(err, Error::Singular { what: "e", .. }), "{err}");
+    // Empty problems: no states, or no inputs (then the CARE is a Lyapunov equation).
+    let z = Mat::<f64>::zeros(0, 0);
+    let sol = care(
+        z.as_ref(),
+        Mat::<f64>::zeros(0, 1).as_ref(),
+        z.as_ref(),
+        mat(&[&[1.0]]).as_ref(),
+    )
+    .unwrap();
+    assert_eq!((sol.x.nrows(), sol.k.nrows(), sol.k.ncols()), (0, 1, 0));
+    let stable = mat(&[&[-1.0]]);
+    let sol = care(
+        stable.as_ref(),
+        Mat::<f64>::zeros(1, 0).as_ref(),
+        mat(&[&[2.0]]).as_ref(),
+        z.as_ref(),
+    )
+    .unwrap();
+    assert!((sol.x[(0, 0)] - 1.0).abs() < 1e-15);
+    let sol = dare(
+        mat(&[&[0.5]]).as_ref(),
+        Mat::<f64>::zeros(1, 0).as_ref(),
+        mat(&[&[0.75]]).as_ref(),
+        z.as_ref(),
+    )
+    .unwrap();
+    assert!((sol.x[(0, 0)] - 1.0).abs() < 1e-15);
     // A rounding-level asymmetry passes and is symmetrised.
     let q = mat(&[&[1.0, 0.5], &[0.5 + 1e-17, 1.0]]);
     assert!(care(a.as_ref(), b.as_ref(), q.as_ref(), mat(&[&[1.0]]).as_ref()).is_ok());

@@ -70,7 +70,7 @@ const THETA13: f64 = 4.25;
 /// # Errors
 /// [`Error::Shape`] if `a` is not square, [`Error::NonFinite`] if it has NaN or ±∞,
 /// [`Error::Singular`] if the Padé denominator cannot be factored (only possible for overflowing
-/// input), [`Error::NonFinite`] (argument `"expm(a)"`) if e^A itself overflows.
+/// input), [`Error::Overflow`] if e^A itself overflows.
 ///
 /// # Example
 /// ```
@@ -88,7 +88,7 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
         return Ok(Mat::zeros(0, 0));
     }
     let out = expm_unchecked(a)?;
-    super::check_finite("expm(a)", out.as_ref())?;
+    super::check_result("e^A", out.as_ref())?;
     Ok(out)
 }
 

@@ -91,6 +91,16 @@ pub(crate) fn check_finite(argument: &'static str, a: MatRef<'_, f64>) -> Result
     Ok(())
 }
 
+/// Refuses a computed result with a non-finite entry.
+pub(crate) fn check_result(what: &'static str, a: MatRef<'_, f64>) -> Result<()> {
+    let finite = (0..a.ncols()).all(|j| (0..a.nrows()).all(|i| a[(i, j)].is_finite()));
+    if finite {
+        Ok(())
+    } else {
+        Err(Error::Overflow { what })
+    }
+}
+
 /// Checks an exact shape; `expected` describes it for the message.
 pub(crate) fn check_shape(
     argument: &'static str,

@@ -91,7 +91,9 @@ impl Care<'_> {
             |y, res| newton_step(&red, y, res),
         )?;
         let x = red.to_original(&y);
+        crate::linalg::check_result("care solution", x.as_ref())?;
         let (k, residual) = gain_and_residual(&p, &x)?;
+        crate::linalg::check_result("care gain", k.as_ref())?;
         let poles = closed_loop_poles(&p, &red, &k)?;
         let scale = norm1(red.a.as_ref()).max(1.0);
         let unstable: Vec<_> = poles

@@ -124,7 +124,9 @@ impl Dare<'_> {
             |y, res| hewer_step(&p, &red, y, res),
         )?;
         let x = red.to_original(&y);
+        crate::linalg::check_result("dare solution", x.as_ref())?;
         let (k, residual) = gain_and_residual(&p, &x)?;
+        crate::linalg::check_result("dare gain", k.as_ref())?;
         let poles = closed_loop_poles(&p, &red, &k)?;
         let unstable: Vec<_> = poles
             .iter()

@@ -239,7 +239,7 @@ impl SensorLoop {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a non-finite or negative `noise_scale`;
-    /// [`Error::NonFinite`] if the run diverges.
+    /// [`Error::Overflow`] if the run diverges.
     pub fn simulate(
         &self,
         controller: &mut Controller,
