@@ -192,7 +192,8 @@ pub(crate) fn check_psd(argument: &'static str, a: MatRef<'_, f64>) -> Result<()
     Ok(())
 }
 
-/// An LU factorisation together with its reciprocal condition estimate.
+/// An LU factorisation together with its reciprocal condition number in the 1-norm (exact for
+/// n ≤ 32, the Hager–Higham estimate beyond).
 pub(crate) struct CheckedLu {
     lu: PartialPivLu<f64>,
     /// Estimated 1-norm reciprocal condition number.
@@ -221,7 +222,14 @@ pub(crate) fn lu_checked(what: &'static str, a: MatRef<'_, f64>) -> Result<Check
     } else if anorm == 0.0 {
         0.0
     } else {
-        let inv_norm = inverse_norm1_estimate(&lu, n);
+        // Small matrices: the exact ‖A⁻¹‖₁ from one solve with n right-hand sides is cheaper
+        // than the estimator's sequence of single solves.
+        let inv_norm = if n <= 32 {
+            let inv = lu.solve(Mat::<f64>::identity(n, n).as_ref());
+            norm1(inv.as_ref())
+        } else {
+            inverse_norm1_estimate(&lu, n)
+        };
         if inv_norm.is_finite() && inv_norm > 0.0 {
             1.0 / (anorm * inv_norm)
         } else {
