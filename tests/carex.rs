@@ -32,42 +32,30 @@ fn ctwc(c: &Mat<f64>, w: &Mat<f64>) -> Mat<f64> {
     c.transpose() * w * c
 }
 
-/// The numbers of a SLICOT data file (Fortran `D` exponents), in reading order.
-fn slicot_numbers(file: &str) -> Vec<f64> {
-    let path = format!("{}/tests/data/slicot/{file}", env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    text.split_whitespace().map(|t| t.replace(['D', 'd'], "e").parse().unwrap()).collect()
-}
-
-/// Consecutive row-major matrices of the given shapes from a SLICOT data file.
-fn slicot_matrices(file: &str, shapes: &[(usize, usize)]) -> Vec<Mat<f64>> {
-    let numbers = slicot_numbers(file);
-    let mut at = 0;
-    let out = shapes
-        .iter()
-        .map(|&(r, c)| {
-            let m = Mat::from_fn(r, c, |i, j| numbers[at + i * c + j]);
-            at += r * c;
-            m
-        })
-        .collect();
-    assert_eq!(at, numbers.len(), "{file}: unread numbers");
-    out
-}
-
 fn examples() -> Vec<Example> {
     let mut v = Vec::new();
     // 1.3–1.5 from the collection's data files (tests/data/slicot, BSD-3-Clause).
-    for (name, file, n, m, with_q) in [("1.3", "BB01103.dat", 4, 2, true), ("1.4", "BB01104.dat", 8, 2, true), ("1.5", "BB01105.dat", 9, 3, false)] {
+    for (name, file, n, m, with_q) in [
+        ("1.3", "BB01103.dat", 4, 2, true),
+        ("1.4", "BB01104.dat", 8, 2, true),
+        ("1.5", "BB01105.dat", 9, 3, false),
+    ] {
         let mut shapes = vec![(n, n), (n, m)];
         if with_q {
             shapes.push((n, n));
         }
-        let mut mats = slicot_matrices(file, &shapes);
+        let mut mats = common::slicot_matrices(file, &shapes);
         let q = if with_q { mats.pop().unwrap() } else { eye(n) };
         let b = mats.pop().unwrap();
         let a = mats.pop().unwrap();
-        v.push(Example { name, a, b, q, r: eye(m), exact: None });
+        v.push(Example {
+            name,
+            a,
+            b,
+            q,
+            r: eye(m),
+            exact: None,
+        });
     }
     // 1.1 Laub 1979, Ex. 1.
     v.push(Example {

@@ -1,7 +1,7 @@
 //! DAREX: the benchmark collection for discrete-time algebraic Riccati equations
 //! (J. Abels & P. Benner, SLICOT Working Note 1999-16), default parameters of the SLICOT
-//! generator `BB02AD`. Examples needing the collection's data files (1.5–1.8, 1.10, 1.11, 1.13)
-//! are not included. Several have singular R or singular A, a cross term S, or a closed-form X.
+//! generator `BB02AD`. 1.5–1.8 read the collection's data files (tests/data/slicot); 1.10, 1.11
+//! and 1.13 are not included yet. Several have singular R or singular A, a cross term S, or a closed-form X.
 
 mod common;
 use common::{mat, rel_err};
@@ -28,6 +28,75 @@ fn diag(v: &[f64]) -> Mat<f64> {
 
 fn examples() -> Vec<Example> {
     let mut v = Vec::new();
+    // 1.5–1.8 from the collection's data files (tests/data/slicot, BSD-3-Clause); the weights
+    // are those BB02AD sets in code.
+    let sym = |n: usize, entries: &[((usize, usize), f64)]| {
+        let mut w = Mat::<f64>::zeros(n, n);
+        for &((i, j), x) in entries {
+            w[(i, j)] = x;
+            w[(j, i)] = x;
+        }
+        w
+    };
+    let files: [(&str, &str, usize, usize, Mat<f64>); 4] = [
+        (
+            "1.5",
+            "BB02105.dat",
+            4,
+            2,
+            sym(
+                4,
+                &[
+                    ((0, 0), 1.87),
+                    ((3, 0), -0.244),
+                    ((1, 1), 0.744),
+                    ((2, 1), 0.205),
+                    ((2, 2), 0.589),
+                    ((3, 3), 1.048),
+                ],
+            ),
+        ),
+        (
+            "1.6",
+            "BB02106.dat",
+            4,
+            2,
+            Mat::from_fn(4, 4, |i, j| if i == j { 0.01 } else { 0.0 }),
+        ),
+        ("1.7", "BB02107.dat", 4, 4, {
+            // C: ones on and above the diagonal, C₁₃ = 2, C₁₄ = 4, C₂₄ = 2; W tridiagonal.
+            let mut c = Mat::from_fn(4, 4, |i, j| if j >= i { 1.0 } else { 0.0 });
+            c[(0, 2)] = 2.0;
+            c[(0, 3)] = 4.0;
+            c[(1, 3)] = 2.0;
+            let w = sym(
+                4,
+                &[
+                    ((0, 0), 2.0),
+                    ((1, 0), -1.0),
+                    ((1, 1), 2.0),
+                    ((2, 1), -1.0),
+                    ((2, 2), 2.0),
+                ],
+            );
+            c.transpose() * &w * &c
+        }),
+        ("1.8", "BB02108.dat", 5, 2, eye(5)),
+    ];
+    for (name, file, n, m, q) in files {
+        let mut mats = common::slicot_matrices(file, &[(n, n), (n, m)]);
+        let b = mats.pop().unwrap();
+        let a = mats.pop().unwrap();
+        v.push(Example {
+            name,
+            a,
+            b,
+            q,
+            r: eye(m),
+            s: None,
+            exact: None,
+        });
+    }
     // 1.1 Van Dooren 1981, Ex. II: singular R (R = 0).
     let c = mat(&[&[0.0, 1.0]]);
     v.push(Example {

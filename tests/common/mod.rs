@@ -79,3 +79,28 @@ pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
 pub fn abs(m: &Mat<f64>) -> Mat<f64> {
     Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)].abs())
 }
+
+/// The numbers of a SLICOT data file (Fortran `D` exponents), in reading order.
+pub fn slicot_numbers(file: &str) -> Vec<f64> {
+    let path = format!("{}/tests/data/slicot/{file}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    text.split_whitespace()
+        .map(|t| t.replace(['D', 'd'], "e").parse().unwrap())
+        .collect()
+}
+
+/// Consecutive row-major matrices of the given shapes from a SLICOT data file.
+pub fn slicot_matrices(file: &str, shapes: &[(usize, usize)]) -> Vec<Mat<f64>> {
+    let numbers = slicot_numbers(file);
+    let mut at = 0;
+    let out = shapes
+        .iter()
+        .map(|&(r, c)| {
+            let m = Mat::from_fn(r, c, |i, j| numbers[at + i * c + j]);
+            at += r * c;
+            m
+        })
+        .collect();
+    assert_eq!(at, numbers.len(), "{file}: unread numbers");
+    out
+}
