@@ -33,7 +33,8 @@ pub struct StateSpace {
 }
 
 /// Relative margin used by [`StateSpace::is_stable`]: a continuous pole counts as stable when
-/// Re λ < −`STABILITY_MARGIN`·max(1, ‖A‖₁); a discrete one when |λ| < 1 − `STABILITY_MARGIN`.
+/// Re λ < −`STABILITY_MARGIN`·‖A‖₁ (relative: stability does not depend on the time unit); a
+/// discrete one when |λ| < 1 − `STABILITY_MARGIN`.
 pub const STABILITY_MARGIN: f64 = 1e3 * f64::EPSILON;
 
 impl StateSpace {
@@ -160,9 +161,10 @@ impl StateSpace {
         Ok(linalg::schur::real_schur(self.a())?.eigenvalues())
     }
 
-    /// Asymptotic stability: every continuous pole has Re λ < −[`STABILITY_MARGIN`]·max(1, ‖A‖₁);
+    /// Asymptotic stability: every continuous pole has Re λ < −[`STABILITY_MARGIN`]·‖A‖₁;
     /// every discrete pole |λ| < 1 − [`STABILITY_MARGIN`]. The margin keeps a pole that is on the
-    /// boundary up to rounding (an integrator perturbed by ε) from counting as stable.
+    /// boundary up to rounding (an integrator perturbed by ε) from counting as stable; being
+    /// relative to ‖A‖₁, the verdict does not depend on the time unit.
     /// A system without states is stable.
     pub fn is_stable(&self) -> Result<bool> {
         Ok(self.unstable_poles()?.is_empty())
@@ -175,7 +177,7 @@ impl StateSpace {
 
     /// The members of `poles` (eigenvalues of A) that fail the test of [`StateSpace::is_stable`].
     pub(crate) fn unstable_among(&self, poles: &[Complex64]) -> Vec<Complex64> {
-        let scale = linalg::norm1(self.a()).max(1.0);
+        let scale = linalg::norm1(self.a());
         poles
             .iter()
             .copied()

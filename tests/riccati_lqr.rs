@@ -303,3 +303,51 @@ fn lqr_wrappers_check_the_domain_and_the_cost() {
         Err(Error::NotPositiveSemidefinite { argument: "q", .. })
     ));
 }
+
+#[test]
+fn extreme_scaling_gives_the_same_solution() {
+    // (A, Q, R) → (cA, cQ, R/c) multiplies the CARE by c; (Q, R) → (cQ, cR) multiplies the DARE
+    // by c: X is unchanged (resp. scaled by c).
+    let mut rng = Rng::new(8);
+    let (n, m) = (5, 2);
+    let a = rng.matrix(n, n);
+    let b = rng.matrix(n, m);
+    let g = rng.matrix(n, n);
+    let q = &g * g.transpose() + Mat::<f64>::identity(n, n);
+    let r = Mat::<f64>::identity(m, m);
+    let x = care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+        .unwrap()
+        .x;
+    let xd = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+        .unwrap()
+        .x;
+    for c in [1e-150f64, 1e-60, 1e60, 1e150] {
+        let scaled =
+            |m: &Mat<f64>, f: f64| Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)] * f);
+        let sol = care(
+            scaled(&a, c).as_ref(),
+            b.as_ref(),
+            scaled(&q, c).as_ref(),
+            scaled(&r, 1.0 / c).as_ref(),
+        )
+        .unwrap();
+        assert!(
+            rel_err(&sol.x, &x) < 1e-10,
+            "care c = {c:e}: {:e}",
+            rel_err(&sol.x, &x)
+        );
+        assert!(sol.residual < 1e-13);
+        let sol = dare(
+            a.as_ref(),
+            b.as_ref(),
+            scaled(&q, c).as_ref(),
+            scaled(&r, c).as_ref(),
+        )
+        .unwrap();
+        assert!(
+            rel_err(&sol.x, &scaled(&xd, c)) < 1e-10,
+            "dare c = {c:e}: {:e}",
+            rel_err(&sol.x, &scaled(&xd, c))
+        );
+    }
+}

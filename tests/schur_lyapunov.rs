@@ -31,8 +31,9 @@ fn check_schur(a: &Mat<f64>, t: &Mat<f64>, z: &Mat<f64>) {
     for j in 0..n.saturating_sub(1) {
         if t[(j + 1, j)] != 0.0 {
             assert_eq!(t[(j, j)], t[(j + 1, j + 1)], "2×2 block not standardised");
+            // Signs, not the product: b·c underflows for entries near 1e-200.
             assert!(
-                t[(j, j + 1)] * t[(j + 1, j)] < 0.0,
+                t[(j, j + 1)].signum() != t[(j + 1, j)].signum(),
                 "2×2 block with real eigenvalues"
             );
             assert!(
@@ -284,4 +285,34 @@ fn bad_input_is_an_error() {
         .nrows(),
         0
     );
+}
+
+#[test]
+fn extreme_scaling_is_handled_exactly() {
+    let mut rng = Rng::new(21);
+    let base = rng.matrix(6, 6);
+    let shift = real_schur(base.as_ref())
+        .unwrap()
+        .eigenvalues()
+        .iter()
+        .map(|l| l.re)
+        .fold(f64::MIN, f64::max)
+        + 0.5;
+    let a = Mat::from_fn(6, 6, |i, j| base[(i, j)] - if i == j { shift } else { 0.0 });
+    let g = rng.matrix(6, 6);
+    let q = &g * g.transpose();
+    let x = lyap(a.as_ref(), q.as_ref()).unwrap();
+    for c in [1e-200, 1e-150, 1e150, 1e250] {
+        let ac = Mat::from_fn(6, 6, |i, j| a[(i, j)] * c);
+        let s = real_schur(ac.as_ref()).unwrap();
+        check_schur(&ac, &s.t, &s.z);
+        // A X + X Aᵀ + Q = 0 is invariant under (A, Q) → (cA, cQ).
+        let qc = Mat::from_fn(6, 6, |i, j| q[(i, j)] * c);
+        let xc = lyap(ac.as_ref(), qc.as_ref()).unwrap();
+        assert!(
+            rel_err(&xc, &x) < 1e-12,
+            "c = {c:e}: {:e}",
+            rel_err(&xc, &x)
+        );
+    }
 }

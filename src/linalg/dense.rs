@@ -36,6 +36,16 @@ impl Dense {
         Self { rows: n, data }
     }
 
+    /// Multiplies every entry by `factor` (a no-op for 1).
+    pub fn scale(&mut self, factor: f64) {
+        if factor == 1.0 {
+            return;
+        }
+        for v in self.data.iter_mut() {
+            *v *= factor;
+        }
+    }
+
     pub fn nrows(&self) -> usize {
         self.rows
     }

@@ -80,10 +80,21 @@ impl RealSchur {
 /// ```
 pub fn real_schur(a: MatRef<'_, f64>) -> Result<RealSchur> {
     let n = super::check_square_finite("a", a)?;
+    // Like LAPACK's dgees, bring the entries to a safe range first: the QR iteration squares
+    // entries (overflow near 1e300) and treats subdiagonals below ~1e-292 as zero. A power of
+    // two scales exactly, so T is scaled back without rounding and Z is unchanged.
+    let amax = super::norm_max(a);
+    let scale = if amax > 0.0 && !(1e-100..=1e100).contains(&amax) {
+        2f64.powi(-(amax.log2().round() as i32))
+    } else {
+        1.0
+    };
     let mut t = Dense::from_mat(a);
+    t.scale(scale);
     let mut z = Dense::identity(n);
     hessenberg_reduce(&mut t, &mut z);
     hessenberg_qr(&mut t, &mut z)?;
+    t.scale(1.0 / scale);
     Ok(RealSchur {
         t: t.to_mat(),
         z: z.to_mat(),

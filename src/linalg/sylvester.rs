@@ -139,8 +139,9 @@ fn block_of(t: MatRef<'_, f64>, (k, size): (usize, usize)) -> [[f64; 2]; 2] {
 }
 
 fn smin_for(s: MatRef<'_, f64>, r: MatRef<'_, f64>) -> f64 {
-    let scale = super::norm_max(s).max(super::norm_max(r)).max(1.0);
-    (f64::EPSILON * scale * f64::EPSILON).max(f64::MIN_POSITIVE)
+    // Relative to the data (no floor at 1: tiny but well-scaled problems must not be perturbed).
+    let scale = super::norm_max(s).max(super::norm_max(r));
+    (f64::EPSILON * f64::EPSILON * scale).max(f64::MIN_POSITIVE)
 }
 
 /// Solves S Y + Y R = C with S (m×m) and R (n×n) upper quasi-triangular.

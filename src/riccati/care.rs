@@ -4,12 +4,11 @@ use super::problem::{
     balancing_factor, closed_loop_poles, stable_subspace_solution, unresolved_axis_eigenvalue,
     Problem, Reduced,
 };
-use super::{refine, Continuous, Riccati, RiccatiSolution};
+use super::{refine, verification_margin, Continuous, Riccati, RiccatiSolution};
 use crate::cost::check_positive_definite;
 use crate::error::{Error, Result};
 use crate::linalg::schur::real_schur;
-use crate::linalg::{mul, mul3, norm1, norm_fro, relative_residual, symmetric_part, transpose};
-use crate::lti::STABILITY_MARGIN;
+use crate::linalg::{mul, mul3, norm_fro, relative_residual, symmetric_part, transpose};
 use crate::lyapunov::lyap;
 use faer::Mat;
 
@@ -94,12 +93,11 @@ impl Care<'_> {
         crate::linalg::check_result("care solution", x.as_ref())?;
         let (k, residual) = gain_and_residual(&p, &x)?;
         crate::linalg::check_result("care gain", k.as_ref())?;
-        let poles = closed_loop_poles(&p, &red, &k)?;
-        let scale = norm1(red.a.as_ref()).max(1.0);
+        let (poles, scale) = closed_loop_poles(&p, &red, &k)?;
         let unstable: Vec<_> = poles
             .iter()
             .copied()
-            .filter(|l| l.re >= -STABILITY_MARGIN * scale)
+            .filter(|l| l.re >= -verification_margin(n) * scale)
             .collect();
         if !unstable.is_empty() {
             return Err(Error::NoStabilizingSolution {

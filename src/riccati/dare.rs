@@ -4,13 +4,12 @@ use super::problem::{
     balancing_factor, closed_loop_poles, stable_subspace_solution, unresolved_axis_eigenvalue,
     Problem, Reduced,
 };
-use super::{refine, Discrete, Riccati, RiccatiSolution};
+use super::{refine, verification_margin, Discrete, Riccati, RiccatiSolution};
 use crate::error::{Error, Result};
 use crate::linalg::schur::real_schur;
 use crate::linalg::{
     lu_checked, mul, mul3, norm1, norm_fro, relative_residual, symmetric_part, transpose,
 };
-use crate::lti::STABILITY_MARGIN;
 use crate::lyapunov::dlyap;
 use faer::Mat;
 use num_complex::Complex64;
@@ -127,11 +126,11 @@ impl Dare<'_> {
         crate::linalg::check_result("dare solution", x.as_ref())?;
         let (k, residual) = gain_and_residual(&p, &x)?;
         crate::linalg::check_result("dare gain", k.as_ref())?;
-        let poles = closed_loop_poles(&p, &red, &k)?;
+        let (poles, _) = closed_loop_poles(&p, &red, &k)?;
         let unstable: Vec<_> = poles
             .iter()
             .copied()
-            .filter(|l| l.norm() >= 1.0 - STABILITY_MARGIN)
+            .filter(|l| l.norm() >= 1.0 - verification_margin(n))
             .collect();
         if !unstable.is_empty() {
             return Err(Error::NoStabilizingSolution {

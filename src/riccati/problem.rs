@@ -177,18 +177,22 @@ fn solution_from_basis(equation: &'static str, z: &Mat<f64>, n: usize) -> Result
     Ok((symmetric_part(x.as_ref()), lu.rcond))
 }
 
-/// Eigenvalues of E⁻¹(A − B K), the closed loop.
+/// Eigenvalues of E⁻¹(A − B K), the closed loop, and the closed loop's 1-norm (the scale of the
+/// continuous stability margin).
 pub(crate) fn closed_loop_poles(
     p: &Problem,
     red: &Reduced,
     k: &Mat<f64>,
-) -> Result<Vec<Complex64>> {
+) -> Result<(Vec<Complex64>, f64)> {
     let acl = &p.a - mul(p.b.as_ref(), k.as_ref());
     let acl = match &red.e_lu {
         Some(lu) => lu.solve(acl.as_ref()),
         None => acl,
     };
-    Ok(real_schur(acl.as_ref())?.eigenvalues())
+    Ok((
+        real_schur(acl.as_ref())?.eigenvalues(),
+        linalg::norm1(acl.as_ref()),
+    ))
 }
 
 /// The first eigenvalue of `h` whose real part cannot be told from zero: |Re λ| ≤ 10·N·ε·‖H‖₁·κ(λ),
