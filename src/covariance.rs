@@ -70,6 +70,7 @@ pub fn covar(sys: &StateSpace, w: MatRef<'_, f64>) -> Result<Covariance> {
         });
     }
     let bwb = mul3(sys.b(), w.as_ref(), sys.b().transpose());
+    linalg::check_result("B W Bᵀ", bwb.as_ref())?;
     let a_norm = linalg::norm1(sys.a());
     let state = match sys.domain() {
         Domain::Continuous => lyap_with_schur(&schur, bwb.as_ref(), a_norm)?,

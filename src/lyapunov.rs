@@ -189,6 +189,8 @@ fn solve_with_schur(
         reverse_columns(y.as_ref()).as_ref(),
         schur.z.transpose(),
     );
+    linalg::check_finite("q", q)?;
+    linalg::check_result("Lyapunov solution", x.as_ref())?;
     Ok(if is_symmetric(q) {
         symmetric_part(x.as_ref())
     } else {

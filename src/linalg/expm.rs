@@ -129,7 +129,12 @@ pub(crate) fn expm_unchecked(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     }
     let a10 = mul(a4.as_ref(), a6.as_ref());
     let d10 = norm1(a10.as_ref()).powf(0.1);
-    let eta5 = eta3.min(d8.max(d10));
+    // Powers of a matrix with entries near 1e300 overflow: then the 1-norm itself (finite) sets
+    // the scaling, which is always a valid, if less economical, bound.
+    let mut eta5 = eta3.min(d8.max(d10));
+    if !eta5.is_finite() {
+        eta5 = a1;
+    }
     let mut s = if eta5 > 0.0 {
         ((eta5 / THETA13).log2().ceil()).max(0.0) as i32
     } else {

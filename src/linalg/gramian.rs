@@ -33,6 +33,15 @@ pub(crate) struct ExpGramian {
 /// Computes [`ExpGramian`] for a finite square `f`, symmetric `w` and horizon `t > 0`.
 pub(crate) fn exp_gramian(f: MatRef<'_, f64>, w: MatRef<'_, f64>, t: f64) -> Result<ExpGramian> {
     let fnorm = norm1(f);
+    // More than ~1100 doublings means ‖F‖·T beyond the range of f64: e^{FT} is then 0 or ∞
+    // and the integral meaningless in double precision.
+    if !(2.0 * fnorm * t).is_finite() || (2.0 * fnorm * t).log2() > 1100.0 {
+        return Err(Error::InvalidParameter {
+            name: "ts",
+            value: t,
+            requirement: "is too long for this plant: ‖A‖·ts exceeds the range of f64",
+        });
+    }
     let doublings = if 2.0 * fnorm * t > 1.0 {
         (2.0 * fnorm * t).log2().ceil() as i32
     } else {

@@ -93,6 +93,13 @@ impl Care<'_> {
         crate::linalg::check_result("care solution", x.as_ref())?;
         let (k, residual) = gain_and_residual(&p, &x)?;
         crate::linalg::check_result("care gain", k.as_ref())?;
+        if !residual.is_finite() {
+            // The solution is finite but its terms (e.g. AᵀX with ‖A‖ near 1e300) are not: the
+            // result cannot be verified in double precision.
+            return Err(Error::Overflow {
+                what: "care residual (the equation's terms)",
+            });
+        }
         let (poles, scale) = closed_loop_poles(&p, &red, &k)?;
         let unstable: Vec<_> = poles
             .iter()

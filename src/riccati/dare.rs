@@ -126,6 +126,13 @@ impl Dare<'_> {
         crate::linalg::check_result("dare solution", x.as_ref())?;
         let (k, residual) = gain_and_residual(&p, &x)?;
         crate::linalg::check_result("dare gain", k.as_ref())?;
+        if !residual.is_finite() {
+            // The solution is finite but its terms (e.g. AᵀX with ‖A‖ near 1e300) are not: the
+            // result cannot be verified in double precision.
+            return Err(Error::Overflow {
+                what: "dare residual (the equation's terms)",
+            });
+        }
         let (poles, _) = closed_loop_poles(&p, &red, &k)?;
         let unstable: Vec<_> = poles
             .iter()
