@@ -1,8 +1,8 @@
 //! The continuous algebraic Riccati equation.
 
 use super::problem::{
-    balancing_factor, closed_loop_poles, stable_subspace_solution, unresolved_axis_eigenvalue,
-    Problem, Reduced,
+    balancing_factor, stable_subspace_solution, unresolved_axis_eigenvalue, verify, Problem,
+    Reduced,
 };
 use super::{refine, verification_margin, Continuous, Riccati, RiccatiSolution};
 use crate::cost::check_positive_definite;
@@ -92,33 +92,8 @@ impl Care<'_> {
         let x = red.to_original(&y);
         crate::linalg::check_result("care solution", x.as_ref())?;
         let (k, residual) = gain_and_residual(&p, &x)?;
-        crate::linalg::check_result("care gain", k.as_ref())?;
-        if !residual.is_finite() {
-            // The solution is finite but its terms (e.g. AᵀX with ‖A‖ near 1e300) are not: the
-            // result cannot be verified in double precision.
-            return Err(Error::Overflow {
-                what: "care residual (the equation's terms)",
-            });
-        }
-        let (poles, scale) = closed_loop_poles(&p, &red, &k)?;
-        let unstable: Vec<_> = poles
-            .iter()
-            .copied()
-            .filter(|l| l.re >= -verification_margin(n) * scale)
-            .collect();
-        if !unstable.is_empty() {
-            return Err(Error::NoStabilizingSolution {
-                equation: "care",
-                reason: "the computed solution does not stabilise the closed loop".into(),
-                unstable_poles: unstable,
-            });
-        }
-        Ok(RiccatiSolution {
-            x,
-            k,
-            poles,
-            residual,
-            rcond,
+        verify("care", &p, &red, x, k, (residual, rcond), |l, scale| {
+            l.re >= -verification_margin(n) * scale
         })
     }
 }

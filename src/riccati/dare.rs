@@ -1,8 +1,8 @@
 //! The discrete algebraic Riccati equation.
 
 use super::problem::{
-    balancing_factor, closed_loop_poles, stable_subspace_solution, unresolved_axis_eigenvalue,
-    Problem, Reduced,
+    balancing_factor, stable_subspace_solution, unresolved_axis_eigenvalue, verify, Problem,
+    Reduced,
 };
 use super::{refine, verification_margin, Discrete, Riccati, RiccatiSolution};
 use crate::error::{Error, Result};
@@ -125,33 +125,8 @@ impl Dare<'_> {
         let x = red.to_original(&y);
         crate::linalg::check_result("dare solution", x.as_ref())?;
         let (k, residual) = gain_and_residual(&p, &x)?;
-        crate::linalg::check_result("dare gain", k.as_ref())?;
-        if !residual.is_finite() {
-            // The solution is finite but its terms (e.g. AᵀX with ‖A‖ near 1e300) are not: the
-            // result cannot be verified in double precision.
-            return Err(Error::Overflow {
-                what: "dare residual (the equation's terms)",
-            });
-        }
-        let (poles, _) = closed_loop_poles(&p, &red, &k)?;
-        let unstable: Vec<_> = poles
-            .iter()
-            .copied()
-            .filter(|l| l.norm() >= 1.0 - verification_margin(n))
-            .collect();
-        if !unstable.is_empty() {
-            return Err(Error::NoStabilizingSolution {
-                equation: "dare",
-                reason: "the computed solution does not stabilise the closed loop".into(),
-                unstable_poles: unstable,
-            });
-        }
-        Ok(RiccatiSolution {
-            x,
-            k,
-            poles,
-            residual,
-            rcond,
+        verify("dare", &p, &red, x, k, (residual, rcond), |l, _| {
+            l.norm() >= 1.0 - verification_margin(n)
         })
     }
 }

@@ -177,13 +177,50 @@ fn solution_from_basis(equation: &'static str, z: &Mat<f64>, n: usize) -> Result
     Ok((symmetric_part(x.as_ref()), lu.rcond))
 }
 
-/// Eigenvalues of E⁻¹(A − B K), the closed loop, and the closed loop's 1-norm (the scale of the
-/// continuous stability margin).
-pub(crate) fn closed_loop_poles(
+/// The common end of both solvers: K and the residual finite, the closed loop stable
+/// (`unstable(λ, ‖E⁻¹(A − BK)‖₁)` tells an unstable pole), then the solution with its diagnostics.
+pub(crate) fn verify(
+    equation: &'static str,
     p: &Problem,
     red: &Reduced,
-    k: &Mat<f64>,
-) -> Result<(Vec<Complex64>, f64)> {
+    x: Mat<f64>,
+    k: Mat<f64>,
+    (residual, rcond): (f64, f64),
+    unstable: impl Fn(Complex64, f64) -> bool,
+) -> Result<super::RiccatiSolution> {
+    linalg::check_result("Riccati gain", k.as_ref())?;
+    if !residual.is_finite() {
+        // The solution is finite but its terms (e.g. AᵀX with ‖A‖ near 1e300) are not: the
+        // result cannot be verified in double precision.
+        return Err(Error::Overflow {
+            what: "Riccati residual (the equation's terms)",
+        });
+    }
+    let (poles, scale) = closed_loop_poles(p, red, &k)?;
+    let unstable_poles: Vec<_> = poles
+        .iter()
+        .copied()
+        .filter(|&l| unstable(l, scale))
+        .collect();
+    if !unstable_poles.is_empty() {
+        return Err(Error::NoStabilizingSolution {
+            equation,
+            reason: "the computed solution does not stabilise the closed loop".into(),
+            unstable_poles,
+        });
+    }
+    Ok(super::RiccatiSolution {
+        x,
+        k,
+        poles,
+        residual,
+        rcond,
+    })
+}
+
+/// Eigenvalues of E⁻¹(A − B K), the closed loop, and the closed loop's 1-norm (the scale of the
+/// continuous stability margin).
+fn closed_loop_poles(p: &Problem, red: &Reduced, k: &Mat<f64>) -> Result<(Vec<Complex64>, f64)> {
     let acl = &p.a - mul(p.b.as_ref(), k.as_ref());
     let acl = match &red.e_lu {
         Some(lu) => lu.solve(acl.as_ref()),
