@@ -9,16 +9,7 @@ mod common;
 /// A stable random matrix (spectral abscissa −0.5) and a random Q = GGᵀ.
 fn problem(n: usize) -> (Mat<f64>, Mat<f64>) {
     let mut rng = common::Rng::new(n as u64 + 17);
-    let m = rng.matrix(n, n);
-    let abscissa = lqcontrol::linalg::schur::real_schur(m.as_ref())
-        .unwrap()
-        .eigenvalues()
-        .iter()
-        .map(|l| l.re)
-        .fold(f64::MIN, f64::max);
-    let a = Mat::from_fn(n, n, |i, j| {
-        m[(i, j)] - if i == j { abscissa + 0.5 } else { 0.0 }
-    });
+    let a = rng.stable_matrix(n, 0.5);
     let g = rng.matrix(n, n);
     (a, &g * g.transpose())
 }

@@ -10,16 +10,7 @@ use proptest::prelude::*;
 /// A random stable continuous system (spectral abscissa −shift) with n states and m inputs.
 fn stable_system(seed: u64, n: usize, m: usize, shift: f64) -> StateSpace {
     let mut rng = Rng::new(seed);
-    let a = rng.matrix(n, n);
-    let abscissa = lqcontrol::linalg::schur::real_schur(a.as_ref())
-        .unwrap()
-        .eigenvalues()
-        .iter()
-        .map(|l| l.re)
-        .fold(f64::MIN, f64::max);
-    let a = Mat::from_fn(n, n, |i, j| {
-        a[(i, j)] - if i == j { abscissa + shift } else { 0.0 }
-    });
+    let a = rng.stable_matrix(n, shift);
     let b = rng.matrix(n, m);
     let c = rng.matrix(2, n);
     StateSpace::continuous(

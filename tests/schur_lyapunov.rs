@@ -139,9 +139,7 @@ proptest! {
     #[test]
     fn lyapunov_residuals_on_random_stable_systems(seed in any::<u64>(), n in 1usize..10) {
         let mut rng = Rng::new(seed);
-        let m = rng.matrix(n, n);
-        let shift = real_schur(m.as_ref()).unwrap().eigenvalues().iter().map(|l| l.re).fold(f64::MIN, f64::max) + 0.3;
-        let a = Mat::from_fn(n, n, |i, j| m[(i, j)] - if i == j { shift } else { 0.0 });
+        let a = rng.stable_matrix(n, 0.3);
         let g = rng.matrix(n, n);
         let q = &g * g.transpose();
         let x = lyap(a.as_ref(), q.as_ref()).unwrap();
@@ -290,15 +288,7 @@ fn bad_input_is_an_error() {
 #[test]
 fn extreme_scaling_is_handled_exactly() {
     let mut rng = Rng::new(21);
-    let base = rng.matrix(6, 6);
-    let shift = real_schur(base.as_ref())
-        .unwrap()
-        .eigenvalues()
-        .iter()
-        .map(|l| l.re)
-        .fold(f64::MIN, f64::max)
-        + 0.5;
-    let a = Mat::from_fn(6, 6, |i, j| base[(i, j)] - if i == j { shift } else { 0.0 });
+    let a = rng.stable_matrix(6, 0.5);
     let g = rng.matrix(6, 6);
     let q = &g * g.transpose();
     let x = lyap(a.as_ref(), q.as_ref()).unwrap();

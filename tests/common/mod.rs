@@ -31,6 +31,19 @@ impl Rng {
     pub fn matrix(&mut self, r: usize, c: usize) -> Mat<f64> {
         Mat::from_fn(r, c, |_, _| self.0.normal())
     }
+    /// A random n×n matrix shifted so that its spectral abscissa is −`margin`.
+    pub fn stable_matrix(&mut self, n: usize, margin: f64) -> Mat<f64> {
+        let m = self.matrix(n, n);
+        let abscissa = lqcontrol::linalg::schur::real_schur(m.as_ref())
+            .unwrap()
+            .eigenvalues()
+            .iter()
+            .map(|l| l.re)
+            .fold(f64::MIN, f64::max);
+        Mat::from_fn(n, n, |i, j| {
+            m[(i, j)] - if i == j { abscissa + margin } else { 0.0 }
+        })
+    }
 }
 
 /// Reads `tests/data/<file>`: blocks "name rows cols" followed by rows of numbers.
