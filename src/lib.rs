@@ -26,6 +26,7 @@ pub mod cost;
 pub mod covariance;
 pub mod discretize;
 pub mod error;
+pub mod kalman;
 pub mod linalg;
 pub mod lqr;
 pub mod lti;
@@ -40,6 +41,7 @@ pub use discretize::{
     c2d, discretize_cost, sampled_noise, DiscreteCost, Discretization, SampledNoise,
 };
 pub use error::{Error, Result};
+pub use kalman::{dlqe, lqe, Kalman};
 pub use linalg::expm::expm;
 pub use lqr::{dlqr, lqr, lqrd, DigitalLqr, Lqr};
 pub use lti::{Domain, StateSpace};
