@@ -214,8 +214,8 @@ fn main() -> Result<(), Box<dyn Error>> {
         format!("{:.2} mm", 1e3 * report.active.stroke),
         "within the limit",
     );
-    let force_status = if avg.force > 200.0 {
-        "exceeds the 200 N rating in the linear model"
+    let force_status = if report.active.force > 200.0 || avg.force > 200.0 {
+        "exceeds the 200 N rating in the linear model (rms at the samples)"
     } else {
         "within the 200 N rating"
     };

@@ -26,7 +26,7 @@ use faer::Mat;
 /// H = [[A_s, −σG], [−Q_s/σ, −A_sᵀ]] is reduced to real Schur form and its n stable eigenvalues
 /// are moved to the top (Laub, "A Schur method for solving algebraic Riccati equations",
 /// IEEE TAC 24 (1979)); Y = U₂U₁⁻¹ from the Schur vectors. Newton steps (Kleinman, IEEE TAC 13
-/// (1968)) refine Y while the relative residual exceeds 50ε and decreases. Finally the closed loop
+/// (1968)) refine Y while the relative residual exceeds 10ε and decreases. Finally the closed loop
 /// is checked to be stable.
 ///
 /// # Errors

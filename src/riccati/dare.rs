@@ -31,7 +31,7 @@ use num_complex::Complex64;
 /// plane exactly for |z| < 1; singular A only moves eigenvalues to z = 0 and z = ∞, which the
 /// transform maps to −1 and 1. A real Schur form of C with the stable eigenvalues moved to the top
 /// gives Y = U₂U₁⁻¹; Newton steps (Hewer, IEEE TAC 16 (1971)) on the equation with its cross
-/// term then refine Y while the relative residual exceeds 50ε and decreases, which restores
+/// term then refine Y while the relative residual exceeds 10ε and decreases, which restores
 /// working accuracy lost in the transform. A singular or nearly singular R (rcond < 10⁻⁸) is
 /// regularised to R + δI, δ = √ε·max(‖R‖₁, ‖B‖₁²‖Q‖₁), for the pencil only: its stabilising
 /// solution is a stabilising start for the Newton iteration on the true equation, which needs

@@ -147,7 +147,7 @@ pub fn dare(
 }
 
 /// Relative residual above which the Schur solution is refined by Newton's method.
-const REFINE_ABOVE: f64 = 50.0 * f64::EPSILON;
+const REFINE_ABOVE: f64 = 10.0 * f64::EPSILON;
 /// Relative distance from the stability boundary below which an eigenvalue of the Hamiltonian
 /// or symplectic spectrum counts as on it: √ε (the perturbation a 2×2 Jordan block suffers).
 const BOUNDARY_TOLERANCE: f64 = 1.4901161193847656e-8;
