@@ -260,7 +260,7 @@ pub fn simulate_white_noise(
 ) -> Result<Response> {
     let noise = sampled_noise(sys, w, ts)?;
     let n = sys.n_states();
-    let factor = psd_factor(&noise.qd)?;
+    let factor = crate::linalg::psd_factor(noise.qd.as_ref())?;
     let mut x = Mat::<f64>::zeros(samples, n);
     let mut state = vec![0.0f64; n];
     let mut draw = vec![0.0f64; n];
@@ -287,21 +287,4 @@ pub fn simulate_white_noise(
         x,
         y,
     })
-}
-
-/// L with L Lᵀ = Q for a symmetric positive semidefinite Q: V √max(Λ, 0).
-fn psd_factor(q: &Mat<f64>) -> Result<Mat<f64>> {
-    let n = q.nrows();
-    if n == 0 {
-        return Ok(Mat::zeros(0, 0));
-    }
-    let evd = q
-        .as_ref()
-        .self_adjoint_eigen(faer::Side::Lower)
-        .map_err(|_| Error::NoConvergence {
-            algorithm: "symmetric eigendecomposition",
-            iterations: 0,
-        })?;
-    let (u, s) = (evd.U(), evd.S());
-    Ok(Mat::from_fn(n, n, |i, j| u[(i, j)] * s[j].max(0.0).sqrt()))
 }

@@ -192,6 +192,36 @@ pub(crate) fn check_psd(argument: &'static str, a: MatRef<'_, f64>) -> Result<()
     Ok(())
 }
 
+/// A factor L with L Lᵀ = Q of a symmetric positive semidefinite Q, from its eigendecomposition
+/// (L = V √max(Λ, 0)), so that a singular or rounding-indefinite Q needs no Cholesky: the factor
+/// that turns standard normal draws into noise of covariance Q.
+///
+/// # Errors
+/// [`Error::NoConvergence`] if the symmetric eigendecomposition fails.
+///
+/// # Example
+/// ```
+/// use faer::mat;
+/// use lqcontrol::linalg::psd_factor;
+/// let q = mat![[1.0, 1.0], [1.0, 1.0]]; // singular
+/// let l = psd_factor(q.as_ref()).unwrap();
+/// assert!((&l * l.transpose() - &q).norm_max() < 1e-15);
+/// ```
+pub fn psd_factor(q: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    let n = q.nrows();
+    if n == 0 {
+        return Ok(Mat::zeros(0, 0));
+    }
+    let evd = q
+        .self_adjoint_eigen(faer::Side::Lower)
+        .map_err(|_| Error::NoConvergence {
+            algorithm: "symmetric eigendecomposition",
+            iterations: 0,
+        })?;
+    let (u, s) = (evd.U(), evd.S());
+    Ok(Mat::from_fn(n, n, |i, j| u[(i, j)] * s[j].max(0.0).sqrt()))
+}
+
 /// An LU factorisation together with its reciprocal condition number in the 1-norm (exact for
 /// n ≤ 32, the Hager–Higham estimate beyond).
 pub(crate) struct CheckedLu {

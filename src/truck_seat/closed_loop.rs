@@ -122,15 +122,7 @@ impl Seat {
             faer::mat![[self.floor.intensity]].as_ref(),
             ts,
         )?;
-        let evd = noise
-            .qd
-            .as_ref()
-            .self_adjoint_eigen(faer::Side::Lower)
-            .map_err(|_| Error::NoConvergence {
-                algorithm: "symmetric eigendecomposition",
-                iterations: 0,
-            })?;
-        let noise_factor = Mat::from_fn(N, N, |i, j| evd.U()[(i, j)] * evd.S()[j].max(0.0).sqrt());
+        let noise_factor = crate::linalg::psd_factor(noise.qd.as_ref())?;
         let rows = [output::HIP_ACCEL, output::STROKE, output::FORCE];
         let c_out = Mat::from_fn(3, N, |i, j| {
             if j < N_PLANT {
