@@ -122,19 +122,25 @@ fn expm_checked(m: MatRef<'_, f64>, ts: f64) -> Result<Mat<f64>> {
     Ok(e)
 }
 
-/// (Ad, Bd) of the zero-order hold, from the exponential of [[A, B], [0, 0]]·Ts.
-pub(crate) fn zoh(a: MatRef<'_, f64>, b: MatRef<'_, f64>, ts: f64) -> Result<(Mat<f64>, Mat<f64>)> {
+/// [[A, B], [0, 0]]·scale: the generator of the state and a held input, whose exponential holds
+/// Ad and Bd and whose Gramian integral holds the discretised cost.
+fn hold_generator(a: MatRef<'_, f64>, b: MatRef<'_, f64>, scale: f64) -> Mat<f64> {
     let (n, m) = (a.nrows(), b.ncols());
-    let em = Mat::from_fn(n + m, n + m, |i, j| {
+    Mat::from_fn(n + m, n + m, |i, j| {
         if i >= n {
             0.0
         } else if j < n {
-            a[(i, j)] * ts
+            a[(i, j)] * scale
         } else {
-            b[(i, j - n)] * ts
+            b[(i, j - n)] * scale
         }
-    });
-    let e = expm_checked(em.as_ref(), ts)?;
+    })
+}
+
+/// (Ad, Bd) of the zero-order hold, from the exponential of [[A, B], [0, 0]]·Ts.
+pub(crate) fn zoh(a: MatRef<'_, f64>, b: MatRef<'_, f64>, ts: f64) -> Result<(Mat<f64>, Mat<f64>)> {
+    let (n, m) = (a.nrows(), b.ncols());
+    let e = expm_checked(hold_generator(a, b, ts).as_ref(), ts)?;
     Ok((
         e.submatrix(0, 0, n, n).to_owned(),
         e.submatrix(0, n, n, m).to_owned(),
@@ -197,15 +203,7 @@ pub fn discretize_cost(sys: &StateSpace, cost: &QuadraticCost, ts: f64) -> Resul
     check_sample_time(ts)?;
     let (n, m) = (sys.n_states(), sys.n_inputs());
     cost.check_fits(n, m)?;
-    let f = Mat::from_fn(n + m, n + m, |i, j| {
-        if i >= n {
-            0.0
-        } else if j < n {
-            sys.a()[(i, j)]
-        } else {
-            sys.b()[(i, j - n)]
-        }
-    });
+    let f = hold_generator(sys.a(), sys.b(), 1.0);
     let w = Mat::from_fn(n + m, n + m, |i, j| match (i < n, j < n) {
         (true, true) => cost.q()[(i, j)],
         (true, false) => cost.n()[(i, j - n)],

@@ -10,7 +10,7 @@
 //! are stated per example with the reason).
 
 mod common;
-use common::{mat, rel_err};
+use common::{eye, mat, rel_err};
 use faer::Mat;
 use lqcontrol::{care, Error};
 
@@ -21,10 +21,6 @@ struct Example {
     q: Mat<f64>,
     r: Mat<f64>,
     exact: Option<Mat<f64>>,
-}
-
-fn eye(n: usize) -> Mat<f64> {
-    Mat::identity(n, n)
 }
 
 /// Q = Cᵀ W C.

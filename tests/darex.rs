@@ -4,7 +4,7 @@
 //! and 1.13 are not included yet. Several have singular R or singular A, a cross term S, or a closed-form X.
 
 mod common;
-use common::{mat, rel_err};
+use common::{diag, eye, mat, rel_err};
 use faer::Mat;
 use lqcontrol::{Dare, Error};
 
@@ -16,14 +16,6 @@ struct Example {
     r: Mat<f64>,
     s: Option<Mat<f64>>,
     exact: Option<Mat<f64>>,
-}
-
-fn eye(n: usize) -> Mat<f64> {
-    Mat::identity(n, n)
-}
-
-fn diag(v: &[f64]) -> Mat<f64> {
-    Mat::from_fn(v.len(), v.len(), |i, j| if i == j { v[i] } else { 0.0 })
 }
 
 fn examples() -> Vec<Example> {

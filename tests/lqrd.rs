@@ -9,10 +9,8 @@ use lqcontrol::linalg::quadrature::gauss_legendre_8;
 use lqcontrol::truck_seat::{Actuator, Seat, Weights};
 use lqcontrol::{discretize_cost, expm, lqr, lqrd, Error, QuadraticCost, StateSpace};
 
-/// ∫₀^Ts Mᵀ W M dt with M(t) = e^{[[A, B], [0, 0]] t} (= [[Φ, Γ], [0, I]]), by composite 8-point
-/// Gauss–Legendre on panels short enough that ‖F‖·h ≤ 1/4; e^{Ft} at every node by `expm`
-/// directly (no doubling, no recursion: independent of the crate's algorithm).
-fn quadrature(sys: &StateSpace, cost: &QuadraticCost, ts: f64) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
+/// F = [[A, B], [0, 0]] and W = [[Q, N], [Nᵀ, R]] of the defining integral.
+fn generator_and_weight(sys: &StateSpace, cost: &QuadraticCost) -> (Mat<f64>, Mat<f64>) {
     let (n, m) = (sys.n_states(), sys.n_inputs());
     let f = Mat::from_fn(n + m, n + m, |i, j| {
         if i < n && j < n {
@@ -29,6 +27,15 @@ fn quadrature(sys: &StateSpace, cost: &QuadraticCost, ts: f64) -> (Mat<f64>, Mat
         (false, true) => cost.n()[(j, i - n)],
         (false, false) => cost.r()[(i - n, j - n)],
     });
+    (f, w)
+}
+
+/// ∫₀^Ts Mᵀ W M dt with M(t) = e^{[[A, B], [0, 0]] t} (= [[Φ, Γ], [0, I]]), by composite 8-point
+/// Gauss–Legendre on panels short enough that ‖F‖·h ≤ 1/4; e^{Ft} at every node by `expm`
+/// directly (no doubling, no recursion: independent of the crate's algorithm).
+fn quadrature(sys: &StateSpace, cost: &QuadraticCost, ts: f64) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
+    let (n, m) = (sys.n_states(), sys.n_inputs());
+    let (f, w) = generator_and_weight(sys, cost);
     let fnorm = (0..n + m)
         .map(|j| (0..n + m).map(|i| f[(i, j)].abs()).sum::<f64>())
         .fold(0.0, f64::max);
@@ -232,21 +239,7 @@ fn any_sample_time_on_a_stable_plant_gives_a_result_or_an_error_never_nan() {
 fn van_loan(sys: &StateSpace, cost: &QuadraticCost, ts: f64) -> Option<Mat<f64>> {
     let (n, m) = (sys.n_states(), sys.n_inputs());
     let k = n + m;
-    let f = Mat::from_fn(k, k, |i, j| {
-        if i < n && j < n {
-            sys.a()[(i, j)]
-        } else if i < n {
-            sys.b()[(i, j - n)]
-        } else {
-            0.0
-        }
-    });
-    let w = Mat::from_fn(k, k, |i, j| match (i < n, j < n) {
-        (true, true) => cost.q()[(i, j)],
-        (true, false) => cost.n()[(i, j - n)],
-        (false, true) => cost.n()[(j, i - n)],
-        (false, false) => cost.r()[(i - n, j - n)],
-    });
+    let (f, w) = generator_and_weight(sys, cost);
     let big = Mat::from_fn(2 * k, 2 * k, |i, j| match (i < k, j < k) {
         (true, true) => -f[(j, i)] * ts,
         (true, false) => w[(i, j - k)] * ts,

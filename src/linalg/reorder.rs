@@ -11,7 +11,9 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::dense::Dense;
-use super::schur::{block_eigenvalue_of, householder, rotate_cols, rotate_rows, standardize_block};
+use super::schur::{
+    block_eigenvalue_of, diagonal_blocks, householder, rotate_cols, rotate_rows, standardize_block,
+};
 use super::sylvester::solve_small;
 use crate::error::{Error, Result};
 use faer::Mat;
@@ -19,19 +21,7 @@ use num_complex::Complex64;
 
 /// Block structure of a quasi-triangular T: (first row, size) for each diagonal block.
 fn blocks(t: &Dense) -> Vec<(usize, usize)> {
-    let n = t.nrows();
-    let mut out = Vec::with_capacity(n);
-    let mut k = 0;
-    while k < n {
-        let size = if k + 1 < n && t[(k + 1, k)] != 0.0 {
-            2
-        } else {
-            1
-        };
-        out.push((k, size));
-        k += size;
-    }
-    out
+    diagonal_blocks(t.nrows(), |k| t[(k + 1, k)])
 }
 fn block_value(t: &Dense, (k, size): (usize, usize)) -> Complex64 {
     if size == 1 {

@@ -103,19 +103,32 @@ pub fn real_schur(a: MatRef<'_, f64>) -> Result<RealSchur> {
 
 /// Eigenvalues of a quasi-upper-triangular matrix in standard form, block by block.
 pub(crate) fn quasi_triangular_eigenvalues(t: MatRef<'_, f64>) -> Vec<Complex64> {
-    let n = t.nrows();
-    let mut out = Vec::with_capacity(n);
-    let mut k = 0;
-    while k < n {
-        if k + 1 < n && t[(k + 1, k)] != 0.0 {
+    let mut out = Vec::with_capacity(t.nrows());
+    for (k, size) in diagonal_blocks(t.nrows(), |k| t[(k + 1, k)]) {
+        if size == 2 {
             let (re, im) = block_eigenvalue(t, k);
             out.push(Complex64::new(re, im));
             out.push(Complex64::new(re, -im));
-            k += 2;
         } else {
             out.push(Complex64::new(t[(k, k)], 0.0));
-            k += 1;
         }
+    }
+    out
+}
+
+/// Diagonal blocks (first row, size) of an n×n quasi-upper-triangular matrix, read from its
+/// subdiagonal entries `subdiagonal(k)` = T[k+1, k]: a nonzero one opens a 2×2 block.
+pub(crate) fn diagonal_blocks(n: usize, subdiagonal: impl Fn(usize) -> f64) -> Vec<(usize, usize)> {
+    let mut out = Vec::with_capacity(n);
+    let mut k = 0;
+    while k < n {
+        let size = if k + 1 < n && subdiagonal(k) != 0.0 {
+            2
+        } else {
+            1
+        };
+        out.push((k, size));
+        k += size;
     }
     out
 }

@@ -7,24 +7,8 @@
 // Block kernels index several arrays with the same offsets.
 #![allow(clippy::needless_range_loop)]
 
+use super::schur::diagonal_blocks;
 use faer::{Mat, MatRef};
-
-/// Diagonal blocks (start, size) of a quasi-upper-triangular matrix, from its subdiagonal.
-pub(crate) fn diagonal_blocks(t: MatRef<'_, f64>) -> Vec<(usize, usize)> {
-    let n = t.nrows();
-    let mut out = Vec::with_capacity(n);
-    let mut k = 0;
-    while k < n {
-        if k + 1 < n && t[(k + 1, k)] != 0.0 {
-            out.push((k, 2));
-            k += 2;
-        } else {
-            out.push((k, 1));
-            k += 1;
-        }
-    }
-    out
-}
 
 /// Solves the dense system `m · y = rhs` of order `dim ≤ 4` in place (solution in `rhs`) by
 /// Gaussian elimination with complete pivoting; pivots below `smin` are raised to `smin`
@@ -151,8 +135,8 @@ pub(crate) fn quasi_triangular_sylvester(
     c: MatRef<'_, f64>,
 ) -> Mat<f64> {
     let (m, n) = (s.nrows(), r.nrows());
-    let sb = diagonal_blocks(s);
-    let rb = diagonal_blocks(r);
+    let sb = diagonal_blocks(s.nrows(), |k| s[(k + 1, k)]);
+    let rb = diagonal_blocks(r.nrows(), |k| r[(k + 1, k)]);
     let smin = smin_for(s, r);
     let mut y = Mat::<f64>::zeros(m, n);
     for &(l0, q) in &rb {
@@ -196,8 +180,8 @@ pub(crate) fn quasi_triangular_stein(
     c: MatRef<'_, f64>,
 ) -> Mat<f64> {
     let (m, n) = (s.nrows(), r.nrows());
-    let sb = diagonal_blocks(s);
-    let rb = diagonal_blocks(r);
+    let sb = diagonal_blocks(s.nrows(), |k| s[(k + 1, k)]);
+    let rb = diagonal_blocks(r.nrows(), |k| r[(k + 1, k)]);
     let smin = smin_for(s, r);
     let mut y = Mat::<f64>::zeros(m, n);
     // u[(i, jj)] holds Σ_{j≤l} Y_ij R_j,l for the current column block l, filled bottom-up.

@@ -11,6 +11,16 @@ pub fn mat(rows: &[&[f64]]) -> Mat<f64> {
     Mat::from_fn(r, c, |i, j| rows[i][j])
 }
 
+/// The n×n identity.
+pub fn eye(n: usize) -> Mat<f64> {
+    Mat::identity(n, n)
+}
+
+/// The diagonal matrix with diagonal `v`.
+pub fn diag(v: &[f64]) -> Mat<f64> {
+    Mat::from_fn(v.len(), v.len(), |i, j| if i == j { v[i] } else { 0.0 })
+}
+
 /// Relative Frobenius distance ‖a − b‖ / max(‖b‖, tiny).
 pub fn rel_err(a: &Mat<f64>, b: &Mat<f64>) -> f64 {
     (a - b).norm_l2() / b.norm_l2().max(f64::MIN_POSITIVE)
