@@ -1,16 +1,20 @@
 #!/usr/bin/env python3
-"""Times the incumbents (scipy, slycot, python-control) on problems of the sizes and kinds that
-lqcontrol's criterion benches use, on this machine. Run by hand (not by CI):
+"""Times the incumbents (scipy, slycot, python-control) on the systems that
+`cargo bench --bench compare -- generate` wrote to target/compare/systems.txt, and writes
+target/compare/incumbents.txt, which `cargo bench --bench compare -- run` turns into the ratio
+tables of docs/performance.md. Run by hand through benches/compare/run.sh (not by CI).
 
-    python3 benches/compare/incumbents.py
+Timing rule, identical to the Rust runner: one warm-up call, then calls until 0.5 s have passed
+and at least 3 calls were made; the median is reported. Python call overhead is included, as
+users see it. Residuals: ||Res||_F over the sum of the Frobenius norms of the equation's terms,
+the same formulas as benches/compare/main.rs.
 
-The 6-state truck seat is built from the paper's formulas (same matrices as the Rust benches);
-the random problems have the same sizes and construction (stable shift, Q = GGᵀ + I, m = n/3) but
-numpy's generator, so the matrices differ from the Rust ones (timings depend on sizes, not entries).
-Prints a table of median times (µs) and the residual each achieved.
+Output lines: "routine size solver time_us residual"; '#' lines record versions and the BLAS.
 """
 import os
+import sys
 import time
+
 import numpy as np
 import scipy
 import scipy.linalg as sl
@@ -19,86 +23,147 @@ try:
     import slycot
 except ImportError:
     slycot = None
-import control
+try:
+    import control
+except ImportError:
+    control = None
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+DIR = os.path.join(HERE, "..", "..", "target", "compare")
 
 
-def median_time(f, min_time=0.5):
-    f()
-    reps, t0 = 0, time.perf_counter()
-    samples = []
-    while time.perf_counter() - t0 < min_time or reps < 5:
-        t = time.perf_counter(); f(); samples.append(time.perf_counter() - t); reps += 1
-    return 1e6 * float(np.median(samples))
+def read_blocks(path):
+    """The block format of tests/common::read_blocks: 'name rows cols' then the rows."""
+    out = {}
+    with open(path) as f:
+        lines = (l for l in f if l.strip() and not l.startswith("#"))
+        for header in lines:
+            name, rows, cols = header.split()
+            rows, cols = int(rows), int(cols)
+            m = np.empty((rows, cols))
+            for i in range(rows):
+                m[i] = np.array(next(lines).split(), dtype=float)
+            out[name] = m
+    return out
 
 
-def truck_seat():
-    k1, c1, k2, c2, m1, m2 = 1.960e4, 2.156e3, 6.907e4, 7.247e2, 15.0, 60.0
-    a_, b_ = -0.054137, 1.5394e-5
-    wf, zf = 13.82, 0.150
-    md = 1.0 / b_
-    A = np.zeros((6, 6))
-    A[0, 2] = A[1, 3] = 1.0
-    A[2, :4] = [-(k1 + k2) / m1, k2 / m1, -(c1 + c2 + md) / m1, c2 / m1]
-    A[3, :4] = [k2 / m2, -k2 / m2, c2 / m2, -c2 / m2]
-    A[2, 4], A[2, 5] = k1 / m1, (c1 + md) / m1
-    A[4, 5] = 1.0
-    A[5, 4], A[5, 5] = -wf ** 2, -2 * zf * wf
-    B = np.zeros((6, 1)); B[2, 0] = (a_ / b_) / m1
-    rows = np.array([[1, 0, 0, 0, -1, 0], [-1, 1, 0, 0, 0, 0], [0, 0, 1, 0, 0, 0], [0, 0, 0, 1, 0, 0], [1, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0]], float)
-    q = [1e5, 0, 1e6, 1e3, 1e2, 1e2]
-    Q = sum(qi * np.outer(r, r) for qi, r in zip(q, rows))
-    R = np.array([[10 ** 1.5]])
-    return A, B, Q, R
+def timed(f, min_time=0.5, min_calls=3):
+    first = f()
+    samples, start = [], time.perf_counter()
+    while len(samples) < min_calls or time.perf_counter() - start < min_time:
+        t = time.perf_counter()
+        f()
+        samples.append(time.perf_counter() - t)
+    return 1e6 * float(np.median(samples)), first
 
 
-def care_residual(A, B, Q, R, X):
-    G = B @ np.linalg.solve(R, B.T); atx = A.T @ X; xgx = X @ G @ X
-    return np.linalg.norm(atx + atx.T - xgx + Q) / (2 * np.linalg.norm(atx) + np.linalg.norm(xgx) + np.linalg.norm(Q))
+fro = np.linalg.norm
+
+
+def care_residual(a, b, q, r, x):
+    g = b @ np.linalg.solve(r, b.T)
+    atx = a.T @ x
+    xgx = x @ g @ x
+    return fro(atx + atx.T - xgx + q) / (2 * fro(atx) + fro(xgx) + fro(q))
+
+
+def dare_residual(a, b, q, r, x):
+    atxa = a.T @ x @ a
+    atxb = a.T @ x @ b
+    quad = atxb @ np.linalg.solve(r + b.T @ x @ b, atxb.T)
+    return fro(atxa - x - quad + q) / (fro(atxa) + fro(x) + fro(quad) + fro(q))
+
+
+def lyap_residual(a, q, x):
+    ax = a @ x
+    return fro(ax + ax.T + q) / (2 * fro(ax) + fro(q))
+
+
+def dlyap_residual(a, q, x):
+    axa = a @ x @ a.T
+    return fro(axa - x + q) / (fro(axa) + fro(x) + fro(q))
+
+
+def provenance():
+    lines = [
+        f"numpy {np.__version__}, scipy {scipy.__version__}, "
+        f"slycot {getattr(slycot, '__version__', 'absent')}, "
+        f"python-control {getattr(control, '__version__', 'absent')}",
+        f"OPENBLAS_CORETYPE={os.environ.get('OPENBLAS_CORETYPE', '(unset)')}",
+    ]
+    try:
+        from threadpoolctl import threadpool_info
+
+        for i in threadpool_info():
+            lines.append(
+                f"BLAS {i.get('internal_api')} {i.get('version')} kernel {i.get('architecture')}, "
+                f"{i.get('num_threads')} threads"
+            )
+    except ImportError:
+        lines.append("BLAS kernel not recorded (threadpoolctl not installed)")
+    return lines
 
 
 def main():
-    rng = np.random.default_rng(1)
-    print(f"# numpy {np.__version__}, scipy {scipy.__version__}, python-control {control.__version__}, slycot {getattr(slycot, '__version__', 'absent')}")
-    try:
-        from threadpoolctl import threadpool_info
-        print("# BLAS:", [(i.get('internal_api'), i.get('version'), i.get('architecture')) for i in threadpool_info()])
-    except ImportError:
-        print("# BLAS: threadpoolctl not installed")
-    print("# OPENBLAS_CORETYPE =", os.environ.get("OPENBLAS_CORETYPE"))
-    A, B, Q, R = truck_seat()
-    X = sl.solve_continuous_are(A, B, Q, R)
-    print(f"truck_seat scipy.care {median_time(lambda: sl.solve_continuous_are(A, B, Q, R)):.1f} us residual {care_residual(A, B, Q, R, X):.1e}")
-    print(f"truck_seat control.lqr {median_time(lambda: control.lqr(A, B, Q, R)):.1f} us")
-    if slycot is not None:
-        n, m = 6, 1
-        def sb02od():
-            return slycot.sb02od(n, m, A, B, Q, R, 'C')
-        print(f"truck_seat slycot.sb02od {median_time(sb02od):.1f} us")
-    for n in (6, 20, 50, 200):
-        m = max(n // 3, 1)
-        a = rng.standard_normal((n, n)) / np.sqrt(n); b = rng.standard_normal((n, m))
-        g = rng.standard_normal((n, n)); q = g @ g.T + np.eye(n); r = np.eye(m)
-        t_care = median_time(lambda: sl.solve_continuous_are(a, b, q, r))
-        t_dare = median_time(lambda: sl.solve_discrete_are(a, b, q, r))
-        line = f"n={n} scipy.care {t_care:.1f} us scipy.dare {t_dare:.1f} us"
+    systems = read_blocks(os.path.join(DIR, "systems.txt"))
+    sizes = sorted({k.split("/")[0] for k in systems}, key=lambda s: (s != "truck_seat", int(s) if s.isdigit() else 0))
+    out = ["# " + line for line in provenance()]
+
+    def record(routine, size, solver, t, res):
+        line = f"{routine} {size} {solver} {t:.3f} {res:.3e}"
+        print(line, flush=True)
+        out.append(line)
+
+    def attempt(routine, size, solver, call, residual):
+        """Times `call` and records its residual; a solver that raises is recorded as failed
+        (time and residual NaN) with the reason on stderr."""
+        try:
+            t, result = timed(call)
+        except Exception as err:  # scipy raises LinAlgError, slycot SlycotArithmeticError
+            print(f"{routine} {size} {solver} failed: {err}", file=sys.stderr)
+            record(routine, size, solver, float("nan"), float("nan"))
+            return
+        record(routine, size, solver, t, residual(result))
+
+    for size in sizes:
+        m = lambda name: systems[f"{size}/{name}"]
+        a, b, q, r = m("a"), m("b"), m("q"), m("r")
+        n, nu = b.shape
+        care_res = lambda x: care_residual(a, b, q, r, x)
+        attempt("care", size, "scipy", lambda: sl.solve_continuous_are(a, b, q, r), care_res)
         if slycot is not None:
-            line += f" slycot.sb02od(C) {median_time(lambda: slycot.sb02od(n, m, a, b, q, r, 'C')):.1f} us"
-            line += f" slycot.sb02od(D) {median_time(lambda: slycot.sb02od(n, m, a, b, q, r, 'D')):.1f} us"
-        print(line)
-    for n in (6, 50, 200):
-        m0 = rng.standard_normal((n, n))
-        a = m0 - (np.linalg.eigvals(m0).real.max() + 0.5) * np.eye(n)
-        g = rng.standard_normal((n, n)); q = g @ g.T
-        rho = np.abs(np.linalg.eigvals(a)).max(); ad = a / (1.1 * rho)
-        line = f"n={n} scipy.lyap {median_time(lambda: sl.solve_continuous_lyapunov(a, -q)):.1f} us"
-        line += f" scipy.dlyap {median_time(lambda: sl.solve_discrete_lyapunov(ad, q)):.1f} us"
+            attempt("care", size, "slycot", lambda: slycot.sb02od(n, nu, a, b, q, r, "C")[0], care_res)
+        if size == "truck_seat":
+            # lqr = CARE + gain; scipy and slycot have no lqr, so their CARE plus K = R⁻¹BᵀX.
+            lqr_res = lambda xk: care_residual(a, b, q, r, xk[0])
+
+            def with_gain(x):
+                return x, np.linalg.solve(r, b.T @ x)
+
+            attempt("lqr", size, "scipy", lambda: with_gain(sl.solve_continuous_are(a, b, q, r)), lqr_res)
+            if slycot is not None:
+                attempt("lqr", size, "slycot", lambda: with_gain(slycot.sb02od(n, nu, a, b, q, r, "C")[0]), lqr_res)
+            if control is not None:
+                attempt("lqr", size, "python-control", lambda: control.lqr(a, b, q, r)[1::-1], lqr_res)
+            continue
+        dare_res = lambda x: dare_residual(a, b, q, r, x)
+        attempt("dare", size, "scipy", lambda: sl.solve_discrete_are(a, b, q, r), dare_res)
         if slycot is not None:
-            line += f" slycot.sb03md(C) {median_time(lambda: slycot.sb03md(n, -q, a, np.zeros((n, n)), 'C')):.1f} us"
-        s = 2.0 / np.linalg.norm(m0, 2) * np.sqrt(n)
-        e = m0 * s
-        line += f" scipy.expm {median_time(lambda: sl.expm(e)):.1f} us"
-        print(line)
+            attempt("dare", size, "slycot", lambda: slycot.sb02od(n, nu, a, b, q, r, "D")[0], dare_res)
+        a_s, a_d, e = m("as"), m("ad"), m("e")
+        attempt("lyap", size, "scipy", lambda: sl.solve_continuous_lyapunov(a_s, -q), lambda x: lyap_residual(a_s, q, x))
+        attempt("dlyap", size, "scipy", lambda: sl.solve_discrete_lyapunov(a_d, q), lambda x: dlyap_residual(a_d, q, x))
+        if slycot is not None:
+            # sb03md (SLICOT 5.7 signature) with trana='T' solves A X + X Aᵀ = scale·C
+            # (continuous) and A X Aᵀ − X = scale·C (discrete); C = −Q. Returns (T, U, X, scale, …).
+            attempt("lyap", size, "slycot", lambda: slycot.sb03md57(a_s, None, -q, "C", trana="T"),
+                    lambda res: lyap_residual(a_s, q, res[2] / res[3]))
+            attempt("dlyap", size, "slycot", lambda: slycot.sb03md57(a_d, None, -q, "D", trana="T"),
+                    lambda res: dlyap_residual(a_d, q, res[2] / res[3]))
+        attempt("expm", size, "scipy", lambda: sl.expm(e), lambda _: float("nan"))
+    with open(os.path.join(DIR, "incumbents.txt"), "w") as f:
+        f.write("\n".join(out) + "\n")
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -56,10 +56,19 @@ impl Rng {
     }
 }
 
-/// Reads `tests/data/<file>`: blocks "name rows cols" followed by rows of numbers.
+/// Reads `tests/data/<file>` (the format of [`read_blocks`]).
 pub fn read_reference(file: &str) -> std::collections::HashMap<String, Mat<f64>> {
-    let path = format!("{}/tests/data/{}", env!("CARGO_MANIFEST_DIR"), file);
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    read_blocks(&format!(
+        "{}/tests/data/{}",
+        env!("CARGO_MANIFEST_DIR"),
+        file
+    ))
+}
+
+/// Reads a text file of matrix blocks: a header line "name rows cols", then `rows` lines of
+/// `cols` numbers; blank lines and lines starting with '#' are skipped.
+pub fn read_blocks(path: &str) -> std::collections::HashMap<String, Mat<f64>> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
     let mut out = std::collections::HashMap::new();
     let mut lines = text
         .lines()
@@ -85,6 +94,17 @@ pub fn read_reference(file: &str) -> std::collections::HashMap<String, Mat<f64>>
         out.insert(name, m);
     }
     out
+}
+
+/// Appends `m` to `out` in the format of [`read_blocks`], each number in Rust's shortest
+/// round-trip form (so the reader gets the same bits back).
+pub fn write_block(out: &mut String, name: &str, m: &Mat<f64>) {
+    use std::fmt::Write;
+    writeln!(out, "{name} {} {}", m.nrows(), m.ncols()).unwrap();
+    for i in 0..m.nrows() {
+        let row: Vec<String> = (0..m.ncols()).map(|j| format!("{:e}", m[(i, j)])).collect();
+        writeln!(out, "{}", row.join(" ")).unwrap();
+    }
 }
 
 /// Proptest configuration: a fixed seed and algorithm (reproducible runs), no regression files.
