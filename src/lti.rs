@@ -158,7 +158,7 @@ impl StateSpace {
     /// # Errors
     /// [`Error::NoConvergence`] if the QR iteration fails (not observed in practice).
     pub fn poles(&self) -> Result<Vec<Complex64>> {
-        Ok(linalg::schur::real_schur(self.a())?.eigenvalues())
+        linalg::schur::eigenvalues(self.a())
     }
 
     /// Asymptotic stability: every continuous pole has Re λ < −[`STABILITY_MARGIN`]·‖A‖₁;

@@ -64,6 +64,29 @@ fn schur_of_sizes_1_2_and_100() {
 }
 
 #[test]
+fn eigenvalues_only_path_matches_the_full_schur_form_bit_for_bit() {
+    // The QR iteration on T does not depend on whether Z is accumulated.
+    let mut rng = Rng::new(11);
+    for n in [1usize, 2, 5, 12, 40] {
+        let a = rng.matrix(n, n);
+        let full = real_schur(a.as_ref()).unwrap().eigenvalues();
+        assert_eq!(
+            lqcontrol::linalg::schur::eigenvalues(a.as_ref()).unwrap(),
+            full,
+            "n = {n}"
+        );
+        let huge = Mat::from_fn(n, n, |i, j| a[(i, j)] * 1e250);
+        let full = real_schur(huge.as_ref()).unwrap().eigenvalues();
+        assert_eq!(
+            lqcontrol::linalg::schur::eigenvalues(huge.as_ref()).unwrap(),
+            full,
+            "n = {n}, scaled"
+        );
+    }
+    assert!(lqcontrol::linalg::schur::eigenvalues(Mat::<f64>::zeros(2, 3).as_ref()).is_err());
+}
+
+#[test]
 fn close_repeated_and_defective_eigenvalues() {
     // Repeated eigenvalue with a Jordan block, close pair, and a companion matrix of (s+1)^4.
     let cases = [

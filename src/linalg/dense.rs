@@ -50,6 +50,32 @@ impl Dense {
         self.rows
     }
 
+    /// Column `j`.
+    #[inline(always)]
+    pub fn col(&self, j: usize) -> &[f64] {
+        &self.data[j * self.rows..(j + 1) * self.rows]
+    }
+
+    /// Columns `first..first + N`, mutably and side by side (for the updates that combine a
+    /// few adjacent columns, which then run on contiguous, bounds-check-free slices).
+    #[inline(always)]
+    pub fn cols_mut<const N: usize>(&mut self, first: usize) -> [&mut [f64]; N] {
+        let rows = self.rows;
+        let mut rest = &mut self.data[first * rows..(first + N) * rows];
+        std::array::from_fn(|_| {
+            let (col, tail) = std::mem::take(&mut rest).split_at_mut(rows);
+            rest = tail;
+            col
+        })
+    }
+
+    /// Every column, mutably, from column `first` on.
+    #[inline(always)]
+    pub fn columns_from_mut(&mut self, first: usize) -> std::slice::ChunksExactMut<'_, f64> {
+        let rows = self.rows.max(1);
+        self.data[first * self.rows..].chunks_exact_mut(rows)
+    }
+
     pub fn to_mat(&self) -> Mat<f64> {
         let cols = self.data.len().checked_div(self.rows).unwrap_or(0);
         Mat::from_fn(self.rows, cols, |i, j| self.data[i + j * self.rows])

@@ -49,7 +49,21 @@ pub(crate) fn norm1(a: MatRef<'_, f64>) -> f64 {
 
 /// Frobenius norm.
 pub(crate) fn norm_fro(a: MatRef<'_, f64>) -> f64 {
-    a.norm_l2()
+    // The plain sum of squares is exact enough whenever it neither overflows nor underflows;
+    // only then is faer's scaled (slower, for small matrices markedly so) algorithm needed.
+    let mut sum = 0.0;
+    for j in 0..a.ncols() {
+        for x in a.col(j).iter() {
+            sum += x * x;
+        }
+    }
+    if sum.is_finite() && sum > 1e-280 {
+        sum.sqrt()
+    } else if sum == 0.0 && a.norm_max() == 0.0 {
+        0.0
+    } else {
+        a.norm_l2()
+    }
 }
 
 /// Largest absolute entry.
@@ -346,6 +360,21 @@ mod tests {
             lu_checked("a", a.as_ref()),
             Err(Error::Singular { .. })
         ));
+    }
+
+    #[test]
+    fn frobenius_norm_is_right_across_the_whole_range() {
+        // The fast sum of squares must hand over to the scaled algorithm where it would
+        // overflow or underflow: √2·c for [[c, 0], [0, c]] at every scale c.
+        for c in [1e-300, 1e-160, 1e-150, 1.0, 1e150, 1e160, 1e300] {
+            let a = Mat::from_fn(2, 2, |i, j| if i == j { c } else { 0.0 });
+            let expected = 2f64.sqrt() * c;
+            assert!(
+                (norm_fro(a.as_ref()) - expected).abs() <= 4.0 * f64::EPSILON * expected,
+                "{c:e}"
+            );
+        }
+        assert_eq!(norm_fro(Mat::<f64>::zeros(3, 2).as_ref()), 0.0);
     }
 
     #[test]

@@ -181,10 +181,10 @@ pub(crate) fn swap_blocks(
     }
     // Re-standardise the swapped blocks (LAPACK: dlanv2 on each 2×2 block).
     if n2 == 2 {
-        standardize_block(t, z, j1);
+        standardize_block(t, Some(z), j1);
     }
     if n1 == 2 {
-        standardize_block(t, z, j1 + n2);
+        standardize_block(t, Some(z), j1 + n2);
     }
     Ok(())
 }

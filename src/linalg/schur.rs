@@ -83,22 +83,53 @@ pub fn real_schur(a: MatRef<'_, f64>) -> Result<RealSchur> {
     // Like LAPACK's dgees, bring the entries to a safe range first: the QR iteration squares
     // entries (overflow near 1e300) and treats subdiagonals below ~1e-292 as zero. A power of
     // two scales exactly, so T is scaled back without rounding and Z is unchanged.
-    let amax = super::norm_max(a);
-    let scale = if amax > 0.0 && !(1e-100..=1e100).contains(&amax) {
-        2f64.powi(-(amax.log2().round() as i32))
-    } else {
-        1.0
-    };
+    let scale = safe_range_scale(super::norm_max(a));
     let mut t = Dense::from_mat(a);
     t.scale(scale);
     let mut z = Dense::identity(n);
-    hessenberg_reduce(&mut t, &mut z);
-    hessenberg_qr(&mut t, &mut z)?;
+    hessenberg_reduce(&mut t, Some(&mut z));
+    hessenberg_qr(&mut t, Some(&mut z))?;
     t.scale(1.0 / scale);
     Ok(RealSchur {
         t: t.to_mat(),
         z: z.to_mat(),
     })
+}
+
+/// The eigenvalues of a square matrix, in the order of its real Schur form's diagonal: the
+/// same reduction and QR iteration as [`real_schur`] without accumulating Z (about a third
+/// less work).
+///
+/// # Errors
+/// As [`real_schur`].
+///
+/// # Example
+/// ```
+/// use faer::mat;
+/// use lqcontrol::linalg::schur::eigenvalues;
+/// let ev = eigenvalues(mat![[0.0, 1.0], [-2.0, -2.0]].as_ref()).unwrap(); // −1 ± i
+/// assert!(ev.iter().all(|l| (l.re + 1.0).abs() < 1e-15 && (l.im.abs() - 1.0).abs() < 1e-15));
+/// ```
+pub fn eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<Complex64>> {
+    super::check_square_finite("a", a)?;
+    let scale = safe_range_scale(super::norm_max(a));
+    let mut t = Dense::from_mat(a);
+    t.scale(scale);
+    hessenberg_reduce(&mut t, None);
+    hessenberg_qr(&mut t, None)?;
+    Ok(quasi_triangular_eigenvalues(t.to_mat().as_ref())
+        .into_iter()
+        .map(|l| l / scale)
+        .collect())
+}
+
+/// The power of two that brings entries of size `amax` into [1e-100, 1e100] (1 if they are).
+fn safe_range_scale(amax: f64) -> f64 {
+    if amax > 0.0 && !(1e-100..=1e100).contains(&amax) {
+        2f64.powi(-(amax.log2().round() as i32))
+    } else {
+        1.0
+    }
 }
 
 /// Eigenvalues of a quasi-upper-triangular matrix in standard form, block by block.
@@ -160,12 +191,13 @@ pub(crate) fn householder(alpha: f64, x: &mut [f64]) -> (f64, f64) {
 }
 
 /// Reduces `h` to upper Hessenberg form by Householder similarities, accumulating them in `z`.
-fn hessenberg_reduce(h: &mut Dense, z: &mut Dense) {
+fn hessenberg_reduce(h: &mut Dense, mut z: Option<&mut Dense>) {
     let n = h.nrows();
     if n < 3 {
         return;
     }
     let mut v = vec![0.0; n];
+    let mut w = vec![0.0; n];
     for k in 0..n - 2 {
         let len = n - k - 1;
         let alpha = h[(k + 1, k)];
@@ -178,29 +210,46 @@ fn hessenberg_reduce(h: &mut Dense, z: &mut Dense) {
         }
         v[0] = 1.0;
         let v = &v[..len];
-        // H ← P H P with P = I − τ v vᵀ acting on rows/columns k+1..n.
-        for j in k..n {
-            let s: f64 = (0..len).map(|i| v[i] * h[(k + 1 + i, j)]).sum::<f64>() * tau;
-            for i in 0..len {
-                h[(k + 1 + i, j)] -= s * v[i];
-            }
+        // H ← P H P with P = I − τ v vᵀ acting on rows/columns k+1..n. Both products are
+        // formed column by column (contiguous memory): the left one as one dot product per
+        // column, the right one as w = H v accumulated from columns, then a rank-1 update.
+        for col in h.columns_from_mut(k) {
+            let part = &mut col[k + 1..k + 1 + len];
+            let s = tau * dot(part, v);
+            axpy(part, -s, v);
         }
-        for i in 0..n {
-            let s: f64 = (0..len).map(|j| h[(i, k + 1 + j)] * v[j]).sum::<f64>() * tau;
-            for j in 0..len {
-                h[(i, k + 1 + j)] -= s * v[j];
-            }
-        }
-        for i in 0..n {
-            let s: f64 = (0..len).map(|j| z[(i, k + 1 + j)] * v[j]).sum::<f64>() * tau;
-            for j in 0..len {
-                z[(i, k + 1 + j)] -= s * v[j];
-            }
+        apply_reflector_right(h, k + 1, v, tau, &mut w);
+        if let Some(z) = z.as_deref_mut() {
+            apply_reflector_right(z, k + 1, v, tau, &mut w);
         }
         h[(k + 1, k)] = beta;
         for i in k + 2..n {
             h[(i, k)] = 0.0;
         }
+    }
+}
+
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    x.iter().zip(y).map(|(a, b)| a * b).sum()
+}
+
+/// x ← x + α y.
+fn axpy(x: &mut [f64], alpha: f64, y: &[f64]) {
+    for (a, b) in x.iter_mut().zip(y) {
+        *a += alpha * b;
+    }
+}
+
+/// M ← M (I − τ v vᵀ) on the columns `first..first + v.len()` (all rows); `w` is workspace of
+/// M's row count.
+fn apply_reflector_right(m: &mut Dense, first: usize, v: &[f64], tau: f64, w: &mut [f64]) {
+    w.fill(0.0);
+    for (t, &vt) in v.iter().enumerate() {
+        axpy(w, vt, m.col(first + t));
+    }
+    for (t, &vt) in v.iter().enumerate() {
+        let [col] = m.cols_mut::<1>(first + t);
+        axpy(col, -tau * vt, w);
     }
 }
 
@@ -237,7 +286,7 @@ pub(crate) fn rotate_cols(
 }
 
 /// Francis double-shift QR on an upper Hessenberg matrix (LAPACK `dlahqr`, wantt = wantz = true).
-fn hessenberg_qr(h: &mut Dense, z: &mut Dense) -> Result<()> {
+fn hessenberg_qr(h: &mut Dense, mut z: Option<&mut Dense>) -> Result<()> {
     let n = h.nrows();
     if n == 0 {
         return Ok(());
@@ -398,39 +447,40 @@ fn hessenberg_qr(h: &mut Dense, z: &mut Dense) -> Result<()> {
                 if nr == 3 {
                     let v3 = v[2];
                     let t3 = t1 * v3;
-                    for j in k..n {
-                        let sum = h[(k, j)] + v2 * h[(k + 1, j)] + v3 * h[(k + 2, j)];
-                        h[(k, j)] -= sum * t1;
-                        h[(k + 1, j)] -= sum * t2;
-                        h[(k + 2, j)] -= sum * t3;
+                    // Rows k..k+3 of columns k..n: three adjacent entries of each column.
+                    for col in h.columns_from_mut(k) {
+                        let x = &mut col[k..k + 3];
+                        let sum = x[0] + v2 * x[1] + v3 * x[2];
+                        x[0] -= sum * t1;
+                        x[1] -= sum * t2;
+                        x[2] -= sum * t3;
                     }
-                    for j in 0..=(k + 3).min(iu) {
-                        let sum = h[(j, k)] + v2 * h[(j, k + 1)] + v3 * h[(j, k + 2)];
-                        h[(j, k)] -= sum * t1;
-                        h[(j, k + 1)] -= sum * t2;
-                        h[(j, k + 2)] -= sum * t3;
-                    }
-                    for j in 0..n {
-                        let sum = z[(j, k)] + v2 * z[(j, k + 1)] + v3 * z[(j, k + 2)];
-                        z[(j, k)] -= sum * t1;
-                        z[(j, k + 1)] -= sum * t2;
-                        z[(j, k + 2)] -= sum * t3;
+                    let rows = (k + 3).min(iu) + 1;
+                    let [c0, c1, c2] = h.cols_mut::<3>(k);
+                    reflect3(
+                        &mut c0[..rows],
+                        &mut c1[..rows],
+                        &mut c2[..rows],
+                        v2,
+                        v3,
+                        [t1, t2, t3],
+                    );
+                    if let Some(z) = z.as_deref_mut() {
+                        let [c0, c1, c2] = z.cols_mut::<3>(k);
+                        reflect3(c0, c1, c2, v2, v3, [t1, t2, t3]);
                     }
                 } else if nr == 2 {
-                    for j in k..n {
-                        let sum = h[(k, j)] + v2 * h[(k + 1, j)];
-                        h[(k, j)] -= sum * t1;
-                        h[(k + 1, j)] -= sum * t2;
+                    for col in h.columns_from_mut(k) {
+                        let x = &mut col[k..k + 2];
+                        let sum = x[0] + v2 * x[1];
+                        x[0] -= sum * t1;
+                        x[1] -= sum * t2;
                     }
-                    for j in 0..=iu {
-                        let sum = h[(j, k)] + v2 * h[(j, k + 1)];
-                        h[(j, k)] -= sum * t1;
-                        h[(j, k + 1)] -= sum * t2;
-                    }
-                    for j in 0..n {
-                        let sum = z[(j, k)] + v2 * z[(j, k + 1)];
-                        z[(j, k)] -= sum * t1;
-                        z[(j, k + 1)] -= sum * t2;
+                    let [c0, c1] = h.cols_mut::<2>(k);
+                    reflect2(&mut c0[..=iu], &mut c1[..=iu], v2, [t1, t2]);
+                    if let Some(z) = z.as_deref_mut() {
+                        let [c0, c1] = z.cols_mut::<2>(k);
+                        reflect2(c0, c1, v2, [t1, t2]);
                     }
                 }
             }
@@ -442,7 +492,7 @@ fn hessenberg_qr(h: &mut Dense, z: &mut Dense) -> Result<()> {
             });
         }
         if l + 1 == iu {
-            standardize_block(h, z, l);
+            standardize_block(h, z.as_deref_mut(), l);
         }
         kdefl = 0;
         i = l as isize - 1;
@@ -450,10 +500,31 @@ fn hessenberg_qr(h: &mut Dense, z: &mut Dense) -> Result<()> {
     Ok(())
 }
 
+/// Applies a 3-element reflector from the right to three columns (one row at a time).
+#[inline(always)]
+fn reflect3(c0: &mut [f64], c1: &mut [f64], c2: &mut [f64], v2: f64, v3: f64, t: [f64; 3]) {
+    for ((a, b), c) in c0.iter_mut().zip(c1.iter_mut()).zip(c2.iter_mut()) {
+        let sum = *a + v2 * *b + v3 * *c;
+        *a -= sum * t[0];
+        *b -= sum * t[1];
+        *c -= sum * t[2];
+    }
+}
+
+/// Applies a 2-element reflector from the right to two columns.
+#[inline(always)]
+fn reflect2(c0: &mut [f64], c1: &mut [f64], v2: f64, t: [f64; 2]) {
+    for (a, b) in c0.iter_mut().zip(c1.iter_mut()) {
+        let sum = *a + v2 * *b;
+        *a -= sum * t[0];
+        *b -= sum * t[1];
+    }
+}
+
 /// Brings the 2×2 diagonal block at rows/columns (k, k+1) of `t` to standard form by a rotation
 /// (LAPACK `dlanv2`), applying it to the rest of `t` and to `z`. A block with real eigenvalues
 /// becomes upper triangular (its subdiagonal exactly zero).
-pub(crate) fn standardize_block(t: &mut Dense, z: &mut Dense, k: usize) {
+pub(crate) fn standardize_block(t: &mut Dense, z: Option<&mut Dense>, k: usize) {
     let n = t.nrows();
     let (a, b, c, d, cs, sn) = lanv2(t[(k, k)], t[(k, k + 1)], t[(k + 1, k)], t[(k + 1, k + 1)]);
     t[(k, k)] = a;
@@ -462,7 +533,9 @@ pub(crate) fn standardize_block(t: &mut Dense, z: &mut Dense, k: usize) {
     t[(k + 1, k + 1)] = d;
     rotate_rows(t, k, k + 1, k + 2..n, cs, sn);
     rotate_cols(t, k, k + 1, 0..k, cs, sn);
-    rotate_cols(z, k, k + 1, 0..n, cs, sn);
+    if let Some(z) = z {
+        rotate_cols(z, k, k + 1, 0..n, cs, sn);
+    }
 }
 
 /// LAPACK `dlanv2`: Schur factorisation of a real 2×2 matrix in standard form.
