@@ -2,7 +2,7 @@
 
 use super::problem::{
     balancing_factor, stable_subspace_solution, unresolved_axis_eigenvalue, verify, Problem,
-    Reduced,
+    Reduced, StableSubspace,
 };
 use super::{refine, verification_margin, Continuous, Riccati, RiccatiSolution};
 use crate::cost::check_positive_definite;
@@ -83,11 +83,15 @@ impl Care<'_> {
                 tolerance,
             });
         }
-        let (y, rcond) = stable_subspace_solution("care", "the Hamiltonian", schur, n, sigma)?;
+        let basis = stable_subspace_solution("care", "the Hamiltonian", schur, n, sigma)?;
+        let rcond = basis.rcond;
+        // The first step reuses the Hamiltonian's Schur form for the closed-loop Lyapunov
+        // operator; exact Kleinman steps follow if it is not enough (or not accepted).
         let y = refine(
-            y,
+            basis.y.clone(),
             |y| reduced_residual(&red, y),
-            |y, res| newton_step(&red, y, res),
+            &|y, res| newton_step(&red, y, res),
+            Some(&|_, res| newton_step_from_subspace(&basis, res)),
         )?;
         let x = red.to_original(&y);
         crate::linalg::check_result("care solution", x.as_ref())?;
@@ -115,6 +119,27 @@ fn reduced_residual(red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
         ],
     );
     Ok((res, rel))
+}
+
+/// Kleinman's step at the Schur solution Y₀ = σU₂U₁⁻¹ without a new Schur form: the invariant
+/// subspace gives (A_s − GY₀)U₁ = U₁T₁₁, so with Δ = U₁⁻ᵀEU₁⁻¹ the step's Lyapunov equation
+/// becomes T₁₁ᵀE + ET₁₁ = −U₁ᵀRes U₁, quasi-triangular; with J the reversal, F = JT₁₁ᵀJ is
+/// upper quasi-triangular and F(JE) + (JE)T₁₁ = −J U₁ᵀRes U₁ is solved by back-substitution.
+/// The operator is that of Y₀ up to the rounding of the subspace, amplified by κ(U₁); `refine`
+/// keeps the step only if it lowers the residual and otherwise takes the exact step.
+fn newton_step_from_subspace(basis: &StableSubspace, res: &Mat<f64>) -> Result<Mat<f64>> {
+    use crate::linalg::sylvester::{flipped_transpose, quasi_triangular_sylvester};
+    let n = basis.t11.nrows();
+    let m = mul3(basis.u1.transpose(), res.as_ref(), basis.u1.as_ref());
+    let rhs = Mat::from_fn(n, n, |i, j| -m[(n - 1 - i, j)]);
+    let f = flipped_transpose(basis.t11.as_ref());
+    let je = quasi_triangular_sylvester(f.as_ref(), basis.t11.as_ref(), rhs.as_ref());
+    let e = Mat::from_fn(n, n, |i, j| je[(n - 1 - i, j)]);
+    // Δ = U₁⁻ᵀ E U₁⁻¹ = U₁⁻ᵀ (U₁⁻ᵀ Eᵀ)ᵀ.
+    let z = basis.u1_lu.solve_transpose(transpose(e.as_ref()).as_ref());
+    let delta = basis.u1_lu.solve_transpose(transpose(z.as_ref()).as_ref());
+    crate::linalg::check_result("Newton correction", delta.as_ref())?;
+    Ok(symmetric_part(delta.as_ref()))
 }
 
 /// Kleinman's Newton step: (A_s − GY)ᵀΔ + Δ(A_s − GY) + Res(Y) = 0.

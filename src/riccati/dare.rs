@@ -13,6 +13,7 @@ use crate::linalg::{
 use crate::lyapunov::dlyap;
 use faer::Mat;
 use num_complex::Complex64;
+use std::cell::RefCell;
 
 /// Builder for the general DARE
 /// **Aᵀ X A − Eᵀ X E − (Aᵀ X B + S)(R + Bᵀ X B)⁻¹(Bᵀ X A + Sᵀ) + Q = 0**,
@@ -82,20 +83,7 @@ impl Dare<'_> {
         });
         let plus = &big_m + &big_l;
         let minus = &big_m - &big_l;
-        let lu_plus = lu_checked("M + L (Cayley transform)", plus.as_ref());
-        let lu_minus = lu_checked("M − L (Cayley transform)", minus.as_ref());
-        // C = (M + L)⁻¹(M − L): c = (z − 1)/(z + 1); C = (M − L)⁻¹(M + L): c = (z + 1)/(z − 1).
-        let use_plus = match (&lu_plus, &lu_minus) {
-            (Ok(lp), Ok(lm)) => lp.rcond >= lm.rcond,
-            (Ok(_), Err(_)) => true,
-            (Err(_), Ok(_)) => false,
-            (Err(e), Err(_)) => return Err(e.clone()),
-        };
-        let cayley = if use_plus {
-            lu_plus?.solve(minus.as_ref())
-        } else {
-            lu_minus?.solve(plus.as_ref())
-        };
+        let (cayley, use_plus) = cayley_transform(&plus, &minus)?;
         let to_z = |c: Complex64| {
             let one = Complex64::new(1.0, 0.0);
             if use_plus {
@@ -115,12 +103,29 @@ impl Dare<'_> {
                 tolerance,
             });
         }
-        let (y, rcond) =
-            stable_subspace_solution("dare", "the symplectic pencil", schur, n, sigma)?;
+        let basis = stable_subspace_solution("dare", "the symplectic pencil", schur, n, sigma)?;
+        let rcond = basis.rcond;
+        // The residual evaluation forms the gain K(Y) the Hewer step needs: keep the last one.
+        let last_gain: RefCell<Option<(Mat<f64>, Mat<f64>)>> = RefCell::new(None);
         let y = refine(
-            y,
-            |y| reduced_residual(&p, &red, y),
-            |y, res| hewer_step(&p, &red, y, res),
+            basis.y,
+            |y| {
+                let (res, rel, k) = s_form(&p, &red, y)?;
+                *last_gain.borrow_mut() = Some((y.clone(), k));
+                Ok((res, rel))
+            },
+            &|y, res| {
+                let cached = match &*last_gain.borrow() {
+                    Some((at, k)) if at == y => Some(k.clone()),
+                    _ => None,
+                };
+                let k = match cached {
+                    Some(k) => k,
+                    None => s_form(&p, &red, y)?.2,
+                };
+                hewer_step(&red, &k, res)
+            },
+            None,
         )?;
         let x = red.to_original(&y);
         crate::linalg::check_result("dare solution", x.as_ref())?;
@@ -128,6 +133,30 @@ impl Dare<'_> {
         verify("dare", &p, &red, x, k, (residual, rcond), |l, _| {
             l.norm() >= 1.0 - verification_margin(n)
         })
+    }
+}
+
+/// rcond above which M + L is used for the Cayley transform without trying M − L.
+const WELL_CONDITIONED_CAYLEY: f64 = 1e-3;
+
+/// The Cayley transform of the pencil M − zL: C = (M + L)⁻¹(M − L), eigenvalues
+/// c = (z − 1)/(z + 1) (flag `true`), or C = (M − L)⁻¹(M + L), c = (z + 1)/(z − 1) (`false`).
+/// M + L is used when it is well conditioned, otherwise the better conditioned of the two.
+fn cayley_transform(plus: &Mat<f64>, minus: &Mat<f64>) -> Result<(Mat<f64>, bool)> {
+    let lu_plus = lu_checked("M + L (Cayley transform)", plus.as_ref());
+    if let Ok(lp) = &lu_plus {
+        if lp.rcond >= WELL_CONDITIONED_CAYLEY {
+            return Ok((lp.solve(minus.as_ref()), true));
+        }
+    }
+    match (
+        lu_plus,
+        lu_checked("M − L (Cayley transform)", minus.as_ref()),
+    ) {
+        (Ok(lp), Ok(lm)) if lp.rcond >= lm.rcond => Ok((lp.solve(minus.as_ref()), true)),
+        (_, Ok(lm)) => Ok((lm.solve(plus.as_ref()), false)),
+        (Ok(lp), Err(_)) => Ok((lp.solve(minus.as_ref()), true)),
+        (Err(e), Err(_)) => Err(e),
     }
 }
 
@@ -190,13 +219,8 @@ fn s_form(p: &Problem, red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64, Ma
     Ok((res, rel, k))
 }
 
-fn reduced_residual(p: &Problem, red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
-    s_form(p, red, y).map(|(res, rel, _)| (res, rel))
-}
-
-/// Hewer's Newton step: A_clᵀ Δ A_cl − Δ + Res(Y) = 0 with A_cl = Ã − B̃K.
-fn hewer_step(p: &Problem, red: &Reduced, y: &Mat<f64>, res: &Mat<f64>) -> Result<Mat<f64>> {
-    let (_, _, k) = s_form(p, red, y)?;
+/// Hewer's Newton step at the gain K = K(Y): A_clᵀ Δ A_cl − Δ + Res(Y) = 0, A_cl = Ã − B̃K.
+fn hewer_step(red: &Reduced, k: &Mat<f64>, res: &Mat<f64>) -> Result<Mat<f64>> {
     let acl = &red.a_e - mul(red.b.as_ref(), k.as_ref());
     dlyap(transpose(acl.as_ref()).as_ref(), res.as_ref())
 }
@@ -222,4 +246,28 @@ fn gain_and_residual(p: &Problem, x: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
         ],
     );
     Ok((k, rel))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cayley_transform_avoids_a_singular_factor() {
+        let singular = Mat::from_fn(2, 2, |_, _| 1.0);
+        let eye = Mat::<f64>::identity(2, 2);
+        // M + L singular: C = (M − L)⁻¹(M + L).
+        let (c, use_plus) = cayley_transform(&singular, &eye).unwrap();
+        assert!(!use_plus);
+        assert_eq!(c, singular);
+        // M + L well conditioned: it is used without looking at M − L.
+        let (c, use_plus) = cayley_transform(&eye, &singular).unwrap();
+        assert!(use_plus);
+        assert_eq!(c, singular);
+        // Both singular: the error names M + L.
+        assert!(matches!(
+            cayley_transform(&singular, &singular),
+            Err(Error::Singular { .. })
+        ));
+    }
 }

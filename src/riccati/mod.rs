@@ -160,30 +160,40 @@ fn verification_margin(n: usize) -> f64 {
 /// Newton refinement steps at most (each costs one Lyapunov/Stein solve).
 const MAX_NEWTON_STEPS: usize = 12;
 
+/// A Newton correction: Δ from (Y, Res(Y)).
+type Correction<'c> = &'c dyn Fn(&Mat<f64>, &Mat<f64>) -> Result<Mat<f64>>;
+
 /// Newton refinement shared by both equations: `residual(Y)` returns (Res(Y), relative size) and
 /// `correction(Y, Res)` the Newton step Δ. Steps are taken while the relative residual is above
 /// [`REFINE_ABOVE`] and each step lowers it; a failed correction (e.g. a singular Lyapunov
-/// equation) keeps the best iterate so far.
+/// equation) keeps the best iterate so far. `cheap_first`, if given, is tried as the first step
+/// (a step that reuses the factorisations of the Schur solution); when it does not lower the
+/// residual, the full `correction` is taken from the same iterate instead.
 fn refine(
     mut y: Mat<f64>,
     residual: impl Fn(&Mat<f64>) -> Result<(Mat<f64>, f64)>,
-    correction: impl Fn(&Mat<f64>, &Mat<f64>) -> Result<Mat<f64>>,
+    correction: Correction<'_>,
+    mut cheap_first: Option<Correction<'_>>,
 ) -> Result<Mat<f64>> {
     let (mut res, mut rel) = residual(&y)?;
     for _ in 0..MAX_NEWTON_STEPS {
         if !(rel > REFINE_ABOVE) {
             break;
         }
-        let Ok(delta) = correction(&y, &res) else {
+        // The step's outcome if it lowers the residual: (Y + Δ, Res, relative residual).
+        let lowering = |step: Correction<'_>| {
+            let delta = step(&y, &res).ok()?;
+            let candidate = crate::linalg::symmetric_part((&y + &delta).as_ref());
+            let (cand_res, cand_rel) = residual(&candidate).ok()?;
+            (cand_rel < rel).then_some((candidate, cand_res, cand_rel))
+        };
+        let next = cheap_first
+            .take()
+            .and_then(lowering)
+            .or_else(|| lowering(correction));
+        let Some((candidate, cand_res, cand_rel)) = next else {
             break;
         };
-        let candidate = crate::linalg::symmetric_part((&y + &delta).as_ref());
-        let Ok((cand_res, cand_rel)) = residual(&candidate) else {
-            break;
-        };
-        if !(cand_rel < rel) {
-            break;
-        }
         y = candidate;
         res = cand_res;
         rel = cand_rel;

@@ -3,7 +3,7 @@
 //! (A_s = Ã − B̃R⁻¹Sᵀ, Q_s = Q − SR⁻¹Sᵀ), with G = B̃R⁻¹B̃ᵀ.
 
 use crate::error::{Error, Result};
-use crate::linalg::schur::{real_schur, RealSchur};
+use crate::linalg::schur::{eigenvalues, RealSchur};
 use crate::linalg::{
     self, check_finite, check_shape, check_symmetric, lu_checked, mul, symmetric_part, transpose,
     CheckedLu,
@@ -136,16 +136,30 @@ pub(crate) fn balancing_factor(q: &Mat<f64>, g: &Mat<f64>) -> f64 {
     }
 }
 
-/// Y = σ·U₂U₁⁻¹ from the invariant subspace of the eigenvalues with Re < 0 of `schur` (of the
-/// scaled Hamiltonian, or of the Cayley transform of the symplectic pencil), with U₁'s rcond.
-/// The subspace must have dimension n; `spectrum` names the matrix in the error otherwise.
+/// The stable invariant subspace of a reordered Schur form and the solution it defines.
+pub(crate) struct StableSubspace {
+    /// Y = σ·U₂U₁⁻¹ (symmetrised).
+    pub y: Mat<f64>,
+    /// Reciprocal condition number of U₁.
+    pub rcond: f64,
+    /// The leading n×n block T₁₁ of the reordered form (the stable eigenvalues).
+    pub t11: Mat<f64>,
+    /// U₁, the upper half of the basis.
+    pub u1: Mat<f64>,
+    /// The LU factors of U₁.
+    pub u1_lu: CheckedLu,
+}
+
+/// The invariant subspace of the eigenvalues with Re < 0 of `schur` (of the scaled Hamiltonian,
+/// or of the Cayley transform of the symplectic pencil) and Y = σ·U₂U₁⁻¹ from it. The subspace
+/// must have dimension n; `spectrum` names the matrix in the error otherwise.
 pub(crate) fn stable_subspace_solution(
     equation: &'static str,
     spectrum: &str,
     mut schur: RealSchur,
     n: usize,
     sigma: f64,
-) -> Result<(Mat<f64>, f64)> {
+) -> Result<StableSubspace> {
     let stable = schur.reorder(|l| l.re < 0.0)?;
     if stable != n {
         return Err(Error::NoStabilizingSolution {
@@ -154,15 +168,9 @@ pub(crate) fn stable_subspace_solution(
             unstable_poles: Vec::new(),
         });
     }
-    let (y, rcond) = solution_from_basis(equation, &schur.z, n)?;
-    Ok((Mat::from_fn(n, n, |i, j| sigma * y[(i, j)]), rcond))
-}
-
-/// Y = U₂ U₁⁻¹ from the stable basis [U₁; U₂] (symmetrised), with U₁'s reciprocal condition.
-fn solution_from_basis(equation: &'static str, z: &Mat<f64>, n: usize) -> Result<(Mat<f64>, f64)> {
-    let u1 = z.submatrix(0, 0, n, n);
-    let u2 = z.submatrix(n, 0, n, n);
-    let lu = lu_checked("U11", u1).map_err(|err| match err {
+    let u1 = schur.z.submatrix(0, 0, n, n);
+    let u2 = schur.z.submatrix(n, 0, n, n);
+    let u1_lu = lu_checked("U11", u1).map_err(|err| match err {
         Error::Singular { rcond, .. } => Error::NoStabilizingSolution {
             equation,
             reason: format!(
@@ -173,8 +181,15 @@ fn solution_from_basis(equation: &'static str, z: &Mat<f64>, n: usize) -> Result
         other => other,
     })?;
     // X U₁ = U₂ ⇔ U₁ᵀ X = U₂ᵀ (X symmetric).
-    let x = lu.solve_transpose(transpose(u2.as_ref()).as_ref());
-    Ok((symmetric_part(x.as_ref()), lu.rcond))
+    let y = u1_lu.solve_transpose(transpose(u2.as_ref()).as_ref());
+    let y = Mat::from_fn(n, n, |i, j| sigma * 0.5 * (y[(i, j)] + y[(j, i)]));
+    Ok(StableSubspace {
+        y,
+        rcond: u1_lu.rcond,
+        t11: schur.t.submatrix(0, 0, n, n).to_owned(),
+        u1: u1.to_owned(),
+        u1_lu,
+    })
 }
 
 /// The common end of both solvers: K and the residual finite, the closed loop stable
@@ -226,10 +241,7 @@ fn closed_loop_poles(p: &Problem, red: &Reduced, k: &Mat<f64>) -> Result<(Vec<Co
         Some(lu) => lu.solve(acl.as_ref()),
         None => acl,
     };
-    Ok((
-        real_schur(acl.as_ref())?.eigenvalues(),
-        linalg::norm1(acl.as_ref()),
-    ))
+    Ok((eigenvalues(acl.as_ref())?, linalg::norm1(acl.as_ref())))
 }
 
 /// The first eigenvalue of `h` whose real part cannot be told from zero: |Re λ| ≤ 10·N·ε·‖H‖₁·κ(λ),
