@@ -11,7 +11,8 @@
 //!    [0, h];
 //! 2. sum the Taylor series of the integral on that step,
 //!    I(h) = Σₖ h^{k+1}/(k+1)! Mₖ with M₀ = W, Mₖ₊₁ = FᵀMₖ + MₖF, and e^{Fh} = Σₖ (Fh)ᵏ/k!,
-//!    each to 18 terms (the first omitted term is below h‖W‖/19! ≈ 10⁻¹⁷ h‖W‖);
+//!    each to the number of terms that puts the first omitted one below h‖W‖/19! ≈ 10⁻¹⁷ h‖W‖
+//!    (18 at ‖F‖₁h = 1/2, 14 at 1/4);
 //! 3. double back up: I(2h) = I(h) + e^{Fᵀh} I(h) e^{Fh}, e^{2Fh} = (e^{Fh})².
 //!
 //! Every step is a sum of products of the integrand's own blocks, so each block of the result is
@@ -65,28 +66,79 @@ pub(crate) fn exp_gramian(f: MatRef<'_, f64>, w: MatRef<'_, f64>, t: f64) -> Res
     Ok(ExpGramian { phi, integral })
 }
 
-/// Terms of the two Taylor series on a step with ‖F‖h ≤ 1/2.
-const TAYLOR_TERMS: usize = 18;
+/// Bound on the first omitted Taylor term relative to h‖W‖ (and to ‖e^{Fh}‖): 1/19!, the
+/// value for 18 terms at the largest step ‖F‖₁h = 1/2 (with headroom for the rounding of the
+/// bound itself).
+const TAYLOR_TAIL: f64 = 1.000_001 / 121_645_100_408_832_000.0;
+/// Most terms ever needed (‖F‖₁h = 1/2).
+const MAX_TAYLOR_TERMS: usize = 18;
 
-/// (e^{Fh}, ∫₀ʰ e^{Fᵀt} W e^{Ft} dt) by their Taylor series, for ‖F‖₁h ≤ 1/2.
+/// Number of terms K for the step θ = ‖F‖₁h ≤ 1/2: the smallest with (2θ)^{K+1}/(K+1)! ≤
+/// [`TAYLOR_TAIL`]. ‖Mₖ‖hᵏ/k! ≤ (2θ)ᵏ‖W‖/k! (Mₖ₊₁ = FᵀMₖ + MₖF), so every series is
+/// truncated at least as tightly as 18 terms at θ = 1/2.
+fn taylor_terms(theta: f64) -> usize {
+    let mut bound = 2.0 * theta;
+    for k in 1..=MAX_TAYLOR_TERMS {
+        bound *= 2.0 * theta / (k + 1) as f64;
+        if bound <= TAYLOR_TAIL {
+            return k;
+        }
+    }
+    MAX_TAYLOR_TERMS
+}
+
+/// (e^{Fh}, ∫₀ʰ e^{Fᵀt} W e^{Ft} dt) by their Taylor series, for ‖F‖₁h ≤ 1/2. Every product
+/// is written into a workspace allocated once (the series' ~5 temporaries per term were most of
+/// the cost for the small matrices of `lqrd`).
 fn taylor_step(f: MatRef<'_, f64>, w: MatRef<'_, f64>, h: f64) -> (Mat<f64>, Mat<f64>) {
+    use faer::linalg::matmul::matmul;
+    use faer::{Accum, Par};
     let n = f.nrows();
     let fh = Mat::from_fn(n, n, |i, j| f[(i, j)] * h);
+    let terms = taylor_terms(norm1(fh.as_ref()));
     // Mₖ·hᵏ/k! carried as `m`, so each term is scaled once: term = h·m/(k+1).
     let mut m = w.to_owned();
     let mut integral = Mat::from_fn(n, n, |i, j| h * w[(i, j)]);
     let mut power = Mat::<f64>::identity(n, n);
     let mut phi = Mat::<f64>::identity(n, n);
-    for k in 1..=TAYLOR_TERMS {
-        let mut next = mul(fh.transpose(), m.as_ref());
-        super::mul_add(&mut next, m.as_ref(), fh.as_ref(), 1.0);
+    let mut next = Mat::<f64>::zeros(n, n);
+    for k in 1..=terms {
         let scale = 1.0 / k as f64;
-        m = Mat::from_fn(n, n, |i, j| next[(i, j)] * scale);
+        // m ← (Fhᵀ m + m Fh)/k.
+        matmul(
+            next.as_mut(),
+            Accum::Replace,
+            fh.transpose(),
+            m.as_ref(),
+            scale,
+            Par::Seq,
+        );
+        matmul(
+            next.as_mut(),
+            Accum::Add,
+            m.as_ref(),
+            fh.as_ref(),
+            scale,
+            Par::Seq,
+        );
+        std::mem::swap(&mut m, &mut next);
         let weight = h / (k + 1) as f64;
-        integral += Mat::from_fn(n, n, |i, j| weight * m[(i, j)]);
-        let p = mul(power.as_ref(), fh.as_ref());
-        power = Mat::from_fn(n, n, |i, j| p[(i, j)] * scale);
-        phi += &power;
+        // power ← power·Fh/k; φ += power; integral += weight·m.
+        matmul(
+            next.as_mut(),
+            Accum::Replace,
+            power.as_ref(),
+            fh.as_ref(),
+            scale,
+            Par::Seq,
+        );
+        std::mem::swap(&mut power, &mut next);
+        for j in 0..n {
+            let (p, ph) = (power.col_as_slice(j), phi.col_as_slice_mut(j));
+            ph.iter_mut().zip(p).for_each(|(x, y)| *x += y);
+            let (mj, ij) = (m.col_as_slice(j), integral.col_as_slice_mut(j));
+            ij.iter_mut().zip(mj).for_each(|(x, y)| *x += weight * y);
+        }
     }
     (phi, integral)
 }
@@ -109,6 +161,22 @@ pub(crate) fn sampled_covariance(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn taylor_terms_meet_the_tail_bound_and_no_more() {
+        assert_eq!(taylor_terms(0.5), MAX_TAYLOR_TERMS);
+        let tail =
+            |theta: f64, k: usize| (1..=k + 1).fold(1.0, |acc, j| acc * 2.0 * theta / j as f64);
+        for i in 0..=50 {
+            let theta = 0.25 + 0.005 * i as f64;
+            let k = taylor_terms(theta);
+            assert!(tail(theta, k) <= TAYLOR_TAIL, "θ = {theta}: {k} terms");
+            assert!(
+                tail(theta, k - 1) > TAYLOR_TAIL,
+                "θ = {theta}: {k} terms, one fewer suffices"
+            );
+        }
+    }
 
     #[test]
     fn scalar_integral_has_closed_form() {
