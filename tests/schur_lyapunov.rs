@@ -54,9 +54,10 @@ fn sorted(mut v: Vec<Complex64>) -> Vec<Complex64> {
 }
 
 #[test]
-fn schur_of_sizes_1_2_and_100() {
+fn schur_of_sizes_1_2_63_64_and_100() {
+    // 63 and 64 straddle the switch from the unblocked to faer's blocked Hessenberg reduction.
     let mut rng = Rng::new(7);
-    for n in [1usize, 2, 100] {
+    for n in [1usize, 2, 63, 64, 100] {
         let a = rng.matrix(n, n);
         let s = real_schur(a.as_ref()).unwrap();
         check_schur(&a, &s.t, &s.z);
@@ -67,7 +68,7 @@ fn schur_of_sizes_1_2_and_100() {
 fn eigenvalues_only_path_matches_the_full_schur_form_bit_for_bit() {
     // The QR iteration on T does not depend on whether Z is accumulated.
     let mut rng = Rng::new(11);
-    for n in [1usize, 2, 5, 12, 40] {
+    for n in [1usize, 2, 5, 12, 40, 70] {
         let a = rng.matrix(n, n);
         let full = real_schur(a.as_ref()).unwrap().eigenvalues();
         assert_eq!(
@@ -315,10 +316,15 @@ fn extreme_scaling_is_handled_exactly() {
     let g = rng.matrix(6, 6);
     let q = &g * g.transpose();
     let x = lyap(a.as_ref(), q.as_ref()).unwrap();
+    let big = rng.matrix(70, 70);
     for c in [1e-200, 1e-150, 1e150, 1e250] {
         let ac = Mat::from_fn(6, 6, |i, j| a[(i, j)] * c);
         let s = real_schur(ac.as_ref()).unwrap();
         check_schur(&ac, &s.t, &s.z);
+        // The blocked Hessenberg path (n ≥ 64) scales the same way.
+        let bc = Mat::from_fn(70, 70, |i, j| big[(i, j)] * c);
+        let s = real_schur(bc.as_ref()).unwrap();
+        check_schur(&bc, &s.t, &s.z);
         // A X + X Aᵀ + Q = 0 is invariant under (A, Q) → (cA, cQ).
         let qc = Mat::from_fn(6, 6, |i, j| q[(i, j)] * c);
         let xc = lyap(ac.as_ref(), qc.as_ref()).unwrap();

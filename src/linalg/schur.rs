@@ -84,10 +84,16 @@ pub fn real_schur(a: MatRef<'_, f64>) -> Result<RealSchur> {
     // entries (overflow near 1e300) and treats subdiagonals below ~1e-292 as zero. A power of
     // two scales exactly, so T is scaled back without rounding and Z is unchanged.
     let scale = safe_range_scale(super::norm_max(a));
-    let mut t = Dense::from_mat(a);
-    t.scale(scale);
-    let mut z = Dense::identity(n);
-    hessenberg_reduce(&mut t, Some(&mut z));
+    let (mut t, mut z) = if n >= BLOCKED_HESSENBERG_FROM {
+        let (t, z) = blocked_hessenberg(a, scale, true);
+        (t, z.expect("Z requested"))
+    } else {
+        let mut t = Dense::from_mat(a);
+        t.scale(scale);
+        let mut z = Dense::identity(n);
+        hessenberg_reduce(&mut t, Some(&mut z));
+        (t, z)
+    };
     hessenberg_qr(&mut t, Some(&mut z))?;
     t.scale(1.0 / scale);
     Ok(RealSchur {
@@ -113,9 +119,14 @@ pub fn real_schur(a: MatRef<'_, f64>) -> Result<RealSchur> {
 pub fn eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<Complex64>> {
     super::check_square_finite("a", a)?;
     let scale = safe_range_scale(super::norm_max(a));
-    let mut t = Dense::from_mat(a);
-    t.scale(scale);
-    hessenberg_reduce(&mut t, None);
+    let mut t = if a.nrows() >= BLOCKED_HESSENBERG_FROM {
+        blocked_hessenberg(a, scale, false).0
+    } else {
+        let mut t = Dense::from_mat(a);
+        t.scale(scale);
+        hessenberg_reduce(&mut t, None);
+        t
+    };
     hessenberg_qr(&mut t, None)?;
     Ok(quasi_triangular_eigenvalues(t.to_mat().as_ref())
         .into_iter()
@@ -188,6 +199,61 @@ pub(crate) fn householder(alpha: f64, x: &mut [f64]) -> (f64, f64) {
         *v *= scale;
     }
     (beta, tau)
+}
+
+/// Order from which the Hessenberg reduction is faer's blocked one (LAPACK `dgehrd`'s
+/// algorithm: panels of reflectors applied as matrix products) rather than the unblocked loop
+/// below, which wins for small matrices (no workspace or block setup). Measured on this
+/// project's machine: at n = 400 the blocked reduction with Z takes 13 ms, the unblocked ~60 ms.
+const BLOCKED_HESSENBERG_FROM: usize = 64;
+
+/// `scale`·A reduced to Hessenberg form H = ZᵀAZ by faer's blocked reduction, with Z formed
+/// from the block reflectors when `want_z`.
+fn blocked_hessenberg(a: MatRef<'_, f64>, scale: f64, want_z: bool) -> (Dense, Option<Dense>) {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::evd::hessenberg;
+    use faer::linalg::householder;
+    use faer::{Conj, Par};
+    let n = a.nrows();
+    let mut h = Mat::from_fn(n, n, |i, j| scale * a[(i, j)]);
+    let block = faer::linalg::qr::no_pivoting::factor::recommended_block_size::<f64>(n - 1, n - 1);
+    let mut reflectors = Mat::<f64>::zeros(block, n - 1);
+    let scratch =
+        hessenberg::hessenberg_in_place_scratch::<f64>(n, block, Par::Seq, Default::default()).or(
+            householder::apply_block_householder_sequence_on_the_right_in_place_scratch::<f64>(
+                n - 1,
+                block,
+                n - 1,
+            ),
+        );
+    let mut buffer = MemBuffer::new(scratch);
+    let stack = MemStack::new(&mut buffer);
+    hessenberg::hessenberg_in_place(
+        h.as_mut(),
+        reflectors.as_mut(),
+        Par::Seq,
+        stack,
+        Default::default(),
+    );
+    let z = want_z.then(|| {
+        let mut z = Mat::<f64>::identity(n, n);
+        householder::apply_block_householder_sequence_on_the_right_in_place_with_conj(
+            h.as_ref().submatrix(1, 0, n - 1, n - 1),
+            reflectors.as_ref(),
+            Conj::No,
+            z.as_mut().submatrix_mut(1, 1, n - 1, n - 1),
+            Par::Seq,
+            stack,
+        );
+        Dense::from_mat(z.as_ref())
+    });
+    // Below the subdiagonal h holds the reflectors' vectors.
+    for j in 0..n {
+        for i in j + 2..n {
+            h[(i, j)] = 0.0;
+        }
+    }
+    (Dense::from_mat(h.as_ref()), z)
 }
 
 /// Reduces `h` to upper Hessenberg form by Householder similarities, accumulating them in `z`.
