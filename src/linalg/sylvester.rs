@@ -128,30 +128,55 @@ fn smin_for(s: MatRef<'_, f64>, r: MatRef<'_, f64>) -> f64 {
     (f64::EPSILON * f64::EPSILON * scale).max(f64::MIN_POSITIVE)
 }
 
+/// Column-major copy of `a`.
+fn columns(a: MatRef<'_, f64>) -> Vec<f64> {
+    let mut out = Vec::with_capacity(a.nrows() * a.ncols());
+    for j in 0..a.ncols() {
+        out.extend((0..a.nrows()).map(|i| a[(i, j)]));
+    }
+    out
+}
+
+/// x ← x + α y.
+fn axpy(x: &mut [f64], alpha: f64, y: &[f64]) {
+    for (a, b) in x.iter_mut().zip(y) {
+        *a += alpha * b;
+    }
+}
+
 /// Solves S Y + Y R = C with S (m×m) and R (n×n) upper quasi-triangular.
+///
+/// Column block by column block (as LAPACK `dtrsyl`): the finished columns' term −Y R is
+/// subtracted first, then the block rows are solved bottom-up, each solved block updating the
+/// rows above it. Every update is an axpy on contiguous columns of Y and S.
 pub(crate) fn quasi_triangular_sylvester(
     s: MatRef<'_, f64>,
     r: MatRef<'_, f64>,
     c: MatRef<'_, f64>,
 ) -> Mat<f64> {
     let (m, n) = (s.nrows(), r.nrows());
-    let sb = diagonal_blocks(s.nrows(), |k| s[(k + 1, k)]);
-    let rb = diagonal_blocks(r.nrows(), |k| r[(k + 1, k)]);
+    let sb = diagonal_blocks(m, |k| s[(k + 1, k)]);
+    let rb = diagonal_blocks(n, |k| r[(k + 1, k)]);
     let smin = smin_for(s, r);
-    let mut y = Mat::<f64>::zeros(m, n);
+    let s_cols = columns(s);
+    // Holds C, then (column block by block) the right-hand sides, then Y.
+    let mut y = columns(c);
     for &(l0, q) in &rb {
+        let (done, current) = y.split_at_mut(l0 * m);
+        for jj in 0..q {
+            let col = &mut current[jj * m..(jj + 1) * m];
+            for t in 0..l0 {
+                let rt = r[(t, l0 + jj)];
+                if rt != 0.0 {
+                    axpy(col, -rt, &done[t * m..(t + 1) * m]);
+                }
+            }
+        }
         for &(k0, p) in sb.iter().rev() {
             let mut rhs = [[0.0f64; 2]; 2];
-            for (jj, j) in (l0..l0 + q).enumerate() {
-                for (ii, i) in (k0..k0 + p).enumerate() {
-                    let mut v = c[(i, j)];
-                    for t in k0 + p..m {
-                        v -= s[(i, t)] * y[(t, j)];
-                    }
-                    for t in 0..l0 {
-                        v -= y[(i, t)] * r[(t, j)];
-                    }
-                    rhs[ii][jj] = v;
+            for jj in 0..q {
+                for ii in 0..p {
+                    rhs[ii][jj] = current[jj * m + k0 + ii];
                 }
             }
             solve_block(
@@ -164,81 +189,84 @@ pub(crate) fn quasi_triangular_sylvester(
                 smin,
             );
             for jj in 0..q {
+                let col = &mut current[jj * m..(jj + 1) * m];
                 for ii in 0..p {
-                    y[(k0 + ii, l0 + jj)] = rhs[ii][jj];
+                    col[k0 + ii] = rhs[ii][jj];
+                    let s_col = &s_cols[(k0 + ii) * m..(k0 + ii) * m + k0];
+                    axpy(&mut col[..k0], -rhs[ii][jj], s_col);
                 }
             }
         }
     }
-    y
+    Mat::from_fn(m, n, |i, j| y[i + j * m])
 }
 
 /// Solves S Y R − Y = C with S (m×m) and R (n×n) upper quasi-triangular.
+///
+/// Column block l: with U = Y[:, <l]R[<l, l] from the finished columns, block row k satisfies
+/// S_kk Y_kl R_ll − Y_kl = C_kl − (S U)_k − Σ_{t>k} S_kt Y_tl R_ll; S U is subtracted first, then
+/// the block rows are solved bottom-up, each subtracting S[:k, k]·(Y_kl R_ll) from the rows above.
 pub(crate) fn quasi_triangular_stein(
     s: MatRef<'_, f64>,
     r: MatRef<'_, f64>,
     c: MatRef<'_, f64>,
 ) -> Mat<f64> {
     let (m, n) = (s.nrows(), r.nrows());
-    let sb = diagonal_blocks(s.nrows(), |k| s[(k + 1, k)]);
-    let rb = diagonal_blocks(r.nrows(), |k| r[(k + 1, k)]);
+    let sb = diagonal_blocks(m, |k| s[(k + 1, k)]);
+    let rb = diagonal_blocks(n, |k| r[(k + 1, k)]);
     let smin = smin_for(s, r);
-    let mut y = Mat::<f64>::zeros(m, n);
-    // u[(i, jj)] holds Σ_{j≤l} Y_ij R_j,l for the current column block l, filled bottom-up.
-    let mut u = Mat::<f64>::zeros(m, 2);
+    let s_cols = columns(s);
+    let mut y = columns(c);
+    let mut u = vec![0.0f64; m];
     for &(l0, q) in &rb {
-        // V = Y[:, :l0] R[:l0, l-block]: contributions of finished columns.
+        let (done, current) = y.split_at_mut(l0 * m);
         for jj in 0..q {
-            for i in 0..m {
-                let mut v = 0.0;
-                for t in 0..l0 {
-                    v += y[(i, t)] * r[(t, l0 + jj)];
+            u.fill(0.0);
+            for t in 0..l0 {
+                let rt = r[(t, l0 + jj)];
+                if rt != 0.0 {
+                    axpy(&mut u, rt, &done[t * m..(t + 1) * m]);
                 }
-                u[(i, jj)] = v;
+            }
+            // S is upper quasi-triangular: column t has rows 0..=t+1.
+            let col = &mut current[jj * m..(jj + 1) * m];
+            for (t, &ut) in u.iter().enumerate() {
+                if ut != 0.0 {
+                    let top = (t + 2).min(m);
+                    axpy(&mut col[..top], -ut, &s_cols[t * m..t * m + top]);
+                }
             }
         }
         for &(k0, p) in sb.iter().rev() {
             let mut rhs = [[0.0f64; 2]; 2];
             for jj in 0..q {
                 for ii in 0..p {
-                    let i = k0 + ii;
-                    let mut v = c[(i, l0 + jj)];
-                    // S_kk V_k (the finished columns within the diagonal row block).
-                    for t in 0..p {
-                        v -= s[(i, k0 + t)] * u[(k0 + t, jj)];
-                    }
-                    // Rows below: u already includes their Y_il R_ll term.
-                    for t in k0 + p..m {
-                        v -= s[(i, t)] * u[(t, jj)];
-                    }
-                    rhs[ii][jj] = v;
+                    rhs[ii][jj] = current[jj * m + k0 + ii];
                 }
             }
+            let r_ll = block_of(r, (l0, q));
             solve_block(
                 Kind::Stein,
                 &block_of(s, (k0, p)),
-                &block_of(r, (l0, q)),
+                &r_ll,
                 p,
                 q,
                 &mut rhs,
                 smin,
             );
-            for ii in 0..p {
-                for jj in 0..q {
-                    y[(k0 + ii, l0 + jj)] = rhs[ii][jj];
-                }
-                // u_k ← V_k + Y_kl R_ll for the rows now known.
-                for jj in 0..q {
-                    let mut add = 0.0;
-                    for t in 0..q {
-                        add += rhs[ii][t] * r[(l0 + t, l0 + jj)];
-                    }
-                    u[(k0 + ii, jj)] += add;
+            for jj in 0..q {
+                let col = &mut current[jj * m..(jj + 1) * m];
+                for ii in 0..p {
+                    col[k0 + ii] = rhs[ii][jj];
+                    // (Y_kl R_ll)[ii][jj], which the rows above see through S.
+                    let yr: f64 = (0..q).map(|t| rhs[ii][t] * r_ll[t][jj]).sum();
+                    let s_col = &s_cols[(k0 + ii) * m..(k0 + ii) * m + k0];
+                    axpy(&mut col[..k0], -yr, s_col);
                 }
             }
         }
     }
-    y
+    Mat::from_fn(m, n, |i, j| y[i + j * m])
 }
 
 /// Reverses the order of columns (right multiplication by the exchange matrix J).
@@ -284,6 +312,45 @@ mod tests {
         let y = quasi_triangular_sylvester(s.as_ref(), r.as_ref(), c.as_ref());
         let res = &(mul(s.as_ref(), y.as_ref()) + mul(y.as_ref(), r.as_ref())) - &c;
         assert!(res.norm_l2() < 1e-12 * c.norm_l2());
+    }
+
+    /// An upper quasi-triangular matrix of order n with 2×2 blocks at every third position.
+    fn with_blocks(n: usize, seed: usize, diag_shift: f64, scale: f64) -> Mat<f64> {
+        let mut t = Mat::from_fn(n, n, |i, j| {
+            if j >= i {
+                scale * (((i * 7 + j * 11 + seed) % 13) as f64 - 6.0) / 6.0
+            } else {
+                0.0
+            }
+        });
+        for i in 0..n {
+            t[(i, i)] += diag_shift;
+        }
+        let mut k = 0;
+        while k + 1 < n {
+            t[(k + 1, k)] = -0.5 * scale;
+            t[(k + 1, k + 1)] = t[(k, k)];
+            t[(k, k + 1)] = t[(k, k + 1)].abs() + 0.1;
+            k += 3;
+        }
+        t
+    }
+
+    #[test]
+    fn kernels_solve_larger_systems_with_many_blocks() {
+        for (m, n) in [(1, 1), (2, 5), (17, 9), (30, 31)] {
+            let c = Mat::from_fn(m, n, |i, j| ((i * 5 + j * 3) % 11) as f64 - 5.0);
+            let s = with_blocks(m, 1, 2.0, 1.0);
+            let r = with_blocks(n, 4, 1.5, 1.0);
+            let y = quasi_triangular_sylvester(s.as_ref(), r.as_ref(), c.as_ref());
+            let res = &(mul(s.as_ref(), y.as_ref()) + mul(y.as_ref(), r.as_ref())) - &c;
+            assert!(res.norm_l2() < 1e-12 * c.norm_l2(), "sylvester {m}×{n}");
+            let s = with_blocks(m, 2, 0.1, 0.05);
+            let r = with_blocks(n, 5, 0.1, 0.05);
+            let y = quasi_triangular_stein(s.as_ref(), r.as_ref(), c.as_ref());
+            let res = &(mul(mul(s.as_ref(), y.as_ref()).as_ref(), r.as_ref()) - &y) - &c;
+            assert!(res.norm_l2() < 1e-12 * c.norm_l2(), "stein {m}×{n}");
+        }
     }
 
     #[test]
