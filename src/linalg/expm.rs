@@ -233,18 +233,22 @@ fn ell(a: MatRef<'_, f64>, a_norm1: f64, m: u32) -> u32 {
     value.max(0.0) as u32
 }
 
-/// ‖ |A|ᵖ ‖₁ computed exactly as the largest entry of the row vector 1ᵀ|A|ᵖ (p vector products).
+/// ‖ |A|ᵖ ‖₁ computed exactly as the largest entry of the row vector 1ᵀ|A|ᵖ (p vector products,
+/// each a dot product with a contiguous column of |A|).
 fn abs_power_norm1(a: MatRef<'_, f64>, p: u32) -> f64 {
     let n = a.nrows();
+    if n == 0 {
+        return 0.0;
+    }
+    let abs: Vec<f64> = (0..n)
+        .flat_map(|j| (0..n).map(move |i| (i, j)))
+        .map(|(i, j)| a[(i, j)].abs())
+        .collect();
     let mut row = vec![1.0f64; n];
     let mut next = vec![0.0f64; n];
     for _ in 0..p {
-        for (j, slot) in next.iter_mut().enumerate() {
-            let mut s = 0.0;
-            for (i, r) in row.iter().enumerate() {
-                s += r * a[(i, j)].abs();
-            }
-            *slot = s;
+        for (slot, col) in next.iter_mut().zip(abs.chunks_exact(n)) {
+            *slot = row.iter().zip(col).map(|(r, c)| r * c).sum();
         }
         std::mem::swap(&mut row, &mut next);
     }
