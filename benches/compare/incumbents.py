@@ -5,7 +5,8 @@ target/compare/incumbents.txt, which `cargo bench --bench compare -- run` turns 
 tables of docs/performance.md. Run by hand through benches/compare/run.sh (not by CI).
 
 Timing rule, identical to the Rust runner: one warm-up call, then calls until 0.5 s have passed
-and at least 3 calls were made; the median is reported. Python call overhead is included, as
+and at least 3 calls were made; the fastest call is reported (the estimator least disturbed by
+other load on a shared machine, as the `timeit` documentation advises). Python call overhead is included, as
 users see it. Residuals: ||Res||_F over the sum of the Frobenius norms of the equation's terms,
 the same formulas as benches/compare/main.rs.
 
@@ -54,7 +55,7 @@ def timed(f, min_time=0.5, min_calls=3):
         t = time.perf_counter()
         f()
         samples.append(time.perf_counter() - t)
-    return 1e6 * float(np.median(samples)), first
+    return 1e6 * float(np.min(samples)), first
 
 
 fro = np.linalg.norm

@@ -11,7 +11,8 @@
 //!    `docs/performance.md` between the `compare:begin` and `compare:end` markers.
 //!
 //! Timing rule, identical on both sides: one warm-up call, then calls until 0.5 s have passed and
-//! at least 3 calls were made; the median is reported.
+//! at least 3 calls were made; the fastest call is reported (on a shared VM the minimum is the
+//! estimator least disturbed by other load, as Python's `timeit` documentation advises).
 use faer::linalg::solvers::Solve;
 use faer::Mat;
 use lqcontrol::truck_seat::{Actuator, Seat, Weights};
@@ -109,7 +110,7 @@ fn norm1(a: &Mat<f64>) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Median wall time in µs (the rule in the module documentation), and the first result.
+/// Fastest wall time in µs (the rule in the module documentation), and the first result.
 fn timed<T>(mut f: impl FnMut() -> T) -> (f64, T) {
     let first = f();
     let start = Instant::now();
@@ -119,8 +120,7 @@ fn timed<T>(mut f: impl FnMut() -> T) -> (f64, T) {
         std::hint::black_box(f());
         samples.push(t.elapsed().as_secs_f64() * 1e6);
     }
-    samples.sort_by(f64::total_cmp);
-    (samples[samples.len() / 2], first)
+    (samples.into_iter().fold(f64::INFINITY, f64::min), first)
 }
 
 /// One measured call: time (µs) and the relative residual of the returned solution.

@@ -4,6 +4,9 @@
 # docs/performance.md. Takes a few minutes on 2 cores (n = 400 dominates).
 set -e
 cd "$(dirname "$0")/../.."
+# lqcontrol runs on one thread (faer without rayon), so the incumbents' BLAS does too unless the
+# caller says otherwise; incumbents.py records the threads and the OpenBLAS kernel it got.
+export OPENBLAS_NUM_THREADS="${OPENBLAS_NUM_THREADS:-1}"
 cargo bench --bench compare -- generate
 python3 benches/compare/incumbents.py
 cargo bench --bench compare -- run

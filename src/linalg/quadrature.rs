@@ -1,5 +1,6 @@
-//! Gauss–Legendre quadrature, for the few integrals the crate evaluates numerically (cost and
-//! noise integrals over one small step, band-limited spectra).
+//! Gauss–Legendre quadrature, for the few integrals the crate evaluates numerically (the
+//! band-limited spectra of the truck seat; the tests' independent reference for the cost and
+//! noise integrals).
 
 // Nodes and weights as tabulated (round to the nearest double).
 #![allow(clippy::excessive_precision)]
