@@ -1,13 +1,14 @@
 //! The continuous algebraic Riccati equation.
 
 use super::problem::{
-    balancing_factor, stable_subspace_solution, unresolved_axis_eigenvalue, verify, Problem,
-    Reduced, StableSubspace,
+    balancing_factor, newton_step_in_subspace, stable_subspace_solution,
+    unresolved_axis_eigenvalue, verify, Problem, Reduced, StableSubspace,
 };
 use super::{refine, verification_margin, Continuous, Riccati, RiccatiSolution};
 use crate::cost::check_positive_definite;
 use crate::error::{Error, Result};
 use crate::linalg::schur::real_schur;
+use crate::linalg::sylvester::quasi_triangular_sylvester;
 use crate::linalg::{mul, mul3, norm_fro, relative_residual, symmetric_part, transpose};
 use crate::lyapunov::lyap;
 use faer::Mat;
@@ -65,25 +66,7 @@ impl Care<'_> {
         check_positive_definite("r", p.r.as_ref())?;
         let red = Reduced::new(&p, &p.r)?;
         let n = p.n();
-        let sigma = balancing_factor(&red.q, &red.g);
-        let h = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
-            (true, true) => red.a[(i, j)],
-            (true, false) => -sigma * red.g[(i, j - n)],
-            (false, true) => -red.q[(i - n, j)] / sigma,
-            (false, false) => -red.a[(j - n, i - n)],
-        });
-        let schur = real_schur(h.as_ref())?;
-        if let Some((eigenvalue, distance, tolerance)) =
-            unresolved_axis_eigenvalue(&h, &schur.eigenvalues())
-        {
-            return Err(Error::EigenvalueOnBoundary {
-                equation: "care",
-                eigenvalue,
-                distance,
-                tolerance,
-            });
-        }
-        let basis = stable_subspace_solution("care", "the Hamiltonian", schur, n, sigma)?;
+        let basis = stable_basis(&red)?;
         let rcond = basis.rcond;
         // The first step reuses the Hamiltonian's Schur form for the closed-loop Lyapunov
         // operator; exact Kleinman steps follow if it is not enough (or not accepted).
@@ -91,7 +74,10 @@ impl Care<'_> {
             basis.y.clone(),
             |y| reduced_residual(&red, y),
             &|y, res| newton_step(&red, y, res),
-            Some(&|_, res| newton_step_from_subspace(&basis, res)),
+            // (A_s − GY₀)U₁ = U₁T₁₁: the closed loop in the stable basis is T₁₁ itself.
+            Some(&|_, res| {
+                newton_step_in_subspace(&basis, &basis.t11, res, quasi_triangular_sylvester)
+            }),
         )?;
         let x = red.to_original(&y);
         crate::linalg::check_result("care solution", x.as_ref())?;
@@ -100,6 +86,30 @@ impl Care<'_> {
             l.re >= -verification_margin(n) * scale
         })
     }
+}
+
+/// The stable invariant subspace of the scaled Hamiltonian, after the boundary test.
+fn stable_basis(red: &Reduced) -> Result<StableSubspace> {
+    let n = red.a.nrows();
+    let sigma = balancing_factor(&red.q, &red.g);
+    let h = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        (true, true) => red.a[(i, j)],
+        (true, false) => -sigma * red.g[(i, j - n)],
+        (false, true) => -red.q[(i - n, j)] / sigma,
+        (false, false) => -red.a[(j - n, i - n)],
+    });
+    let schur = real_schur(h.as_ref())?;
+    if let Some((eigenvalue, distance, tolerance)) =
+        unresolved_axis_eigenvalue(&h, &schur.eigenvalues())
+    {
+        return Err(Error::EigenvalueOnBoundary {
+            equation: "care",
+            eigenvalue,
+            distance,
+            tolerance,
+        });
+    }
+    stable_subspace_solution("care", "the Hamiltonian", schur, n, sigma)
 }
 
 /// Res(Y) = A_sᵀY + YA_s − YGY + Q_s of the reduced equation, with its relative size.
@@ -119,27 +129,6 @@ fn reduced_residual(red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
         ],
     );
     Ok((res, rel))
-}
-
-/// Kleinman's step at the Schur solution Y₀ = σU₂U₁⁻¹ without a new Schur form: the invariant
-/// subspace gives (A_s − GY₀)U₁ = U₁T₁₁, so with Δ = U₁⁻ᵀEU₁⁻¹ the step's Lyapunov equation
-/// becomes T₁₁ᵀE + ET₁₁ = −U₁ᵀRes U₁, quasi-triangular; with J the reversal, F = JT₁₁ᵀJ is
-/// upper quasi-triangular and F(JE) + (JE)T₁₁ = −J U₁ᵀRes U₁ is solved by back-substitution.
-/// The operator is that of Y₀ up to the rounding of the subspace, amplified by κ(U₁); `refine`
-/// keeps the step only if it lowers the residual and otherwise takes the exact step.
-fn newton_step_from_subspace(basis: &StableSubspace, res: &Mat<f64>) -> Result<Mat<f64>> {
-    use crate::linalg::sylvester::{flipped_transpose, quasi_triangular_sylvester};
-    let n = basis.t11.nrows();
-    let m = mul3(basis.u1.transpose(), res.as_ref(), basis.u1.as_ref());
-    let rhs = Mat::from_fn(n, n, |i, j| -m[(n - 1 - i, j)]);
-    let f = flipped_transpose(basis.t11.as_ref());
-    let je = quasi_triangular_sylvester(f.as_ref(), basis.t11.as_ref(), rhs.as_ref());
-    let e = Mat::from_fn(n, n, |i, j| je[(n - 1 - i, j)]);
-    // Δ = U₁⁻ᵀ E U₁⁻¹ = U₁⁻ᵀ (U₁⁻ᵀ Eᵀ)ᵀ.
-    let z = basis.u1_lu.solve_transpose(transpose(e.as_ref()).as_ref());
-    let delta = basis.u1_lu.solve_transpose(transpose(z.as_ref()).as_ref());
-    crate::linalg::check_result("Newton correction", delta.as_ref())?;
-    Ok(symmetric_part(delta.as_ref()))
 }
 
 /// Kleinman's Newton step: (A_s − GY)ᵀΔ + Δ(A_s − GY) + Res(Y) = 0.
@@ -172,4 +161,29 @@ fn gain_and_residual(p: &Problem, x: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
         ],
     );
     Ok((k, rel))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn subspace_kleinman_step_equals_the_exact_one() {
+        // 3 states, a complex closed-loop pair; a synthetic Res stands in for the (rounding
+        // level) residual of the Schur solution.
+        let a = Mat::from_fn(3, 3, |i, j| {
+            [[0.1, 1.0, 0.0], [-2.0, 0.3, 0.5], [0.0, 0.4, -1.0]][i][j]
+        });
+        let b = Mat::from_fn(3, 1, |i, _| [0.0, 1.0, 0.2][i]);
+        let q = Mat::<f64>::identity(3, 3);
+        let r = Mat::from_fn(1, 1, |_, _| 0.5);
+        let p = Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, None).unwrap();
+        let red = Reduced::new(&p, &p.r).unwrap();
+        let basis = stable_basis(&red).unwrap();
+        let res = Mat::from_fn(3, 3, |i, j| 1e-3 * (1.0 + (i * j) as f64));
+        let exact = newton_step(&red, &basis.y, &res).unwrap();
+        let cheap =
+            newton_step_in_subspace(&basis, &basis.t11, &res, quasi_triangular_sylvester).unwrap();
+        assert!((&cheap - &exact).norm_max() <= 1e-12 * exact.norm_max());
+    }
 }

@@ -1,12 +1,13 @@
 //! The discrete algebraic Riccati equation.
 
 use super::problem::{
-    balancing_factor, stable_subspace_solution, unresolved_axis_eigenvalue, verify, Problem,
-    Reduced,
+    balancing_factor, newton_step_in_subspace, stable_subspace_solution,
+    unresolved_axis_eigenvalue, verify, Problem, Reduced, StableSubspace,
 };
-use super::{refine, verification_margin, Discrete, Riccati, RiccatiSolution};
+use super::{refine, verification_margin, Correction, Discrete, Riccati, RiccatiSolution};
 use crate::error::{Error, Result};
 use crate::linalg::schur::real_schur;
+use crate::linalg::sylvester::quasi_triangular_stein;
 use crate::linalg::{
     lu_checked, mul, mul3, norm1, norm_fro, relative_residual, symmetric_part, transpose,
 };
@@ -65,50 +66,21 @@ impl Dare<'_> {
     /// Computes the stabilising solution (see the type's documentation).
     pub fn solve(&self) -> Result<RiccatiSolution> {
         let p = self.problem()?;
-        let r_pencil = pencil_weight(&p);
+        let (r_pencil, regularised) = pencil_weight(&p);
         let red = Reduced::new(&p, &r_pencil)?;
         let n = p.n();
-        let sigma = balancing_factor(&red.q, &red.g);
-        let big_m = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
-            (true, true) => red.a[(i, j)],
-            (true, false) => 0.0,
-            (false, true) => -red.q[(i - n, j)] / sigma,
-            (false, false) => f64::from(u8::from(i == j)),
-        });
-        let big_l = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
-            (true, true) => f64::from(u8::from(i == j)),
-            (true, false) => sigma * red.g[(i, j - n)],
-            (false, true) => 0.0,
-            (false, false) => red.a[(j - n, i - n)],
-        });
-        let plus = &big_m + &big_l;
-        let minus = &big_m - &big_l;
-        let (cayley, use_plus) = cayley_transform(&plus, &minus)?;
-        let to_z = |c: Complex64| {
-            let one = Complex64::new(1.0, 0.0);
-            if use_plus {
-                (one + c) / (one - c)
-            } else {
-                (c + one) / (c - one)
-            }
-        };
-        let schur = real_schur(cayley.as_ref())?;
-        if let Some((c, distance, tolerance)) =
-            unresolved_axis_eigenvalue(&cayley, &schur.eigenvalues())
-        {
-            return Err(Error::EigenvalueOnBoundary {
-                equation: "dare",
-                eigenvalue: to_z(c),
-                distance,
-                tolerance,
-            });
-        }
-        let basis = stable_subspace_solution("dare", "the symplectic pencil", schur, n, sigma)?;
+        let (basis, use_plus) = stable_basis(&red)?;
         let rcond = basis.rcond;
+        // First Hewer step: the closed loop at the Schur solution is U₁ZU₁⁻¹ (see
+        // `cayley_closed_loop`), so its Stein equation needs no new Schur form.
+        let subspace_step = |_: &Mat<f64>, res: &Mat<f64>| {
+            let z = cayley_closed_loop(&basis.t11, use_plus);
+            newton_step_in_subspace(&basis, &z, res, quasi_triangular_stein)
+        };
         // The residual evaluation forms the gain K(Y) the Hewer step needs: keep the last one.
         let last_gain: RefCell<Option<(Mat<f64>, Mat<f64>)>> = RefCell::new(None);
         let y = refine(
-            basis.y,
+            basis.y.clone(),
             |y| {
                 let (res, rel, k) = s_form(&p, &red, y)?;
                 *last_gain.borrow_mut() = Some((y.clone(), k));
@@ -125,7 +97,8 @@ impl Dare<'_> {
                 };
                 hewer_step(&red, &k, res)
             },
-            None,
+            // The pencil's closed loop is the equation's only when R was not regularised.
+            (!regularised).then_some(&subspace_step as Correction<'_>),
         )?;
         let x = red.to_original(&y);
         crate::linalg::check_result("dare solution", x.as_ref())?;
@@ -134,6 +107,90 @@ impl Dare<'_> {
             l.norm() >= 1.0 - verification_margin(n)
         })
     }
+}
+
+/// The stable deflating subspace of the (scaled) symplectic pencil through its Cayley
+/// transform, and which transform was used (`true`: C = (M + L)⁻¹(M − L)).
+fn stable_basis(red: &Reduced) -> Result<(StableSubspace, bool)> {
+    let n = red.a.nrows();
+    let sigma = balancing_factor(&red.q, &red.g);
+    let big_m = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        (true, true) => red.a[(i, j)],
+        (true, false) => 0.0,
+        (false, true) => -red.q[(i - n, j)] / sigma,
+        (false, false) => f64::from(u8::from(i == j)),
+    });
+    let big_l = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        (true, true) => f64::from(u8::from(i == j)),
+        (true, false) => sigma * red.g[(i, j - n)],
+        (false, true) => 0.0,
+        (false, false) => red.a[(j - n, i - n)],
+    });
+    let plus = &big_m + &big_l;
+    let minus = &big_m - &big_l;
+    let (cayley, use_plus) = cayley_transform(&plus, &minus)?;
+    let to_z = |c: Complex64| {
+        let one = Complex64::new(1.0, 0.0);
+        if use_plus {
+            (one + c) / (one - c)
+        } else {
+            (c + one) / (c - one)
+        }
+    };
+    let schur = real_schur(cayley.as_ref())?;
+    if let Some((c, distance, tolerance)) =
+        unresolved_axis_eigenvalue(&cayley, &schur.eigenvalues())
+    {
+        return Err(Error::EigenvalueOnBoundary {
+            equation: "dare",
+            eigenvalue: to_z(c),
+            distance,
+            tolerance,
+        });
+    }
+    let basis = stable_subspace_solution("dare", "the symplectic pencil", schur, n, sigma)?;
+    Ok((basis, use_plus))
+}
+
+/// The closed loop in the stable basis of the Cayley form: with C U = U T (Re λ(T) < 0) and
+/// c = (z − 1)/(z + 1) (`use_plus`) the pencil satisfies M U = L U Z, Z = (I − T)⁻¹(I + T), and
+/// the first block row gives A_cl = (I + GY)⁻¹A_s = U₁ Z U₁⁻¹; for c = (z + 1)/(z − 1), Z is the
+/// negative. I − T has eigenvalues 1 − c with |1 − c| > 1, so the block back-substitution is
+/// well conditioned, and it keeps T's block structure exactly (zeros stay zeros).
+fn cayley_closed_loop(t: &Mat<f64>, use_plus: bool) -> Mat<f64> {
+    let n = t.nrows();
+    let blocks = crate::linalg::schur::diagonal_blocks(n, |k| t[(k + 1, k)]);
+    let eye = |i: usize, j: usize| f64::from(u8::from(i == j));
+    let lhs = |i: usize, j: usize| eye(i, j) - t[(i, j)];
+    let sign = if use_plus { 1.0 } else { -1.0 };
+    let mut z = Mat::<f64>::zeros(n, n);
+    for j in 0..n {
+        for &(k0, p) in blocks.iter().rev() {
+            let mut rhs = [0.0f64; 2];
+            for (ii, slot) in rhs.iter_mut().enumerate().take(p) {
+                let i = k0 + ii;
+                let mut v = eye(i, j) + t[(i, j)];
+                for r in k0 + p..n {
+                    v -= lhs(i, r) * z[(r, j)];
+                }
+                *slot = v;
+            }
+            if p == 1 {
+                z[(k0, j)] = rhs[0] / lhs(k0, k0);
+            } else {
+                let (a, b, c, d) = (
+                    lhs(k0, k0),
+                    lhs(k0, k0 + 1),
+                    lhs(k0 + 1, k0),
+                    lhs(k0 + 1, k0 + 1),
+                );
+                let det = a * d - b * c;
+                z[(k0, j)] = (d * rhs[0] - b * rhs[1]) / det;
+                z[(k0 + 1, j)] = (a * rhs[1] - c * rhs[0]) / det;
+            }
+        }
+    }
+    Mat::from_fn(n, n, |i, j| sign * z[(i, j)])
 }
 
 /// rcond above which M + L is used for the Cayley transform without trying M − L.
@@ -185,16 +242,19 @@ fn terms(a: &Mat<f64>, b: &Mat<f64>, r: &Mat<f64>, y: &Mat<f64>) -> Result<DareT
 /// is singular or nearly so (rcond < 10⁻⁸). The regularised problem has a stabilising gain for
 /// the same (A, B), from which Hewer's Newton iteration on the *true* equation — which needs only
 /// (R + BᵀXB)⁻¹, never R⁻¹ — converges to the true solution (DAREX 1.1, 1.2, 1.4).
-fn pencil_weight(p: &Problem) -> Mat<f64> {
+/// The flag says whether R was regularised.
+fn pencil_weight(p: &Problem) -> (Mat<f64>, bool) {
     match lu_checked("r", p.r.as_ref()) {
-        Ok(lu) if lu.rcond >= 1e-8 => p.r.clone(),
+        Ok(lu) if lu.rcond >= 1e-8 => (p.r.clone(), false),
         _ => {
             let scale = norm1(p.r.as_ref())
                 .max(norm1(p.b.as_ref()).powi(2) * norm1(p.q.as_ref()))
                 .max(f64::MIN_POSITIVE);
             let delta = f64::EPSILON.sqrt() * scale;
             let m = p.r.nrows();
-            Mat::from_fn(m, m, |i, j| p.r[(i, j)] + if i == j { delta } else { 0.0 })
+            let regularised =
+                Mat::from_fn(m, m, |i, j| p.r[(i, j)] + if i == j { delta } else { 0.0 });
+            (regularised, true)
         }
     }
 }
@@ -251,6 +311,53 @@ fn gain_and_residual(p: &Problem, x: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn subspace_hewer_step_equals_the_exact_one() {
+        // A 3-state DARE with a complex closed-loop pair; the Schur solution's residual is
+        // rounding-level, so compare the two steps for a synthetic, well-scaled Res instead.
+        let a = Mat::from_fn(3, 3, |i, j| {
+            [[1.1, 0.4, 0.0], [-0.6, 0.9, 0.3], [0.2, 0.0, 0.5]][i][j]
+        });
+        let b = Mat::from_fn(3, 1, |i, _| [0.0, 1.0, 0.5][i]);
+        let q = Mat::<f64>::identity(3, 3);
+        let r = Mat::from_fn(1, 1, |_, _| 2.0);
+        let p = Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, None).unwrap();
+        let red = Reduced::new(&p, &p.r).unwrap();
+        let (basis, use_plus) = stable_basis(&red).unwrap();
+        let res = Mat::from_fn(3, 3, |i, j| 1e-3 * (1.0 + (i + j) as f64));
+        let (_, _, k) = s_form(&p, &red, &basis.y).unwrap();
+        let exact = hewer_step(&red, &k, &res).unwrap();
+        let z = cayley_closed_loop(&basis.t11, use_plus);
+        let cheap = newton_step_in_subspace(&basis, &z, &res, quasi_triangular_stein).unwrap();
+        assert!((&cheap - &exact).norm_max() <= 1e-12 * exact.norm_max());
+    }
+
+    #[test]
+    fn cayley_closed_loop_inverts_the_transform_block_by_block() {
+        // Stable quasi-triangular T with a 2×2 block (eigenvalues −0.5 ± 0.8i) and two 1×1.
+        let t = Mat::from_fn(4, 4, |i, j| {
+            [
+                [-0.3, 0.7, 0.2, -0.1],
+                [0.0, -0.5, 0.4, 0.3],
+                [0.0, 0.0, -0.5, 0.8],
+                [0.0, 0.0, -0.8, -0.5],
+            ][i][j]
+        });
+        let eye = Mat::<f64>::identity(4, 4);
+        for use_plus in [true, false] {
+            let z = cayley_closed_loop(&t, use_plus);
+            let sign = if use_plus { 1.0 } else { -1.0 };
+            // (I − T) Z = ±(I + T), and Z keeps T's block structure exactly.
+            let lhs = mul((&eye - &t).as_ref(), z.as_ref());
+            let rhs = Mat::from_fn(4, 4, |i, j| sign * (eye[(i, j)] + t[(i, j)]));
+            assert!((&lhs - &rhs).norm_max() < 1e-15);
+            for (i, j) in [(1, 0), (2, 0), (2, 1), (3, 0), (3, 1)] {
+                assert_eq!(z[(i, j)], 0.0, "({i}, {j})");
+            }
+            assert!(z[(3, 2)] != 0.0);
+        }
+    }
 
     #[test]
     fn cayley_transform_avoids_a_singular_factor() {

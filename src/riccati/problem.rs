@@ -192,6 +192,36 @@ pub(crate) fn stable_subspace_solution(
     })
 }
 
+/// A Newton step for either equation in the coordinates of the stable basis. When the closed
+/// loop at the Schur solution is A_cl = U₁ Z U₁⁻¹ with Z upper quasi-triangular (Z = T₁₁ for the
+/// CARE, a rational function of T₁₁ for the DARE), Δ = U₁⁻ᵀEU₁⁻¹ turns the step's Lyapunov or
+/// Stein equation into one for E with coefficient Z: with J the reversal and F = JZᵀJ (upper
+/// quasi-triangular), `kernel(F, Z, −J·U₁ᵀ Res U₁)` returns JE by back-substitution.
+/// No Schur form is computed; the operator carries the subspace's rounding amplified by κ(U₁),
+/// which is why callers accept the step only if it lowers the residual.
+pub(crate) fn newton_step_in_subspace(
+    basis: &StableSubspace,
+    z: &Mat<f64>,
+    res: &Mat<f64>,
+    kernel: fn(MatRef<'_, f64>, MatRef<'_, f64>, MatRef<'_, f64>) -> Mat<f64>,
+) -> Result<Mat<f64>> {
+    use crate::linalg::sylvester::flipped_transpose;
+    let n = z.nrows();
+    let m = linalg::mul3(basis.u1.transpose(), res.as_ref(), basis.u1.as_ref());
+    let rhs = Mat::from_fn(n, n, |i, j| -m[(n - 1 - i, j)]);
+    let je = kernel(
+        flipped_transpose(z.as_ref()).as_ref(),
+        z.as_ref(),
+        rhs.as_ref(),
+    );
+    let e = Mat::from_fn(n, n, |i, j| je[(n - 1 - i, j)]);
+    // Δ = U₁⁻ᵀ E U₁⁻¹ = U₁⁻ᵀ (U₁⁻ᵀ Eᵀ)ᵀ.
+    let w = basis.u1_lu.solve_transpose(transpose(e.as_ref()).as_ref());
+    let delta = basis.u1_lu.solve_transpose(transpose(w.as_ref()).as_ref());
+    linalg::check_result("Newton correction", delta.as_ref())?;
+    Ok(symmetric_part(delta.as_ref()))
+}
+
 /// The common end of both solvers: K and the residual finite, the closed loop stable
 /// (`unstable(λ, ‖E⁻¹(A − BK)‖₁)` tells an unstable pole), then the solution with its diagnostics.
 pub(crate) fn verify(
