@@ -100,7 +100,9 @@ pub(crate) fn check_positive_definite(argument: &'static str, r: MatRef<'_, f64>
     }
     let lo = linalg::min_eigenvalue_symmetric(r);
     let hi = linalg::norm1(r);
-    if r.llt(faer::Side::Lower).is_err() || !(lo > (m as f64) * f64::EPSILON * hi) {
+    // For a scalar the eigenvalue test is the whole test (no Cholesky needed).
+    let cholesky_fails = m > 1 && r.llt(faer::Side::Lower).is_err();
+    if cholesky_fails || !(lo > (m as f64) * f64::EPSILON * hi) {
         return Err(Error::NotPositiveDefinite {
             argument,
             min_eigenvalue: lo,

@@ -171,8 +171,10 @@ pub(crate) fn check_symmetric(argument: &'static str, a: MatRef<'_, f64>) -> Res
 
 /// Smallest eigenvalue of a symmetric matrix (n = 0 gives +∞).
 pub(crate) fn min_eigenvalue_symmetric(a: MatRef<'_, f64>) -> f64 {
-    if a.nrows() == 0 {
-        return f64::INFINITY;
+    match a.nrows() {
+        0 => return f64::INFINITY,
+        1 => return a[(0, 0)],
+        _ => {}
     }
     match a.self_adjoint_eigenvalues(faer::Side::Lower) {
         Ok(values) => values.first().copied().unwrap_or(f64::INFINITY),
@@ -239,19 +241,32 @@ pub fn psd_factor(q: MatRef<'_, f64>) -> Result<Mat<f64>> {
 /// An LU factorisation together with its reciprocal condition number in the 1-norm (exact for
 /// n ≤ 32, the Hager–Higham estimate beyond).
 pub(crate) struct CheckedLu {
-    lu: PartialPivLu<f64>,
+    factor: Factor,
     /// Estimated 1-norm reciprocal condition number.
     pub rcond: f64,
+}
+
+/// The factorisation behind a [`CheckedLu`]: a 1×1 matrix (every single-input problem's R and
+/// R + BᵀXB) is its own factor, without faer's LU machinery and its allocations.
+enum Factor {
+    Scalar(f64),
+    Lu(PartialPivLu<f64>),
 }
 
 impl CheckedLu {
     /// Solves `A X = B`.
     pub fn solve(&self, b: MatRef<'_, f64>) -> Mat<f64> {
-        self.lu.solve(b)
+        match &self.factor {
+            Factor::Scalar(a) => Mat::from_fn(b.nrows(), b.ncols(), |i, j| b[(i, j)] / a),
+            Factor::Lu(lu) => lu.solve(b),
+        }
     }
     /// Solves `Aᵀ X = B`.
     pub fn solve_transpose(&self, b: MatRef<'_, f64>) -> Mat<f64> {
-        self.lu.solve_transpose(b)
+        match &self.factor {
+            Factor::Scalar(_) => self.solve(b),
+            Factor::Lu(lu) => lu.solve_transpose(b),
+        }
     }
 }
 
@@ -259,6 +274,22 @@ impl CheckedLu {
 /// (or non-finite), naming `what` in the error.
 pub(crate) fn lu_checked(what: &'static str, a: MatRef<'_, f64>) -> Result<CheckedLu> {
     let n = a.nrows();
+    if n == 1 {
+        let value = a[(0, 0)];
+        // rcond of a nonzero scalar is 1; zero (or NaN, ∞) is singular.
+        let rcond = if value != 0.0 && value.is_finite() {
+            1.0
+        } else {
+            0.0
+        };
+        if rcond == 0.0 {
+            return Err(Error::Singular { what, rcond });
+        }
+        return Ok(CheckedLu {
+            factor: Factor::Scalar(value),
+            rcond,
+        });
+    }
     let lu = a.partial_piv_lu();
     let anorm = norm1(a);
     let rcond = if n == 0 {
@@ -283,7 +314,10 @@ pub(crate) fn lu_checked(what: &'static str, a: MatRef<'_, f64>) -> Result<Check
     if !(rcond > (n.max(1) as f64) * f64::EPSILON) {
         return Err(Error::Singular { what, rcond });
     }
-    Ok(CheckedLu { lu, rcond })
+    Ok(CheckedLu {
+        factor: Factor::Lu(lu),
+        rcond,
+    })
 }
 
 /// Hager–Higham estimate of ‖A⁻¹‖₁ from an LU factorisation (as LAPACK `dlacon`): a few solves
@@ -375,6 +409,21 @@ mod tests {
             );
         }
         assert_eq!(norm_fro(Mat::<f64>::zeros(3, 2).as_ref()), 0.0);
+    }
+
+    #[test]
+    fn scalar_factor_solves_and_refuses_zero() {
+        let lu = lu_checked("a", Mat::from_fn(1, 1, |_, _| -4.0).as_ref()).unwrap();
+        assert_eq!(lu.rcond, 1.0);
+        let b = Mat::from_fn(1, 3, |_, j| j as f64 + 1.0);
+        assert_eq!(lu.solve(b.as_ref())[(0, 2)], -0.75);
+        assert_eq!(lu.solve_transpose(b.as_ref())[(0, 1)], -0.5);
+        for v in [0.0, f64::NAN] {
+            assert!(matches!(
+                lu_checked("a", Mat::from_fn(1, 1, |_, _| v).as_ref()),
+                Err(Error::Singular { rcond, .. }) if rcond == 0.0
+            ));
+        }
     }
 
     #[test]

@@ -128,10 +128,18 @@ pub fn eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<Complex64>> {
         t
     };
     hessenberg_qr(&mut t, None)?;
-    Ok(quasi_triangular_eigenvalues(t.to_mat().as_ref())
-        .into_iter()
-        .map(|l| l / scale)
-        .collect())
+    let mut out = Vec::with_capacity(t.nrows());
+    for (k, size) in diagonal_blocks(t.nrows(), |k| t[(k + 1, k)]) {
+        if size == 2 {
+            let (re, im) =
+                block_eigenvalue_of(t[(k, k)], t[(k, k + 1)], t[(k + 1, k)], t[(k + 1, k + 1)]);
+            out.push(Complex64::new(re, im) / scale);
+            out.push(Complex64::new(re, -im) / scale);
+        } else {
+            out.push(Complex64::new(t[(k, k)] / scale, 0.0));
+        }
+    }
+    Ok(out)
 }
 
 /// The power of two that brings entries of size `amax` into [1e-100, 1e100] (1 if they are).
