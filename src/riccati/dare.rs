@@ -78,17 +78,21 @@ impl Dare<'_> {
             newton_step_in_subspace(&basis, &z, res, quasi_triangular_stein)
         };
         // The residual evaluation forms the gain K(Y) the Hewer step needs: keep the last one.
-        let last_gain: RefCell<Option<(Mat<f64>, Mat<f64>)>> = RefCell::new(None);
+        let last: RefCell<Option<Evaluation>> = RefCell::new(None);
         let y = refine(
             basis.y.clone(),
             |y| {
                 let (res, rel, k) = s_form(&p, &red, y)?;
-                *last_gain.borrow_mut() = Some((y.clone(), k));
+                *last.borrow_mut() = Some(Evaluation {
+                    y: y.clone(),
+                    k,
+                    rel,
+                });
                 Ok((res, rel))
             },
             &|y, res| {
-                let cached = match &*last_gain.borrow() {
-                    Some((at, k)) if at == y => Some(k.clone()),
+                let cached = match &*last.borrow() {
+                    Some(e) if &e.y == y => Some(e.k.clone()),
                     _ => None,
                 };
                 let k = match cached {
@@ -102,7 +106,16 @@ impl Dare<'_> {
         )?;
         let x = red.to_original(&y);
         crate::linalg::check_result("dare solution", x.as_ref())?;
-        let (k, residual) = gain_and_residual(&p, &x)?;
+        // Without a descriptor the reduced equation *is* the original one (same data, same
+        // operations), so the last evaluation at the returned Y already gave K and the residual.
+        let evaluated = match (last.into_inner(), &p.e) {
+            (Some(e), None) if e.y == y => Some((e.k, e.rel)),
+            _ => None,
+        };
+        let (k, residual) = match evaluated {
+            Some(done) => done,
+            None => gain_and_residual(&p, &x)?,
+        };
         verify("dare", &p, &red, x, k, (residual, rcond), |l, _| {
             l.norm() >= 1.0 - verification_margin(n)
         })
@@ -193,6 +206,13 @@ fn cayley_closed_loop(t: &Mat<f64>, use_plus: bool) -> Mat<f64> {
     Mat::from_fn(n, n, |i, j| sign * z[(i, j)])
 }
 
+/// One residual evaluation of the refinement: at `y`, the gain K(Y) and the relative residual.
+struct Evaluation {
+    y: Mat<f64>,
+    k: Mat<f64>,
+    rel: f64,
+}
+
 /// rcond above which M + L is used for the Cayley transform without trying M − L.
 const WELL_CONDITIONED_CAYLEY: f64 = 1e-3;
 
@@ -266,7 +286,9 @@ fn s_form(p: &Problem, red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64, Ma
     let l = &t.atyb + &p.s;
     let k = t.gain_lu.solve(transpose(l.as_ref()).as_ref());
     let quad = mul(l.as_ref(), k.as_ref());
-    let res = symmetric_part((&(&t.atya - y) - &quad + &p.q).as_ref());
+    // The relative size is that of the residual as computed (as `gain_and_residual` reports
+    // it); the Newton step gets its symmetric part.
+    let res = &(&t.atya - y) - &quad + &p.q;
     let rel = relative_residual(
         res.as_ref(),
         &[
@@ -276,7 +298,7 @@ fn s_form(p: &Problem, red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64, Ma
             norm_fro(p.q.as_ref()),
         ],
     );
-    Ok((res, rel, k))
+    Ok((symmetric_part(res.as_ref()), rel, k))
 }
 
 /// Hewer's Newton step at the gain K = K(Y): A_clᵀ Δ A_cl − Δ + Res(Y) = 0, A_cl = Ã − B̃K.
@@ -311,6 +333,35 @@ fn gain_and_residual(p: &Problem, x: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn reused_last_evaluation_is_exactly_the_final_check() {
+        // Without E the solver reports K and the residual from refine's last evaluation; they
+        // must be bit for bit what the original equation's check computes at the returned X.
+        let a = Mat::from_fn(3, 3, |i, j| {
+            [[1.1, 0.4, 0.0], [-0.6, 0.9, 0.3], [0.2, 0.0, 0.5]][i][j]
+        });
+        let b = Mat::from_fn(3, 2, |i, j| [[0.0, 1.0], [1.0, 0.0], [0.5, 0.3]][i][j]);
+        let q = Mat::<f64>::identity(3, 3);
+        let r = Mat::from_fn(2, 2, |i, j| [[2.0, 0.1], [0.1, 1.0]][i][j]);
+        let s = Mat::from_fn(3, 2, |i, j| 0.05 * (i + j) as f64);
+        let sol = Dare::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+            .cross(s.as_ref())
+            .solve()
+            .unwrap();
+        let p = Problem::new(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            Some(s.as_ref()),
+            None,
+        )
+        .unwrap();
+        let (k, residual) = gain_and_residual(&p, &sol.x).unwrap();
+        assert_eq!(k, sol.k);
+        assert_eq!(residual, sol.residual);
+    }
 
     #[test]
     fn subspace_hewer_step_equals_the_exact_one() {
