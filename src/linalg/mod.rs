@@ -189,14 +189,17 @@ pub(crate) fn check_psd(argument: &'static str, a: MatRef<'_, f64>) -> Result<()
     if n == 0 {
         return Ok(());
     }
-    let values =
-        a.self_adjoint_eigenvalues(faer::Side::Lower)
-            .map_err(|_| Error::NoConvergence {
-                algorithm: "symmetric eigenvalue decomposition",
-                iterations: 0,
-            })?;
-    let lo = values[0];
-    let hi = values[n - 1];
+    let (lo, hi) = if n == 1 {
+        (a[(0, 0)], a[(0, 0)])
+    } else {
+        let values =
+            a.self_adjoint_eigenvalues(faer::Side::Lower)
+                .map_err(|_| Error::NoConvergence {
+                    algorithm: "symmetric eigenvalue decomposition",
+                    iterations: 0,
+                })?;
+        (values[0], values[n - 1])
+    };
     let tolerance = 100.0 * (n as f64) * f64::EPSILON * lo.abs().max(hi.abs());
     if lo < -tolerance {
         return Err(Error::NotPositiveSemidefinite {
@@ -409,6 +412,15 @@ mod tests {
             );
         }
         assert_eq!(norm_fro(Mat::<f64>::zeros(3, 2).as_ref()), 0.0);
+    }
+
+    #[test]
+    fn scalar_psd_check_accepts_zero_and_refuses_any_negative() {
+        // The tolerance is relative to the matrix itself: any negative scalar is indefinite.
+        for (v, ok) in [(2.0, true), (0.0, true), (-1e-300, false), (-1e-3, false)] {
+            let r = check_psd("w", Mat::from_fn(1, 1, |_, _| v).as_ref());
+            assert_eq!(r.is_ok(), ok, "{v:e}");
+        }
     }
 
     #[test]
