@@ -285,10 +285,11 @@ fn every_solvable_carex_example_is_solved_to_working_accuracy() {
         let sol = care(ex.a.as_ref(), ex.b.as_ref(), ex.q.as_ref(), ex.r.as_ref())
             .unwrap_or_else(|e| panic!("CAREX {}: {e}", ex.name));
         // 2.2 has R with condition 4·10⁸ (ε = 1e-8), so G = BR⁻¹Bᵀ — and the residual itself —
-        // carry errors of ε_mach·κ(R). Evaluated in exact rational arithmetic, scipy 1.17's
-        // solve_continuous_are (LAPACK QZ on the extended pencil) reaches 2.9e-10 and this
-        // crate 6.0e-10 (its own estimate: 5.4e-10; 9.4e-10 before the Schur kernels changed
-        // their rounding); the extended pencil that would avoid R⁻¹ is not implemented yet.
+        // carry errors of ε_mach·κ(R). Evaluated in exact rational arithmetic
+        // (tests/data/carex_2_2_exact_residual.py), scipy 1.17's solve_continuous_are (LAPACK
+        // QZ on the extended pencil) reaches 2.9e-10 and this crate 4.3e-10 (its own estimate:
+        // 3.8e-10; 6.0e-10 before the Sylvester kernels and the Newton refinement changed their
+        // rounding); the extended pencil that would avoid R⁻¹ is not implemented yet.
         let residual_bound = if ex.name == "2.2" { 2e-9 } else { 1e-13 };
         assert!(
             sol.residual <= residual_bound,

@@ -1,0 +1,60 @@
+#!/usr/bin/env python3
+"""CAREX 2.2 (Arnold & Laub 1984, Ex. 2, eps = 1e-8, R with condition 4e8): the relative residual
+||A'X + XA - X B R^-1 B' X + Q||_F / (2||A'X||_F + ||XGX||_F + ||Q||_F) of a solution X,
+evaluated in exact rational arithmetic on the double-precision data and X (so it measures X, not
+the evaluation). Prints scipy's; pass another solver's X as four numbers x11 x12 x21 x22
+(e.g. lqcontrol's, printed with {:.17e}) to evaluate it too. Quoted in tests/carex.rs."""
+import math
+import sys
+from fractions import Fraction as F
+
+import numpy as np
+import scipy.linalg as sl
+
+
+def mat(rows):
+    return [[F(x) for x in r] for r in rows]
+
+
+def mul(a, b):
+    return [[sum(a[i][k] * b[k][j] for k in range(len(b))) for j in range(len(b[0]))] for i in range(len(a))]
+
+
+def add(a, b, s=1):
+    return [[a[i][j] + s * b[i][j] for j in range(len(a[0]))] for i in range(len(a))]
+
+
+def tr(a):
+    return [list(r) for r in zip(*a)]
+
+
+def fro(a):
+    return math.sqrt(float(sum(x * x for r in a for x in r)))
+
+
+EPS = 1e-8
+A = [[-0.1, 0.0], [0.0, -0.02]]
+B = [[0.1, 0.0], [0.001, 0.01]]
+C = [[10.0, 100.0]]
+R = [[1.0 + EPS, 1.0], [1.0, 1.0]]
+
+a, b, c, r = mat(A), mat(B), mat(C), mat(R)
+q = mul(tr(c), c)
+det = r[0][0] * r[1][1] - r[0][1] * r[1][0]
+r_inv = [[r[1][1] / det, -r[0][1] / det], [-r[1][0] / det, r[0][0] / det]]
+g = mul(mul(b, r_inv), tr(b))
+
+
+def relative_residual(x_float):
+    x = mat(x_float)
+    atx = mul(tr(a), x)
+    xgx = mul(mul(x, g), x)
+    res = add(add(add(atx, tr(atx)), xgx, -1), q)
+    return fro(res) / (2 * fro(atx) + fro(xgx) + fro(q))
+
+
+x_scipy = sl.solve_continuous_are(np.array(A), np.array(B), np.array(C).T @ np.array(C), np.array(R))
+print(f"scipy {relative_residual(x_scipy.tolist()):.2e}")
+if len(sys.argv) == 5:
+    v = [float(s) for s in sys.argv[1:]]
+    print(f"given X {relative_residual([v[:2], v[2:]]):.2e}")
