@@ -76,6 +76,11 @@ impl Dense {
         self.data[first * self.rows..].chunks_exact_mut(rows)
     }
 
+    /// The column-major entries.
+    pub fn into_data(self) -> Vec<f64> {
+        self.data
+    }
+
     pub fn to_mat(&self) -> Mat<f64> {
         let cols = self.data.len().checked_div(self.rows).unwrap_or(0);
         Mat::from_fn(self.rows, cols, |i, j| self.data[i + j * self.rows])
@@ -102,6 +107,20 @@ impl IndexMut<(usize, usize)> for Dense {
     #[inline(always)]
     fn index_mut(&mut self, (i, j): (usize, usize)) -> &mut f64 {
         &mut self.data[i + j * self.rows]
+    }
+}
+
+/// xᵀy.
+#[inline]
+pub(crate) fn dot(x: &[f64], y: &[f64]) -> f64 {
+    x.iter().zip(y).map(|(a, b)| a * b).sum()
+}
+
+/// x ← x + α y (the column update of the Schur and Sylvester kernels).
+#[inline]
+pub(crate) fn axpy(x: &mut [f64], alpha: f64, y: &[f64]) {
+    for (a, b) in x.iter_mut().zip(y) {
+        *a += alpha * b;
     }
 }
 

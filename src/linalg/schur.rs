@@ -12,7 +12,7 @@
 // LAPACK-style index loops.
 #![allow(clippy::needless_range_loop)]
 
-use super::dense::{hypot, Dense};
+use super::dense::{axpy, dot, hypot, Dense};
 use crate::error::{Error, Result};
 use faer::{Mat, MatRef};
 use num_complex::Complex64;
@@ -300,17 +300,6 @@ fn hessenberg_reduce(h: &mut Dense, mut z: Option<&mut Dense>) {
         for i in k + 2..n {
             h[(i, k)] = 0.0;
         }
-    }
-}
-
-fn dot(x: &[f64], y: &[f64]) -> f64 {
-    x.iter().zip(y).map(|(a, b)| a * b).sum()
-}
-
-/// x ← x + α y.
-fn axpy(x: &mut [f64], alpha: f64, y: &[f64]) {
-    for (a, b) in x.iter_mut().zip(y) {
-        *a += alpha * b;
     }
 }
 

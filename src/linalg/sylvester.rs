@@ -7,6 +7,7 @@
 // Block kernels index several arrays with the same offsets.
 #![allow(clippy::needless_range_loop)]
 
+use super::dense::{axpy, Dense};
 use super::schur::diagonal_blocks;
 use faer::{Mat, MatRef};
 
@@ -130,18 +131,19 @@ fn smin_for(s: MatRef<'_, f64>, r: MatRef<'_, f64>) -> f64 {
 
 /// Column-major copy of `a`.
 fn columns(a: MatRef<'_, f64>) -> Vec<f64> {
-    let mut out = Vec::with_capacity(a.nrows() * a.ncols());
-    for j in 0..a.ncols() {
-        out.extend((0..a.nrows()).map(|i| a[(i, j)]));
-    }
-    out
+    Dense::from_mat(a).into_data()
 }
 
-/// x ← x + α y.
-fn axpy(x: &mut [f64], alpha: f64, y: &[f64]) {
-    for (a, b) in x.iter_mut().zip(y) {
-        *a += alpha * b;
+/// The p×q right-hand side of block row (k0, p) from the column block `current` (q columns of
+/// height m, column-major).
+fn block_rhs(current: &[f64], m: usize, (k0, p): (usize, usize), q: usize) -> [[f64; 2]; 2] {
+    let mut rhs = [[0.0f64; 2]; 2];
+    for jj in 0..q {
+        for ii in 0..p {
+            rhs[ii][jj] = current[jj * m + k0 + ii];
+        }
     }
+    rhs
 }
 
 /// Solves S Y + Y R = C with S (m×m) and R (n×n) upper quasi-triangular.
@@ -173,12 +175,7 @@ pub(crate) fn quasi_triangular_sylvester(
             }
         }
         for &(k0, p) in sb.iter().rev() {
-            let mut rhs = [[0.0f64; 2]; 2];
-            for jj in 0..q {
-                for ii in 0..p {
-                    rhs[ii][jj] = current[jj * m + k0 + ii];
-                }
-            }
+            let mut rhs = block_rhs(current, m, (k0, p), q);
             solve_block(
                 Kind::Sylvester,
                 &block_of(s, (k0, p)),
@@ -238,12 +235,7 @@ pub(crate) fn quasi_triangular_stein(
             }
         }
         for &(k0, p) in sb.iter().rev() {
-            let mut rhs = [[0.0f64; 2]; 2];
-            for jj in 0..q {
-                for ii in 0..p {
-                    rhs[ii][jj] = current[jj * m + k0 + ii];
-                }
-            }
+            let mut rhs = block_rhs(current, m, (k0, p), q);
             let r_ll = block_of(r, (l0, q));
             solve_block(
                 Kind::Stein,
