@@ -127,20 +127,19 @@ impl Dare<'_> {
 fn stable_basis(red: &Reduced) -> Result<(StableSubspace, bool)> {
     let n = red.a.nrows();
     let sigma = balancing_factor(&red.q, &red.g);
-    let big_m = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
-        (true, true) => red.a[(i, j)],
-        (true, false) => 0.0,
-        (false, true) => -red.q[(i - n, j)] / sigma,
-        (false, false) => f64::from(u8::from(i == j)),
-    });
-    let big_l = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
-        (true, true) => f64::from(u8::from(i == j)),
-        (true, false) => sigma * red.g[(i, j - n)],
-        (false, true) => 0.0,
-        (false, false) => red.a[(j - n, i - n)],
-    });
-    let plus = &big_m + &big_l;
-    let minus = &big_m - &big_l;
+    // M ± L for M = [[A_s, 0], [−Q_s/σ, I]], L = [[I, σG], [0, A_sᵀ]], formed entry by entry.
+    let pencil = |sign: f64| {
+        Mat::from_fn(2 * n, 2 * n, |i, j| {
+            let eye = f64::from(u8::from(i == j));
+            match (i < n, j < n) {
+                (true, true) => red.a[(i, j)] + sign * eye,
+                (true, false) => sign * sigma * red.g[(i, j - n)],
+                (false, true) => -red.q[(i - n, j)] / sigma,
+                (false, false) => eye + sign * red.a[(j - n, i - n)],
+            }
+        })
+    };
+    let (plus, minus) = (pencil(1.0), pencil(-1.0));
     let (cayley, use_plus) = cayley_transform(&plus, &minus)?;
     let to_z = |c: Complex64| {
         let one = Complex64::new(1.0, 0.0);
