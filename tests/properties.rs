@@ -145,7 +145,8 @@ fn adversarial_matrix(rng: &mut Rng, r: usize, c: usize, specials: bool) -> Mat<
 fn adversarial_data_never_panics_and_never_returns_nan() {
     // 400 seeded cases (n ≤ 8, m ≤ 2; NaN, ∞, 1e±300, sub-normals, degenerate sample times):
     // every call returns Err or a finite result. (A longer run of 12 000 cases found no failure
-    // after the fixes of 2026-12-13.)
+    // after the fixes of 2026-12-13; after the kernel and refinement changes of the second session
+    // that day, 8 000 more seeds and 150 at n = 60–71 — the blocked Hessenberg path — found none.)
     let finite =
         |m: &Mat<f64>| (0..m.nrows()).all(|i| (0..m.ncols()).all(|j| m[(i, j)].is_finite()));
     for seed in 0..400u64 {
