@@ -112,19 +112,21 @@ pub(crate) fn expm_unchecked(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     let d6 = norm1(a6.as_ref()).powf(1.0 / 6.0);
 
     let eta1 = d4.max(d6);
-    if eta1 <= THETA3 && ell(a, a1, 3) == 0 {
+    // ‖|A|ᵖ‖₁ for p = 7, 11, 15, 19, computed incrementally as the degrees are tried.
+    let mut abs_powers = AbsPowers::new(a);
+    if eta1 <= THETA3 && ell(&mut abs_powers, a1, 3) == 0 {
         return pade_ratio(a, &[&a2], &PADE3);
     }
-    if eta1 <= THETA5 && ell(a, a1, 5) == 0 {
+    if eta1 <= THETA5 && ell(&mut abs_powers, a1, 5) == 0 {
         return pade_ratio(a, &[&a2, &a4], &PADE5);
     }
     let a8 = mul(a4.as_ref(), a4.as_ref());
     let d8 = norm1(a8.as_ref()).powf(0.125);
     let eta3 = d6.max(d8);
-    if eta3 <= THETA7 && ell(a, a1, 7) == 0 {
+    if eta3 <= THETA7 && ell(&mut abs_powers, a1, 7) == 0 {
         return pade_ratio(a, &[&a2, &a4, &a6], &PADE7);
     }
-    if eta3 <= THETA9 && ell(a, a1, 9) == 0 {
+    if eta3 <= THETA9 && ell(&mut abs_powers, a1, 9) == 0 {
         return pade_ratio(a, &[&a2, &a4, &a6, &a8], &PADE9);
     }
     let a10 = mul(a4.as_ref(), a6.as_ref());
@@ -141,7 +143,11 @@ pub(crate) fn expm_unchecked(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
         0
     };
     let scaled = Mat::from_fn(n, n, |i, j| a[(i, j)] * 2f64.powi(-s));
-    s += ell(scaled.as_ref(), norm1(scaled.as_ref()), 13) as i32;
+    s += ell(
+        &mut AbsPowers::new(scaled.as_ref()),
+        norm1(scaled.as_ref()),
+        13,
+    ) as i32;
     let f = 2f64.powi(-s);
     let (b2, b4, b6) = (f * f, f.powi(4), f.powi(6));
     let sa = Mat::from_fn(n, n, |i, j| a[(i, j)] * f);
@@ -211,7 +217,7 @@ fn fix_triangular(r: &mut Mat<f64>, a: MatRef<'_, f64>, c: f64, triangle: Triang
 
 /// ℓₘ of Al-Mohy & Higham (2009), eq. (5.3): extra squarings needed so that the truncation term
 /// |c₂ₘ₊₁| ‖|A|^{2m+1}‖₁ / ‖A‖₁ stays below the unit roundoff.
-fn ell(a: MatRef<'_, f64>, a_norm1: f64, m: u32) -> u32 {
+fn ell(abs_powers: &mut AbsPowers, a_norm1: f64, m: u32) -> u32 {
     if a_norm1 == 0.0 {
         return 0;
     }
@@ -224,7 +230,7 @@ fn ell(a: MatRef<'_, f64>, a_norm1: f64, m: u32) -> u32 {
         _ => 113250775606021113483283660800000000.0,
     };
     let power = 2 * m + 1;
-    let abs_power_norm = abs_power_norm1(a, power);
+    let abs_power_norm = abs_powers.norm1(power);
     let alpha = abs_power_norm / (a_norm1 * c_recip);
     if alpha == 0.0 || !alpha.is_finite() {
         return 0;
@@ -233,26 +239,47 @@ fn ell(a: MatRef<'_, f64>, a_norm1: f64, m: u32) -> u32 {
     value.max(0.0) as u32
 }
 
-/// ‖ |A|ᵖ ‖₁ computed exactly as the largest entry of the row vector 1ᵀ|A|ᵖ (p vector products,
-/// each a dot product with a contiguous column of |A|).
-fn abs_power_norm1(a: MatRef<'_, f64>, p: u32) -> f64 {
-    let n = a.nrows();
-    if n == 0 {
-        return 0.0;
-    }
-    let abs: Vec<f64> = (0..n)
-        .flat_map(|j| (0..n).map(move |i| (i, j)))
-        .map(|(i, j)| a[(i, j)].abs())
-        .collect();
-    let mut row = vec![1.0f64; n];
-    let mut next = vec![0.0f64; n];
-    for _ in 0..p {
-        for (slot, col) in next.iter_mut().zip(abs.chunks_exact(n)) {
-            *slot = row.iter().zip(col).map(|(r, c)| r * c).sum();
+/// ‖ |A|ᵖ ‖₁ computed exactly as the largest entry of the row vector 1ᵀ|A|ᵖ, for increasing p:
+/// the row vector is kept, so asking for p = 7, 11, 15, 19 costs 19 vector products, not 52;
+/// each is one dot product per contiguous column of |A|.
+struct AbsPowers {
+    abs: Vec<f64>,
+    row: Vec<f64>,
+    next: Vec<f64>,
+    power: u32,
+}
+
+impl AbsPowers {
+    fn new(a: MatRef<'_, f64>) -> Self {
+        let n = a.nrows();
+        let abs = (0..n)
+            .flat_map(|j| (0..n).map(move |i| (i, j)))
+            .map(|(i, j)| a[(i, j)].abs())
+            .collect();
+        Self {
+            abs,
+            row: vec![1.0; n],
+            next: vec![0.0; n],
+            power: 0,
         }
-        std::mem::swap(&mut row, &mut next);
     }
-    row.into_iter().fold(0.0, f64::max)
+
+    /// ‖ |A|ᵖ ‖₁; `p` must not decrease between calls.
+    fn norm1(&mut self, p: u32) -> f64 {
+        let n = self.row.len();
+        if n == 0 {
+            return 0.0;
+        }
+        debug_assert!(p >= self.power);
+        while self.power < p {
+            for (slot, col) in self.next.iter_mut().zip(self.abs.chunks_exact(n)) {
+                *slot = self.row.iter().zip(col).map(|(r, c)| r * c).sum();
+            }
+            std::mem::swap(&mut self.row, &mut self.next);
+            self.power += 1;
+        }
+        self.row.iter().copied().fold(0.0, f64::max)
+    }
 }
 
 /// rₘ(A) = (V − U)⁻¹(V + U) with U = A Σ b₂ₖ₊₁ A²ᵏ, V = Σ b₂ₖ A²ᵏ, for m ≤ 9.
