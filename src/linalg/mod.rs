@@ -279,12 +279,10 @@ pub(crate) fn lu_checked(what: &'static str, a: MatRef<'_, f64>) -> Result<Check
     let n = a.nrows();
     if n == 1 {
         let value = a[(0, 0)];
-        // rcond of a nonzero scalar is 1; zero (or NaN, ∞) is singular.
-        let rcond = if value != 0.0 && value.is_finite() {
-            1.0
-        } else {
-            0.0
-        };
+        // rcond of a nonzero scalar is 1; zero, NaN, ∞ and a subnormal whose reciprocal
+        // overflows are singular (as on the general path, whose inverse would not be finite).
+        let invertible = value != 0.0 && value.is_finite() && value.recip().is_finite();
+        let rcond = if invertible { 1.0 } else { 0.0 };
         if rcond == 0.0 {
             return Err(Error::Singular { what, rcond });
         }
@@ -424,13 +422,13 @@ mod tests {
     }
 
     #[test]
-    fn scalar_factor_solves_and_refuses_zero() {
+    fn scalar_factor_solves_and_refuses_singular_scalars() {
         let lu = lu_checked("a", Mat::from_fn(1, 1, |_, _| -4.0).as_ref()).unwrap();
         assert_eq!(lu.rcond, 1.0);
         let b = Mat::from_fn(1, 3, |_, j| j as f64 + 1.0);
         assert_eq!(lu.solve(b.as_ref())[(0, 2)], -0.75);
         assert_eq!(lu.solve_transpose(b.as_ref())[(0, 1)], -0.5);
-        for v in [0.0, f64::NAN] {
+        for v in [0.0, f64::NAN, f64::INFINITY, 1e-320] {
             assert!(matches!(
                 lu_checked("a", Mat::from_fn(1, 1, |_, _| v).as_ref()),
                 Err(Error::Singular { rcond, .. }) if rcond == 0.0
