@@ -76,6 +76,12 @@ impl Dense {
         self.data[first * self.rows..].chunks_exact_mut(rows)
     }
 
+    /// A faer view of the matrix (no copy).
+    pub fn as_mat_ref(&self) -> MatRef<'_, f64> {
+        let cols = self.data.len().checked_div(self.rows).unwrap_or(0);
+        MatRef::from_column_major_slice(&self.data, self.rows, cols)
+    }
+
     /// The column-major entries.
     pub fn into_data(self) -> Vec<f64> {
         self.data

@@ -14,6 +14,7 @@
 // The constants are quoted digit for digit from the papers.
 #![allow(clippy::excessive_precision)]
 
+use super::dense::{dot, Dense};
 use super::{mul, norm1, UNIT_ROUNDOFF};
 use crate::error::Result;
 use faer::{Mat, MatRef};
@@ -252,10 +253,8 @@ struct AbsPowers {
 impl AbsPowers {
     fn new(a: MatRef<'_, f64>) -> Self {
         let n = a.nrows();
-        let abs = (0..n)
-            .flat_map(|j| (0..n).map(move |i| (i, j)))
-            .map(|(i, j)| a[(i, j)].abs())
-            .collect();
+        let mut abs = Dense::from_mat(a).into_data();
+        abs.iter_mut().for_each(|x| *x = x.abs());
         Self {
             abs,
             row: vec![1.0; n],
@@ -273,7 +272,7 @@ impl AbsPowers {
         debug_assert!(p >= self.power);
         while self.power < p {
             for (slot, col) in self.next.iter_mut().zip(self.abs.chunks_exact(n)) {
-                *slot = self.row.iter().zip(col).map(|(r, c)| r * c).sum();
+                *slot = dot(&self.row, col);
             }
             std::mem::swap(&mut self.row, &mut self.next);
             self.power += 1;

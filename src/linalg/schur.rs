@@ -79,27 +79,34 @@ impl RealSchur {
 /// assert!((ev[0].re - 1.0).abs() < 1e-14 && (ev[0].im.abs() - 6f64.sqrt()).abs() < 1e-14);
 /// ```
 pub fn real_schur(a: MatRef<'_, f64>) -> Result<RealSchur> {
-    let n = super::check_square_finite("a", a)?;
-    // Like LAPACK's dgees, bring the entries to a safe range first: the QR iteration squares
-    // entries (overflow near 1e300) and treats subdiagonals below ~1e-292 as zero. A power of
-    // two scales exactly, so T is scaled back without rounding and Z is unchanged.
-    let scale = safe_range_scale(super::norm_max(a));
-    let (mut t, mut z) = if n >= BLOCKED_HESSENBERG_FROM {
-        let (t, z) = blocked_hessenberg(a, scale, true);
-        (t, z.expect("Z requested"))
-    } else {
-        let mut t = Dense::from_mat(a);
-        t.scale(scale);
-        let mut z = Dense::identity(n);
-        hessenberg_reduce(&mut t, Some(&mut z));
-        (t, z)
-    };
-    hessenberg_qr(&mut t, Some(&mut z))?;
+    super::check_square_finite("a", a)?;
+    let (mut t, z, scale) = scaled_schur(a, true)?;
     t.scale(1.0 / scale);
     Ok(RealSchur {
         t: t.to_mat(),
-        z: z.to_mat(),
+        z: z.expect("Z requested").to_mat(),
     })
+}
+
+/// The real Schur form T of `scale`·A, with Z when `want_z`, and `scale`: the pipeline shared by
+/// [`real_schur`] and [`eigenvalues`]. Like LAPACK's dgees, the entries are first brought to a
+/// safe range: the QR iteration squares entries (overflow near 1e300) and treats subdiagonals
+/// below ~1e-292 as zero. A power of two scales exactly, so T is scaled back without rounding and
+/// Z is unchanged.
+fn scaled_schur(a: MatRef<'_, f64>, want_z: bool) -> Result<(Dense, Option<Dense>, f64)> {
+    let n = a.nrows();
+    let scale = safe_range_scale(super::norm_max(a));
+    let (mut t, mut z) = if n >= BLOCKED_HESSENBERG_FROM {
+        blocked_hessenberg(a, scale, want_z)
+    } else {
+        let mut t = Dense::from_mat(a);
+        t.scale(scale);
+        let mut z = want_z.then(|| Dense::identity(n));
+        hessenberg_reduce(&mut t, z.as_mut());
+        (t, z)
+    };
+    hessenberg_qr(&mut t, z.as_mut())?;
+    Ok((t, z, scale))
 }
 
 /// The eigenvalues of a square matrix, in the order of its real Schur form's diagonal: the
@@ -118,28 +125,11 @@ pub fn real_schur(a: MatRef<'_, f64>) -> Result<RealSchur> {
 /// ```
 pub fn eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<Complex64>> {
     super::check_square_finite("a", a)?;
-    let scale = safe_range_scale(super::norm_max(a));
-    let mut t = if a.nrows() >= BLOCKED_HESSENBERG_FROM {
-        blocked_hessenberg(a, scale, false).0
-    } else {
-        let mut t = Dense::from_mat(a);
-        t.scale(scale);
-        hessenberg_reduce(&mut t, None);
-        t
-    };
-    hessenberg_qr(&mut t, None)?;
-    let mut out = Vec::with_capacity(t.nrows());
-    for (k, size) in diagonal_blocks(t.nrows(), |k| t[(k + 1, k)]) {
-        if size == 2 {
-            let (re, im) =
-                block_eigenvalue_of(t[(k, k)], t[(k, k + 1)], t[(k + 1, k)], t[(k + 1, k + 1)]);
-            out.push(Complex64::new(re, im) / scale);
-            out.push(Complex64::new(re, -im) / scale);
-        } else {
-            out.push(Complex64::new(t[(k, k)] / scale, 0.0));
-        }
-    }
-    Ok(out)
+    let (t, _, scale) = scaled_schur(a, false)?;
+    Ok(quasi_triangular_eigenvalues(t.as_mat_ref())
+        .into_iter()
+        .map(|l| l / scale)
+        .collect())
 }
 
 /// The power of two that brings entries of size `amax` into [1e-100, 1e100] (1 if they are).

@@ -1,13 +1,12 @@
 //! The continuous algebraic Riccati equation.
 
 use super::problem::{
-    balancing_factor, newton_step_in_subspace, stable_subspace_solution,
-    unresolved_axis_eigenvalue, verify, Problem, Reduced, StableSubspace,
+    balancing_factor, newton_step_in_subspace, schur_off_boundary, stable_subspace_solution,
+    verify, Problem, Reduced, StableSubspace,
 };
 use super::{refine, verification_margin, Continuous, Riccati, RiccatiSolution};
 use crate::cost::check_positive_definite;
-use crate::error::{Error, Result};
-use crate::linalg::schur::real_schur;
+use crate::error::Result;
 use crate::linalg::sylvester::quasi_triangular_sylvester;
 use crate::linalg::{mul, mul3, norm_fro, relative_residual, symmetric_part, transpose};
 use crate::lyapunov::lyap;
@@ -98,17 +97,7 @@ fn stable_basis(red: &Reduced) -> Result<StableSubspace> {
         (false, true) => -red.q[(i - n, j)] / sigma,
         (false, false) => -red.a[(j - n, i - n)],
     });
-    let schur = real_schur(h.as_ref())?;
-    if let Some((eigenvalue, distance, tolerance)) =
-        unresolved_axis_eigenvalue(&h, &schur.eigenvalues())
-    {
-        return Err(Error::EigenvalueOnBoundary {
-            equation: "care",
-            eigenvalue,
-            distance,
-            tolerance,
-        });
-    }
+    let schur = schur_off_boundary("care", &h, |lambda| lambda)?;
     stable_subspace_solution("care", "the Hamiltonian", schur, n, sigma)
 }
 

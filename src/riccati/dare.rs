@@ -1,12 +1,11 @@
 //! The discrete algebraic Riccati equation.
 
 use super::problem::{
-    balancing_factor, newton_step_in_subspace, stable_subspace_solution,
-    unresolved_axis_eigenvalue, verify, Problem, Reduced, StableSubspace,
+    balancing_factor, newton_step_in_subspace, schur_off_boundary, stable_subspace_solution,
+    verify, Problem, Reduced, StableSubspace,
 };
 use super::{refine, verification_margin, Correction, Discrete, Riccati, RiccatiSolution};
-use crate::error::{Error, Result};
-use crate::linalg::schur::real_schur;
+use crate::error::Result;
 use crate::linalg::sylvester::quasi_triangular_stein;
 use crate::linalg::{
     lu_checked, mul, mul3, norm1, norm_fro, relative_residual, symmetric_part, transpose,
@@ -149,17 +148,7 @@ fn stable_basis(red: &Reduced) -> Result<(StableSubspace, bool)> {
             (c + one) / (c - one)
         }
     };
-    let schur = real_schur(cayley.as_ref())?;
-    if let Some((c, distance, tolerance)) =
-        unresolved_axis_eigenvalue(&cayley, &schur.eigenvalues())
-    {
-        return Err(Error::EigenvalueOnBoundary {
-            equation: "dare",
-            eigenvalue: to_z(c),
-            distance,
-            tolerance,
-        });
-    }
+    let schur = schur_off_boundary("dare", &cayley, to_z)?;
     let basis = stable_subspace_solution("dare", "the symplectic pencil", schur, n, sigma)?;
     Ok((basis, use_plus))
 }
@@ -332,6 +321,7 @@ fn gain_and_residual(p: &Problem, x: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::Error;
 
     #[test]
     fn reused_last_evaluation_is_exactly_the_final_check() {

@@ -3,7 +3,7 @@
 //! (A_s = Ã − B̃R⁻¹Sᵀ, Q_s = Q − SR⁻¹Sᵀ), with G = B̃R⁻¹B̃ᵀ.
 
 use crate::error::{Error, Result};
-use crate::linalg::schur::{eigenvalues, RealSchur};
+use crate::linalg::schur::{eigenvalues, real_schur, RealSchur};
 use crate::linalg::{
     self, check_finite, check_shape, check_symmetric, lu_checked, mul, symmetric_part, transpose,
     CheckedLu,
@@ -274,6 +274,28 @@ fn closed_loop_poles(p: &Problem, red: &Reduced, k: &Mat<f64>) -> Result<(Vec<Co
     Ok((eigenvalues(acl.as_ref())?, linalg::norm1(acl.as_ref())))
 }
 
+/// The real Schur form of `h` (the scaled Hamiltonian, or the Cayley transform of the symplectic
+/// pencil) once no eigenvalue is on the imaginary axis by [`unresolved_axis_eigenvalue`];
+/// otherwise [`Error::EigenvalueOnBoundary`], with the eigenvalue mapped back to the equation's
+/// own spectrum by `to_spectrum` (the identity for the CARE, the inverse Cayley map for the DARE).
+pub(crate) fn schur_off_boundary(
+    equation: &'static str,
+    h: &Mat<f64>,
+    to_spectrum: impl Fn(Complex64) -> Complex64,
+) -> Result<RealSchur> {
+    let schur = real_schur(h.as_ref())?;
+    if let Some((lambda, distance, tolerance)) = unresolved_axis_eigenvalue(h, &schur.eigenvalues())
+    {
+        return Err(Error::EigenvalueOnBoundary {
+            equation,
+            eigenvalue: to_spectrum(lambda),
+            distance,
+            tolerance,
+        });
+    }
+    Ok(schur)
+}
+
 /// The first eigenvalue of `h` whose real part cannot be told from zero: |Re λ| ≤ 10·N·ε·‖H‖₁·κ(λ),
 /// κ(λ) = ‖x‖‖y‖/|yᴴx| the eigenvalue's condition number from its right and left eigenvectors.
 ///
@@ -282,7 +304,7 @@ fn closed_loop_poles(p: &Problem, red: &Reduced, k: &Mat<f64>) -> Result<(Vec<Co
 /// floating point into ±δ with δ ~ √(ε‖H‖) and has κ ~ 1/δ, so it is refused (CAREX 2.5), while a
 /// well-conditioned eigenvalue genuinely 10⁻¹² from the axis is accepted (CAREX 2.8).
 /// Returns (λ, |Re λ|, threshold).
-pub(crate) fn unresolved_axis_eigenvalue(
+fn unresolved_axis_eigenvalue(
     h: &Mat<f64>,
     eigenvalues: &[Complex64],
 ) -> Option<(Complex64, f64, f64)> {
