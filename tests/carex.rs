@@ -1,8 +1,8 @@
 //! CAREX: the benchmark collection for continuous-time algebraic Riccati equations
 //! (J. Abels & P. Benner, SLICOT Working Note 1999-14; Benner, Laub & Mehrmann, TU Chemnitz
-//! SPC 95_22, 1995), with the default parameters of the SLICOT generator `BB01AD`. The examples
-//! 1.3–1.5 read the collection's data files (tests/data/slicot); 1.6, 2.9, 4.2 and 4.4 are not
-//! included yet.
+//! SPC 95_22, 1995), with the default parameters of the SLICOT generator `BB01AD`: all 21
+//! examples. 1.3–1.6, 2.9 and 4.4 read the collection's data files (tests/data/slicot) and are
+//! assembled as `BB01AD` assembles them.
 //!
 //! Every solvable example must give a stable closed loop and a small relative residual; where the
 //! collection gives the exact X, the forward error is checked against a bound that scales with
@@ -10,7 +10,7 @@
 //! are stated per example with the reason).
 
 mod common;
-use common::{eye, mat, rel_err};
+use common::{diag, eye, mat, rel_err};
 use faer::Mat;
 use lqcontrol::{care, Error};
 
@@ -53,6 +53,20 @@ fn examples() -> Vec<Example> {
             exact: None,
         });
     }
+    // 1.6 Davison/Gesing 1978: J-100 jet engine (n = 30, m = 3, p = 5); BB01AD reads A, B
+    // and C and sets W = I, R = I (IDENT = '0011'), so Q = CᵀC.
+    let mut mats = common::slicot_matrices("BB01106.dat", &[(30, 30), (30, 3), (5, 30)]);
+    let c = mats.pop().unwrap();
+    let b = mats.pop().unwrap();
+    let a = mats.pop().unwrap();
+    v.push(Example {
+        name: "1.6",
+        a,
+        b,
+        q: ctwc(&c, &eye(5)),
+        r: eye(3),
+        exact: None,
+    });
     // 1.1 Laub 1979, Ex. 1.
     v.push(Example {
         name: "1.1",
@@ -172,6 +186,9 @@ fn examples() -> Vec<Example> {
         r: eye(1),
         exact: None,
     });
+    // 2.9 IFAC benchmark #90-06: LQG design for a modified Boeing B-767 at flutter condition
+    // (n = 55, m = 2, p = 10), the optimal state-feedback CARE (IPAR(1) = 1, the default).
+    v.push(carex_2_9());
     // 3.1 Laub 1979, Ex. 4: string of l = 20 high-speed vehicles (n = 39).
     let l = 20;
     let n = 2 * l - 1;
@@ -246,6 +263,9 @@ fn examples() -> Vec<Example> {
         r: eye(1),
         exact: None,
     });
+    // 4.2 Rosen/Wang 1992: LQ control of 1-D heat flow, n = 100, a = 0.01, b = c = 1,
+    // β = γ = [0.2, 0.3].
+    v.push(carex_4_2(100, 0.01, 1.0, 1.0, [0.2, 0.3], [0.2, 0.3]));
     // 4.3 Hench et al. 1995: l = 30 coupled springs, dashpots and masses (n = 60), μ = δ = 4, κ = 1.
     let l = 30;
     let n = 2 * l;
@@ -279,6 +299,192 @@ fn examples() -> Vec<Example> {
     v
 }
 
+/// CAREX 2.9 as BB01AD assembles it from BB012091.dat: 2×2 diagonal blocks of A at
+/// (1, 1), (3, 3), …, (27, 27) and (30, 30), …, (44, 44), each row by row; then rows 1…55 of
+/// A's columns 46…55; A₂₉,₂₉ = −5.301; B₄₈,₁ = B₅₁,₂ = 8·10⁵; R = diag(364.7, 14.59); rows 1…6
+/// of C over columns 1…45 from the file, C₇,₄₇ = C₈,₄₆ = C₉,₅₀ = C₁₀,₄₉ = 1; and
+/// W = diag(0, 3.76·10⁻¹⁴, 1.20·10⁻¹³, 0, 0, 2.45·10⁻¹², 0, 0, 0, 0) (1-based indices).
+fn carex_2_9() -> Example {
+    let (n, m, p) = (55, 2, 10);
+    let numbers = common::slicot_numbers("BB012091.dat");
+    let mut next = numbers.iter().copied();
+    let mut a = Mat::zeros(n, n);
+    for start in (0..27).step_by(2).chain((29..44).step_by(2)) {
+        for i in 0..2 {
+            for j in 0..2 {
+                a[(start + i, start + j)] = next.next().unwrap();
+            }
+        }
+    }
+    for i in 0..n {
+        for j in 45..n {
+            a[(i, j)] = next.next().unwrap();
+        }
+    }
+    a[(28, 28)] = -5.301;
+    let mut b = Mat::zeros(n, m);
+    b[(47, 0)] = 0.8e6;
+    b[(50, 1)] = 0.8e6;
+    let mut c = Mat::zeros(p, n);
+    for i in 0..6 {
+        for j in 0..45 {
+            c[(i, j)] = next.next().unwrap();
+        }
+    }
+    assert!(next.next().is_none(), "BB012091.dat: unread numbers");
+    for (i, j) in [(6, 46), (7, 45), (8, 49), (9, 48)] {
+        c[(i, j)] = 1.0;
+    }
+    let w = diag(&[
+        0.0, 0.376e-13, 0.120e-12, 0.0, 0.0, 0.245e-11, 0.0, 0.0, 0.0, 0.0,
+    ]);
+    Example {
+        name: "2.9",
+        q: ctwc(&c, &w),
+        a,
+        b,
+        r: diag(&[0.3647e3, 0.1459e2]),
+        exact: None,
+    }
+}
+
+/// CAREX 4.2: the heat equation on [0, 1] with thermal conductivity `a`, discretised by n
+/// linear finite elements (mesh 1/(n+1)): A = M⁻¹K with the Gramian M = tridiag(1, 4, 1)/(6(n+1))
+/// and the stiffness K = a(n+1)·tridiag(1, −2, 1); B = M⁻¹ b·(∫_β φᵢ)ᵢ, C = c·(∫_γ φᵢ)ᵢᵀ
+/// with the hat functions φᵢ; Q = CᵀC, R = 1 (BB01AD, IDENT = '0011').
+fn carex_4_2(n: usize, a: f64, b: f64, c: f64, beta: [f64; 2], gamma: [f64; 2]) -> Example {
+    let h_inv = (n + 1) as f64;
+    let gramian = Mat::from_fn(n, n, |i, j| match i.abs_diff(j) {
+        0 => 4.0 / (6.0 * h_inv),
+        1 => 1.0 / (6.0 * h_inv),
+        _ => 0.0,
+    });
+    let stiffness = Mat::from_fn(n, n, |i, j| match i.abs_diff(j) {
+        0 => -2.0 * a * h_inv,
+        1 => a * h_inv,
+        _ => 0.0,
+    });
+    // ∫ over [lo, hi] of the hat function centred at i/(n+1) (1-based i).
+    let hat_integral = |i: usize, [lo, hi]: [f64; 2]| {
+        let i = i as f64;
+        let (lo, hi) = (lo.max((i - 1.0) / h_inv), hi.min((i + 1.0) / h_inv));
+        if lo >= hi {
+            return 0.0;
+        }
+        let centre = i / h_inv;
+        let rising = |x: f64| x + h_inv * x * x / 2.0 - i * x;
+        let falling = |x: f64| x - h_inv * x * x / 2.0 + i * x;
+        let up = hi.min(centre);
+        let down = lo.max(centre);
+        let mut s = 0.0;
+        if lo < up {
+            s += rising(up) - rising(lo);
+        }
+        if down < hi {
+            s += falling(hi) - falling(down);
+        }
+        s
+    };
+    let load = Mat::from_fn(n, 1, |i, _| b * hat_integral(i + 1, beta));
+    let c = Mat::from_fn(1, n, |_, j| c * hat_integral(j + 1, gamma));
+    let lu = gramian.partial_piv_lu();
+    Example {
+        name: "4.2",
+        a: faer::linalg::solvers::Solve::solve(&lu, &stiffness),
+        b: faer::linalg::solvers::Solve::solve(&lu, &load),
+        q: ctwc(&c, &eye(1)),
+        r: eye(1),
+        exact: None,
+    }
+}
+
+/// CAREX 4.4 (Lang/Penzl 1994: rotating axle with l = 211 disks, n = 2l − 1 = 421,
+/// m = p = l) as BB01AD assembles it from BB01404.dat's vectors μ (l), δ (l), γ (l − 1), κ
+/// (l − 1); R = I (IDENT = '0001'). The loops below follow BB01AD's index by index.
+fn carex_4_4() -> Example {
+    let numbers = common::slicot_numbers("BB01404.dat");
+    let l = 211;
+    assert_eq!(numbers.len(), 4 * l - 2, "BB01404.dat");
+    let n = 2 * l - 1;
+    // The file's vectors, 1-based as in BB01AD: μ(i), δ(i) for i ≤ l; γ(i), κ(i) for i < l.
+    let mu = |i: usize| numbers[i - 1];
+    let delta = |i: usize| numbers[l + i - 1];
+    let gamma = |i: usize| numbers[2 * l + i - 1];
+    let kappa = |i: usize| numbers[3 * l + i - 2];
+    let mut a = Mat::<f64>::zeros(n, n);
+    // Fortran A(i, j), 1-based.
+    let mut set = |i: usize, j: usize, x: f64| a[(i - 1, j - 1)] = x;
+    for i in 1..l {
+        set(l + i, 1 + i, 1.0);
+    }
+    set(1, 2, -gamma(1) / mu(1));
+    for i in 2..=l {
+        let (t, tt) = (gamma(i - 1) / mu(i - 1), gamma(i - 1) / mu(i));
+        if i > 2 {
+            set(i - 1, i, t);
+        }
+        set(i, i, -(t + tt));
+        if i < l {
+            set(i + 1, i, tt);
+        }
+    }
+    let mut temp = delta(1) / mu(1);
+    a[(0, 0)] = -temp;
+    for i in 2..=l {
+        let previous = temp;
+        temp = delta(i) / mu(i);
+        let sum = previous - temp;
+        a[(i - 1, 0)] = -sum;
+        a[(i - 1, i - 1)] -= temp;
+        for j in 2..i.saturating_sub(1) {
+            a[(i - 1, j - 1)] = sum;
+        }
+        if i > 2 {
+            a[(i - 1, i - 2)] += sum;
+        }
+    }
+    a[(0, l)] = -kappa(1) / mu(1);
+    for i in 2..=l {
+        let (t, tt) = (kappa(i - 1) / mu(i - 1), kappa(i - 1) / mu(i));
+        if i > 2 {
+            a[(i - 2, l + i - 2)] = t;
+        }
+        a[(i - 1, l + i - 2)] = -(t + tt);
+        if i < l {
+            a[(i, l + i - 2)] = tt;
+        }
+    }
+    let mut b = Mat::<f64>::zeros(n, l);
+    b[(0, 0)] = 1.0 / mu(1);
+    for i in 1..=l {
+        let t = 1.0 / mu(i);
+        if i > 1 {
+            b[(i - 1, i - 1)] = -t;
+        }
+        if i < l {
+            b[(i, i - 1)] = t;
+        }
+    }
+    let mut c = Mat::<f64>::zeros(l, n);
+    let mut w = vec![0.0; l];
+    c[(0, 0)] = 1.0;
+    w[0] = 1.0;
+    for i in 2..=l {
+        let (t, tt) = (gamma(i - 1), kappa(i - 1));
+        c[(i - 1, i - 1)] = t;
+        c[(i - 1, l + i - 2)] = tt;
+        w[i - 1] = 1.0 / (t * t + tt * tt);
+    }
+    Example {
+        name: "4.4",
+        q: ctwc(&c, &diag(&w)),
+        a,
+        b,
+        r: eye(l),
+        exact: None,
+    }
+}
+
 #[test]
 fn every_solvable_carex_example_is_solved_to_working_accuracy() {
     for ex in examples() {
@@ -287,9 +493,10 @@ fn every_solvable_carex_example_is_solved_to_working_accuracy() {
         // 2.2 has R with condition 4·10⁸ (ε = 1e-8), so G = BR⁻¹Bᵀ — and the residual itself —
         // carry errors of ε_mach·κ(R). Evaluated in exact rational arithmetic
         // (tests/data/carex_2_2_exact_residual.py), scipy 1.17's solve_continuous_are (LAPACK
-        // QZ on the extended pencil) reaches 2.9e-10 and this crate 4.3e-10 (its own estimate:
-        // 3.8e-10; 6.0e-10 before the Sylvester kernels and the Newton refinement changed their
-        // rounding); the extended pencil that would avoid R⁻¹ is not implemented yet.
+        // QZ on the extended pencil) reaches 2.9e-10 and this crate 5.5e-10 (its own estimate:
+        // 5.0e-10; 4.3e-10 before symplectic balancing, 6.0e-10 before the Sylvester kernels and
+        // the Newton refinement changed the rounding); the extended pencil that would avoid R⁻¹
+        // is not implemented yet.
         let residual_bound = if ex.name == "2.2" { 2e-9 } else { 1e-13 };
         assert!(
             sol.residual <= residual_bound,
@@ -319,6 +526,21 @@ fn every_solvable_carex_example_is_solved_to_working_accuracy() {
             );
         }
     }
+}
+
+#[test]
+fn carex_4_4_is_refused_as_numerically_unresolvable() {
+    // The rotating axle (n = 421): ‖A‖₁ = 6.6·10¹¹ against open-loop modes −0.016 ± 18 081i, and
+    // Hamiltonian eigenvalues near the origin so ill conditioned that their computed values
+    // depend on the balancing: LAPACK's dgeev on scipy's symplectic balancing of H finds ±0.350,
+    // on this crate's (the same ‖H‖₁ = 9.5·10⁵) −2.7·10⁻⁶ ± 0.081i, this crate's QR
+    // −1.2·10⁻⁶ ± 0.19i. No solver resolves the sign of Re λ there: scipy 1.17 returns an X with
+    // relative residual 3.4·10⁻⁵ (balanced; unbalanced it raises a reordering failure),
+    // python-control 0.10 / slycot SB02MD raise "cannot be appropriately ordered" (measured with
+    // the same matrices by tests/data/carex_incumbents.py). The solver must say so.
+    let ex = carex_4_4();
+    let err = care(ex.a.as_ref(), ex.b.as_ref(), ex.q.as_ref(), ex.r.as_ref()).unwrap_err();
+    assert!(matches!(err, Error::EigenvalueOnBoundary { .. }), "{err}");
 }
 
 #[test]

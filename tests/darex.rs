@@ -1,7 +1,7 @@
 //! DAREX: the benchmark collection for discrete-time algebraic Riccati equations
 //! (J. Abels & P. Benner, SLICOT Working Note 1999-16), default parameters of the SLICOT
-//! generator `BB02AD`. 1.5–1.8 read the collection's data files (tests/data/slicot); 1.10, 1.11
-//! and 1.13 are not included yet. Several have singular R or singular A, a cross term S, or a closed-form X.
+//! generator `BB02AD`: all of its examples (groups 1, 2 and 4). 1.5–1.8, 1.10, 1.11 and 1.13
+//! read the collection's data files (tests/data/slicot). Several have singular R or singular A, a cross term S, or a closed-form X.
 
 mod common;
 use common::{diag, eye, mat, rel_err};
@@ -89,6 +89,48 @@ fn examples() -> Vec<Example> {
             exact: None,
         });
     }
+    // 1.10 Patnaik et al. 1980: tubular ammonia reactor (n = 9, m = 3); BB02AD sets C₁₁ = C₂₅ = 1,
+    // W = diag(50, 50), R = I (IDENT = '0001').
+    let mut mats = common::slicot_matrices("BB02110.dat", &[(9, 9), (9, 3)]);
+    let b = mats.pop().unwrap();
+    let a = mats.pop().unwrap();
+    let mut c = Mat::zeros(2, 9);
+    c[(0, 0)] = 1.0;
+    c[(1, 4)] = 1.0;
+    v.push(Example {
+        name: "1.10",
+        a,
+        b,
+        q: c.transpose() * diag(&[50.0, 50.0]) * &c,
+        r: eye(3),
+        s: None,
+        exact: None,
+    });
+    // 1.11 Sima 1996, Sec. 1.2.2: paper machine model with error integrators (n = 11, m = 2);
+    // BB02AD sets A₁₀,₁₀ = A₁₁,₁₁ = 1 (as in the file), the 4×11 C below,
+    // W = diag(0.5, 5, 0.5, 5) and R = diag(400, 700).
+    let mut mats = common::slicot_matrices("BB02111.dat", &[(11, 11), (11, 2)]);
+    let b = mats.pop().unwrap();
+    let mut a = mats.pop().unwrap();
+    a[(9, 9)] = 1.0;
+    a[(10, 10)] = 1.0;
+    let mut c = Mat::zeros(4, 11);
+    c[(0, 5)] = 15.0;
+    c[(1, 6)] = 7.0;
+    c[(1, 7)] = -5.357;
+    c[(1, 8)] = -3.943;
+    c[(2, 9)] = 1.0;
+    c[(3, 10)] = 1.0;
+    v.push(Example {
+        name: "1.11",
+        a,
+        b,
+        q: c.transpose() * diag(&[0.5, 5.0, 0.5, 5.0]) * &c,
+        r: diag(&[400.0, 700.0]),
+        s: None,
+        exact: None,
+    });
+    v.push(darex_1_13());
     // 1.1 Van Dooren 1981, Ex. II: singular R (R = 0).
     let c = mat(&[&[0.0, 1.0]]);
     v.push(Example {
@@ -291,6 +333,45 @@ fn examples() -> Vec<Example> {
         })),
     });
     v
+}
+
+/// DAREX 1.13 (Katayama et al. 1985: power plant, n = 26, m = 6) as BB02AD assembles it from
+/// BB02113.dat: the plant's A₀ (20×20), B₀ (20×6) and C₀ (6×20), augmented with six output
+/// integrators, A = [[A₀, 0], [−C₀, I]], B = [B₀; 0]; C = [[C₀, 0], [0, I]] with
+/// W = diag(0, …, 0, w) (w: six numbers from the file), so Q = diag(0, w); R = diag(r) (six
+/// numbers from the file).
+fn darex_1_13() -> Example {
+    let mut mats =
+        common::slicot_matrices("BB02113.dat", &[(20, 20), (20, 6), (6, 20), (6, 1), (6, 1)]);
+    let r = mats.pop().unwrap();
+    let w = mats.pop().unwrap();
+    let c0 = mats.pop().unwrap();
+    let b0 = mats.pop().unwrap();
+    let a0 = mats.pop().unwrap();
+    let n = 26;
+    let a = Mat::from_fn(n, n, |i, j| match (i < 20, j < 20) {
+        (true, true) => a0[(i, j)],
+        (false, true) => -c0[(i - 20, j)],
+        (false, false) if i == j => 1.0,
+        _ => 0.0,
+    });
+    let b = Mat::from_fn(n, 6, |i, j| if i < 20 { b0[(i, j)] } else { 0.0 });
+    let q = Mat::from_fn(n, n, |i, j| {
+        if i == j && i >= 20 {
+            w[(i - 20, 0)]
+        } else {
+            0.0
+        }
+    });
+    Example {
+        name: "1.13",
+        a,
+        b,
+        q,
+        r: Mat::from_fn(6, 6, |i, j| if i == j { r[(i, 0)] } else { 0.0 }),
+        s: None,
+        exact: None,
+    }
 }
 
 #[test]

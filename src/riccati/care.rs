@@ -1,5 +1,6 @@
 //! The continuous algebraic Riccati equation.
 
+use super::balance::SymplecticScaling;
 use super::problem::{
     balancing_factor, newton_step_in_subspace, schur_off_boundary, stable_subspace_solution,
     verify, Problem, Reduced, StableSubspace,
@@ -91,14 +92,22 @@ impl Care<'_> {
 fn stable_basis(red: &Reduced) -> Result<StableSubspace> {
     let n = red.a.nrows();
     let sigma = balancing_factor(&red.q, &red.g);
-    let h = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
-        (true, true) => red.a[(i, j)],
-        (true, false) => -sigma * red.g[(i, j - n)],
-        (false, true) => -red.q[(i - n, j)] / sigma,
-        (false, false) => -red.a[(j - n, i - n)],
+    let scaling = SymplecticScaling::balance(&red.a, &red.g, &red.q, sigma);
+    let h = Mat::from_fn(2 * n, 2 * n, |i, j| {
+        let entry = match (i < n, j < n) {
+            (true, true) => red.a[(i, j)],
+            (true, false) => -sigma * red.g[(i, j - n)],
+            (false, true) => -red.q[(i - n, j)] / sigma,
+            (false, false) => -red.a[(j - n, i - n)],
+        };
+        scaling.as_ref().map_or(entry, |s| entry * s.factor(i, j))
     });
     let schur = schur_off_boundary("care", &h, |lambda| lambda)?;
-    stable_subspace_solution("care", "the Hamiltonian", schur, n, sigma)
+    let basis = stable_subspace_solution("care", "the Hamiltonian", schur, n, sigma)?;
+    match scaling {
+        Some(scaling) => Ok(basis.unbalanced(scaling)),
+        None => Ok(basis),
+    }
 }
 
 /// Res(Y) = A_sᵀY + YA_s − YGY + Q_s of the reduced equation, with its relative size.

@@ -1,5 +1,6 @@
 //! The discrete algebraic Riccati equation.
 
+use super::balance::SymplecticScaling;
 use super::problem::{
     balancing_factor, newton_step_in_subspace, schur_off_boundary, stable_subspace_solution,
     verify, Problem, Reduced, StableSubspace,
@@ -126,16 +127,19 @@ impl Dare<'_> {
 fn stable_basis(red: &Reduced) -> Result<(StableSubspace, bool)> {
     let n = red.a.nrows();
     let sigma = balancing_factor(&red.q, &red.g);
-    // M ± L for M = [[A_s, 0], [−Q_s/σ, I]], L = [[I, σG], [0, A_sᵀ]], formed entry by entry.
+    let scaling = SymplecticScaling::balance(&red.a, &red.g, &red.q, sigma);
+    // M ± L for M = [[A_s, 0], [−Q_s/σ, I]], L = [[I, σG], [0, A_sᵀ]], formed entry by entry
+    // (and balanced: T⁻¹(M ± L)T, whose identity blocks stay identities).
     let pencil = |sign: f64| {
         Mat::from_fn(2 * n, 2 * n, |i, j| {
             let eye = f64::from(u8::from(i == j));
-            match (i < n, j < n) {
+            let entry = match (i < n, j < n) {
                 (true, true) => red.a[(i, j)] + sign * eye,
                 (true, false) => sign * sigma * red.g[(i, j - n)],
                 (false, true) => -red.q[(i - n, j)] / sigma,
                 (false, false) => eye + sign * red.a[(j - n, i - n)],
-            }
+            };
+            scaling.as_ref().map_or(entry, |s| entry * s.factor(i, j))
         })
     };
     let (plus, minus) = (pencil(1.0), pencil(-1.0));
@@ -150,6 +154,10 @@ fn stable_basis(red: &Reduced) -> Result<(StableSubspace, bool)> {
     };
     let schur = schur_off_boundary("dare", &cayley, to_z)?;
     let basis = stable_subspace_solution("dare", "the symplectic pencil", schur, n, sigma)?;
+    let basis = match scaling {
+        Some(scaling) => basis.unbalanced(scaling),
+        None => basis,
+    };
     Ok((basis, use_plus))
 }
 

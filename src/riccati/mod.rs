@@ -11,6 +11,7 @@
 //! the symplectic pencil (DARE), with norm scaling, followed by Newton refinement (Kleinman 1968,
 //! Hewer 1971) whenever the residual is above working accuracy.
 
+mod balance;
 mod care;
 mod dare;
 mod problem;

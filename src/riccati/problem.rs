@@ -2,6 +2,7 @@
 //! E eliminated (Ã = E⁻¹A, B̃ = E⁻¹B, Y = EᵀXE) and the cross term eliminated
 //! (A_s = Ã − B̃R⁻¹Sᵀ, Q_s = Q − SR⁻¹Sᵀ), with G = B̃R⁻¹B̃ᵀ.
 
+use super::balance::SymplecticScaling;
 use crate::error::{Error, Result};
 use crate::linalg::schur::{eigenvalues, real_schur, RealSchur};
 use crate::linalg::{
@@ -144,10 +145,27 @@ pub(crate) struct StableSubspace {
     pub rcond: f64,
     /// The leading n×n block T₁₁ of the reordered form (the stable eigenvalues).
     pub t11: Mat<f64>,
-    /// U₁, the upper half of the basis.
+    /// U₁, the upper half of the basis (of the balanced matrix if `scaling` is set).
     pub u1: Mat<f64>,
     /// The LU factors of U₁.
     pub u1_lu: CheckedLu,
+    /// The balancing the basis was computed under, if any.
+    pub scaling: Option<SymplecticScaling>,
+}
+
+impl StableSubspace {
+    /// The subspace of H from that of the balanced T⁻¹HT, T = diag(D, D⁻¹): U = TU', so
+    /// Y = D⁻¹Y'D⁻¹ and U₁ = DU₁' (kept as U₁' and D, see [`newton_step_in_subspace`]);
+    /// `rcond` stays that of the balanced U₁', the matrix Y was computed from.
+    pub fn unbalanced(self, scaling: SymplecticScaling) -> Self {
+        let n = self.y.nrows();
+        let y = Mat::from_fn(n, n, |i, j| self.y[(i, j)] / (scaling.d(i) * scaling.d(j)));
+        Self {
+            y,
+            scaling: Some(scaling),
+            ..self
+        }
+    }
 }
 
 /// The invariant subspace of the eigenvalues with Re < 0 of `schur` (of the scaled Hamiltonian,
@@ -189,6 +207,7 @@ pub(crate) fn stable_subspace_solution(
         t11: schur.t.submatrix(0, 0, n, n).to_owned(),
         u1: u1.to_owned(),
         u1_lu,
+        scaling: None,
     })
 }
 
@@ -207,6 +226,12 @@ pub(crate) fn newton_step_in_subspace(
 ) -> Result<Mat<f64>> {
     use crate::linalg::sylvester::flipped_transpose;
     let n = z.nrows();
+    // Under a balancing the basis is DU₁': U₁ᵀResU₁ = U₁'ᵀ(DResD)U₁' and Δ = D⁻¹Δ'D⁻¹.
+    let d = |i: usize| basis.scaling.as_ref().map_or(1.0, |s| s.d(i));
+    let res = match &basis.scaling {
+        Some(_) => Mat::from_fn(n, n, |i, j| d(i) * res[(i, j)] * d(j)),
+        None => res.clone(),
+    };
     let m = linalg::mul3(basis.u1.transpose(), res.as_ref(), basis.u1.as_ref());
     let rhs = Mat::from_fn(n, n, |i, j| -m[(n - 1 - i, j)]);
     let je = kernel(
@@ -218,8 +243,11 @@ pub(crate) fn newton_step_in_subspace(
     // Δ = U₁⁻ᵀ E U₁⁻¹ = U₁⁻ᵀ (U₁⁻ᵀ Eᵀ)ᵀ.
     let w = basis.u1_lu.solve_transpose(transpose(e.as_ref()).as_ref());
     let delta = basis.u1_lu.solve_transpose(transpose(w.as_ref()).as_ref());
+    let delta = Mat::from_fn(n, n, |i, j| {
+        0.5 * (delta[(i, j)] + delta[(j, i)]) / (d(i) * d(j))
+    });
     linalg::check_result("Newton correction", delta.as_ref())?;
-    Ok(symmetric_part(delta.as_ref()))
+    Ok(delta)
 }
 
 /// The common end of both solvers: K and the residual finite, the closed loop stable

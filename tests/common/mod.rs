@@ -127,9 +127,23 @@ pub fn abs(m: &Mat<f64>) -> Mat<f64> {
 pub fn slicot_numbers(file: &str) -> Vec<f64> {
     let path = format!("{}/tests/data/slicot/{file}", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    text.split_whitespace()
-        .map(|t| t.replace(['D', 'd'], "e").parse().unwrap())
-        .collect()
+    text.split_whitespace().map(fortran_real).collect()
+}
+
+/// A real as Fortran's list-directed input reads it: `1.5D+02`, `1.5E2`, and also `0.12317-02`
+/// (a signed exponent without a letter, which BB012091.dat uses once).
+fn fortran_real(token: &str) -> f64 {
+    let t = token.replace(['D', 'd'], "e");
+    let bare_exponent = t
+        .char_indices()
+        .skip(1)
+        .find(|&(i, ch)| (ch == '+' || ch == '-') && !t[..i].ends_with(['e', 'E']));
+    let t = match bare_exponent {
+        Some((i, _)) => format!("{}e{}", &t[..i], &t[i..]),
+        None => t,
+    };
+    t.parse()
+        .unwrap_or_else(|e| panic!("{token:?} is not a Fortran real: {e}"))
 }
 
 /// Consecutive row-major matrices of the given shapes from a SLICOT data file.

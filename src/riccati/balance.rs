@@ -1,0 +1,183 @@
+//! Symplectic balancing: the diagonal similarity T = diag(D, D⁻¹) that equalises the row and
+//! column norms of a 2n×2n matrix with the Hamiltonian block layout [[A, G], [Q, Aᵀ]] (signs
+//! aside) while keeping its structure — T⁻¹HT is Hamiltonian when H is, and T⁻¹(M ± L)T comes
+//! from a symplectic pencil when M ± L does. The solution transforms as X' = DXD.
+//!
+//! Without it, a plant whose input or output is scaled by many orders of magnitude (CAREX 2.9:
+//! B = 8·10⁵ against weights of 10⁻¹⁴) gives a Hamiltonian whose norm is set by one block; the
+//! QR algorithm's backward error ε‖H‖ then swamps the stable eigenvalues closest to the axis,
+//! and the boundary test rightly refuses them. Balancing restores the information: it is the
+//! scaling step of LAPACK's `dgebal` (Parlett & Reinsch, Numer. Math. 13 (1969); James, Langou &
+//! Lowery, "On matrix balancing and eigenvector computation", arXiv:1401.5766, 2014, for the
+//! 2-norms) constrained to pairs (dᵢ, 1/dᵢ), as in Benner, "Symplectic balancing of Hamiltonian
+//! matrices", SIAM J. Sci. Comput. 22 (2001). Factors are powers of 2, so scaling is exact.
+
+use faer::Mat;
+
+/// The state half D of T = diag(D, D⁻¹) (powers of 2).
+pub(crate) struct SymplecticScaling {
+    d: Vec<f64>,
+}
+
+/// At most this many sweeps (dgebal needs a handful; the limit only guards against cycling).
+const MAX_SWEEPS: usize = 40;
+/// A change of dᵢ is kept only if it lowers ‖row i‖ + ‖column i‖ below this fraction (dgebal's
+/// 0.95), so that balanced data stay exactly as given.
+const MIN_GAIN: f64 = 0.95;
+/// |log₂ dᵢ| stays below this, so that products dᵢdⱼ of the Q block cannot overflow.
+const MAX_EXPONENT: i32 = 256;
+
+impl SymplecticScaling {
+    /// The balancing of H = [[A, −σG], [−Q/σ, −Aᵀ]] (G, Q symmetric); `None` when no pair of
+    /// indices gains (well-scaled data, the common case: one sweep of O(n²) work).
+    pub fn balance(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>, sigma: f64) -> Option<Self> {
+        let n = a.nrows();
+        let mut exponent = vec![0i32; n];
+        let mut d = vec![1.0f64; n];
+        for _ in 0..MAX_SWEEPS {
+            let mut changed = false;
+            for i in 0..n {
+                let parts = RowColumn::of(i, a, g, q, sigma, &d);
+                let Some(k) = parts.best_exponent(exponent[i]) else {
+                    continue;
+                };
+                exponent[i] += k;
+                d[i] = 2f64.powi(exponent[i]);
+                changed = true;
+            }
+            if !changed {
+                break;
+            }
+        }
+        exponent.iter().any(|&k| k != 0).then_some(Self { d })
+    }
+
+    /// The factor t_j / t_i that entry (i, j) of a 2n×2n matrix is multiplied by in T⁻¹HT.
+    pub fn factor(&self, i: usize, j: usize) -> f64 {
+        self.t(j) / self.t(i)
+    }
+
+    fn t(&self, k: usize) -> f64 {
+        let n = self.d.len();
+        if k < n {
+            self.d[k]
+        } else {
+            1.0 / self.d[k - n]
+        }
+    }
+
+    /// dᵢ.
+    pub fn d(&self, i: usize) -> f64 {
+        self.d[i]
+    }
+}
+
+/// The squared 2-norms of row i and column i of the scaled H, off its diagonal, split by how
+/// they change when dᵢ is multiplied by f: column i (A and the off-diagonal Q part) by f, its
+/// Q_ii entry by f²; row i (A and the off-diagonal G part) by 1/f, its G_ii entry by 1/f².
+/// Row and column n + i are the same numbers by the block symmetry.
+struct RowColumn {
+    column: f64,
+    column_diagonal: f64,
+    row: f64,
+    row_diagonal: f64,
+}
+
+impl RowColumn {
+    fn of(i: usize, a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>, sigma: f64, d: &[f64]) -> Self {
+        let n = a.nrows();
+        let (mut column, mut row) = (0.0, 0.0);
+        for j in (0..n).filter(|&j| j != i) {
+            let ratio = d[i] / d[j];
+            column += (a[(j, i)] * ratio).powi(2) + (q[(j, i)] / sigma * d[i] * d[j]).powi(2);
+            row += (a[(i, j)] / ratio).powi(2) + (sigma * g[(i, j)] / (d[i] * d[j])).powi(2);
+        }
+        Self {
+            column,
+            column_diagonal: (q[(i, i)] / sigma * d[i] * d[i]).abs(),
+            row,
+            row_diagonal: (sigma * g[(i, i)] / (d[i] * d[i])).abs(),
+        }
+    }
+
+    /// ‖row i‖ + ‖column i‖ after multiplying dᵢ by 2ᵏ.
+    fn cost(&self, k: i32) -> f64 {
+        let f2 = 4f64.powi(k);
+        (f2 * self.column + (f2 * self.column_diagonal).powi(2)).sqrt()
+            + (self.row / f2 + (self.row_diagonal / f2).powi(2)).sqrt()
+    }
+
+    /// The k that lowers the cost by more than [`MIN_GAIN`], searched by steps of one from 0,
+    /// with |current + k| ≤ [`MAX_EXPONENT`]; `None` if none does or a side is empty.
+    fn best_exponent(&self, current: i32) -> Option<i32> {
+        let empty_column = self.column == 0.0 && self.column_diagonal == 0.0;
+        let empty_row = self.row == 0.0 && self.row_diagonal == 0.0;
+        if empty_column || empty_row {
+            return None;
+        }
+        let start = self.cost(0);
+        let mut best = (0, start);
+        for step in [1, -1] {
+            let mut k = step;
+            while (current + k).abs() <= MAX_EXPONENT {
+                let c = self.cost(k);
+                if !(c < best.1) {
+                    break;
+                }
+                best = (k, c);
+                k += step;
+            }
+            if best.0 != 0 {
+                break;
+            }
+        }
+        (best.0 != 0 && best.1 < MIN_GAIN * start).then_some(best.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn balanced_data_are_left_alone() {
+        let a = Mat::from_fn(3, 3, |i, j| 1.0 + (i + 2 * j) as f64 * 0.1);
+        let g = Mat::<f64>::identity(3, 3);
+        let q = Mat::<f64>::identity(3, 3);
+        assert!(SymplecticScaling::balance(&a, &g, &q, 1.0).is_none());
+    }
+
+    #[test]
+    fn a_badly_scaled_state_is_rescaled_and_the_structure_kept() {
+        // State 0 is measured in units 2⁴⁰ times too small: x₀' = 2⁴⁰x₀.
+        let s = 2f64.powi(40);
+        let base = Mat::from_fn(2, 2, |i, j| [[-1.0, 2.0], [0.5, -3.0]][i][j]);
+        let unit = [s, 1.0];
+        let a = Mat::from_fn(2, 2, |i, j| base[(i, j)] * unit[i] / unit[j]);
+        let g = Mat::from_fn(2, 2, |i, j| {
+            unit[i] * unit[j] * if i == j { 1.0 } else { 0.0 }
+        });
+        let q = Mat::from_fn(2, 2, |i, j| {
+            if i == j {
+                1.0 / (unit[i] * unit[j])
+            } else {
+                0.0
+            }
+        });
+        let scaling = SymplecticScaling::balance(&a, &g, &q, 1.0).expect("must rescale");
+        // The scaled A is within a factor 2¹⁰ of the unscaled one (the rest is G against Q).
+        let ratio = scaling.d(0) / scaling.d(1);
+        assert!(
+            (ratio.log2() - 40.0).abs() <= 10.0,
+            "d₀/d₁ = 2^{}",
+            ratio.log2()
+        );
+        // Hamiltonian structure: factor(i, j) for block (2, 2) is the transpose's of block (1, 1).
+        for i in 0..2 {
+            for j in 0..2 {
+                assert_eq!(scaling.factor(2 + i, 2 + j), scaling.factor(j, i));
+                assert_eq!(scaling.factor(i, 2 + j), scaling.factor(j, 2 + i));
+            }
+        }
+    }
+}
