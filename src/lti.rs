@@ -33,8 +33,9 @@ pub struct StateSpace {
 }
 
 /// Relative margin used by [`StateSpace::is_stable`]: a continuous pole counts as stable when
-/// Re λ < −`STABILITY_MARGIN`·‖A‖₁ (relative: stability does not depend on the time unit); a
-/// discrete one when |λ| < 1 − `STABILITY_MARGIN`.
+/// Re λ < −`STABILITY_MARGIN`·‖D⁻¹AD‖₁, D the diagonal balancing of A (relative: stability
+/// depends neither on the time unit nor on the state units); a discrete one when
+/// |λ| < 1 − `STABILITY_MARGIN`.
 pub const STABILITY_MARGIN: f64 = 1e3 * f64::EPSILON;
 
 impl StateSpace {
@@ -153,7 +154,9 @@ impl StateSpace {
         self.c.nrows()
     }
 
-    /// The poles (eigenvalues of A), from the real Schur form.
+    /// The poles (eigenvalues of A), from the real Schur form of the diagonally balanced A
+    /// (see [`crate::linalg::schur::eigenvalues`]: states in very different units do not cost
+    /// accuracy).
     ///
     /// # Errors
     /// [`Error::NoConvergence`] if the QR iteration fails (not observed in practice).
@@ -161,10 +164,12 @@ impl StateSpace {
         linalg::schur::eigenvalues(self.a())
     }
 
-    /// Asymptotic stability: every continuous pole has Re λ < −[`STABILITY_MARGIN`]·‖A‖₁;
+    /// Asymptotic stability: every continuous pole has Re λ < −[`STABILITY_MARGIN`]·‖D⁻¹AD‖₁
+    /// (D: the diagonal balancing of A, as in [`crate::linalg::schur::eigenvalues`]);
     /// every discrete pole |λ| < 1 − [`STABILITY_MARGIN`]. The margin keeps a pole that is on the
     /// boundary up to rounding (an integrator perturbed by ε) from counting as stable; being
-    /// relative to ‖A‖₁, the verdict does not depend on the time unit.
+    /// relative to the balanced ‖A‖₁, the verdict depends neither on the time unit nor on the
+    /// units of the states.
     /// A system without states is stable.
     pub fn is_stable(&self) -> Result<bool> {
         Ok(self.unstable_poles()?.is_empty())
@@ -177,7 +182,7 @@ impl StateSpace {
 
     /// The members of `poles` (eigenvalues of A) that fail the test of [`StateSpace::is_stable`].
     pub(crate) fn unstable_among(&self, poles: &[Complex64]) -> Vec<Complex64> {
-        let scale = linalg::norm1(self.a());
+        let scale = linalg::balance::balanced_norm1(self.a());
         poles
             .iter()
             .copied()

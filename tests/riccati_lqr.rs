@@ -159,6 +159,52 @@ proptest! {
     }
 
     #[test]
+    fn solutions_follow_a_change_of_state_units(seed in any::<u64>(), n in 2usize..8, spread in 10i32..40) {
+        // States in units 2^k (|k| ≤ spread): x' = Sx, S = diag(2^kᵢ), so A' = SAS⁻¹, B' = SB,
+        // Q' = S⁻¹QS⁻¹ and X' = S⁻¹XS⁻¹, K' = KS⁻¹ exactly. The balancing must recover the
+        // information an unscaled Hamiltonian (‖H‖ ~ 2^(2·spread)) would lose.
+        let mut rng = Rng::new(seed);
+        let a = rng.matrix(n, n);
+        let b = rng.matrix(n, 1);
+        let q = Mat::<f64>::identity(n, n);
+        let r = mat(&[&[1.0]]);
+        let s: Vec<f64> = (0..n)
+            .map(|_| 2f64.powi((rng.normal() * spread as f64 / 2.0).round().clamp(-(spread as f64), spread as f64) as i32))
+            .collect();
+        let a_s = Mat::from_fn(n, n, |i, j| s[i] * a[(i, j)] / s[j]);
+        let b_s = Mat::from_fn(n, 1, |i, j| s[i] * b[(i, j)]);
+        let q_s = Mat::from_fn(n, n, |i, j| q[(i, j)] / (s[i] * s[j]));
+        let unscale = |x: &Mat<f64>| Mat::from_fn(n, n, |i, j| s[i] * x[(i, j)] * s[j]);
+        for discrete in [false, true] {
+            let (plain, scaled) = if discrete {
+                (dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()), dare(a_s.as_ref(), b_s.as_ref(), q_s.as_ref(), r.as_ref()))
+            } else {
+                (care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()), care(a_s.as_ref(), b_s.as_ref(), q_s.as_ref(), r.as_ref()))
+            };
+            let (plain, scaled) = (plain.unwrap(), scaled.unwrap());
+            // The residual bound of `random_stabilisable_systems`, for the scaled data: the
+            // rounding floor of the terms is invariant under the change of units.
+            let floor = if discrete {
+                dare_rounding_floor(&a_s, &b_s, &q_s, &r, &scaled.x)
+            } else {
+                care_rounding_floor(&a_s, &(&b_s * b_s.transpose()), &q_s, &scaled.x)
+            };
+            let bound = 1e-13f64.max(100.0 * floor);
+            prop_assert!(scaled.residual < bound, "discrete {discrete}: residual {:e} > {bound:e}", scaled.residual);
+            // Both are computed, so the bound follows the conditioning of the basis, not the
+            // units; below rcond 1e-6 (rare draws) neither answer has digits to compare.
+            if plain.rcond < 1e-6 {
+                continue;
+            }
+            let bound = 1e-9 / plain.rcond.min(1.0);
+            let err = rel_err(&unscale(&scaled.x), &plain.x);
+            prop_assert!(err < bound, "discrete {discrete}: X error {err:e} (rcond {:e})", plain.rcond);
+            let k = Mat::from_fn(1, n, |_, j| scaled.k[(0, j)] * s[j]);
+            prop_assert!(rel_err(&k, &plain.k) < bound, "discrete {discrete}: K error {:e}", rel_err(&k, &plain.k));
+        }
+    }
+
+    #[test]
     fn random_bad_input_is_an_error_never_a_panic(seed in any::<u64>(), n in 1usize..5, kind in 0usize..6) {
         let mut rng = Rng::new(seed);
         let mut a = rng.matrix(n, n);

@@ -65,26 +65,59 @@ fn schur_of_sizes_1_2_63_64_and_100() {
 }
 
 #[test]
-fn eigenvalues_only_path_matches_the_full_schur_form_bit_for_bit() {
-    // The QR iteration on T does not depend on whether Z is accumulated.
+fn eigenvalues_only_path_matches_the_full_schur_form() {
+    // The QR iteration on T does not depend on whether Z is accumulated: on balanced input
+    // (symmetric: row and column norms agree, so the balancing leaves it as given) the two paths
+    // agree bit for bit, also for entries near 1e250 (the safe-range scaling). On general input
+    // `eigenvalues` balances first, so they agree to rounding.
     let mut rng = Rng::new(11);
+    let sorted = |mut v: Vec<num_complex::Complex64>| {
+        v.sort_by(|a, b| (a.re, a.im).partial_cmp(&(b.re, b.im)).unwrap());
+        v
+    };
     for n in [1usize, 2, 5, 12, 40, 70] {
-        let a = rng.matrix(n, n);
-        let full = real_schur(a.as_ref()).unwrap().eigenvalues();
-        assert_eq!(
-            lqcontrol::linalg::schur::eigenvalues(a.as_ref()).unwrap(),
-            full,
-            "n = {n}"
-        );
-        let huge = Mat::from_fn(n, n, |i, j| a[(i, j)] * 1e250);
-        let full = real_schur(huge.as_ref()).unwrap().eigenvalues();
-        assert_eq!(
-            lqcontrol::linalg::schur::eigenvalues(huge.as_ref()).unwrap(),
-            full,
-            "n = {n}, scaled"
-        );
+        let g = rng.matrix(n, n);
+        let sym = &g + g.transpose();
+        for scale in [1.0, 1e250] {
+            let a = Mat::from_fn(n, n, |i, j| sym[(i, j)] * scale);
+            assert_eq!(
+                lqcontrol::linalg::schur::eigenvalues(a.as_ref()).unwrap(),
+                real_schur(a.as_ref()).unwrap().eigenvalues(),
+                "n = {n}, scale {scale:e}"
+            );
+        }
+        let fast = sorted(lqcontrol::linalg::schur::eigenvalues(g.as_ref()).unwrap());
+        let full = sorted(real_schur(g.as_ref()).unwrap().eigenvalues());
+        let tol = 1e-12 * (n as f64) * g.norm_l2();
+        for (x, y) in fast.iter().zip(&full) {
+            assert!((x - y).norm() <= tol, "n = {n}: {x} vs {y}");
+        }
     }
     assert!(lqcontrol::linalg::schur::eigenvalues(Mat::<f64>::zeros(2, 3).as_ref()).is_err());
+}
+
+#[test]
+fn eigenvalues_of_a_matrix_in_mixed_units_are_accurate() {
+    // A = SBS⁻¹ with S = diag(2^(−40), 1, 2^40): the unbalanced ‖A‖ ~ 2⁸⁰ would let the QR
+    // algorithm move the eigenvalues −1, −2, −3 of B by O(ε‖A‖) ≫ 1; balanced, they come out
+    // to working accuracy (as numpy's eigvals, which balances too).
+    let b = mat(&[&[-1.0, 1.0, 1.0], &[0.0, -2.0, 1.0], &[0.0, 0.0, -3.0]]);
+    let q = mat(&[&[0.6, 0.8, 0.0], &[-0.8, 0.6, 0.0], &[0.0, 0.0, 1.0]]);
+    let c = &q * &b * q.transpose();
+    let s = [2f64.powi(-40), 1.0, 2f64.powi(40)];
+    let a = Mat::from_fn(3, 3, |i, j| s[i] * c[(i, j)] / s[j]);
+    let mut ev: Vec<f64> = lqcontrol::linalg::schur::eigenvalues(a.as_ref())
+        .unwrap()
+        .iter()
+        .map(|l| {
+            assert!(l.im.abs() < 1e-12, "{l}");
+            l.re
+        })
+        .collect();
+    ev.sort_by(|x, y| x.partial_cmp(y).unwrap());
+    for (got, want) in ev.iter().zip([-3.0, -2.0, -1.0]) {
+        assert!((got - want).abs() < 1e-13, "{got} vs {want}");
+    }
 }
 
 #[test]

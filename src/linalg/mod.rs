@@ -2,6 +2,7 @@
 //! Sylvester kernels, the matrix exponential) and the small helpers every module shares: products,
 //! induced norms, validation that scales with the data.
 
+pub(crate) mod balance;
 pub(crate) mod dense;
 pub mod expm;
 pub(crate) mod gramian;

@@ -109,9 +109,15 @@ fn scaled_schur(a: MatRef<'_, f64>, want_z: bool) -> Result<(Dense, Option<Dense
     Ok((t, z, scale))
 }
 
-/// The eigenvalues of a square matrix, in the order of its real Schur form's diagonal: the
-/// same reduction and QR iteration as [`real_schur`] without accumulating Z (about a third
-/// less work).
+/// The eigenvalues of a square matrix, in the order of its real Schur form's diagonal.
+///
+/// # Algorithm
+/// A diagonal balancing D⁻¹AD by powers of 2 (the scaling step of LAPACK's `dgebal`, as numpy's
+/// `eigvals` and MATLAB's `eig` do by default), then the reduction and QR iteration of
+/// [`real_schur`] without accumulating Z (about a third less work). Balancing matters for
+/// matrices in mixed physical units: the QR algorithm's backward error is ε‖D⁻¹AD‖ instead of
+/// ε‖A‖ (a closed loop with states in units 2³⁰ apart had its computed poles moved by O(1)
+/// without it). Balanced input is left exactly as given.
 ///
 /// # Errors
 /// As [`real_schur`].
@@ -125,7 +131,8 @@ fn scaled_schur(a: MatRef<'_, f64>, want_z: bool) -> Result<(Dense, Option<Dense
 /// ```
 pub fn eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<Complex64>> {
     super::check_square_finite("a", a)?;
-    let (t, _, scale) = scaled_schur(a, false)?;
+    let balanced = super::balance::balanced(a);
+    let (t, _, scale) = scaled_schur(balanced.as_ref().map_or(a, |b| b.as_ref()), false)?;
     Ok(quasi_triangular_eigenvalues(t.as_mat_ref())
         .into_iter()
         .map(|l| l / scale)

@@ -10,8 +10,10 @@
 //! scaling step of LAPACK's `dgebal` (Parlett & Reinsch, Numer. Math. 13 (1969); James, Langou &
 //! Lowery, "On matrix balancing and eigenvector computation", arXiv:1401.5766, 2014, for the
 //! 2-norms) constrained to pairs (dᵢ, 1/dᵢ), as in Benner, "Symplectic balancing of Hamiltonian
-//! matrices", SIAM J. Sci. Comput. 22 (2001). Factors are powers of 2, so scaling is exact.
+//! matrices", SIAM J. Sci. Comput. 22 (2001). Factors are powers of 2, so scaling is exact; the
+//! search is the one of [`crate::linalg::balance`].
 
+use crate::linalg::balance::{best_exponent, pow2, MAX_SWEEPS};
 use faer::Mat;
 
 /// The state half D of T = diag(D, D⁻¹) (powers of 2).
@@ -19,30 +21,25 @@ pub(crate) struct SymplecticScaling {
     d: Vec<f64>,
 }
 
-/// At most this many sweeps (dgebal needs a handful; the limit only guards against cycling).
-const MAX_SWEEPS: usize = 40;
-/// A change of dᵢ is kept only if it lowers ‖row i‖ + ‖column i‖ below this fraction (dgebal's
-/// 0.95), so that balanced data stay exactly as given.
-const MIN_GAIN: f64 = 0.95;
-/// |log₂ dᵢ| stays below this, so that products dᵢdⱼ of the Q block cannot overflow.
-const MAX_EXPONENT: i32 = 256;
-
 impl SymplecticScaling {
     /// The balancing of H = [[A, −σG], [−Q/σ, −Aᵀ]] (G, Q symmetric); `None` when no pair of
     /// indices gains (well-scaled data, the common case: one sweep of O(n²) work).
     pub fn balance(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>, sigma: f64) -> Option<Self> {
         let n = a.nrows();
         let mut exponent = vec![0i32; n];
+        // d and 1/d (exact: powers of 2), so that the sums need no division.
         let mut d = vec![1.0f64; n];
+        let mut inv = vec![1.0f64; n];
         for _ in 0..MAX_SWEEPS {
             let mut changed = false;
             for i in 0..n {
-                let parts = RowColumn::of(i, a, g, q, sigma, &d);
+                let parts = RowColumn::of(i, (a, g, q, sigma), &d, &inv);
                 let Some(k) = parts.best_exponent(exponent[i]) else {
                     continue;
                 };
                 exponent[i] += k;
-                d[i] = 2f64.powi(exponent[i]);
+                d[i] = pow2(exponent[i]);
+                inv[i] = pow2(-exponent[i]);
                 changed = true;
             }
             if !changed {
@@ -84,54 +81,42 @@ struct RowColumn {
 }
 
 impl RowColumn {
-    fn of(i: usize, a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>, sigma: f64, d: &[f64]) -> Self {
+    fn of(
+        i: usize,
+        (a, g, q, sigma): (&Mat<f64>, &Mat<f64>, &Mat<f64>, f64),
+        d: &[f64],
+        inv: &[f64],
+    ) -> Self {
         let n = a.nrows();
+        // Column i: aⱼᵢdᵢ/dⱼ and (qⱼᵢ/σ)dᵢdⱼ; row i: aᵢⱼdⱼ/dᵢ and σgᵢⱼ/(dᵢdⱼ) — dᵢ factored out.
         let (mut column, mut row) = (0.0, 0.0);
         for j in (0..n).filter(|&j| j != i) {
-            let ratio = d[i] / d[j];
-            column += (a[(j, i)] * ratio).powi(2) + (q[(j, i)] / sigma * d[i] * d[j]).powi(2);
-            row += (a[(i, j)] / ratio).powi(2) + (sigma * g[(i, j)] / (d[i] * d[j])).powi(2);
+            column += (a[(j, i)] * inv[j]).powi(2) + (q[(j, i)] / sigma * d[j]).powi(2);
+            row += (a[(i, j)] * d[j]).powi(2) + (sigma * g[(i, j)] * inv[j]).powi(2);
         }
         Self {
-            column,
+            column: column * d[i] * d[i],
             column_diagonal: (q[(i, i)] / sigma * d[i] * d[i]).abs(),
-            row,
-            row_diagonal: (sigma * g[(i, i)] / (d[i] * d[i])).abs(),
+            row: row * inv[i] * inv[i],
+            row_diagonal: (sigma * g[(i, i)] * inv[i] * inv[i]).abs(),
         }
     }
 
     /// ‖row i‖ + ‖column i‖ after multiplying dᵢ by 2ᵏ.
     fn cost(&self, k: i32) -> f64 {
-        let f2 = 4f64.powi(k);
-        (f2 * self.column + (f2 * self.column_diagonal).powi(2)).sqrt()
-            + (self.row / f2 + (self.row_diagonal / f2).powi(2)).sqrt()
+        let (up, down) = (pow2(2 * k), pow2(-2 * k));
+        (up * self.column + (up * self.column_diagonal).powi(2)).sqrt()
+            + (down * self.row + (down * self.row_diagonal).powi(2)).sqrt()
     }
 
-    /// The k that lowers the cost by more than [`MIN_GAIN`], searched by steps of one from 0,
-    /// with |current + k| ≤ [`MAX_EXPONENT`]; `None` if none does or a side is empty.
+    /// The exponent step for dᵢ (see [`best_exponent`]); `None` also when a side is empty.
     fn best_exponent(&self, current: i32) -> Option<i32> {
         let empty_column = self.column == 0.0 && self.column_diagonal == 0.0;
         let empty_row = self.row == 0.0 && self.row_diagonal == 0.0;
         if empty_column || empty_row {
             return None;
         }
-        let start = self.cost(0);
-        let mut best = (0, start);
-        for step in [1, -1] {
-            let mut k = step;
-            while (current + k).abs() <= MAX_EXPONENT {
-                let c = self.cost(k);
-                if !(c < best.1) {
-                    break;
-                }
-                best = (k, c);
-                k += step;
-            }
-            if best.0 != 0 {
-                break;
-            }
-        }
-        (best.0 != 0 && best.1 < MIN_GAIN * start).then_some(best.0)
+        best_exponent(|k| self.cost(k), current)
     }
 }
 

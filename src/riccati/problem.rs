@@ -299,6 +299,9 @@ fn closed_loop_poles(p: &Problem, red: &Reduced, k: &Mat<f64>) -> Result<(Vec<Co
         Some(lu) => lu.solve(acl.as_ref()),
         None => acl,
     };
+    // The margin's scale is the balanced norm: ‖A − BK‖₁ itself grows with a change of state
+    // units, and would call well-damped poles of a plant in mixed units unresolved.
+    let acl = linalg::balance::balanced(acl.as_ref()).unwrap_or(acl);
     Ok((eigenvalues(acl.as_ref())?, linalg::norm1(acl.as_ref())))
 }
 
