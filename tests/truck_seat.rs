@@ -62,11 +62,38 @@ fn table1_actuator_does_not_reproduce_the_gains() {
             .unwrap();
         assert!(worst(d.gains()) > 0.95, "printed actuator at Ts = {ts}");
     }
-    // At 1 ms the printed (unstable, +3.27e4 rad/s) plant grows by e^{32.7} per sample: the DARE
-    // is refused with a reason instead of returning an unreliable gain.
-    assert!(Seat::table1()
-        .design(&Weights::paper(), Sampling::Zoh { ts: 1e-3 })
-        .is_err());
+    // At 1 ms the printed (unstable, +3.27e4 rad/s) plant grows by e^{32.7} per sample, and the
+    // symplectic pencil has an eigenvalue pair 0.99987 / 1.000125 that rounding can merge onto
+    // the unit circle: whether it is resolved flips with Ts changed by 1e-12 (relative) or with
+    // the rounding of the discretisation. Either the DARE is refused with that reason, or it
+    // returns a gain — the same one every time, to ~1e-13 — which is still nowhere near F.
+    let mut solved: Vec<[f64; 6]> = Vec::new();
+    for ts in [
+        1e-3,
+        1e-3 * (1.0 + 1e-12),
+        1e-3 * (1.0 - 1e-12),
+        1e-3 * (1.0 + 1e-9),
+    ] {
+        match Seat::table1().design(&Weights::paper(), Sampling::Zoh { ts }) {
+            Ok(d) => {
+                assert!(d.residual < 1e-14, "Ts = {ts}: residual {:e}", d.residual);
+                assert!(worst(d.gains()) > 0.95, "printed actuator at Ts = {ts}");
+                solved.push(d.gains());
+            }
+            Err(err) => assert!(
+                matches!(err, Error::EigenvalueOnBoundary { .. }),
+                "Ts = {ts}: {err}"
+            ),
+        }
+    }
+    for pair in solved.windows(2) {
+        let spread = pair[0]
+            .iter()
+            .zip(&pair[1])
+            .map(|(x, y)| (x - y).abs() / x.abs().max(1e-3))
+            .fold(0.0, f64::max);
+        assert!(spread < 1e-9, "gains differ by {spread:e}: {pair:?}");
+    }
     let physical = Seat::table1()
         .with_actuator(Actuator::table1_damping_sign())
         .unwrap();

@@ -10,16 +10,17 @@
 //! 1. choose h = T/2ᵏ with ‖F‖₁ h ≤ 1/2, so nothing in the integrand grows by more than e over
 //!    [0, h];
 //! 2. sum the Taylor series of the integral on that step,
-//!    I(h) = Σₖ h^{k+1}/(k+1)! Mₖ with M₀ = W, Mₖ₊₁ = FᵀMₖ + MₖF, and e^{Fh} = Σₖ (Fh)ᵏ/k!,
-//!    each to the number of terms that puts the first omitted one below h‖W‖/19! ≈ 10⁻¹⁷ h‖W‖
-//!    (18 at ‖F‖₁h = 1/2, 14 at 1/4);
+//!    I(h) = Σₖ h^{k+1}/(k+1)! Mₖ with M₀ = W, Mₖ₊₁ = FᵀMₖ + MₖF (one product per term: Mₖ is
+//!    symmetric, so FᵀMₖ + MₖF = P + Pᵀ with P = MₖF), and e^{Fh} = Σₖ (Fh)ᵏ/k!, each to the
+//!    number of terms that puts the first omitted one below h‖W‖/19! ≈ 10⁻¹⁷ h‖W‖ (18 at
+//!    ‖F‖₁h = 1/2, 15 at 1/4);
 //! 3. double back up: I(2h) = I(h) + e^{Fᵀh} I(h) e^{Fh}, e^{2Fh} = (e^{Fh})².
 //!
 //! Every step is a sum of products of the integrand's own blocks, so each block of the result is
 //! accurate relative to the terms that make it up (not merely relative to the largest block):
 //! this is what keeps Rd accurate next to a Qd 10⁵ times larger.
 
-use super::{mul, mul3, norm1, symmetric_part, transpose};
+use super::{norm1, symmetric_part, transpose};
 use crate::error::{Error, Result};
 use faer::{Mat, MatRef};
 
@@ -50,12 +51,7 @@ pub(crate) fn exp_gramian(f: MatRef<'_, f64>, w: MatRef<'_, f64>, t: f64) -> Res
     };
     let h = t / 2f64.powi(doublings);
     let (mut phi, mut integral) = taylor_step(f, w, h);
-    for _ in 0..doublings {
-        let carried = mul3(phi.transpose(), integral.as_ref(), phi.as_ref());
-        integral = symmetric_part((&integral + &carried).as_ref());
-        phi = mul(phi.as_ref(), phi.as_ref());
-    }
-    let integral = symmetric_part(integral.as_ref());
+    double_up(&mut phi, &mut integral, doublings);
     for m in [&phi, &integral] {
         super::check_finite("exp_gramian", m.as_ref()).map_err(|_| Error::InvalidParameter {
             name: "ts",
@@ -64,6 +60,50 @@ pub(crate) fn exp_gramian(f: MatRef<'_, f64>, w: MatRef<'_, f64>, t: f64) -> Res
         })?;
     }
     Ok(ExpGramian { phi, integral })
+}
+
+/// `doublings` times (φ, I) ← (φ², sym(I + φᵀIφ)), i.e. from the step h to 2^doublings·h, in
+/// three workspaces (the doublings were most of the allocations of an `lqrd`).
+fn double_up(phi: &mut Mat<f64>, integral: &mut Mat<f64>, doublings: i32) {
+    use faer::linalg::matmul::matmul;
+    use faer::{Accum, Par};
+    let n = phi.nrows();
+    let mut half = Mat::<f64>::zeros(n, n);
+    let mut carried = Mat::<f64>::zeros(n, n);
+    for _ in 0..doublings {
+        matmul(
+            half.as_mut(),
+            Accum::Replace,
+            integral.as_ref(),
+            phi.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        matmul(
+            carried.as_mut(),
+            Accum::Replace,
+            phi.transpose(),
+            half.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        for j in 0..n {
+            for i in 0..=j {
+                let sum = integral[(i, j)] + 0.5 * (carried[(i, j)] + carried[(j, i)]);
+                integral[(i, j)] = sum;
+                integral[(j, i)] = sum;
+            }
+        }
+        matmul(
+            half.as_mut(),
+            Accum::Replace,
+            phi.as_ref(),
+            phi.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        std::mem::swap(phi, &mut half);
+    }
 }
 
 /// Bound on the first omitted Taylor term relative to h‖W‖ (and to ‖e^{Fh}‖): 1/19!, the
@@ -97,33 +137,17 @@ fn taylor_step(f: MatRef<'_, f64>, w: MatRef<'_, f64>, h: f64) -> (Mat<f64>, Mat
     let fh = Mat::from_fn(n, n, |i, j| f[(i, j)] * h);
     let terms = taylor_terms(norm1(fh.as_ref()));
     // Mₖ·hᵏ/k! carried as `m`, so each term is scaled once: term = h·m/(k+1).
-    let mut m = w.to_owned();
-    let mut integral = Mat::from_fn(n, n, |i, j| h * w[(i, j)]);
+    // Symmetric exactly from the start, so that every Mₖ is and FᵀMₖ + MₖF = P + Pᵀ.
+    let mut m = symmetric_part(w);
+    let mut integral = Mat::from_fn(n, n, |i, j| h * m[(i, j)]);
+    let mut next = Mat::<f64>::zeros(n, n);
     let mut power = Mat::<f64>::identity(n, n);
     let mut phi = Mat::<f64>::identity(n, n);
-    let mut next = Mat::<f64>::zeros(n, n);
     for k in 1..=terms {
         let scale = 1.0 / k as f64;
-        // m ← (Fhᵀ m + m Fh)/k.
-        matmul(
-            next.as_mut(),
-            Accum::Replace,
-            fh.transpose(),
-            m.as_ref(),
-            scale,
-            Par::Seq,
-        );
-        matmul(
-            next.as_mut(),
-            Accum::Add,
-            m.as_ref(),
-            fh.as_ref(),
-            scale,
-            Par::Seq,
-        );
-        std::mem::swap(&mut m, &mut next);
-        let weight = h / (k + 1) as f64;
-        // power ← power·Fh/k; φ += power; integral += weight·m.
+        // power ← power·Fh/k; φ += power. (Paterson–Stockmeyer would need 7 products instead of
+        // 18 for φ, but its extra workspaces cost more than the products at lqrd's sizes:
+        // measured 45.4 against 43.5 µs for the truck-seat pipeline.)
         matmul(
             next.as_mut(),
             Accum::Replace,
@@ -136,8 +160,27 @@ fn taylor_step(f: MatRef<'_, f64>, w: MatRef<'_, f64>, h: f64) -> (Mat<f64>, Mat
         for j in 0..n {
             let (p, ph) = (power.col_as_slice(j), phi.col_as_slice_mut(j));
             ph.iter_mut().zip(p).for_each(|(x, y)| *x += y);
-            let (mj, ij) = (m.col_as_slice(j), integral.col_as_slice_mut(j));
-            ij.iter_mut().zip(mj).for_each(|(x, y)| *x += weight * y);
+        }
+        // m ← (Fhᵀ m + m Fh)/k = P + Pᵀ with P = m Fh/k: one product instead of two.
+        matmul(
+            next.as_mut(),
+            Accum::Replace,
+            m.as_ref(),
+            fh.as_ref(),
+            scale,
+            Par::Seq,
+        );
+        let weight = h / (k + 1) as f64;
+        for j in 0..n {
+            for i in 0..=j {
+                let sum = next[(i, j)] + next[(j, i)];
+                m[(i, j)] = sum;
+                m[(j, i)] = sum;
+                integral[(i, j)] += weight * sum;
+                if i != j {
+                    integral[(j, i)] += weight * sum;
+                }
+            }
         }
     }
     (phi, integral)

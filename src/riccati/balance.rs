@@ -18,7 +18,9 @@ use faer::Mat;
 
 /// The state half D of T = diag(D, D⁻¹) (powers of 2).
 pub(crate) struct SymplecticScaling {
-    d: Vec<f64>,
+    /// The diagonal of T = diag(D, D⁻¹) (length 2n) and of T⁻¹.
+    t: Vec<f64>,
+    t_inv: Vec<f64>,
 }
 
 impl SymplecticScaling {
@@ -46,26 +48,20 @@ impl SymplecticScaling {
                 break;
             }
         }
-        exponent.iter().any(|&k| k != 0).then_some(Self { d })
+        exponent.iter().any(|&k| k != 0).then(|| Self {
+            t: d.iter().chain(&inv).copied().collect(),
+            t_inv: inv.iter().chain(&d).copied().collect(),
+        })
     }
 
     /// The factor t_j / t_i that entry (i, j) of a 2n×2n matrix is multiplied by in T⁻¹HT.
     pub fn factor(&self, i: usize, j: usize) -> f64 {
-        self.t(j) / self.t(i)
-    }
-
-    fn t(&self, k: usize) -> f64 {
-        let n = self.d.len();
-        if k < n {
-            self.d[k]
-        } else {
-            1.0 / self.d[k - n]
-        }
+        self.t[j] * self.t_inv[i]
     }
 
     /// dᵢ.
     pub fn d(&self, i: usize) -> f64 {
-        self.d[i]
+        self.t[i]
     }
 }
 
