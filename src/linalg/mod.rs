@@ -83,6 +83,25 @@ pub(crate) fn symmetric_part(a: MatRef<'_, f64>) -> Mat<f64> {
     Mat::from_fn(a.nrows(), a.ncols(), |i, j| 0.5 * (a[(i, j)] + a[(j, i)]))
 }
 
+/// Σ cₖMₖ (all of one shape) in one pass, without the temporaries of chained `+`/`−`.
+pub(crate) fn combination(terms: &[(f64, MatRef<'_, f64>)]) -> Mat<f64> {
+    let (rows, cols) = (terms[0].1.nrows(), terms[0].1.ncols());
+    Mat::from_fn(rows, cols, |i, j| {
+        terms.iter().map(|(c, m)| c * m[(i, j)]).sum::<f64>()
+    })
+}
+
+/// The symmetric part of Σ cₖMₖ (square, of one size) in one pass.
+pub(crate) fn symmetric_combination(terms: &[(f64, MatRef<'_, f64>)]) -> Mat<f64> {
+    let n = terms[0].1.nrows();
+    Mat::from_fn(n, n, |i, j| {
+        0.5 * terms
+            .iter()
+            .map(|(c, m)| c * (m[(i, j)] + m[(j, i)]))
+            .sum::<f64>()
+    })
+}
+
 /// Owned transpose.
 pub(crate) fn transpose(a: MatRef<'_, f64>) -> Mat<f64> {
     a.transpose().to_owned()

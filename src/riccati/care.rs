@@ -9,7 +9,9 @@ use super::{refine, verification_margin, Continuous, Riccati, RiccatiSolution};
 use crate::cost::check_positive_definite;
 use crate::error::Result;
 use crate::linalg::sylvester::quasi_triangular_sylvester;
-use crate::linalg::{mul, mul3, norm_fro, relative_residual, symmetric_part, transpose};
+use crate::linalg::{
+    combination, mul, mul3, norm_fro, relative_residual, symmetric_combination, transpose,
+};
 use crate::lyapunov::lyap;
 use faer::Mat;
 
@@ -114,8 +116,11 @@ fn stable_basis(red: &Reduced) -> Result<StableSubspace> {
 fn reduced_residual(red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
     let aty = mul(red.a.transpose(), y.as_ref());
     let ygy = mul3(y.as_ref(), red.g.as_ref(), y.as_ref());
-    let res = &(&aty + aty.transpose()) - &ygy + &red.q;
-    let res = symmetric_part(res.as_ref());
+    let res = symmetric_combination(&[
+        (2.0, aty.as_ref()),
+        (-1.0, ygy.as_ref()),
+        (1.0, red.q.as_ref()),
+    ]);
     let n_aty = norm_fro(aty.as_ref());
     let rel = relative_residual(
         res.as_ref(),
@@ -131,7 +136,8 @@ fn reduced_residual(red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
 
 /// Kleinman's Newton step: (A_s − GY)ᵀΔ + Δ(A_s − GY) + Res(Y) = 0.
 fn newton_step(red: &Reduced, y: &Mat<f64>, res: &Mat<f64>) -> Result<Mat<f64>> {
-    let acl = &red.a - mul(red.g.as_ref(), y.as_ref());
+    let gy = mul(red.g.as_ref(), y.as_ref());
+    let acl = combination(&[(1.0, red.a.as_ref()), (-1.0, gy.as_ref())]);
     lyap(transpose(acl.as_ref()).as_ref(), res.as_ref())
 }
 
@@ -147,7 +153,12 @@ fn gain_and_residual(p: &Problem, x: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
     let k = r_lu.solve(transpose(l.as_ref()).as_ref());
     let atxe = mul(p.a.transpose(), xe.as_ref());
     let lk = mul(l.as_ref(), k.as_ref());
-    let res = &(&atxe + atxe.transpose()) - &lk + &p.q;
+    let res = combination(&[
+        (1.0, atxe.as_ref()),
+        (1.0, atxe.transpose()),
+        (-1.0, lk.as_ref()),
+        (1.0, p.q.as_ref()),
+    ]);
     let n_atxe = norm_fro(atxe.as_ref());
     let rel = relative_residual(
         res.as_ref(),

@@ -9,7 +9,8 @@ use super::{refine, verification_margin, Correction, Discrete, Riccati, RiccatiS
 use crate::error::Result;
 use crate::linalg::sylvester::quasi_triangular_stein;
 use crate::linalg::{
-    lu_checked, mul, mul3, norm1, norm_fro, relative_residual, symmetric_part, transpose,
+    combination, lu_checked, mul, mul3, norm1, norm_fro, relative_residual, symmetric_part,
+    transpose,
 };
 use crate::lyapunov::dlyap;
 use faer::Mat;
@@ -284,7 +285,12 @@ fn s_form(p: &Problem, red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64, Ma
     let quad = mul(l.as_ref(), k.as_ref());
     // The relative size is that of the residual as computed (as `gain_and_residual` reports
     // it); the Newton step gets its symmetric part.
-    let res = &(&t.atya - y) - &quad + &p.q;
+    let res = combination(&[
+        (1.0, t.atya.as_ref()),
+        (-1.0, y.as_ref()),
+        (-1.0, quad.as_ref()),
+        (1.0, p.q.as_ref()),
+    ]);
     let rel = relative_residual(
         res.as_ref(),
         &[
@@ -299,7 +305,8 @@ fn s_form(p: &Problem, red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64, Ma
 
 /// Hewer's Newton step at the gain K = K(Y): A_clᵀ Δ A_cl − Δ + Res(Y) = 0, A_cl = Ã − B̃K.
 fn hewer_step(red: &Reduced, k: &Mat<f64>, res: &Mat<f64>) -> Result<Mat<f64>> {
-    let acl = &red.a_e - mul(red.b.as_ref(), k.as_ref());
+    let bk = mul(red.b.as_ref(), k.as_ref());
+    let acl = combination(&[(1.0, red.a_e.as_ref()), (-1.0, bk.as_ref())]);
     dlyap(transpose(acl.as_ref()).as_ref(), res.as_ref())
 }
 
@@ -313,7 +320,12 @@ fn gain_and_residual(p: &Problem, x: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
         None => x.clone(),
     };
     let quad = mul(l.as_ref(), k.as_ref());
-    let res = &(&t.atya - &etxe) - &quad + &p.q;
+    let res = combination(&[
+        (1.0, t.atya.as_ref()),
+        (-1.0, etxe.as_ref()),
+        (-1.0, quad.as_ref()),
+        (1.0, p.q.as_ref()),
+    ]);
     let rel = relative_residual(
         res.as_ref(),
         &[

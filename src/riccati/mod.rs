@@ -184,7 +184,8 @@ fn refine(
         // The step's outcome if it lowers the residual: (Y + Δ, Res, relative residual).
         let lowering = |step: Correction<'_>| {
             let delta = step(&y, &res).ok()?;
-            let candidate = crate::linalg::symmetric_part((&y + &delta).as_ref());
+            let candidate =
+                crate::linalg::symmetric_combination(&[(1.0, y.as_ref()), (1.0, delta.as_ref())]);
             let (cand_res, cand_rel) = residual(&candidate).ok()?;
             (cand_rel < rel).then_some((candidate, cand_res, cand_rel))
         };

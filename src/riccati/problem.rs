@@ -101,8 +101,11 @@ impl Reduced {
         let r_lu = lu_checked("r", r.as_ref())?;
         let r_inv_st = r_lu.solve(transpose(p.s.as_ref()).as_ref());
         let r_inv_bt = r_lu.solve(transpose(b.as_ref()).as_ref());
-        let a_s = &a - mul(b.as_ref(), r_inv_st.as_ref());
-        let q_s = symmetric_part((&p.q - mul(p.s.as_ref(), r_inv_st.as_ref())).as_ref());
+        let b_r_inv_st = mul(b.as_ref(), r_inv_st.as_ref());
+        let a_s = linalg::combination(&[(1.0, a.as_ref()), (-1.0, b_r_inv_st.as_ref())]);
+        let s_r_inv_st = mul(p.s.as_ref(), r_inv_st.as_ref());
+        let q_s =
+            linalg::symmetric_combination(&[(1.0, p.q.as_ref()), (-1.0, s_r_inv_st.as_ref())]);
         let g = symmetric_part(mul(b.as_ref(), r_inv_bt.as_ref()).as_ref());
         Ok(Self {
             a_e: a,
