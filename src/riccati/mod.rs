@@ -158,6 +158,14 @@ const BOUNDARY_TOLERANCE: f64 = 1.4901161193847656e-8;
 fn verification_margin(n: usize) -> f64 {
     10.0 * (n.max(1) as f64) * f64::EPSILON
 }
+/// Below this relative residual Newton's method is in its quadratic regime, so an accepted step
+/// that does not at least halve the residual ([`STAGNATION_RATIO`]) has reached the rounding floor
+/// of the residual's own evaluation, and refinement stops. Random CAREs at n ≥ 20 have floors of
+/// 10⁻¹³…10⁻¹⁰ (‖X‖²‖G‖ ≫ ‖XGX‖; docs/performance.md), where steps otherwise kept shaving 15 %
+/// off for two more Lyapunov solves (n = 20: 4 steps instead of 2, 542 µs instead of ~360 µs).
+const STAGNATION_BELOW: f64 = 1e-10;
+/// See [`STAGNATION_BELOW`].
+const STAGNATION_RATIO: f64 = 0.5;
 /// Newton refinement steps at most (each costs one Lyapunov/Stein solve).
 const MAX_NEWTON_STEPS: usize = 12;
 
@@ -166,7 +174,8 @@ type Correction<'c> = &'c dyn Fn(&Mat<f64>, &Mat<f64>) -> Result<Mat<f64>>;
 
 /// Newton refinement shared by both equations: `residual(Y)` returns (Res(Y), relative size) and
 /// `correction(Y, Res)` the Newton step Δ. Steps are taken while the relative residual is above
-/// [`REFINE_ABOVE`] and each step lowers it; a failed correction (e.g. a singular Lyapunov
+/// [`REFINE_ABOVE`], each step lowers it and the last one did not stagnate
+/// ([`STAGNATION_BELOW`]); a failed correction (e.g. a singular Lyapunov
 /// equation) keeps the best iterate so far. `cheap_first`, if given, is tried as the first step
 /// (a step that reuses the factorisations of the Schur solution); when it does not lower the
 /// residual, the full `correction` is taken from the same iterate instead.
@@ -196,9 +205,13 @@ fn refine(
         let Some((candidate, cand_res, cand_rel)) = next else {
             break;
         };
+        let stagnating = cand_rel < STAGNATION_BELOW && cand_rel > STAGNATION_RATIO * rel;
         y = candidate;
         res = cand_res;
         rel = cand_rel;
+        if stagnating {
+            break;
+        }
     }
     Ok(y)
 }
