@@ -130,8 +130,13 @@ pub(crate) fn expm_unchecked(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     if eta3 <= THETA9 && ell(&mut abs_powers, a1, 9) == 0 {
         return pade_ratio(a, &[&a2, &a4, &a6, &a8], &PADE9);
     }
-    let a10 = mul(a4.as_ref(), a6.as_ref());
-    let d10 = norm1(a10.as_ref()).powf(0.1);
+    // η₅ = min(η₃, max(d₈, d₁₀)) ≤ η₃, so when η₃ ≤ θ₁₃ no squaring is needed whatever d₁₀ is,
+    // and A¹⁰ (one product, ~1/8 of the work at this degree) is not formed.
+    let d10 = if eta3 <= THETA13 {
+        f64::INFINITY
+    } else {
+        norm1(mul(a4.as_ref(), a6.as_ref()).as_ref()).powf(0.1)
+    };
     // Powers of a matrix with entries near 1e300 overflow: then the 1-norm itself (finite) sets
     // the scaling, which is always a valid, if less economical, bound.
     let mut eta5 = eta3.min(d8.max(d10));
