@@ -91,8 +91,15 @@ pub(crate) fn balanced(a: MatRef<'_, f64>) -> Option<Mat<f64>> {
 /// ‖D⁻¹AD‖₁ (‖A‖₁ when A is balanced): the scale of an eigenvalue computation's backward error,
 /// and so of stability margins. Unlike ‖A‖₁ it does not grow with a change of state units.
 pub(crate) fn balanced_norm1(a: MatRef<'_, f64>) -> f64 {
-    match balanced(a) {
-        Some(b) => super::norm1(b.as_ref()),
+    match diagonal_balance(a) {
+        // max_j Σᵢ |aᵢⱼ| dⱼ/dᵢ, without forming D⁻¹AD.
+        Some(d) => (0..a.ncols())
+            .map(|j| {
+                (0..a.nrows())
+                    .map(|i| (a[(i, j)] * d[j] / d[i]).abs())
+                    .sum::<f64>()
+            })
+            .fold(0.0, f64::max),
         None => super::norm1(a),
     }
 }
