@@ -2,10 +2,9 @@
 //! exact, from one Lyapunov equation, no simulation.
 
 use crate::error::{Error, Result};
-use crate::linalg::schur::real_schur;
 use crate::linalg::{self, check_shape, check_square_finite, check_symmetric, mul3};
 use crate::lti::{Domain, StateSpace};
-use crate::lyapunov::{dlyap_with_schur, lyap_with_schur};
+use crate::lyapunov::BalancedSchur;
 use faer::{Mat, MatRef};
 
 /// Stationary covariances of state and output.
@@ -60,9 +59,9 @@ impl Covariance {
 /// ```
 pub fn covar(sys: &StateSpace, w: MatRef<'_, f64>) -> Result<Covariance> {
     let w = check_noise_intensity(w, sys.n_inputs())?;
-    // One Schur form serves the stability test and the Lyapunov solve.
-    let schur = real_schur(sys.a())?;
-    let unstable = sys.unstable_among(&schur.eigenvalues());
+    // One Schur form (of the balanced A) serves the stability test and the Lyapunov solve.
+    let balanced = BalancedSchur::new(sys.a())?;
+    let unstable = sys.unstable_among(&balanced.schur.eigenvalues(), balanced.a_norm);
     if !unstable.is_empty() {
         return Err(Error::Unstable {
             context: "covar",
@@ -71,10 +70,9 @@ pub fn covar(sys: &StateSpace, w: MatRef<'_, f64>) -> Result<Covariance> {
     }
     let bwb = mul3(sys.b(), w.as_ref(), sys.b().transpose());
     linalg::check_result("B W Bᵀ", bwb.as_ref())?;
-    let a_norm = linalg::norm1(sys.a());
     let state = match sys.domain() {
-        Domain::Continuous => lyap_with_schur(&schur, bwb.as_ref(), a_norm)?,
-        Domain::Discrete { .. } => dlyap_with_schur(&schur, bwb.as_ref(), a_norm)?,
+        Domain::Continuous => balanced.lyap(bwb.as_ref())?,
+        Domain::Discrete { .. } => balanced.dlyap(bwb.as_ref())?,
     };
     let state = linalg::symmetric_part(state.as_ref());
     let mut output = mul3(sys.c(), state.as_ref(), sys.c().transpose());

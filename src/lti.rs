@@ -177,12 +177,13 @@ impl StateSpace {
 
     /// The poles that fail the test of [`StateSpace::is_stable`].
     pub fn unstable_poles(&self) -> Result<Vec<Complex64>> {
-        Ok(self.unstable_among(&self.poles()?))
+        let scale = linalg::balance::balanced_norm1(self.a());
+        Ok(self.unstable_among(&self.poles()?, scale))
     }
 
-    /// The members of `poles` (eigenvalues of A) that fail the test of [`StateSpace::is_stable`].
-    pub(crate) fn unstable_among(&self, poles: &[Complex64]) -> Vec<Complex64> {
-        let scale = linalg::balance::balanced_norm1(self.a());
+    /// The members of `poles` (eigenvalues of A) that fail the test of [`StateSpace::is_stable`],
+    /// `scale` being ‖D⁻¹AD‖₁ (computed by the caller, which has balanced A already).
+    pub(crate) fn unstable_among(&self, poles: &[Complex64], scale: f64) -> Vec<Complex64> {
         poles
             .iter()
             .copied()

@@ -41,8 +41,7 @@ use num_complex::Complex64;
 pub fn lyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
     let n = check_square_finite("a", a)?;
     check_rhs("q", q, n, n)?;
-    let schur = real_schur(a)?;
-    lyap_with_schur(&schur, q, linalg::norm1(a))
+    BalancedSchur::new(a)?.lyap(q)
 }
 
 /// Solves the discrete Lyapunov (Stein) equation **A X Aᵀ − X + Q = 0** (MATLAB's `dlyap(A, Q)`).
@@ -67,8 +66,7 @@ pub fn lyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
 pub fn dlyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
     let n = check_square_finite("a", a)?;
     check_rhs("q", q, n, n)?;
-    let schur = real_schur(a)?;
-    dlyap_with_schur(&schur, q, linalg::norm1(a))
+    BalancedSchur::new(a)?.dlyap(q)
 }
 
 /// Solves the Sylvester equation **A X + X B = C** (MATLAB's `sylvester(A, B, C)`), A m×m,
@@ -96,20 +94,21 @@ pub fn sylvester(a: MatRef<'_, f64>, b: MatRef<'_, f64>, c: MatRef<'_, f64>) -> 
     let m = check_square_finite("a", a)?;
     let n = check_square_finite("b", b)?;
     check_rhs("c", c, m, n)?;
-    let sa = real_schur(a)?;
-    let sb = real_schur(b)?;
-    let tol =
-        10.0 * (m.max(n).max(1) as f64) * f64::EPSILON * (linalg::norm1(a) + linalg::norm1(b));
+    // With Ã = D_A⁻¹AD_A and B̃ = D_B⁻¹BD_B: ÃX̃ + X̃B̃ = D_A⁻¹CD_B, X = D_A X̃ D_B⁻¹.
+    let (sa, sb) = (BalancedSchur::new(a)?, BalancedSchur::new(b)?);
+    let tol = 10.0 * (m.max(n).max(1) as f64) * f64::EPSILON * (sa.a_norm + sb.a_norm);
     check_pairs(
         "sylvester",
-        &sa.eigenvalues(),
-        &sb.eigenvalues(),
+        &sa.schur.eigenvalues(),
+        &sb.schur.eigenvalues(),
         tol,
         |l, mu| (l + mu).norm(),
     )?;
-    let rhs = mul3(sa.z.transpose(), c, sb.z.as_ref());
-    let y = quasi_triangular_sylvester(sa.t.as_ref(), sb.t.as_ref(), rhs.as_ref());
-    let x = mul3(sa.z.as_ref(), y.as_ref(), sb.z.transpose());
+    let c = Mat::from_fn(m, n, |i, j| c[(i, j)] * sb.d(j) / sa.d(i));
+    let rhs = mul3(sa.schur.z.transpose(), c.as_ref(), sb.schur.z.as_ref());
+    let y = quasi_triangular_sylvester(sa.schur.t.as_ref(), sb.schur.t.as_ref(), rhs.as_ref());
+    let x = mul3(sa.schur.z.as_ref(), y.as_ref(), sb.schur.z.transpose());
+    let x = Mat::from_fn(m, n, |i, j| x[(i, j)] * sa.d(i) / sb.d(j));
     linalg::check_result("sylvester solution", x.as_ref())?;
     Ok(x)
 }
@@ -133,22 +132,125 @@ enum Equation {
     Discrete,
 }
 
-/// Solves A X + X Aᵀ + Q = 0 given A's Schur form (shared with `covar`).
-pub(crate) fn lyap_with_schur(
-    schur: &RealSchur,
-    q: MatRef<'_, f64>,
-    a_norm: f64,
-) -> Result<Mat<f64>> {
-    solve_with_schur(Equation::Continuous, schur, q, a_norm)
+/// The real Schur form of the diagonally balanced D⁻¹AD (D of powers of 2,
+/// [`crate::linalg::balance`]), shared by the stability test of `covar` and the solve.
+///
+/// Why: the Bartels–Stewart method is backward stable relative to ‖A‖, so a matrix in mixed
+/// units (states 2³⁰ apart: ‖A‖ ~ 2⁶⁰ with O(1) eigenvalues) had its stable eigenvalues computed
+/// with O(1) errors — refused as "singular" or solved with relative errors up to 10⁹ in a
+/// change-of-units test (300 seeded cases: 33 refusals, worst error 1.1·10⁹; with balancing:
+/// none, ≤ 10⁻¹²). Balancing is exact, so AX + XAᵀ + Q = 0 becomes ÃX̃ + X̃Ãᵀ + D⁻¹QD⁻¹ = 0
+/// with X = DX̃D (the same for the Stein equation). Balanced A is left exactly as given.
+///
+/// Balancing looks at A alone, and it can be driven by entries at rounding level (a nearly
+/// nilpotent closed loop with a 10⁻²⁹ entry next to 10⁻²: DAREX 1.4's Hewer step); Q̃ = D⁻¹QD⁻¹
+/// then spans 10³⁰ and the orthogonal Schur vectors smear its largest entries over the small
+/// ones. So a balanced solution is verified by its residual in the original units, and when
+/// that is not at rounding level the unbalanced solve is taken too and the better one kept.
+pub(crate) struct BalancedSchur {
+    /// Schur form of D⁻¹AD.
+    pub schur: RealSchur,
+    /// ‖D⁻¹AD‖₁, the scale of the singularity and stability tests.
+    pub a_norm: f64,
+    /// D and the original A, when balancing changed A.
+    balancing: Option<(Vec<f64>, Mat<f64>)>,
 }
 
-/// Solves A X Aᵀ − X + Q = 0 given A's Schur form (shared with `covar`).
-pub(crate) fn dlyap_with_schur(
-    schur: &RealSchur,
+/// Relative residual (in the original units) below which a balanced solution is accepted
+/// without trying the unbalanced one: 100·n·ε.
+fn residual_accepted(n: usize) -> f64 {
+    100.0 * (n.max(1) as f64) * f64::EPSILON
+}
+
+/// The relative residual of X for the equation: ‖AX + XAᵀ + Q‖/(2‖AX‖ + ‖Q‖) or
+/// ‖AXAᵀ − X + Q‖/(‖AXAᵀ‖ + ‖X‖ + ‖Q‖) (Frobenius norms).
+fn relative_residual(
+    equation: Equation,
+    a: MatRef<'_, f64>,
     q: MatRef<'_, f64>,
-    a_norm: f64,
-) -> Result<Mat<f64>> {
-    solve_with_schur(Equation::Discrete, schur, q, a_norm)
+    x: &Mat<f64>,
+) -> f64 {
+    use crate::linalg::{combination, mul, norm_fro};
+    let ax = mul(a, x.as_ref());
+    match equation {
+        Equation::Continuous => {
+            let xat = mul(x.as_ref(), a.transpose());
+            let res = combination(&[(1.0, ax.as_ref()), (1.0, xat.as_ref()), (1.0, q)]);
+            linalg::relative_residual(
+                res.as_ref(),
+                &[norm_fro(ax.as_ref()), norm_fro(xat.as_ref()), norm_fro(q)],
+            )
+        }
+        Equation::Discrete => {
+            let axat = mul(ax.as_ref(), a.transpose());
+            let res = combination(&[(1.0, axat.as_ref()), (-1.0, x.as_ref()), (1.0, q)]);
+            linalg::relative_residual(
+                res.as_ref(),
+                &[norm_fro(axat.as_ref()), norm_fro(x.as_ref()), norm_fro(q)],
+            )
+        }
+    }
+}
+
+impl BalancedSchur {
+    pub fn new(a: MatRef<'_, f64>) -> Result<Self> {
+        let d = linalg::balance::diagonal_balance(a);
+        let balanced = d
+            .as_ref()
+            .map(|d| Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] * d[j] / d[i]));
+        let m = balanced.as_ref().map_or(a, |b| b.as_ref());
+        Ok(Self {
+            schur: real_schur(m)?,
+            a_norm: linalg::norm1(m),
+            balancing: d.map(|d| (d, a.to_owned())),
+        })
+    }
+
+    fn d(&self, i: usize) -> f64 {
+        self.balancing.as_ref().map_or(1.0, |(d, _)| d[i])
+    }
+
+    /// Solves A X + X Aᵀ + Q = 0.
+    pub fn lyap(&self, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
+        self.solve(Equation::Continuous, q)
+    }
+
+    /// Solves A X Aᵀ − X + Q = 0.
+    pub fn dlyap(&self, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
+        self.solve(Equation::Discrete, q)
+    }
+
+    fn solve(&self, equation: Equation, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
+        let symmetric = is_symmetric(q);
+        let x = match &self.balancing {
+            None => solve_with_schur(equation, &self.schur, q, self.a_norm)?,
+            Some((d, a)) => {
+                let n = q.nrows();
+                let q_balanced = Mat::from_fn(n, n, |i, j| q[(i, j)] / (d[i] * d[j]));
+                // An error here is final: the balanced eigenvalues are the accurate ones.
+                let x = solve_with_schur(equation, &self.schur, q_balanced.as_ref(), self.a_norm)?;
+                let x = Mat::from_fn(n, n, |i, j| x[(i, j)] * d[i] * d[j]);
+                let rel = relative_residual(equation, a.as_ref(), q, &x);
+                if rel <= residual_accepted(n) {
+                    x
+                } else {
+                    let plain = real_schur(a.as_ref()).and_then(|schur| {
+                        solve_with_schur(equation, &schur, q, linalg::norm1(a.as_ref()))
+                    });
+                    match plain {
+                        Ok(p) if relative_residual(equation, a.as_ref(), q, &p) < rel => p,
+                        _ => x,
+                    }
+                }
+            }
+        };
+        linalg::check_result("Lyapunov solution", x.as_ref())?;
+        Ok(if symmetric {
+            symmetric_part(x.as_ref())
+        } else {
+            x
+        })
+    }
 }
 
 /// Bartels–Stewart for either equation: refuse a singular one from the eigenvalue pairs, then
@@ -190,12 +292,7 @@ fn solve_with_schur(
         schur.z.transpose(),
     );
     linalg::check_finite("q", q)?;
-    linalg::check_result("Lyapunov solution", x.as_ref())?;
-    Ok(if is_symmetric(q) {
-        symmetric_part(x.as_ref())
-    } else {
-        x
-    })
+    Ok(x)
 }
 
 /// Refuses a (nearly) singular equation: some pair of eigenvalues with `gap(λ, μ) ≤ tol`.

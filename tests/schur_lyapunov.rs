@@ -214,6 +214,34 @@ proptest! {
         let scale = ad.norm_l2().powi(2) * xd.norm_l2() + xd.norm_l2() + q.norm_l2();
         prop_assert!(res.norm_l2() <= 1e-14 * scale, "dlyap: {:e}", res.norm_l2() / scale);
     }
+
+    #[test]
+    fn lyapunov_and_sylvester_follow_a_change_of_state_units(seed in any::<u64>(), n in 2usize..8, spread in 10i32..40) {
+        // States in units 2^k apart (|k| ≤ spread): A' = SAS⁻¹, Q' = SQS, so X' = SXS exactly.
+        // Without balancing, 33 of 300 such draws were refused as singular and the worst relative
+        // error was 1.1e9 (the QR backward error ε‖A'‖ swamps O(1) eigenvalues).
+        let mut rng = Rng::new(seed);
+        let a = rng.stable_matrix(n, 0.1);
+        let g = rng.matrix(n, n);
+        let q = &g * g.transpose() + Mat::<f64>::identity(n, n);
+        let s: Vec<f64> = (0..n)
+            .map(|_| 2f64.powi((rng.normal() * spread as f64 / 2.0).round().clamp(-(spread as f64), spread as f64) as i32))
+            .collect();
+        let in_units = |m: &Mat<f64>| Mat::from_fn(n, n, |i, j| s[i] * m[(i, j)] / s[j]);
+        let weight = |m: &Mat<f64>| Mat::from_fn(n, n, |i, j| s[i] * m[(i, j)] * s[j]);
+        let unweight = |m: &Mat<f64>| Mat::from_fn(n, n, |i, j| m[(i, j)] / (s[i] * s[j]));
+        let x = lyap(a.as_ref(), q.as_ref()).unwrap();
+        let xs = lyap(in_units(&a).as_ref(), weight(&q).as_ref()).unwrap();
+        prop_assert!(rel_err(&unweight(&xs), &x) < 1e-11, "lyap: {:e}", rel_err(&unweight(&xs), &x));
+        let rho = real_schur(a.as_ref()).unwrap().eigenvalues().iter().map(|l| l.norm()).fold(0.0, f64::max);
+        let ad = Mat::from_fn(n, n, |i, j| a[(i, j)] / (1.1 * rho));
+        let xd = dlyap(ad.as_ref(), q.as_ref()).unwrap();
+        let xds = dlyap(in_units(&ad).as_ref(), weight(&q).as_ref()).unwrap();
+        prop_assert!(rel_err(&unweight(&xds), &xd) < 1e-11, "dlyap: {:e}", rel_err(&unweight(&xds), &xd));
+        // Sylvester A X + X Aᵀ = −Q with the two coefficients in their own units: the same X'.
+        let xsyl = sylvester(in_units(&a).as_ref(), in_units(&a).transpose(), (-&weight(&q)).as_ref()).unwrap();
+        prop_assert!(rel_err(&unweight(&xsyl), &x) < 1e-11, "sylvester: {:e}", rel_err(&unweight(&xsyl), &x));
+    }
 }
 
 #[test]
