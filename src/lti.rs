@@ -214,7 +214,12 @@ impl StateSpace {
     pub fn freqresp(&self, w: &[f64]) -> Result<Vec<Mat<Complex64>>> {
         let (n, m, p) = (self.n_states(), self.n_inputs(), self.n_outputs());
         let mut out = Vec::with_capacity(w.len());
-        let bc = Mat::from_fn(n, m, |i, j| Complex64::new(self.b[(i, j)], 0.0));
+        let balanced = self.balanced_coordinates();
+        let (a, b, c) = balanced.as_ref().map_or(
+            (self.a.as_ref(), self.b.as_ref(), self.c.as_ref()),
+            |(a, b, c)| (a.as_ref(), b.as_ref(), c.as_ref()),
+        );
+        let bc = Mat::from_fn(n, m, |i, j| Complex64::new(b[(i, j)], 0.0));
         for (k, &wk) in w.iter().enumerate() {
             if !wk.is_finite() {
                 return Err(Error::NonFinite {
@@ -230,13 +235,13 @@ impl StateSpace {
             };
             let si_a = Mat::from_fn(n, n, |i, j| {
                 let diag = if i == j { s } else { Complex64::new(0.0, 0.0) };
-                diag - self.a[(i, j)]
+                diag - a[(i, j)]
             });
             let x = solve_complex(si_a.as_ref(), bc.as_ref(), s)?;
             let h = Mat::from_fn(p, m, |i, j| {
                 let mut v = Complex64::new(self.d[(i, j)], 0.0);
                 for t in 0..n {
-                    v += self.c[(i, t)] * x[(t, j)];
+                    v += c[(i, t)] * x[(t, j)];
                 }
                 v
             });
@@ -252,20 +257,40 @@ impl StateSpace {
     /// [`Error::Singular`] when the system has a pole at s = 0 (z = 1): the gain is infinite.
     pub fn dcgain(&self) -> Result<Mat<f64>> {
         let n = self.n_states();
+        let balanced = self.balanced_coordinates();
+        let (a, b, c) = balanced.as_ref().map_or(
+            (self.a.as_ref(), self.b.as_ref(), self.c.as_ref()),
+            |(a, b, c)| (a.as_ref(), b.as_ref(), c.as_ref()),
+        );
         let m_shift = match self.domain {
-            Domain::Continuous => Mat::from_fn(n, n, |i, j| -self.a[(i, j)]),
+            Domain::Continuous => Mat::from_fn(n, n, |i, j| -a[(i, j)]),
             Domain::Discrete { .. } => {
-                Mat::from_fn(n, n, |i, j| if i == j { 1.0 } else { 0.0 } - self.a[(i, j)])
+                Mat::from_fn(n, n, |i, j| if i == j { 1.0 } else { 0.0 } - a[(i, j)])
             }
         };
         let lu = linalg::lu_checked(
             "dcgain: the pole at s = 0 (z = 1) makes (sI − A)",
             m_shift.as_ref(),
         )?;
-        let x = lu.solve(self.b());
+        let x = lu.solve(b);
         let mut g = self.d.clone();
-        linalg::mul_add(&mut g, self.c(), x.as_ref(), 1.0);
+        linalg::mul_add(&mut g, c, x.as_ref(), 1.0);
         Ok(g)
+    }
+
+    /// The same system in balanced state coordinates x = Dx̃ — (D⁻¹AD, D⁻¹B, CD) with D of
+    /// powers of 2, so exactly — or `None` when A is balanced already. The transfer function is
+    /// unchanged, but (sI − A) of a plant whose states are in very different units is as badly
+    /// scaled as A: its LU was refused as singular away from any pole (rcond 2·10⁻¹⁸ in a
+    /// change-of-units test), the balanced one is not.
+    fn balanced_coordinates(&self) -> Option<(Mat<f64>, Mat<f64>, Mat<f64>)> {
+        let d = linalg::balance::diagonal_balance(self.a())?;
+        let (n, m, p) = (self.n_states(), self.n_inputs(), self.n_outputs());
+        Some((
+            Mat::from_fn(n, n, |i, j| self.a[(i, j)] * d[j] / d[i]),
+            Mat::from_fn(n, m, |i, j| self.b[(i, j)] / d[i]),
+            Mat::from_fn(p, n, |i, j| self.c[(i, j)] * d[j]),
+        ))
     }
 
     /// Closes u_c = −K x on the inputs `control_inputs` (a contiguous range); the other inputs

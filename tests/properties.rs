@@ -3,7 +3,7 @@
 
 mod common;
 use common::Rng;
-use faer::Mat;
+use faer::{Mat, MatRef};
 use lqcontrol::{c2d, covar, lqr, lqrd, Discretization, QuadraticCost, StateSpace};
 use proptest::prelude::*;
 
@@ -70,6 +70,49 @@ proptest! {
         let d = lqrd(&sys, &cost, ts).unwrap();
         prop_assert!(common::rel_err(&d.k, &k) < 1e-2, "{:e}", common::rel_err(&d.k, &k));
         prop_assert!(d.poles.iter().all(|z| z.norm() < 1.0));
+    }
+
+    #[test]
+    fn every_module_follows_a_change_of_state_units(seed in any::<u64>(), n in 2usize..7, spread in 10i32..30) {
+        // The same plant with states in units 2^k apart (|k| ≤ spread): A' = SAS⁻¹, B' = SB,
+        // C' = CS⁻¹, Q' = S⁻¹QS⁻¹. Exponentials, discretisations, gains, frequency responses,
+        // covariances and poles must transform exactly (to rounding). Before balancing, expm
+        // refused such matrices (Padé denominator "singular"), freqresp called non-poles poles
+        // and lqrd gains were wrong by ~100×.
+        let sys = stable_system(seed, n, 1, 0.3);
+        let mut rng = Rng::new(seed ^ 0x5ca1e);
+        let s: Vec<f64> = (0..n)
+            .map(|_| 2f64.powi((rng.normal() * spread as f64 / 2.0).round().clamp(-(spread as f64), spread as f64) as i32))
+            .collect();
+        let a_s = Mat::from_fn(n, n, |i, j| s[i] * sys.a()[(i, j)] / s[j]);
+        let b_s = Mat::from_fn(n, 1, |i, j| s[i] * sys.b()[(i, j)]);
+        let c_s = Mat::from_fn(2, n, |i, j| sys.c()[(i, j)] / s[j]);
+        let scaled = StateSpace::continuous(a_s.as_ref(), b_s.as_ref(), c_s.as_ref(), sys.d()).unwrap();
+        let similar = |m: MatRef<'_, f64>| Mat::from_fn(n, n, |i, j| m[(i, j)] * s[j] / s[i]);
+        let e = lqcontrol::expm(sys.a()).unwrap();
+        let e_s = lqcontrol::expm(scaled.a()).unwrap();
+        prop_assert!(common::rel_err(&similar(e_s.as_ref()), &e) < 1e-13, "expm");
+        let d = c2d(&sys, 0.05, Discretization::Zoh).unwrap();
+        let d_s = c2d(&scaled, 0.05, Discretization::Zoh).unwrap();
+        prop_assert!(common::rel_err(&similar(d_s.a()), &d.a().to_owned()) < 1e-13, "c2d");
+        let q = Mat::<f64>::identity(n, n);
+        let q_s = Mat::from_fn(n, n, |i, j| q[(i, j)] / (s[i] * s[j]));
+        let r = faer::mat![[1.0]];
+        let k = lqrd(&sys, &QuadraticCost::new(q.as_ref(), r.as_ref()).unwrap(), 0.05).unwrap().k;
+        let k_s = lqrd(&scaled, &QuadraticCost::new(q_s.as_ref(), r.as_ref()).unwrap(), 0.05).unwrap().k;
+        let k_back = Mat::from_fn(1, n, |_, j| k_s[(0, j)] * s[j]);
+        prop_assert!(common::rel_err(&k_back, &k) < 1e-10, "lqrd: {:e}", common::rel_err(&k_back, &k));
+        for (h, h_s) in sys.freqresp(&[0.0, 0.7, 7.0]).unwrap().iter().zip(&scaled.freqresp(&[0.0, 0.7, 7.0]).unwrap()) {
+            for i in 0..2 {
+                prop_assert!((h[(i, 0)] - h_s[(i, 0)]).norm() <= 1e-12 * h[(i, 0)].norm().max(1e-300), "freqresp");
+            }
+        }
+        prop_assert!(common::rel_err(&scaled.dcgain().unwrap(), &sys.dcgain().unwrap()) < 1e-12, "dcgain");
+        let w = faer::mat![[1.3]];
+        let p = covar(&sys, w.as_ref()).unwrap().output;
+        let p_s = covar(&scaled, w.as_ref()).unwrap().output;
+        prop_assert!(common::rel_err(&p_s, &p) < 1e-11, "covar: {:e}", common::rel_err(&p_s, &p));
+        prop_assert!(scaled.is_stable().unwrap());
     }
 
     #[test]

@@ -64,7 +64,8 @@ const THETA13: f64 = 4.25;
 ///
 /// # Algorithm
 /// Scaling and squaring with a diagonal Padé approximant rₘ(A/2ˢ)^(2ˢ), m and s chosen by
-/// Al-Mohy & Higham (2009), Algorithm 6.1, with exact 1-norms. The relative backward error is at
+/// Al-Mohy & Higham (2009), Algorithm 6.1, with exact 1-norms, after a diagonal balancing by
+/// powers of 2 when it lowers ‖A‖₁ (Higham, *Functions of Matrices*, Algorithm 10.20, step 0). The relative backward error is at
 /// the level of the unit roundoff; the forward error is bounded by the condition of the
 /// exponential times the unit roundoff.
 ///
@@ -94,7 +95,29 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
 }
 
 /// [`expm`] without the input checks (the caller guarantees a finite square matrix).
+///
+/// A is first balanced, e^A = D e^{D⁻¹AD} D⁻¹ with D of powers of 2 (exact), when that lowers
+/// ‖A‖₁ — step 0 of Higham's Algorithm 10.20 (*Functions of Matrices*, 2008), as Julia's `exp`
+/// does. Why: a matrix in mixed units (states 2³⁰ apart) has ‖A‖₁ ~ 2⁶⁰ with O(1) eigenvalues;
+/// unbalanced, the Padé denominator V − U of the scaled matrix inherits that spread and was
+/// refused as singular (rcond 7·10⁻¹⁷) in a change-of-units test.
 pub(crate) fn expm_unchecked(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    let n = a.nrows();
+    if n <= 1 {
+        return scaling_and_squaring(a);
+    }
+    if let Some(d) = super::balance::diagonal_balance(a) {
+        let balanced = Mat::from_fn(n, n, |i, j| a[(i, j)] * d[j] / d[i]);
+        if norm1(balanced.as_ref()) < norm1(a) {
+            let e = scaling_and_squaring(balanced.as_ref())?;
+            return Ok(Mat::from_fn(n, n, |i, j| e[(i, j)] * d[i] / d[j]));
+        }
+    }
+    scaling_and_squaring(a)
+}
+
+/// Algorithm 6.1 of Al-Mohy & Higham (2009) on `a` as given.
+fn scaling_and_squaring(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     let n = a.nrows();
     if n == 0 {
         return Ok(Mat::zeros(0, 0));

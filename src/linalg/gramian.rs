@@ -33,7 +33,33 @@ pub(crate) struct ExpGramian {
 }
 
 /// Computes [`ExpGramian`] for a finite square `f`, symmetric `w` and horizon `t > 0`.
+///
+/// F is first balanced when that lowers ‖F‖₁: with F = DF̃D⁻¹ (D of powers of 2, exact),
+/// e^{FT} = D e^{F̃T} D⁻¹ and I(T) = D⁻¹ Ĩ(T) D⁻¹, Ĩ the integral of F̃ with W̃ = DWD. Why: for
+/// a plant in mixed units (states 2³⁰ apart) ‖F‖₁ ~ 2⁶⁰ set the number of doublings and made the
+/// doubling products mix entries 2⁶⁰ apart; `lqrd` gains came out wrong by a factor ~100 in a
+/// change-of-units test (now to rounding).
 pub(crate) fn exp_gramian(f: MatRef<'_, f64>, w: MatRef<'_, f64>, t: f64) -> Result<ExpGramian> {
+    let n = f.nrows();
+    if let Some(d) = super::balance::diagonal_balance(f) {
+        let balanced = Mat::from_fn(n, n, |i, j| f[(i, j)] * d[j] / d[i]);
+        if norm1(balanced.as_ref()) < norm1(f) {
+            let w_balanced = Mat::from_fn(n, n, |i, j| w[(i, j)] * d[i] * d[j]);
+            let mut g = unbalanced_exp_gramian(balanced.as_ref(), w_balanced.as_ref(), t)?;
+            for j in 0..n {
+                for i in 0..n {
+                    g.phi[(i, j)] *= d[i] / d[j];
+                    g.integral[(i, j)] /= d[i] * d[j];
+                }
+            }
+            return Ok(g);
+        }
+    }
+    unbalanced_exp_gramian(f, w, t)
+}
+
+/// [`exp_gramian`] on `f` as given.
+fn unbalanced_exp_gramian(f: MatRef<'_, f64>, w: MatRef<'_, f64>, t: f64) -> Result<ExpGramian> {
     let fnorm = norm1(f);
     // More than ~1100 doublings means ‖F‖·T beyond the range of f64: e^{FT} is then 0 or ∞
     // and the integral meaningless in double precision.
