@@ -16,7 +16,7 @@
 use crate::linalg::balance::{best_exponent, pow2, MAX_SWEEPS};
 use faer::Mat;
 
-/// The state half D of T = diag(D, D⁻¹) (powers of 2).
+/// T = diag(D, D⁻¹) (powers of 2), kept with its inverse.
 pub(crate) struct SymplecticScaling {
     /// The diagonal of T = diag(D, D⁻¹) (length 2n) and of T⁻¹.
     t: Vec<f64>,
