@@ -2,7 +2,7 @@
 """CAREX 2.2 (Arnold & Laub 1984, Ex. 2, eps = 1e-8, R with condition 4e8): the relative residual
 ||A'X + XA - X B R^-1 B' X + Q||_F / (2||A'X||_F + ||XGX||_F + ||Q||_F) of a solution X,
 evaluated in exact rational arithmetic on the double-precision data and X (so it measures X, not
-the evaluation). Prints scipy's; pass another solver's X as four numbers x11 x12 x21 x22
+the evaluation). Prints scipy's, slycot's (sb02od, sb02md) and python-control's; pass another solver's X as four numbers x11 x12 x21 x22
 (e.g. lqcontrol's, printed with {:.17e}) to evaluate it too. Quoted in tests/carex.rs."""
 import math
 import sys
@@ -53,8 +53,22 @@ def relative_residual(x_float):
     return fro(res) / (2 * fro(atx) + fro(xgx) + fro(q))
 
 
-x_scipy = sl.solve_continuous_are(np.array(A), np.array(B), np.array(C).T @ np.array(C), np.array(R))
+A_, B_, Q_, R_ = np.array(A), np.array(B), np.array(C).T @ np.array(C), np.array(R)
+x_scipy = sl.solve_continuous_are(A_, B_, Q_, R_)
 print(f"scipy {relative_residual(x_scipy.tolist()):.2e}")
+try:
+    import control
+    import slycot
+
+    # sb02od returns X first (then rcond, ...); sb02md solves the Hamiltonian with G = B R^-1 B'.
+    x_od = slycot.sb02od(2, 2, A_, B_, Q_, R_, "C")[0]
+    print(f"slycot sb02od {relative_residual(x_od.tolist()):.2e}")
+    x_md = slycot.sb02md(2, A_, B_ @ np.linalg.solve(R_, B_.T), Q_, "C")[0]
+    print(f"slycot sb02md {relative_residual(x_md.tolist()):.2e}")
+    x_pc = np.array(control.care(A_, B_, Q_, R_)[0])
+    print(f"python-control care {relative_residual(x_pc.tolist()):.2e}")
+except ImportError:
+    pass
 if len(sys.argv) == 5:
     v = [float(s) for s in sys.argv[1:]]
     print(f"given X {relative_residual([v[:2], v[2:]]):.2e}")
