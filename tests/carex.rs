@@ -493,9 +493,9 @@ fn every_solvable_carex_example_is_solved_to_working_accuracy() {
         // 2.2 has R with condition 4·10⁸ (ε = 1e-8), so G = BR⁻¹Bᵀ — and the residual itself —
         // carry errors of ε_mach·κ(R). Evaluated in exact rational arithmetic
         // (tests/data/carex_2_2_exact_residual.py), scipy 1.17's solve_continuous_are (LAPACK
-        // QZ on the extended pencil) reaches 2.9e-10 and this crate 5.5e-10 (its own estimate:
-        // 5.0e-10; 4.3e-10 before symplectic balancing, 6.0e-10 before the Sylvester kernels and
-        // the Newton refinement changed the rounding); the other LAPACK-based solvers do worse:
+        // QZ on the extended pencil) reaches 2.9e-10 and this crate 6.0e-10 (its own estimate:
+        // 5.4e-10; between 4.3e-10 and 6.0e-10 as balancing, the Sylvester kernels and the Newton
+        // refinement changed the rounding); the other LAPACK-based solvers do worse:
         // python-control 0.10's care 5.6e-9, slycot's sb02md 4.5e-9 and sb02od 1.3e-6. The
         // extended pencil that would avoid R⁻¹ is not implemented yet.
         let residual_bound = if ex.name == "2.2" { 2e-9 } else { 1e-13 };

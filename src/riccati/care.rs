@@ -5,7 +5,10 @@ use super::problem::{
     balancing_factor, newton_step_in_subspace, schur_off_boundary, stable_subspace_solution,
     verify, Problem, Reduced, StableSubspace,
 };
-use super::{refine, verification_margin, Continuous, Riccati, RiccatiSolution};
+use super::{
+    refine, verification_margin, with_balancing_fallback, Balancing, Continuous, Riccati,
+    RiccatiSolution,
+};
 use crate::cost::check_positive_definite;
 use crate::error::Result;
 use crate::linalg::sylvester::quasi_triangular_sylvester;
@@ -14,6 +17,7 @@ use crate::linalg::{
 };
 use crate::lyapunov::lyap;
 use faer::Mat;
+use std::cell::Cell;
 
 /// Builder for the general CARE **Aᵀ X E + Eᵀ X A − (Eᵀ X B + S) R⁻¹ (Bᵀ X E + Sᵀ) + Q = 0**,
 /// gain K = R⁻¹(Bᵀ X E + Sᵀ), closed loop (A − B K, E).
@@ -64,11 +68,17 @@ pub type Care<'a> = Riccati<'a, Continuous>;
 impl Care<'_> {
     /// Computes the stabilising solution (see the type's documentation).
     pub fn solve(&self) -> Result<RiccatiSolution> {
+        with_balancing_fallback(|balancing, balanced| self.solve_with(balancing, balanced))
+    }
+
+    /// [`Care::solve`] with or without symplectic balancing; `balanced` is set when balancing
+    /// changed the Hamiltonian.
+    fn solve_with(&self, balancing: Balancing, balanced: &Cell<bool>) -> Result<RiccatiSolution> {
         let p = self.problem()?;
         check_positive_definite("r", p.r.as_ref())?;
         let red = Reduced::new(&p, &p.r)?;
         let n = p.n();
-        let basis = stable_basis(&red)?;
+        let basis = stable_basis(&red, balancing, balanced)?;
         let rcond = basis.rcond;
         // The first step reuses the Hamiltonian's Schur form for the closed-loop Lyapunov
         // operator; exact Kleinman steps follow if it is not enough (or not accepted).
@@ -91,10 +101,18 @@ impl Care<'_> {
 }
 
 /// The stable invariant subspace of the scaled Hamiltonian, after the boundary test.
-fn stable_basis(red: &Reduced) -> Result<StableSubspace> {
+fn stable_basis(
+    red: &Reduced,
+    balancing: Balancing,
+    balanced: &Cell<bool>,
+) -> Result<StableSubspace> {
     let n = red.a.nrows();
     let sigma = balancing_factor(&red.q, &red.g);
-    let scaling = SymplecticScaling::balance(&red.a, &red.g, &red.q, sigma);
+    let scaling = match balancing {
+        Balancing::On => SymplecticScaling::balance(&red.a, &red.g, &red.q, sigma),
+        Balancing::Off => None,
+    };
+    balanced.set(scaling.is_some());
     let h = Mat::from_fn(2 * n, 2 * n, |i, j| {
         let entry = match (i < n, j < n) {
             (true, true) => red.a[(i, j)],
@@ -188,7 +206,7 @@ mod tests {
         let r = Mat::from_fn(1, 1, |_, _| 0.5);
         let p = Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, None).unwrap();
         let red = Reduced::new(&p, &p.r).unwrap();
-        let basis = stable_basis(&red).unwrap();
+        let basis = stable_basis(&red, Balancing::On, &Cell::new(false)).unwrap();
         let res = Mat::from_fn(3, 3, |i, j| 1e-3 * (1.0 + (i * j) as f64));
         let exact = newton_step(&red, &basis.y, &res).unwrap();
         let cheap =

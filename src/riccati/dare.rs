@@ -5,7 +5,10 @@ use super::problem::{
     balancing_factor, newton_step_in_subspace, schur_off_boundary, stable_subspace_solution,
     verify, Problem, Reduced, StableSubspace,
 };
-use super::{refine, verification_margin, Correction, Discrete, Riccati, RiccatiSolution};
+use super::{
+    refine, verification_margin, with_balancing_fallback, Balancing, Correction, Discrete, Riccati,
+    RiccatiSolution,
+};
 use crate::error::Result;
 use crate::linalg::sylvester::quasi_triangular_stein;
 use crate::linalg::{
@@ -15,7 +18,7 @@ use crate::linalg::{
 use crate::lyapunov::dlyap;
 use faer::Mat;
 use num_complex::Complex64;
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 
 /// Builder for the general DARE
 /// **Aᵀ X A − Eᵀ X E − (Aᵀ X B + S)(R + Bᵀ X B)⁻¹(Bᵀ X A + Sᵀ) + Q = 0**,
@@ -66,11 +69,17 @@ pub type Dare<'a> = Riccati<'a, Discrete>;
 impl Dare<'_> {
     /// Computes the stabilising solution (see the type's documentation).
     pub fn solve(&self) -> Result<RiccatiSolution> {
+        with_balancing_fallback(|balancing, balanced| self.solve_with(balancing, balanced))
+    }
+
+    /// [`Dare::solve`] with or without symplectic balancing; `balanced` is set when balancing
+    /// changed the pencil.
+    fn solve_with(&self, balancing: Balancing, balanced: &Cell<bool>) -> Result<RiccatiSolution> {
         let p = self.problem()?;
         let (r_pencil, regularised) = pencil_weight(&p);
         let red = Reduced::new(&p, &r_pencil)?;
         let n = p.n();
-        let (basis, use_plus) = stable_basis(&red)?;
+        let (basis, use_plus) = stable_basis(&red, balancing, balanced)?;
         let rcond = basis.rcond;
         // First Hewer step: the closed loop at the Schur solution is U₁ZU₁⁻¹ (see
         // `cayley_closed_loop`), so its Stein equation needs no new Schur form.
@@ -125,10 +134,18 @@ impl Dare<'_> {
 
 /// The stable deflating subspace of the (scaled) symplectic pencil through its Cayley
 /// transform, and which transform was used (`true`: C = (M + L)⁻¹(M − L)).
-fn stable_basis(red: &Reduced) -> Result<(StableSubspace, bool)> {
+fn stable_basis(
+    red: &Reduced,
+    balancing: Balancing,
+    balanced: &Cell<bool>,
+) -> Result<(StableSubspace, bool)> {
     let n = red.a.nrows();
     let sigma = balancing_factor(&red.q, &red.g);
-    let scaling = SymplecticScaling::balance(&red.a, &red.g, &red.q, sigma);
+    let scaling = match balancing {
+        Balancing::On => SymplecticScaling::balance(&red.a, &red.g, &red.q, sigma),
+        Balancing::Off => None,
+    };
+    balanced.set(scaling.is_some());
     // M ± L for M = [[A_s, 0], [−Q_s/σ, I]], L = [[I, σG], [0, A_sᵀ]], formed entry by entry
     // (and balanced: T⁻¹(M ± L)T, whose identity blocks stay identities).
     let pencil = |sign: f64| {
@@ -384,7 +401,7 @@ mod tests {
         let r = Mat::from_fn(1, 1, |_, _| 2.0);
         let p = Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, None).unwrap();
         let red = Reduced::new(&p, &p.r).unwrap();
-        let (basis, use_plus) = stable_basis(&red).unwrap();
+        let (basis, use_plus) = stable_basis(&red, Balancing::On, &Cell::new(false)).unwrap();
         let res = Mat::from_fn(3, 3, |i, j| 1e-3 * (1.0 + (i + j) as f64));
         let (_, _, k) = s_form(&p, &red, &basis.y).unwrap();
         let exact = hewer_step(&red, &k, &res).unwrap();

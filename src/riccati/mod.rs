@@ -147,6 +147,39 @@ pub fn dare(
     Dare::new(a, b, q, r).solve()
 }
 
+/// Whether the stable basis is computed from the symplectically balanced matrix.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Balancing {
+    On,
+    Off,
+}
+
+/// Relative residual above which a solution computed with symplectic balancing is recomputed
+/// without it and the better one kept (also when the balanced attempt fails). Balancing looks at
+/// the matrix alone and can be driven by rounding-level entries — the Lyapunov solver's was, on
+/// DAREX 1.4 (`lyapunov.rs`); Newton refinement normally repairs that, and this is the net for
+/// when it cannot. Well-solved problems never pay for it.
+const RETRY_UNBALANCED_ABOVE: f64 = 1e-10;
+
+/// Runs `solve(Balancing::On)` — which also reports whether balancing changed anything — and,
+/// if it did and the outcome is an error or a residual above [`RETRY_UNBALANCED_ABOVE`],
+/// `solve(Balancing::Off)`, returning the better of the two (the first error if both fail).
+fn with_balancing_fallback(
+    solve: impl Fn(Balancing, &std::cell::Cell<bool>) -> Result<RiccatiSolution>,
+) -> Result<RiccatiSolution> {
+    let balanced = std::cell::Cell::new(false);
+    let first = solve(Balancing::On, &balanced);
+    let acceptable = matches!(&first, Ok(s) if s.residual <= RETRY_UNBALANCED_ABOVE);
+    if acceptable || !balanced.get() {
+        return first;
+    }
+    match (first, solve(Balancing::Off, &std::cell::Cell::new(false))) {
+        (Ok(a), Ok(b)) => Ok(if b.residual < a.residual { b } else { a }),
+        (Err(_), Ok(b)) => Ok(b),
+        (first, Err(_)) => first,
+    }
+}
+
 /// Relative residual above which the Schur solution is refined by Newton's method.
 const REFINE_ABOVE: f64 = 10.0 * f64::EPSILON;
 /// Relative distance from the stability boundary below which an eigenvalue of the Hamiltonian
@@ -214,4 +247,78 @@ fn refine(
         }
     }
     Ok(y)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::Error;
+    use std::cell::Cell;
+
+    fn solution(residual: f64) -> Result<RiccatiSolution> {
+        Ok(RiccatiSolution {
+            x: Mat::zeros(1, 1),
+            k: Mat::zeros(1, 1),
+            poles: Vec::new(),
+            residual,
+            rcond: 1.0,
+        })
+    }
+
+    fn refused() -> Result<RiccatiSolution> {
+        Err(Error::NoStabilizingSolution {
+            equation: "care",
+            reason: "test".into(),
+            unstable_poles: Vec::new(),
+        })
+    }
+
+    /// `with_balancing_fallback` on scripted outcomes: (balanced result, whether balancing
+    /// changed anything, unbalanced result) → (residual returned or None for Err, calls made).
+    fn run(
+        first: fn() -> Result<RiccatiSolution>,
+        changed: bool,
+        second: fn() -> Result<RiccatiSolution>,
+    ) -> (Option<f64>, usize) {
+        let calls = Cell::new(0);
+        let out = with_balancing_fallback(|balancing, balanced| {
+            calls.set(calls.get() + 1);
+            match balancing {
+                Balancing::On => {
+                    balanced.set(changed);
+                    first()
+                }
+                Balancing::Off => second(),
+            }
+        });
+        (out.ok().map(|s| s.residual), calls.get())
+    }
+
+    #[test]
+    fn balancing_fallback_only_retries_when_balancing_acted_and_failed() {
+        // A well-solved balanced problem: one call.
+        assert_eq!(
+            run(|| solution(1e-16), true, || solution(1e-17)),
+            (Some(1e-16), 1)
+        );
+        // Balancing did nothing: its result stands, good or bad.
+        assert_eq!(
+            run(|| solution(1e-8), false, || solution(1e-17)),
+            (Some(1e-8), 1)
+        );
+        assert_eq!(run(refused, false, || solution(1e-17)), (None, 1));
+        // Balanced and poor: the better of the two.
+        assert_eq!(
+            run(|| solution(1e-8), true, || solution(1e-15)),
+            (Some(1e-15), 2)
+        );
+        assert_eq!(
+            run(|| solution(1e-8), true, || solution(1e-6)),
+            (Some(1e-8), 2)
+        );
+        assert_eq!(run(|| solution(1e-8), true, refused), (Some(1e-8), 2));
+        // Balanced and refused: the unbalanced solution if there is one, else the refusal.
+        assert_eq!(run(refused, true, || solution(1e-15)), (Some(1e-15), 2));
+        assert_eq!(run(refused, true, refused), (None, 2));
+    }
 }
