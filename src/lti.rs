@@ -196,7 +196,9 @@ impl StateSpace {
 
     /// Frequency response at the angular frequencies `w` (rad/s): H(jω) = C (jωI − A)⁻¹ B + D,
     /// or H(e^{jωTs}) for a discrete system, one p×m complex matrix per frequency. Each value is
-    /// obtained by an LU solve with (sI − A), never by forming an inverse.
+    /// obtained by an LU solve with (sI − A), never by forming an inverse, in diagonally balanced
+    /// state coordinates (D⁻¹AD, D⁻¹B, CD; powers of 2, the transfer function unchanged) so that
+    /// states in very different units do not make (sI − A) look singular.
     ///
     /// # Errors
     /// [`Error::NonFinite`] for a non-finite frequency; [`Error::Singular`] when s is a pole.

@@ -23,11 +23,14 @@ use num_complex::Complex64;
 ///
 /// # Algorithm
 /// Bartels & Stewart, "Solution of the matrix equation AX + XB = C", CACM 15 (1972): A = U T Uᵀ,
-/// then T Y + Y Tᵀ = −UᵀQU by block back-substitution, X = U Y Uᵀ.
+/// then T Y + Y Tᵀ = −UᵀQU by block back-substitution, X = U Y Uᵀ — applied to the diagonally
+/// balanced D⁻¹AD (powers of 2; X = DX̃D exactly), with the balanced solution checked by its
+/// residual in the original units (see `docs/algorithms.md`, "Balancing"): states in very
+/// different units cost no accuracy.
 ///
 /// # Errors
 /// [`Error::Shape`] for non-square A or Q of another size, [`Error::NonFinite`],
-/// [`Error::SingularEquation`] when some |λᵢ + λⱼ| ≤ 10·n·ε·‖A‖₁ (naming λᵢ, λⱼ);
+/// [`Error::SingularEquation`] when some |λᵢ + λⱼ| ≤ 10·n·ε·‖D⁻¹AD‖₁ (naming λᵢ, λⱼ);
 /// [`Error::Overflow`] if X does not fit in double precision.
 ///
 /// # Example
@@ -50,10 +53,12 @@ pub fn lyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
 ///
 /// # Algorithm
 /// The discrete Bartels–Stewart method (Barraud, "A numerical algorithm to solve AᵀXA − X = Q",
-/// IEEE TAC 22 (1977)): A = U T Uᵀ, T Y Tᵀ − Y = −UᵀQU by block back-substitution.
+/// IEEE TAC 22 (1977)): A = U T Uᵀ, T Y Tᵀ − Y = −UᵀQU by block back-substitution, on the
+/// balanced A as for [`lyap`].
 ///
 /// # Errors
-/// As [`lyap`], with [`Error::SingularEquation`] when some |λᵢλⱼ − 1| ≤ 10·n·ε·max(1, ‖A‖₁)².
+/// As [`lyap`], with [`Error::SingularEquation`] when some
+/// |λᵢλⱼ − 1| ≤ 10·n·ε·max(1, ‖D⁻¹AD‖₁)².
 ///
 /// # Example
 /// ```
@@ -73,11 +78,12 @@ pub fn dlyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
 /// B n×n, C m×n. Unique iff λᵢ(A) + μⱼ(B) ≠ 0.
 ///
 /// # Algorithm
-/// Bartels & Stewart (1972): A = U S Uᵀ, B = V R Vᵀ, S Y + Y R = UᵀCV, X = U Y Vᵀ.
+/// Bartels & Stewart (1972): A = U S Uᵀ, B = V R Vᵀ, S Y + Y R = UᵀCV, X = U Y Vᵀ, with A and B
+/// each diagonally balanced first (Ã = D_A⁻¹AD_A, B̃ = D_B⁻¹BD_B, X = D_A X̃ D_B⁻¹ exactly).
 ///
 /// # Errors
 /// [`Error::Shape`], [`Error::NonFinite`], [`Error::SingularEquation`] when some
-/// |λᵢ + μⱼ| ≤ 10·max(m, n)·ε·(‖A‖₁ + ‖B‖₁).
+/// |λᵢ + μⱼ| ≤ 10·max(m, n)·ε·(‖Ã‖₁ + ‖B̃‖₁).
 ///
 /// # Example
 /// ```
