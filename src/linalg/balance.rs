@@ -51,25 +51,38 @@ pub(crate) fn pow2(k: i32) -> f64 {
 /// diagonal); `None` when A is balanced already (one O(n²) sweep).
 pub(crate) fn diagonal_balance(a: MatRef<'_, f64>) -> Option<Vec<f64>> {
     let n = a.nrows();
+    let balanced = sweep(n, |i, current, d, inv| {
+        // (D⁻¹AD)ⱼᵢ = aⱼᵢdᵢ/dⱼ (column i), (D⁻¹AD)ᵢⱼ = aᵢⱼdⱼ/dᵢ (row i).
+        let (mut column, mut row) = (0.0, 0.0);
+        for j in (0..n).filter(|&j| j != i) {
+            column += (a[(j, i)] * inv[j]).powi(2);
+            row += (a[(i, j)] * d[j]).powi(2);
+        }
+        if column == 0.0 || row == 0.0 {
+            return None;
+        }
+        let (column, row) = (column.sqrt() * d[i], row.sqrt() * inv[i]);
+        best_exponent(|k| column * pow2(k) + row * pow2(-k), current)
+    });
+    balanced.map(|(d, _)| d)
+}
+
+/// The sweep loop of both balancings (this one and `riccati::balance`): index by index,
+/// `step(i, exponent of dᵢ, d, 1/d)` proposes a change of dᵢ's exponent (`None`: keep it), and
+/// sweeps repeat until one changes nothing (at most [`MAX_SWEEPS`]). Returns (d, 1/d), powers of
+/// 2 kept exactly with their reciprocals so that callers' sums need no division, or `None` when
+/// nothing changed.
+pub(crate) fn sweep(
+    n: usize,
+    step: impl Fn(usize, i32, &[f64], &[f64]) -> Option<i32>,
+) -> Option<(Vec<f64>, Vec<f64>)> {
     let mut exponent = vec![0i32; n];
-    // d and 1/d (exact: powers of 2), so that the sums below need no division.
     let mut d = vec![1.0f64; n];
     let mut inv = vec![1.0f64; n];
     for _ in 0..MAX_SWEEPS {
         let mut changed = false;
         for i in 0..n {
-            // (D⁻¹AD)ⱼᵢ = aⱼᵢdᵢ/dⱼ (column i), (D⁻¹AD)ᵢⱼ = aᵢⱼdⱼ/dᵢ (row i).
-            let (mut column, mut row) = (0.0, 0.0);
-            for j in (0..n).filter(|&j| j != i) {
-                column += (a[(j, i)] * inv[j]).powi(2);
-                row += (a[(i, j)] * d[j]).powi(2);
-            }
-            if column == 0.0 || row == 0.0 {
-                continue;
-            }
-            let (column, row) = (column.sqrt() * d[i], row.sqrt() * inv[i]);
-            let cost = |k: i32| column * pow2(k) + row * pow2(-k);
-            if let Some(k) = best_exponent(cost, exponent[i]) {
+            if let Some(k) = step(i, exponent[i], &d, &inv) {
                 exponent[i] += k;
                 d[i] = pow2(exponent[i]);
                 inv[i] = pow2(-exponent[i]);
@@ -80,7 +93,7 @@ pub(crate) fn diagonal_balance(a: MatRef<'_, f64>) -> Option<Vec<f64>> {
             break;
         }
     }
-    exponent.iter().any(|&k| k != 0).then_some(d)
+    exponent.iter().any(|&k| k != 0).then_some((d, inv))
 }
 
 /// D⁻¹AD for the balancing D of [`diagonal_balance`]; `None` when A is balanced already.

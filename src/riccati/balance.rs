@@ -13,7 +13,7 @@
 //! matrices", SIAM J. Sci. Comput. 22 (2001). Factors are powers of 2, so scaling is exact; the
 //! search is the one of [`crate::linalg::balance`].
 
-use crate::linalg::balance::{best_exponent, pow2, MAX_SWEEPS};
+use crate::linalg::balance::{best_exponent, pow2, sweep};
 use faer::Mat;
 
 /// T = diag(D, D⁻¹) (powers of 2), kept with its inverse.
@@ -27,28 +27,10 @@ impl SymplecticScaling {
     /// The balancing of H = [[A, −σG], [−Q/σ, −Aᵀ]] (G, Q symmetric); `None` when no pair of
     /// indices gains (well-scaled data, the common case: one sweep of O(n²) work).
     pub fn balance(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>, sigma: f64) -> Option<Self> {
-        let n = a.nrows();
-        let mut exponent = vec![0i32; n];
-        // d and 1/d (exact: powers of 2), so that the sums need no division.
-        let mut d = vec![1.0f64; n];
-        let mut inv = vec![1.0f64; n];
-        for _ in 0..MAX_SWEEPS {
-            let mut changed = false;
-            for i in 0..n {
-                let parts = RowColumn::of(i, (a, g, q, sigma), &d, &inv);
-                let Some(k) = parts.best_exponent(exponent[i]) else {
-                    continue;
-                };
-                exponent[i] += k;
-                d[i] = pow2(exponent[i]);
-                inv[i] = pow2(-exponent[i]);
-                changed = true;
-            }
-            if !changed {
-                break;
-            }
-        }
-        exponent.iter().any(|&k| k != 0).then(|| Self {
+        let step = |i, current, d: &[f64], inv: &[f64]| {
+            RowColumn::of(i, (a, g, q, sigma), d, inv).best_exponent(current)
+        };
+        sweep(a.nrows(), step).map(|(d, inv)| Self {
             t: d.iter().chain(&inv).copied().collect(),
             t_inv: inv.iter().chain(&d).copied().collect(),
         })

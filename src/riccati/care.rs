@@ -1,9 +1,8 @@
 //! The continuous algebraic Riccati equation.
 
-use super::balance::SymplecticScaling;
 use super::problem::{
-    balancing_factor, newton_step_in_subspace, schur_off_boundary, stable_subspace_solution,
-    verify, Problem, Reduced, StableSubspace,
+    basis_scaling, newton_step_in_subspace, schur_off_boundary, stable_subspace_solution, verify,
+    Problem, Reduced, StableSubspace,
 };
 use super::{
     refine, verification_margin, with_balancing_fallback, Balancing, Continuous, Riccati,
@@ -107,12 +106,7 @@ fn stable_basis(
     balanced: &Cell<bool>,
 ) -> Result<StableSubspace> {
     let n = red.a.nrows();
-    let sigma = balancing_factor(&red.q, &red.g);
-    let scaling = match balancing {
-        Balancing::On => SymplecticScaling::balance(&red.a, &red.g, &red.q, sigma),
-        Balancing::Off => None,
-    };
-    balanced.set(scaling.is_some());
+    let (sigma, scaling) = basis_scaling(red, balancing, balanced);
     let h = Mat::from_fn(2 * n, 2 * n, |i, j| {
         let entry = match (i < n, j < n) {
             (true, true) => red.a[(i, j)],

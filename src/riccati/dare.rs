@@ -1,9 +1,8 @@
 //! The discrete algebraic Riccati equation.
 
-use super::balance::SymplecticScaling;
 use super::problem::{
-    balancing_factor, newton_step_in_subspace, schur_off_boundary, stable_subspace_solution,
-    verify, Problem, Reduced, StableSubspace,
+    basis_scaling, newton_step_in_subspace, schur_off_boundary, stable_subspace_solution, verify,
+    Problem, Reduced, StableSubspace,
 };
 use super::{
     refine, verification_margin, with_balancing_fallback, Balancing, Correction, Discrete, Riccati,
@@ -140,12 +139,7 @@ fn stable_basis(
     balanced: &Cell<bool>,
 ) -> Result<(StableSubspace, bool)> {
     let n = red.a.nrows();
-    let sigma = balancing_factor(&red.q, &red.g);
-    let scaling = match balancing {
-        Balancing::On => SymplecticScaling::balance(&red.a, &red.g, &red.q, sigma),
-        Balancing::Off => None,
-    };
-    balanced.set(scaling.is_some());
+    let (sigma, scaling) = basis_scaling(red, balancing, balanced);
     // M ± L for M = [[A_s, 0], [−Q_s/σ, I]], L = [[I, σG], [0, A_sᵀ]], formed entry by entry
     // (and balanced: T⁻¹(M ± L)T, whose identity blocks stay identities).
     let pencil = |sign: f64| {

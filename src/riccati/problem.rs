@@ -3,6 +3,7 @@
 //! (A_s = Ã − B̃R⁻¹Sᵀ, Q_s = Q − SR⁻¹Sᵀ), with G = B̃R⁻¹B̃ᵀ.
 
 use super::balance::SymplecticScaling;
+use super::Balancing;
 use crate::error::{Error, Result};
 use crate::linalg::schur::{eigenvalues, real_schur, RealSchur};
 use crate::linalg::{
@@ -11,6 +12,7 @@ use crate::linalg::{
 };
 use faer::{Mat, MatRef};
 use num_complex::Complex64;
+use std::cell::Cell;
 
 /// Validated data of a Riccati equation (owned; Q, R symmetrised).
 pub(crate) struct Problem {
@@ -131,13 +133,30 @@ impl Reduced {
 }
 
 /// Norm scaling X = σY that balances ‖σG‖ against ‖Q/σ‖ (1 when either vanishes).
-pub(crate) fn balancing_factor(q: &Mat<f64>, g: &Mat<f64>) -> f64 {
+fn balancing_factor(q: &Mat<f64>, g: &Mat<f64>) -> f64 {
     let (qn, gn) = (linalg::norm1(q.as_ref()), linalg::norm1(g.as_ref()));
     if qn > 0.0 && gn > 0.0 {
         (qn / gn).sqrt()
     } else {
         1.0
     }
+}
+
+/// The norm scaling σ ([`balancing_factor`]) and, with [`Balancing::On`], the symplectic
+/// balancing of the matrix both solvers build from (A_s, σG, Q_s/σ); `balanced` records whether
+/// the balancing changed anything (for `with_balancing_fallback`).
+pub(crate) fn basis_scaling(
+    red: &Reduced,
+    balancing: Balancing,
+    balanced: &Cell<bool>,
+) -> (f64, Option<SymplecticScaling>) {
+    let sigma = balancing_factor(&red.q, &red.g);
+    let scaling = match balancing {
+        Balancing::On => SymplecticScaling::balance(&red.a, &red.g, &red.q, sigma),
+        Balancing::Off => None,
+    };
+    balanced.set(scaling.is_some());
+    (sigma, scaling)
 }
 
 /// The stable invariant subspace of a reordered Schur form and the solution it defines.
