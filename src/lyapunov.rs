@@ -145,8 +145,9 @@ enum Equation {
 /// units (states 2³⁰ apart: ‖A‖ ~ 2⁶⁰ with O(1) eigenvalues) had its stable eigenvalues computed
 /// with O(1) errors — refused as "singular" or solved with relative errors up to 10⁹ in a
 /// change-of-units test (300 seeded cases: 33 refusals, worst error 1.1·10⁹; with balancing:
-/// none, ≤ 10⁻¹²). Balancing is exact, so AX + XAᵀ + Q = 0 becomes ÃX̃ + X̃Ãᵀ + D⁻¹QD⁻¹ = 0
-/// with X = DX̃D (the same for the Stein equation). Balanced A is left exactly as given.
+/// none, worst error 4.7·10⁻¹⁴). Balancing is exact, so AX + XAᵀ + Q = 0 becomes
+/// ÃX̃ + X̃Ãᵀ + D⁻¹QD⁻¹ = 0 with X = DX̃D (the same for the Stein equation). Balanced A is left
+/// exactly as given.
 ///
 /// Balancing looks at A alone, and it can be driven by entries at rounding level (a nearly
 /// nilpotent closed loop with a 10⁻²⁹ entry next to 10⁻²: DAREX 1.4's Hewer step); Q̃ = D⁻¹QD⁻¹
