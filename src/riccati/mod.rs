@@ -185,8 +185,8 @@ const REFINE_ABOVE: f64 = 10.0 * f64::EPSILON;
 /// Relative distance from the stability boundary below which an eigenvalue of the Hamiltonian
 /// or symplectic spectrum counts as on it: √ε (the perturbation a 2×2 Jordan block suffers).
 const BOUNDARY_TOLERANCE: f64 = 1.4901161193847656e-8;
-/// Relative margin of the final closed-loop stability check, 10·n·ε (times ‖A − BK‖₁ for the
-/// CARE): rounding level, since near-axis eigenvalues have already been judged by their condition
+/// Relative margin of the final closed-loop stability check, 10·n·ε (times the balanced
+/// ‖D⁻¹(A − BK)D‖₁ for the CARE): rounding level, since near-axis eigenvalues have already been judged by their condition
 /// number (CAREX 2.8's genuine closed-loop poles at −5·10⁻¹³ ± i must pass).
 fn verification_margin(n: usize) -> f64 {
     10.0 * (n.max(1) as f64) * f64::EPSILON
