@@ -530,6 +530,27 @@ fn every_solvable_carex_example_is_solved_to_working_accuracy() {
 }
 
 #[test]
+fn carex_4_1_beyond_its_default_size_is_refused_not_returned_inaccurate() {
+    // Laub's Ex. 6 (a chain of n integrators, Q = e₁e₁ᵀ): ‖X‖ grows like the binomials, 2·10⁹ at
+    // the default n = 21 (solved above to 10⁻¹⁶; scipy 1.17: 9.7e-8, slycot sb02od: 7.4e-8,
+    // python-control 0.10: 4.5e-8) and 7·10¹³ at n = 30, where the stable basis U₁₁ has rcond
+    // 2.6e-15 < n·ε. scipy then returns a relative residual of 1.6e-4, slycot 2.6e-3 and
+    // python-control 2.4e-3; at n = 40 all three fail ("no finite solution", "singular";
+    // tests/data/carex_incumbents.py). This crate refuses, and says why.
+    for n in [30usize, 40] {
+        let a = Mat::from_fn(n, n, |i, j| if j == i + 1 { 1.0 } else { 0.0 });
+        let b = Mat::from_fn(n, 1, |i, _| if i == n - 1 { 1.0 } else { 0.0 });
+        let q = Mat::from_fn(n, n, |i, j| if i == 0 && j == 0 { 1.0 } else { 0.0 });
+        let err = care(a.as_ref(), b.as_ref(), q.as_ref(), eye(1).as_ref()).unwrap_err();
+        assert!(
+            matches!(err, Error::NoStabilizingSolution { .. }),
+            "n = {n}: {err}"
+        );
+        assert!(err.to_string().contains("U11 singular"), "n = {n}: {err}");
+    }
+}
+
+#[test]
 fn carex_4_4_is_refused_as_numerically_unresolvable() {
     // The rotating axle (n = 421): ‖A‖₁ = 6.6·10¹¹ against open-loop modes −0.016 ± 18 081i, and
     // Hamiltonian eigenvalues near the origin so ill conditioned that their computed values

@@ -1,4 +1,5 @@
-"""What scipy and python-control (slycot) achieve on CAREX 2.9 and 4.4, the evidence quoted in
+"""What scipy, python-control and slycot achieve on CAREX 2.9, 4.4 and 4.1 beyond its default
+size (n = 30, 40), the evidence quoted in
 tests/carex.rs and docs/algorithms.md. Run by hand (needs numpy, scipy, control, slycot):
 
     python3 tests/data/carex_incumbents.py
@@ -107,6 +108,15 @@ def carex_4_4():
     return a, b, c.T @ np.diag(w) @ c, np.eye(l)
 
 
+def carex_4_1(n):
+    a = np.diag(np.ones(n - 1), 1)
+    b = np.zeros((n, 1))
+    b[-1, 0] = 1.0
+    q = np.zeros((n, n))
+    q[0, 0] = 1.0
+    return a, b, q, np.eye(1)
+
+
 def residual(a, b, q, r, x):
     g = b @ np.linalg.solve(r, b.T)
     terms = [a.T @ x, x @ a, x @ g @ x, q]
@@ -118,7 +128,9 @@ def main():
     import control
 
     print(f"numpy {np.__version__}, scipy {scipy.__version__}, control {control.__version__}")
-    for name, (a, b, q, r) in [("2.9", carex_2_9()), ("4.4", carex_4_4())]:
+    cases = [("2.9", carex_2_9()), ("4.4", carex_4_4())]
+    cases += [(f"4.1 (n = {n})", carex_4_1(n)) for n in (21, 30, 40)]
+    for name, (a, b, q, r) in cases:
         print(f"CAREX {name}: n = {a.shape[0]}, m = {b.shape[1]}, ||A||_1 = {np.linalg.norm(a, 1):.3e}")
         for balanced in (True, False):
             try:
@@ -131,6 +143,13 @@ def main():
             print(f"  python-control lqr (slycot): residual {residual(a, b, q, r, x):.2e}")
         except Exception as e:  # noqa: BLE001
             print(f"  python-control lqr (slycot): {type(e).__name__}: {' '.join(str(e).split())}")
+        try:
+            import slycot
+
+            x = slycot.sb02od(a.shape[0], b.shape[1], a, b, q, r, "C")[0]
+            print(f"  slycot sb02od: residual {residual(a, b, q, r, x):.2e}")
+        except Exception as e:  # noqa: BLE001
+            print(f"  slycot sb02od: {type(e).__name__}: {' '.join(str(e).split())}")
 
 
 if __name__ == "__main__":
