@@ -20,9 +20,15 @@ impl Dense {
     pub fn from_mat(m: MatRef<'_, f64>) -> Self {
         let (rows, cols) = (m.nrows(), m.ncols());
         let mut data = Vec::with_capacity(rows * cols);
-        for j in 0..cols {
-            for i in 0..rows {
-                data.push(m[(i, j)]);
+        match m.try_as_col_major() {
+            // Contiguous columns (every owned `Mat`): copied as slices.
+            Some(m) => (0..cols).for_each(|j| data.extend_from_slice(m.col(j).as_slice())),
+            None => {
+                for j in 0..cols {
+                    for i in 0..rows {
+                        data.push(m[(i, j)]);
+                    }
+                }
             }
         }
         Self { rows, data }

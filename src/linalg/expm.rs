@@ -144,32 +144,39 @@ fn scaling_and_squaring(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     if eta1 <= THETA5 && ell(&mut abs_powers, a1, 5) == 0 {
         return pade_ratio(a, &[&a2, &a4], &PADE5);
     }
-    let a8 = mul(a4.as_ref(), a4.as_ref());
-    let d8 = norm1(a8.as_ref()).powf(0.125);
-    let eta3 = d6.max(d8);
-    if eta3 <= THETA7 && ell(&mut abs_powers, a1, 7) == 0 {
-        return pade_ratio(a, &[&a2, &a4, &a6], &PADE7);
-    }
-    if eta3 <= THETA9 && ell(&mut abs_powers, a1, 9) == 0 {
-        return pade_ratio(a, &[&a2, &a4, &a6, &a8], &PADE9);
-    }
-    // η₅ = min(η₃, max(d₈, d₁₀)) ≤ η₃, so when η₃ ≤ θ₁₃ no squaring is needed whatever d₁₀ is,
-    // and A¹⁰ (one product, ~1/8 of the work at this degree) is not formed.
-    let d10 = if eta3 <= THETA13 {
-        f64::INFINITY
-    } else {
-        norm1(mul(a4.as_ref(), a6.as_ref()).as_ref()).powf(0.1)
-    };
-    // Powers of a matrix with entries near 1e300 overflow: then the 1-norm itself (finite) sets
-    // the scaling, which is always a valid, if less economical, bound.
-    let mut eta5 = eta3.min(d8.max(d10));
-    if !eta5.is_finite() {
-        eta5 = a1;
-    }
-    let mut s = if eta5 > 0.0 {
-        ((eta5 / THETA13).log2().ceil()).max(0.0) as i32
-    } else {
+    // η₃ = max(d₆, d₈) ≥ d₆ and d₈ ≤ d₄ (‖A⁸‖ ≤ ‖A⁴‖²): when d₆ > θ₉ degrees 7 and 9 are out
+    // and, with max(d₄, d₆) below θ₁₃ (with a margin for the rounding of d₈ ≤ d₄), so is any
+    // squaring — the same m = 13, s = 0 the full test would find, without forming A⁸.
+    let mut s = if d6 > THETA9 && d4.max(d6) <= 0.999 * THETA13 {
         0
+    } else {
+        let a8 = mul(a4.as_ref(), a4.as_ref());
+        let d8 = norm1(a8.as_ref()).powf(0.125);
+        let eta3 = d6.max(d8);
+        if eta3 <= THETA7 && ell(&mut abs_powers, a1, 7) == 0 {
+            return pade_ratio(a, &[&a2, &a4, &a6], &PADE7);
+        }
+        if eta3 <= THETA9 && ell(&mut abs_powers, a1, 9) == 0 {
+            return pade_ratio(a, &[&a2, &a4, &a6, &a8], &PADE9);
+        }
+        // η₅ = min(η₃, max(d₈, d₁₀)) ≤ η₃, so when η₃ ≤ θ₁₃ no squaring is needed whatever
+        // d₁₀ is, and A¹⁰ (one product, ~1/8 of the work at this degree) is not formed.
+        let d10 = if eta3 <= THETA13 {
+            f64::INFINITY
+        } else {
+            norm1(mul(a4.as_ref(), a6.as_ref()).as_ref()).powf(0.1)
+        };
+        // Powers of a matrix with entries near 1e300 overflow: then the 1-norm itself (finite)
+        // sets the scaling, which is always a valid, if less economical, bound.
+        let mut eta5 = eta3.min(d8.max(d10));
+        if !eta5.is_finite() {
+            eta5 = a1;
+        }
+        if eta5 > 0.0 {
+            ((eta5 / THETA13).log2().ceil()).max(0.0) as i32
+        } else {
+            0
+        }
     };
     let scaled = Mat::from_fn(n, n, |i, j| a[(i, j)] * 2f64.powi(-s));
     s += ell(
@@ -317,10 +324,11 @@ fn pade_ratio(a: MatRef<'_, f64>, even_powers: &[&Mat<f64>], b: &[f64]) -> Resul
     for (k, p) in even_powers.iter().enumerate() {
         let (bu, bv) = (b[2 * k + 3], b[2 * k + 2]);
         for j in 0..n {
-            for i in 0..n {
-                u_inner[(i, j)] += bu * p[(i, j)];
-                v[(i, j)] += bv * p[(i, j)];
-            }
+            let p = p.col_as_slice(j);
+            let u = u_inner.col_as_slice_mut(j);
+            u.iter_mut().zip(p).for_each(|(u, p)| *u += bu * p);
+            let v = v.col_as_slice_mut(j);
+            v.iter_mut().zip(p).for_each(|(v, p)| *v += bv * p);
         }
     }
     let u = mul(a, u_inner.as_ref());
