@@ -286,10 +286,10 @@ impl StateSpace {
     /// scaled as A: its LU was refused as singular away from any pole (rcond 2·10⁻¹⁸ in a
     /// change-of-units test), the balanced one is not.
     fn balanced_coordinates(&self) -> Option<(Mat<f64>, Mat<f64>, Mat<f64>)> {
-        let d = linalg::balance::diagonal_balance(self.a())?;
+        let (d, a) = linalg::balance::balance(self.a())?;
         let (n, m, p) = (self.n_states(), self.n_inputs(), self.n_outputs());
         Some((
-            Mat::from_fn(n, n, |i, j| self.a[(i, j)] * d[j] / d[i]),
+            a,
             Mat::from_fn(n, m, |i, j| self.b[(i, j)] / d[i]),
             Mat::from_fn(p, n, |i, j| self.c[(i, j)] * d[j]),
         ))

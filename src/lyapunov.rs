@@ -201,15 +201,12 @@ fn relative_residual(
 
 impl BalancedSchur {
     pub fn new(a: MatRef<'_, f64>) -> Result<Self> {
-        let d = linalg::balance::diagonal_balance(a);
-        let balanced = d
-            .as_ref()
-            .map(|d| Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] * d[j] / d[i]));
-        let m = balanced.as_ref().map_or(a, |b| b.as_ref());
+        let balanced = linalg::balance::balance(a);
+        let m = balanced.as_ref().map_or(a, |(_, b)| b.as_ref());
         Ok(Self {
             schur: real_schur(m)?,
             a_norm: linalg::norm1(m),
-            balancing: d.map(|d| (d, a.to_owned())),
+            balancing: balanced.map(|(d, _)| (d, a.to_owned())),
         })
     }
 

@@ -96,9 +96,22 @@ pub(crate) fn sweep(
     exponent.iter().any(|&k| k != 0).then_some((d, inv))
 }
 
+/// The balancing D of [`diagonal_balance`] with D⁻¹AD; `None` when A is balanced already.
+pub(crate) fn balance(a: MatRef<'_, f64>) -> Option<(Vec<f64>, Mat<f64>)> {
+    let d = diagonal_balance(a)?;
+    let balanced = Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] * d[j] / d[i]);
+    Some((d, balanced))
+}
+
+/// [`balance`], kept only when it lowers ‖A‖₁: the rule of `expm` and the `lqrd` Gramian,
+/// whose Padé degree, scaling and doublings follow the 1-norm.
+pub(crate) fn balance_lowering_norm1(a: MatRef<'_, f64>) -> Option<(Vec<f64>, Mat<f64>)> {
+    balance(a).filter(|(_, b)| super::norm1(b.as_ref()) < super::norm1(a))
+}
+
 /// D⁻¹AD for the balancing D of [`diagonal_balance`]; `None` when A is balanced already.
 pub(crate) fn balanced(a: MatRef<'_, f64>) -> Option<Mat<f64>> {
-    diagonal_balance(a).map(|d| Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] * d[j] / d[i]))
+    balance(a).map(|(_, b)| b)
 }
 
 /// ‖D⁻¹AD‖₁ (‖A‖₁ when A is balanced): the scale of an eigenvalue computation's backward error,

@@ -106,14 +106,13 @@ pub(crate) fn expm_unchecked(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     if n <= 1 {
         return scaling_and_squaring(a);
     }
-    if let Some(d) = super::balance::diagonal_balance(a) {
-        let balanced = Mat::from_fn(n, n, |i, j| a[(i, j)] * d[j] / d[i]);
-        if norm1(balanced.as_ref()) < norm1(a) {
+    match super::balance::balance_lowering_norm1(a) {
+        Some((d, balanced)) => {
             let e = scaling_and_squaring(balanced.as_ref())?;
-            return Ok(Mat::from_fn(n, n, |i, j| e[(i, j)] * d[i] / d[j]));
+            Ok(Mat::from_fn(n, n, |i, j| e[(i, j)] * d[i] / d[j]))
         }
+        None => scaling_and_squaring(a),
     }
-    scaling_and_squaring(a)
 }
 
 /// Algorithm 6.1 of Al-Mohy & Higham (2009) on `a` as given.

@@ -41,21 +41,18 @@ pub(crate) struct ExpGramian {
 /// change-of-units test (now to rounding).
 pub(crate) fn exp_gramian(f: MatRef<'_, f64>, w: MatRef<'_, f64>, t: f64) -> Result<ExpGramian> {
     let n = f.nrows();
-    if let Some(d) = super::balance::diagonal_balance(f) {
-        let balanced = Mat::from_fn(n, n, |i, j| f[(i, j)] * d[j] / d[i]);
-        if norm1(balanced.as_ref()) < norm1(f) {
-            let w_balanced = Mat::from_fn(n, n, |i, j| w[(i, j)] * d[i] * d[j]);
-            let mut g = unbalanced_exp_gramian(balanced.as_ref(), w_balanced.as_ref(), t)?;
-            for j in 0..n {
-                for i in 0..n {
-                    g.phi[(i, j)] *= d[i] / d[j];
-                    g.integral[(i, j)] /= d[i] * d[j];
-                }
-            }
-            return Ok(g);
+    let Some((d, balanced)) = super::balance::balance_lowering_norm1(f) else {
+        return unbalanced_exp_gramian(f, w, t);
+    };
+    let w_balanced = Mat::from_fn(n, n, |i, j| w[(i, j)] * d[i] * d[j]);
+    let mut g = unbalanced_exp_gramian(balanced.as_ref(), w_balanced.as_ref(), t)?;
+    for j in 0..n {
+        for i in 0..n {
+            g.phi[(i, j)] *= d[i] / d[j];
+            g.integral[(i, j)] /= d[i] * d[j];
         }
     }
-    unbalanced_exp_gramian(f, w, t)
+    Ok(g)
 }
 
 /// [`exp_gramian`] on `f` as given.
