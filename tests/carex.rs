@@ -109,7 +109,12 @@ fn examples() -> Vec<Example> {
         b: mat(&[&[0.1, 0.0], &[0.001, 0.01]]),
         q: ctwc(&mat(&[&[10.0, 100.0]]), &eye(1)),
         r: mat(&[&[1.0 + e, 1.0], &[1.0, 1.0]]),
-        exact: None,
+        // Not a closed form: mpmath at 80 digits on the double-precision data
+        // (tests/data/carex_2_2_exact_residual.py).
+        exact: Some(mat(&[
+            &[74.700_062_938_388_36, 829.956_009_313_818],
+            &[829.956_009_313_818, 9_221.360_295_829_609],
+        ])),
     });
     // 2.3 Kenney/Laub/Wette 1989, Ex. 2, ε = 1e6: ill-conditioned as ε → ∞.
     let e: f64 = 1e6;
@@ -490,15 +495,15 @@ fn every_solvable_carex_example_is_solved_to_working_accuracy() {
     for ex in examples() {
         let sol = care(ex.a.as_ref(), ex.b.as_ref(), ex.q.as_ref(), ex.r.as_ref())
             .unwrap_or_else(|e| panic!("CAREX {}: {e}", ex.name));
-        // 2.2 has R with condition 4·10⁸ (ε = 1e-8), so G = BR⁻¹Bᵀ — and the residual itself —
-        // carry errors of ε_mach·κ(R). Evaluated in exact rational arithmetic
-        // (tests/data/carex_2_2_exact_residual.py), scipy 1.17's solve_continuous_are (LAPACK
-        // QZ on the extended pencil) reaches 2.9e-10 and this crate 6.0e-10 (its own estimate:
-        // 5.4e-10; between 4.3e-10 and 6.0e-10 as balancing, the Sylvester kernels and the Newton
-        // refinement changed the rounding); the other LAPACK-based solvers do worse:
-        // python-control 0.10's care 5.6e-9, slycot's sb02md 4.5e-9 and sb02od 1.3e-6. The
-        // extended pencil that would avoid R⁻¹ is not implemented yet.
-        let residual_bound = if ex.name == "2.2" { 2e-9 } else { 1e-13 };
+        // 2.2 has R with condition 4·10⁸ (ε = 1e-8), so it is solved through the extended
+        // pencil (no R⁻¹), and its reported residual is that of the two-equation form (see
+        // RiccatiSolution::residual). Its forward error is checked below against X from
+        // mpmath at 80 digits (tests/data/carex_2_2_exact_residual.py): 5.3e-13, where scipy
+        // 1.17 reaches 3.1e-13, slycot sb02od 1.4e-9, sb02md 7.1e-9, python-control 7.8e-9,
+        // and this crate's Hamiltonian method (G = BR⁻¹Bᵀ) reached 7.7e-10. The Riccati
+        // residual with R⁻¹ evaluated exactly is 4.9e-10 (scipy 2.9e-10): at this κ(R) that
+        // residual amplifies the forward error ~10³-fold and is no measure of accuracy.
+        let residual_bound = 1e-13;
         assert!(
             sol.residual <= residual_bound,
             "CAREX {}: residual {:e}",
@@ -518,6 +523,7 @@ fn every_solvable_carex_example_is_solved_to_working_accuracy() {
             // ill conditioned as ε → ∞ (κ ≈ ε): the forward error bound scales with them.
             let bound = match ex.name {
                 "2.1" | "2.3" => 1e-9,
+                "2.2" => 2e-12,
                 _ => 1e-12,
             };
             assert!(

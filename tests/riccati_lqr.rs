@@ -397,3 +397,205 @@ fn extreme_scaling_gives_the_same_solution() {
         );
     }
 }
+
+/// A (4 states) and B (2 inputs) of the ill-conditioned-R family, R = U diag(1, d) Uᵀ with U a
+/// rotation by 0.3 rad; the same expressions as `tests/data/ill_conditioned_r.py`.
+fn ill_conditioned_r_problem(d: f64) -> (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>) {
+    let n = 4;
+    let a = Mat::from_fn(n, n, |i, j| {
+        ((i * 7 + j * 3) % 5) as f64 * 0.3 - 0.5 + if i == j { 0.2 } else { 0.0 }
+    });
+    let b = Mat::from_fn(n, 2, |i, j| ((i * 5 + j * 11) % 7) as f64 * 0.2 - 0.4);
+    let (c, s) = (0.3f64.cos(), 0.3f64.sin());
+    let u = [[c, -s], [s, c]];
+    let r = Mat::from_fn(2, 2, |i, j| u[i][0] * u[j][0] * 1.0 + u[i][1] * u[j][1] * d);
+    (a, b, Mat::identity(n, n), r)
+}
+
+#[test]
+// The reference digits exactly as the script prints them (17 significant).
+#[allow(clippy::excessive_precision)]
+fn ill_conditioned_r_is_solved_through_the_extended_pencil() {
+    // Reference X: mpmath at 80 digits (tests/data/ill_conditioned_r.py). The bounds are ~10×
+    // the problem's own sensitivity to a 1e-16 relative change of the data (the script prints
+    // it: 4e-16, 4e-15, 9e-13, 3e-11) and at or above scipy 1.17's forward error (6e-16, 1e-14,
+    // 8e-13, 2e-11). Through the Hamiltonian (G = BR⁻¹Bᵀ formed) the errors were 1.5e-13,
+    // 1.3e-11, 1.3e-7 and 8.7e-4: that is why R with rcond < 1e-2 takes the extended pencil.
+    let cases: [(f64, f64, [f64; 16]); 4] = [
+        (
+            1e-3,
+            1e-14,
+            [
+                1.11653206992103904e+00,
+                1.20653548267145116e+00,
+                1.00369412301274408e+00,
+                2.19870245871079062e-01,
+                1.20653548267145116e+00,
+                2.73746857741825966e+00,
+                1.65896684858730259e+00,
+                9.92996514060865865e-01,
+                1.00369412301274408e+00,
+                1.65896684858730259e+00,
+                2.02857961291444600e+00,
+                1.11213074397328193e+00,
+                2.19870245871079062e-01,
+                9.92996514060865865e-01,
+                1.11213074397328193e+00,
+                9.28194122049247117e-01,
+            ],
+        ),
+        (
+            1e-6,
+            1e-13,
+            [
+                1.06229944453632275e+00,
+                1.18792369537966569e+00,
+                9.82261575713168300e-01,
+                1.80021259460582589e-01,
+                1.18792369537966569e+00,
+                2.73001908382926750e+00,
+                1.65155489434150726e+00,
+                9.78697774652717123e-01,
+                9.82261575713168300e-01,
+                1.65155489434150726e+00,
+                2.02010161658304455e+00,
+                1.09635841329038608e+00,
+                1.80021259460582589e-01,
+                9.78697774652717123e-01,
+                1.09635841329038608e+00,
+                8.98530602548447854e-01,
+            ],
+        ),
+        (
+            1e-10,
+            1e-11,
+            [
+                1.06052020582781537e+00,
+                1.18736157106010576e+00,
+                9.81556962811917066e-01,
+                1.78748776191168968e-01,
+                1.18736157106010576e+00,
+                2.72984038294199083e+00,
+                1.65133222685244863e+00,
+                9.78295097747743148e-01,
+                9.81556962811917066e-01,
+                1.65133222685244863e+00,
+                2.01982256827578732e+00,
+                1.09585446211246818e+00,
+                1.78748776191168968e-01,
+                9.78295097747743148e-01,
+                1.09585446211246818e+00,
+                8.97620136896786325e-01,
+            ],
+        ),
+        (
+            1e-13,
+            3e-10,
+            [
+                1.06050279387409940e+00,
+                1.18735608534930193e+00,
+                9.81550066815988997e-01,
+                1.78736334555404414e-01,
+                1.18735608534930193e+00,
+                2.72983865453460339e+00,
+                1.65133005423378254e+00,
+                9.78291177891463803e-01,
+                9.81550066815988997e-01,
+                1.65133005423378254e+00,
+                2.01981983711910518e+00,
+                1.09584953460626733e+00,
+                1.78736334555404414e-01,
+                9.78291177891463803e-01,
+                1.09584953460626733e+00,
+                8.97611246739467794e-01,
+            ],
+        ),
+    ];
+    for (d, bound, exact) in cases {
+        let (a, b, q, r) = ill_conditioned_r_problem(d);
+        let sol = care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+            .unwrap_or_else(|e| panic!("d = {d:e}: {e}"));
+        let exact = Mat::from_fn(4, 4, |i, j| exact[4 * i + j]);
+        let err = rel_err(&sol.x, &exact);
+        assert!(err <= bound, "d = {d:e}: forward error {err:e} > {bound:e}");
+        assert!(
+            sol.residual < 1e-14,
+            "d = {d:e}: residual {:e}",
+            sol.residual
+        );
+        assert!(sol.poles.iter().all(|p| p.re < 0.0), "d = {d:e}");
+        // The gain satisfies RK = BᵀX to rounding level of its terms (‖R‖‖K‖ grows like
+        // d^-1/2), without R⁻¹ having been formed.
+        let gap = (&r * &sol.k - b.transpose() * &sol.x).norm_l2();
+        let scale = r.norm_l2() * sol.k.norm_l2() + b.norm_l2() * sol.x.norm_l2();
+        assert!(
+            gap <= 100.0 * f64::EPSILON * scale,
+            "d = {d:e}: {:e}",
+            gap / scale
+        );
+    }
+}
+
+#[test]
+fn r_singular_to_working_precision_is_refused_with_the_reason() {
+    // d = 1e-15 = 4.5·ε·‖R‖: two eigenvalues of the compressed pencil have |β| at rounding level,
+    // so which of them is stable cannot be decided. (scipy 1.17 counts α/β = −∞ as stable
+    // and happens to return a good X here; the sign of an infinite eigenvalue is a rounding
+    // artefact, so this crate refuses.)
+    let (a, b, q, r) = ill_conditioned_r_problem(1e-15);
+    let err = care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap_err();
+    assert!(
+        matches!(err, Error::NoStabilizingSolution { .. }) && err.to_string().contains("infinite"),
+        "{err}"
+    );
+}
+
+#[test]
+fn extended_pencil_handles_the_cross_term_and_the_descriptor() {
+    // rcond(R) ≈ 1e-3 (extended pencil). With E and S the solution must satisfy
+    // EᵀXE = Y, Y the solution of the same equation for (E⁻¹A, E⁻¹B) — and the cross term
+    // must give the CARE in its eliminated form (A − BR⁻¹Sᵀ, Q − SR⁻¹Sᵀ), accurate at this
+    // κ(R) to ~1e-13.
+    let (a, b, q, r) = ill_conditioned_r_problem(1e-3);
+    let e = Mat::from_fn(4, 4, |i, j| {
+        if i == j {
+            2.0 + 0.25 * i as f64
+        } else if j == i + 1 {
+            0.5
+        } else {
+            0.0
+        }
+    });
+    let s = Mat::from_fn(4, 2, |i, j| 0.05 * (i as f64 - j as f64));
+    let general = Care::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+        .cross(s.as_ref())
+        .descriptor(e.as_ref())
+        .solve()
+        .unwrap();
+    assert!(general.residual < 1e-14, "residual {:e}", general.residual);
+    use faer::linalg::solvers::Solve;
+    let inverse = |m: &Mat<f64>| {
+        m.partial_piv_lu()
+            .solve(Mat::<f64>::identity(m.nrows(), m.nrows()))
+    };
+    let e_inv = inverse(&e);
+    let (ae, be) = (&e_inv * &a, &e_inv * &b);
+    let r_inv = inverse(&r);
+    let a_s = &ae - &be * &r_inv * s.transpose();
+    let q_s = &q - &s * &r_inv * s.transpose();
+    let q_s = Mat::from_fn(4, 4, |i, j| 0.5 * (q_s[(i, j)] + q_s[(j, i)]));
+    let reduced = care(a_s.as_ref(), be.as_ref(), q_s.as_ref(), r.as_ref()).unwrap();
+    let etxe = e.transpose() * &general.x * &e;
+    assert!(
+        rel_err(&etxe, &reduced.x) < 1e-11,
+        "{:e}",
+        rel_err(&etxe, &reduced.x)
+    );
+    // K = R⁻¹(BᵀXE + Sᵀ) = K_reduced + R⁻¹Sᵀ, as B̃ᵀY = BᵀXE.
+    let k = &reduced.k + &r_inv * s.transpose();
+    assert!(
+        rel_err(&general.k, &k) < 1e-10,
+        "{:e}",
+        rel_err(&general.k, &k)
+    );
+}

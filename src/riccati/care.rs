@@ -1,5 +1,6 @@
 //! The continuous algebraic Riccati equation.
 
+use super::extended::care_extended;
 use super::problem::{
     basis_scaling, newton_step_in_subspace, schur_off_boundary, stable_subspace_solution, verify,
     Problem, Reduced, StableSubspace,
@@ -35,6 +36,17 @@ use std::cell::Cell;
 /// (1968)) refine Y while the relative residual exceeds 10ε and decreases. Finally the closed loop
 /// is checked to be stable.
 ///
+/// **Ill-conditioned R** (1-norm rcond < 10⁻²): G = B̃R⁻¹B̃ᵀ carries R⁻¹'s rounding error into
+/// X, and Newton refinement cannot remove it (the residual it drives to zero is evaluated with
+/// the same G). Such an equation is solved instead through the extended pencil
+/// [[A, 0, B], [−Q, −Aᵀ, −S], [Sᵀ, Bᵀ, R]] − λ·diag(E, Eᵀ, 0) (Van Dooren, SIAM J. Sci. Stat.
+/// Comput. 2 (1981); Arnold & Laub, Proc. IEEE 72 (1984)): norm scaling and symplectic
+/// balancing, a QR compression of its last block column, an ordered complex QZ, and
+/// X = U₂(EU₁)⁻¹, K = −U₃U₁⁻¹ from the stable deflating subspace — R⁻¹ is never formed. On a
+/// family with R = U diag(1, d) Uᵀ the forward error falls from 1.3·10⁻⁷ (Hamiltonian) to
+/// 8·10⁻¹³ at d = 10⁻¹⁰ (`tests/data/ill_conditioned_r.py`). See
+/// [`RiccatiSolution::residual`] for what is reported then.
+///
 /// # Errors
 /// [`Error::Shape`], [`Error::NonFinite`], [`Error::NotSymmetric`] (Q, R);
 /// [`Error::NotPositiveDefinite`] (R); [`Error::Singular`] (E);
@@ -44,7 +56,11 @@ use std::cell::Cell;
 /// O(√ε‖H‖) in floating point; without the κ test the solver would return a closed loop that is
 /// only marginally stable (slycot's failure on CAREX 2.5);
 /// [`Error::NoStabilizingSolution`] when U₁ is singular (not stabilisable) or the closed loop is
-/// not stable.
+/// not stable. On the extended-pencil path the same boundary test is made on the pencil's
+/// eigenvalues (|Re λ| ≤ 10·2n·ε·(‖M̃‖₁ + |λ|‖L̃‖₁)·κ(λ), κ from the triangular form, computed
+/// for |Re λ| ≤ √ε·max(|λ|, ‖M̃‖₁/‖L̃‖₁)), an eigenvalue with |β| ≤ 8ε‖L̃‖₁ counts as infinite
+/// (R singular at working precision) and then gives `NoStabilizingSolution` with that reason,
+/// and a rejected QZ swap gives [`Error::SwapRejected`].
 ///
 /// # Example
 /// ```
@@ -75,6 +91,13 @@ impl Care<'_> {
     fn solve_with(&self, balancing: Balancing, balanced: &Cell<bool>) -> Result<RiccatiSolution> {
         let p = self.problem()?;
         check_positive_definite("r", p.r.as_ref())?;
+        if p.n() > 0 && r_is_ill_conditioned(&p)? {
+            let e_lu = match &p.e {
+                Some(e) => Some(crate::linalg::lu_checked("e", e.as_ref())?),
+                None => None,
+            };
+            return care_extended(&p, e_lu);
+        }
         let red = Reduced::new(&p, &p.r)?;
         let n = p.n();
         let basis = stable_basis(&red, balancing, balanced)?;
@@ -93,10 +116,28 @@ impl Care<'_> {
         let x = red.to_original(&y);
         crate::linalg::check_result("care solution", x.as_ref())?;
         let (k, residual) = gain_and_residual(&p, &x)?;
-        verify("care", &p, &red, x, k, (residual, rcond), |l, scale| {
-            l.re >= -verification_margin(n) * scale
-        })
+        verify(
+            "care",
+            &p,
+            red.e_lu.as_ref(),
+            x,
+            k,
+            (residual, rcond),
+            |l, scale| l.re >= -verification_margin(n) * scale,
+        )
     }
+}
+
+/// Reciprocal condition (1-norm) of R below which the CARE is solved through the extended
+/// pencil ([`care_extended`]) rather than the Hamiltonian, whose G = BR⁻¹Bᵀ carries the
+/// rounding error of R⁻¹ (ε‖G‖, which grows like κ(R), in every direction) into X. Measured on
+/// the family R = U diag(1, d) Uᵀ of `tests/data/ill_conditioned_r.py` against its 80-digit
+/// solutions: the Hamiltonian's forward error is 1·10⁻¹⁵ at d = 10⁻¹, 4·10⁻¹⁵ at 10⁻² and
+/// 1.5·10⁻¹³ at 10⁻³; the extended pencil's 8·10⁻¹⁶ at 10⁻² and 5·10⁻¹⁶ at 10⁻³.
+const EXTENDED_PENCIL_BELOW: f64 = 1e-2;
+
+fn r_is_ill_conditioned(p: &Problem) -> Result<bool> {
+    Ok(crate::linalg::lu_checked("r", p.r.as_ref())?.rcond < EXTENDED_PENCIL_BELOW)
 }
 
 /// The stable invariant subspace of the scaled Hamiltonian, after the boundary test.

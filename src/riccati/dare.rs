@@ -125,9 +125,15 @@ impl Dare<'_> {
             Some(done) => done,
             None => gain_and_residual(&p, &x)?,
         };
-        verify("dare", &p, &red, x, k, (residual, rcond), |l, _| {
-            l.norm() >= 1.0 - verification_margin(n)
-        })
+        verify(
+            "dare",
+            &p,
+            red.e_lu.as_ref(),
+            x,
+            k,
+            (residual, rcond),
+            |l, _| l.norm() >= 1.0 - verification_margin(n),
+        )
     }
 }
 

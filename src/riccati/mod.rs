@@ -9,11 +9,14 @@
 //! an error that says why there is none. The algorithms are described in `docs/algorithms.md`:
 //! a Schur-vector method on the Hamiltonian matrix (CARE, Laub 1979) or on the Cayley transform of
 //! the symplectic pencil (DARE), with norm scaling, followed by Newton refinement (Kleinman 1968,
-//! Hewer 1971) whenever the residual is above working accuracy.
+//! Hewer 1971) whenever the residual is above working accuracy; a CARE whose R is
+//! ill-conditioned (rcond < 10⁻²) is solved through the extended pencil with an ordered complex
+//! QZ instead (Van Dooren 1981, Arnold & Laub 1984), which never forms R⁻¹.
 
 mod balance;
 mod care;
 mod dare;
+mod extended;
 mod problem;
 
 pub use care::Care;
@@ -89,6 +92,15 @@ pub struct RiccatiSolution {
     /// Closed-loop poles: eigenvalues of (A − B K, E).
     pub poles: Vec<Complex64>,
     /// Relative residual ‖Res(X)‖_F / (sum of the Frobenius norms of the equation's terms).
+    ///
+    /// For a CARE solved through the extended pencil (R with rcond < 10⁻²) the equation is
+    /// checked in the two-equation form that needs no R⁻¹ — the closed-loop equation
+    /// (A − BK)ᵀXE + EᵀX(A − BK) + Q − SK − KᵀSᵀ + KᵀRK = 0 and the gain equation
+    /// RK = BᵀXE + Sᵀ — and this is the larger of their normwise backward errors
+    /// ‖Res‖_F / (sum of the products of the Frobenius norms of each term's factors). With
+    /// ill-conditioned R the Riccati residual itself cannot be evaluated to better than about
+    /// ε‖R‖‖K‖²: CAREX 2.2 (κ(R) = 4·10⁸) has forward error 5·10⁻¹³ and an exactly evaluated
+    /// Riccati residual of 5·10⁻¹⁰.
     pub residual: f64,
     /// Reciprocal condition number (1-norm estimate) of U₁₁, the upper half of the basis of the
     /// stable subspace; small values signal a nearly unbounded X.

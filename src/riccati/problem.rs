@@ -277,7 +277,7 @@ pub(crate) fn newton_step_in_subspace(
 pub(crate) fn verify(
     equation: &'static str,
     p: &Problem,
-    red: &Reduced,
+    e_lu: Option<&CheckedLu>,
     x: Mat<f64>,
     k: Mat<f64>,
     (residual, rcond): (f64, f64),
@@ -291,7 +291,7 @@ pub(crate) fn verify(
             what: "Riccati residual (the equation's terms)",
         });
     }
-    let (poles, scale) = closed_loop_poles(p, red, &k)?;
+    let (poles, scale) = closed_loop_poles(p, e_lu, &k)?;
     let unstable_poles: Vec<_> = poles
         .iter()
         .copied()
@@ -315,9 +315,13 @@ pub(crate) fn verify(
 
 /// Eigenvalues of E⁻¹(A − B K), the closed loop, and the closed loop's 1-norm (the scale of the
 /// continuous stability margin).
-fn closed_loop_poles(p: &Problem, red: &Reduced, k: &Mat<f64>) -> Result<(Vec<Complex64>, f64)> {
+fn closed_loop_poles(
+    p: &Problem,
+    e_lu: Option<&CheckedLu>,
+    k: &Mat<f64>,
+) -> Result<(Vec<Complex64>, f64)> {
     let acl = &p.a - mul(p.b.as_ref(), k.as_ref());
-    let acl = match &red.e_lu {
+    let acl = match e_lu {
         Some(lu) => lu.solve(acl.as_ref()),
         None => acl,
     };

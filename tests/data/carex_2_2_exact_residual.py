@@ -3,7 +3,9 @@
 ||A'X + XA - X B R^-1 B' X + Q||_F / (2||A'X||_F + ||XGX||_F + ||Q||_F) of a solution X,
 evaluated in exact rational arithmetic on the double-precision data and X (so it measures X, not
 the evaluation). Prints scipy's, slycot's (sb02od, sb02md) and python-control's; pass another solver's X as four numbers x11 x12 x21 x22
-(e.g. lqcontrol's, printed with {:.17e}) to evaluate it too. Quoted in tests/carex.rs."""
+(e.g. lqcontrol's, printed with {:.17e}) to evaluate it too. Also prints each solver's forward
+error against X computed with mpmath at 80 digits (the Hamiltonian's stable eigenvectors, from
+the same double-precision data). Quoted in tests/carex.rs."""
 import math
 import sys
 from fractions import Fraction as F
@@ -45,6 +47,33 @@ r_inv = [[r[1][1] / det, -r[0][1] / det], [-r[1][0] / det, r[0][0] / det]]
 g = mul(mul(b, r_inv), tr(b))
 
 
+def exact_solution():
+    import mpmath as mp
+
+    mp.mp.dps = 80
+    am, qm = mp.matrix(A), mp.matrix(C).T * mp.matrix(C)
+    gm = mp.matrix(B) * mp.inverse(mp.matrix(R)) * mp.matrix(B).T
+    h = mp.matrix(4, 4)
+    for i in range(2):
+        for j in range(2):
+            h[i, j], h[i, j + 2] = am[i, j], -gm[i, j]
+            h[i + 2, j], h[i + 2, j + 2] = -qm[i, j], -am[j, i]
+    values, vectors = mp.eig(h)
+    stable = [k for k in range(4) if mp.re(values[k]) < 0]
+    u1 = mp.matrix([[vectors[i, k] for k in stable] for i in range(2)])
+    u2 = mp.matrix([[vectors[i + 2, k] for k in stable] for i in range(2)])
+    x = u2 * mp.inverse(u1)
+    return np.array([[float(mp.re(x[i, j])) for j in range(2)] for i in range(2)])
+
+
+X_EXACT = exact_solution()
+
+
+def forward_error(x_float):
+    x = np.array(x_float)
+    return np.linalg.norm(x - X_EXACT) / np.linalg.norm(X_EXACT)
+
+
 def relative_residual(x_float):
     x = mat(x_float)
     atx = mul(tr(a), x)
@@ -55,20 +84,21 @@ def relative_residual(x_float):
 
 A_, B_, Q_, R_ = np.array(A), np.array(B), np.array(C).T @ np.array(C), np.array(R)
 x_scipy = sl.solve_continuous_are(A_, B_, Q_, R_)
-print(f"scipy {relative_residual(x_scipy.tolist()):.2e}")
+print(f"scipy {relative_residual(x_scipy.tolist()):.2e} forward {forward_error(x_scipy):.1e}")
 try:
     import control
     import slycot
 
     # sb02od returns X first (then rcond, ...); sb02md solves the Hamiltonian with G = B R^-1 B'.
     x_od = slycot.sb02od(2, 2, A_, B_, Q_, R_, "C")[0]
-    print(f"slycot sb02od {relative_residual(x_od.tolist()):.2e}")
+    print(f"slycot sb02od {relative_residual(x_od.tolist()):.2e} forward {forward_error(x_od):.1e}")
     x_md = slycot.sb02md(2, A_, B_ @ np.linalg.solve(R_, B_.T), Q_, "C")[0]
-    print(f"slycot sb02md {relative_residual(x_md.tolist()):.2e}")
+    print(f"slycot sb02md {relative_residual(x_md.tolist()):.2e} forward {forward_error(x_md):.1e}")
     x_pc = np.array(control.care(A_, B_, Q_, R_)[0])
-    print(f"python-control care {relative_residual(x_pc.tolist()):.2e}")
+    print(f"python-control care {relative_residual(x_pc.tolist()):.2e} forward {forward_error(x_pc):.1e}")
 except ImportError:
     pass
 if len(sys.argv) == 5:
     v = [float(s) for s in sys.argv[1:]]
-    print(f"given X {relative_residual([v[:2], v[2:]]):.2e}")
+    print(f"given X {relative_residual([v[:2], v[2:]]):.2e} forward {forward_error([v[:2], v[2:]]):.1e}")
+print("exact X (mpmath, 80 digits):", " ".join(f"{v:.17e}" for v in X_EXACT.flatten()))
