@@ -599,3 +599,93 @@ fn extended_pencil_handles_the_cross_term_and_the_descriptor() {
         rel_err(&general.k, &k)
     );
 }
+
+#[test]
+// The reference digits exactly as the script prints them (17 significant).
+#[allow(clippy::excessive_precision)]
+fn ill_conditioned_r_dare_is_refined_on_the_true_equation() {
+    // The DARE needs no extended pencil: Hewer's refinement evaluates the equation with
+    // (R + BᵀXB)⁻¹, never R⁻¹, and converges to the true solution from the Schur one.
+    // Reference X: mpmath at 80 digits (tests/data/ill_conditioned_r.py); scipy 1.17's forward
+    // errors 9.6e-16 and 5.0e-16.
+    let cases: [(f64, [f64; 16]); 2] = [
+        (
+            1e-6,
+            [
+                1.24252560007771184e+00,
+                2.63601552446587950e-01,
+                -1.29863131251463065e-01,
+                1.10561867637076400e-01,
+                2.63601552446587950e-01,
+                1.30867120526161718e+00,
+                -1.90662553665235962e-01,
+                1.17884296941437094e-01,
+                -1.29863131251463065e-01,
+                -1.90662553665235962e-01,
+                1.28244211932215624e+00,
+                -3.43020193907650872e-01,
+                1.10561867637076400e-01,
+                1.17884296941437094e-01,
+                -3.43020193907650872e-01,
+                1.86686636841303333e+00,
+            ],
+        ),
+        (
+            1e-13,
+            [
+                1.24252514840817141e+00,
+                2.63602032334818603e-01,
+                -1.29862994431468731e-01,
+                1.10561735463645228e-01,
+                2.63602032334818603e-01,
+                1.30867068723511393e+00,
+                -1.90662675119970204e-01,
+                1.17884398364508203e-01,
+                -1.29862994431468731e-01,
+                -1.90662675119970204e-01,
+                1.28244195933034488e+00,
+                -3.43019976218630895e-01,
+                1.10561735463645228e-01,
+                1.17884398364508203e-01,
+                -3.43019976218630895e-01,
+                1.86686605475034995e+00,
+            ],
+        ),
+    ];
+    for (d, exact) in cases {
+        let (a, b, q, r) = ill_conditioned_r_problem(d);
+        let sol = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+            .unwrap_or_else(|e| panic!("d = {d:e}: {e}"));
+        let exact = Mat::from_fn(4, 4, |i, j| exact[4 * i + j]);
+        let err = rel_err(&sol.x, &exact);
+        assert!(err <= 1e-14, "d = {d:e}: forward error {err:e}");
+        assert!(
+            sol.residual < 1e-15,
+            "d = {d:e}: residual {:e}",
+            sol.residual
+        );
+    }
+}
+
+#[test]
+fn large_solutions_keep_the_accuracy_of_the_schur_method() {
+    // Random CAREs with ‖X‖ ~ 10⁸–10⁹ (tests/data/large_x_care.txt; X from mpmath at 60 digits,
+    // tests/data/large_x_care.py). The Schur solution's residual (~4·10⁻⁹) is at the rounding
+    // floor of its own evaluation; Newton steps below that floor lowered it to 2.6·10⁻⁹ while
+    // taking the forward error from 7·10⁻⁹ to 1.5·10⁻⁵ (seed 550) and from 1.6·10⁻⁸ to 2·10⁻⁷
+    // (seed 339). scipy 1.17: 1.5·10⁻⁸ and 1.4·10⁻⁸.
+    let data = read_reference("large_x_care.txt");
+    for seed in ["seed339", "seed550"] {
+        let get = |name: &str| &data[&format!("{seed}.{name}")];
+        let sol = care(
+            get("a").as_ref(),
+            get("b").as_ref(),
+            get("q").as_ref(),
+            get("r").as_ref(),
+        )
+        .unwrap();
+        let err = rel_err(&sol.x, get("x_exact"));
+        assert!(err < 5e-8, "{seed}: forward error {err:e}");
+        assert!(sol.poles.iter().all(|p| p.re < 0.0), "{seed}");
+    }
+}

@@ -6,8 +6,8 @@ use super::problem::{
     Problem, Reduced, StableSubspace,
 };
 use super::{
-    refine, verification_margin, with_balancing_fallback, Balancing, Continuous, Riccati,
-    RiccatiSolution,
+    absolute, refine, rounding_floor, verification_margin, with_balancing_fallback, Balancing,
+    Continuous, Evaluated, Riccati, RiccatiSolution,
 };
 use crate::cost::check_positive_definite;
 use crate::error::Result;
@@ -165,8 +165,9 @@ fn stable_basis(
     }
 }
 
-/// Res(Y) = A_sᵀY + YA_s − YGY + Q_s of the reduced equation, with its relative size.
-fn reduced_residual(red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
+/// Res(Y) = A_sᵀY + YA_s − YGY + Q_s of the reduced equation, with its relative size and
+/// rounding floor.
+fn reduced_residual(red: &Reduced, y: &Mat<f64>) -> Result<Evaluated> {
     let aty = mul(red.a.transpose(), y.as_ref());
     let ygy = mul3(y.as_ref(), red.g.as_ref(), y.as_ref());
     let res = symmetric_combination(&[
@@ -175,16 +176,30 @@ fn reduced_residual(red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
         (1.0, red.q.as_ref()),
     ]);
     let n_aty = norm_fro(aty.as_ref());
-    let rel = relative_residual(
-        res.as_ref(),
+    let terms = [
+        n_aty,
+        n_aty,
+        norm_fro(ygy.as_ref()),
+        norm_fro(red.q.as_ref()),
+    ];
+    let rel = relative_residual(res.as_ref(), &terms);
+    let abs_y = absolute(y.as_ref());
+    let floor = rounding_floor(
         &[
-            n_aty,
-            n_aty,
-            norm_fro(ygy.as_ref()),
-            norm_fro(red.q.as_ref()),
+            2.0 * norm_fro(mul(absolute(red.a.as_ref()).transpose(), abs_y.as_ref()).as_ref()),
+            norm_fro(
+                mul3(
+                    abs_y.as_ref(),
+                    absolute(red.g.as_ref()).as_ref(),
+                    abs_y.as_ref(),
+                )
+                .as_ref(),
+            ),
+            terms[3],
         ],
+        &terms,
     );
-    Ok((res, rel))
+    Ok((res, rel, floor))
 }
 
 /// Kleinman's Newton step: (A_s − GY)ᵀΔ + Δ(A_s − GY) + Res(Y) = 0.

@@ -5,8 +5,8 @@ use super::problem::{
     Problem, Reduced, StableSubspace,
 };
 use super::{
-    refine, verification_margin, with_balancing_fallback, Balancing, Correction, Discrete, Riccati,
-    RiccatiSolution,
+    absolute, refine, rounding_floor, verification_margin, with_balancing_fallback, Balancing,
+    Correction, Discrete, Evaluated, Riccati, RiccatiSolution,
 };
 use crate::error::Result;
 use crate::linalg::sylvester::quasi_triangular_stein;
@@ -91,13 +91,13 @@ impl Dare<'_> {
         let y = refine(
             basis.y.clone(),
             |y| {
-                let (res, rel, k) = s_form(&p, &red, y)?;
+                let ((res, rel, floor), k) = s_form(&p, &red, y)?;
                 *last.borrow_mut() = Some(Evaluation {
                     y: y.clone(),
                     k,
                     rel,
                 });
-                Ok((res, rel))
+                Ok((res, rel, floor))
             },
             &|y, res| {
                 let cached = match &*last.borrow() {
@@ -106,7 +106,7 @@ impl Dare<'_> {
                 };
                 let k = match cached {
                     Some(k) => k,
-                    None => s_form(&p, &red, y)?.2,
+                    None => s_form(&p, &red, y)?.1,
                 };
                 hewer_step(&red, &k, res)
             },
@@ -295,7 +295,7 @@ fn pencil_weight(p: &Problem) -> (Mat<f64>, bool) {
 
 /// The E-reduced equation with its cross term, (Ã, B̃, Q, R, S), at Y: the residual
 /// ÃᵀYÃ − Y − (ÃᵀYB̃ + S)(R + B̃ᵀYB̃)⁻¹(B̃ᵀYÃ + Sᵀ) + Q, its relative size, and the gain.
-fn s_form(p: &Problem, red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64, Mat<f64>)> {
+fn s_form(p: &Problem, red: &Reduced, y: &Mat<f64>) -> Result<(Evaluated, Mat<f64>)> {
     let t = terms(&red.a_e, &red.b, &p.r, y)?;
     let l = &t.atyb + &p.s;
     let k = t.gain_lu.solve(transpose(l.as_ref()).as_ref());
@@ -308,16 +308,31 @@ fn s_form(p: &Problem, red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64, Ma
         (-1.0, quad.as_ref()),
         (1.0, p.q.as_ref()),
     ]);
-    let rel = relative_residual(
-        res.as_ref(),
+    let terms = [
+        norm_fro(t.atya.as_ref()),
+        norm_fro(y.as_ref()),
+        norm_fro(quad.as_ref()),
+        norm_fro(p.q.as_ref()),
+    ];
+    let rel = relative_residual(res.as_ref(), &terms);
+    let abs_a = absolute(red.a_e.as_ref());
+    let floor = rounding_floor(
         &[
-            norm_fro(t.atya.as_ref()),
-            norm_fro(y.as_ref()),
-            norm_fro(quad.as_ref()),
-            norm_fro(p.q.as_ref()),
+            norm_fro(
+                mul3(
+                    abs_a.transpose(),
+                    absolute(y.as_ref()).as_ref(),
+                    abs_a.as_ref(),
+                )
+                .as_ref(),
+            ),
+            terms[1],
+            norm_fro(mul(absolute(l.as_ref()).as_ref(), absolute(k.as_ref()).as_ref()).as_ref()),
+            terms[3],
         ],
+        &terms,
     );
-    Ok((symmetric_part(res.as_ref()), rel, k))
+    Ok(((symmetric_part(res.as_ref()), rel, floor), k))
 }
 
 /// Hewer's Newton step at the gain K = K(Y): A_clᵀ Δ A_cl − Δ + Res(Y) = 0, A_cl = Ã − B̃K.
@@ -403,7 +418,7 @@ mod tests {
         let red = Reduced::new(&p, &p.r).unwrap();
         let (basis, use_plus) = stable_basis(&red, Balancing::On, &Cell::new(false)).unwrap();
         let res = Mat::from_fn(3, 3, |i, j| 1e-3 * (1.0 + (i + j) as f64));
-        let (_, _, k) = s_form(&p, &red, &basis.y).unwrap();
+        let (_, k) = s_form(&p, &red, &basis.y).unwrap();
         let exact = hewer_step(&red, &k, &res).unwrap();
         let z = cayley_closed_loop(&basis.t11, use_plus);
         let cheap = newton_step_in_subspace(&basis, &z, &res, quasi_triangular_stein).unwrap();

@@ -237,7 +237,9 @@ fn transposed_inverse_times(a: &Mat<C>, b: &Mat<C>) -> Result<(Mat<C>, f64)> {
             unstable_poles: Vec::new(),
         });
     }
-    Ok((&inv * b.transpose(), rcond))
+    // A solve with the factors, not a product with the explicit inverse (which is not
+    // backward stable).
+    Ok((lu.solve(b.transpose().to_owned().as_ref()), rcond))
 }
 
 /// Refuses an eigenvalue whose real part cannot be told from 0: |Re λ| ≤ 10·dim·ε·(‖M̃‖ +

@@ -217,22 +217,50 @@ const MAX_NEWTON_STEPS: usize = 12;
 /// A Newton correction: Δ from (Y, Res(Y)).
 type Correction<'c> = &'c dyn Fn(&Mat<f64>, &Mat<f64>) -> Result<Mat<f64>>;
 
-/// Newton refinement shared by both equations: `residual(Y)` returns (Res(Y), relative size) and
+/// A residual evaluation for [`refine`]: (Res(Y), its relative size, the relative size below
+/// which the evaluation itself cannot resolve it). The last is ε times the sum of the norms of
+/// each term formed from the absolute values of its factors (e.g. ‖|Y||G||Y|‖ for YGY) over the
+/// sum of the terms' norms: the componentwise rounding error of forming the terms (Higham,
+/// *Accuracy and Stability of Numerical Algorithms*, 2nd ed., §3.5). When Y is large
+/// (ill-conditioned problems with rcond(U₁) ~ 10⁻⁹) it can be 10⁻⁸ and more, and Newton steps
+/// below it are driven by rounding.
+type Evaluated = (Mat<f64>, f64, f64);
+
+/// The rounding floor of an [`Evaluated`] residual: ε·Σ`absolute_terms` / Σ`term_norms`.
+fn rounding_floor(absolute_terms: &[f64], term_norms: &[f64]) -> f64 {
+    let scale: f64 = term_norms.iter().sum();
+    if scale > 0.0 {
+        f64::EPSILON * absolute_terms.iter().sum::<f64>() / scale
+    } else {
+        0.0
+    }
+}
+
+/// |A| entrywise.
+fn absolute(a: MatRef<'_, f64>) -> Mat<f64> {
+    Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)].abs())
+}
+
+/// Newton refinement shared by both equations: `residual(Y)` returns an [`Evaluated`] and
 /// `correction(Y, Res)` the Newton step Δ. Steps are taken while the relative residual is above
-/// [`REFINE_ABOVE`], each step lowers it and the last one did not stagnate
+/// [`REFINE_ABOVE`] and above the rounding floor of the first evaluation (the Schur solution is
+/// backward stable; below the floor a step lowers the computed residual by moving Y along
+/// rounding noise — on random CAREs with ‖X‖ ~ 10⁹ such steps took the forward error from
+/// 7·10⁻⁹ to 1.5·10⁻⁵ while the residual fell from 3.8·10⁻⁹ to 2.6·10⁻⁹), each step lowers it
+/// and the last one did not stagnate
 /// ([`STAGNATION_BELOW`]); a failed correction (e.g. a singular Lyapunov
 /// equation) keeps the best iterate so far. `cheap_first`, if given, is tried as the first step
 /// (a step that reuses the factorisations of the Schur solution); when it does not lower the
 /// residual, the full `correction` is taken from the same iterate instead.
 fn refine(
     mut y: Mat<f64>,
-    residual: impl Fn(&Mat<f64>) -> Result<(Mat<f64>, f64)>,
+    residual: impl Fn(&Mat<f64>) -> Result<Evaluated>,
     correction: Correction<'_>,
     mut cheap_first: Option<Correction<'_>>,
 ) -> Result<Mat<f64>> {
-    let (mut res, mut rel) = residual(&y)?;
+    let (mut res, mut rel, floor) = residual(&y)?;
     for _ in 0..MAX_NEWTON_STEPS {
-        if !(rel > REFINE_ABOVE) {
+        if !(rel > REFINE_ABOVE && rel > floor) {
             break;
         }
         // The step's outcome if it lowers the residual: (Y + Δ, Res, relative residual).
@@ -240,7 +268,7 @@ fn refine(
             let delta = step(&y, &res).ok()?;
             let candidate =
                 crate::linalg::symmetric_combination(&[(1.0, y.as_ref()), (1.0, delta.as_ref())]);
-            let (cand_res, cand_rel) = residual(&candidate).ok()?;
+            let (cand_res, cand_rel, _) = residual(&candidate).ok()?;
             (cand_rel < rel).then_some((candidate, cand_res, cand_rel))
         };
         let next = cheap_first

@@ -7,7 +7,8 @@ X is computed with mpmath at 80 digits from the Hamiltonian's stable eigenvector
 double-precision data (so it is the exact solution of the problem the test poses). Also prints
 the forward error of scipy's solve_continuous_are (LAPACK QZ on the extended pencil), and how
 much X moves when every entry of A, B, R is perturbed by a relative 1e-16 (the problem's own
-sensitivity), for comparison with the bounds in the test."""
+sensitivity), for comparison with the bounds in the test; then the DARE's references for the
+same data (`ill_conditioned_r_dare_is_refined_on_the_true_equation`)."""
 import math
 
 import mpmath as mp
@@ -45,6 +46,26 @@ def exact_x(a, b, q, r):
     return np.array([[float(mp.re(x[i, j])) for j in range(N)] for i in range(N)])
 
 
+def exact_x_discrete(a, b, q, r):
+    """The DARE's stabilising X from the stable eigenvectors of L^-1 M, M = [[A, 0], [-Q, I]],
+    L = [[I, G], [0, A^T]] (A is invertible here)."""
+    a, b, q, r = (mp.matrix(m.tolist()) for m in (a, b, q, r))
+    g = b * mp.inverse(r) * b.T
+    m, l = mp.matrix(2 * N, 2 * N), mp.matrix(2 * N, 2 * N)
+    for i in range(N):
+        for j in range(N):
+            m[i, j], m[i + N, j] = a[i, j], -q[i, j]
+            l[i, j + N], l[i + N, j + N] = g[i, j], a[j, i]
+        m[i + N, i + N], l[i, i] = 1, 1
+    values, vectors = mp.eig(mp.inverse(l) * m)
+    stable = [k for k in range(2 * N) if abs(values[k]) < 1]
+    assert len(stable) == N
+    u1 = mp.matrix([[vectors[i, k] for k in stable] for i in range(N)])
+    u2 = mp.matrix([[vectors[i + N, k] for k in stable] for i in range(N)])
+    x = u2 * mp.inverse(u1)
+    return np.array([[float(mp.re(x[i, j])) for j in range(N)] for i in range(N)])
+
+
 rng = np.random.default_rng(1)
 for d in [1e-3, 1e-6, 1e-10, 1e-13]:
     r = r_of(d)
@@ -54,4 +75,12 @@ for d in [1e-3, 1e-6, 1e-10, 1e-13]:
     rp = pert(r)
     moved = np.linalg.norm(exact_x(pert(A), pert(B), Q, (rp + rp.T) / 2) - x) / np.linalg.norm(x)
     print(f"d = {d:.0e}: scipy forward error {scipy_err:.1e}, data perturbation 1e-16 moves X by {moved:.1e}")
+    print("  X =", ", ".join(f"{v:.17e}" for v in x.flatten()))
+
+print("DARE (the same A, B, Q, R):")
+for d in [1e-6, 1e-13]:
+    r = r_of(d)
+    x = exact_x_discrete(A, B, Q, r)
+    scipy_err = np.linalg.norm(sl.solve_discrete_are(A, B, Q, r) - x) / np.linalg.norm(x)
+    print(f"d = {d:.0e}: scipy forward error {scipy_err:.1e}")
     print("  X =", ", ".join(f"{v:.17e}" for v in x.flatten()))
