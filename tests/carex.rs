@@ -498,10 +498,10 @@ fn every_solvable_carex_example_is_solved_to_working_accuracy() {
         // 2.2 has R with condition 4·10⁸ (ε = 1e-8), so it is solved through the extended
         // pencil (no R⁻¹), and its reported residual is that of the two-equation form (see
         // RiccatiSolution::residual). Its forward error is checked below against X from
-        // mpmath at 80 digits (tests/data/carex_2_2_exact_residual.py): 5.3e-13, where scipy
+        // mpmath at 80 digits (tests/data/carex_2_2_exact_residual.py): 1.0e-12, where scipy
         // 1.17 reaches 3.1e-13, slycot sb02od 1.4e-9, sb02md 7.1e-9, python-control 7.8e-9,
         // and this crate's Hamiltonian method (G = BR⁻¹Bᵀ) reached 7.7e-10. The Riccati
-        // residual with R⁻¹ evaluated exactly is 4.9e-10 (scipy 2.9e-10): at this κ(R) that
+        // residual with R⁻¹ evaluated exactly is 9.3e-10 (scipy 2.9e-10): at this κ(R) that
         // residual amplifies the forward error ~10³-fold and is no measure of accuracy.
         let residual_bound = 1e-13;
         assert!(

@@ -7,7 +7,7 @@ pub(crate) mod dense;
 pub mod expm;
 pub(crate) mod gramian;
 pub mod quadrature;
-pub(crate) mod qz;
+pub(crate) mod real_qz;
 pub(crate) mod reorder;
 pub mod schur;
 pub(crate) mod sylvester;

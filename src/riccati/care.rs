@@ -41,10 +41,10 @@ use std::cell::Cell;
 /// the same G). Such an equation is solved instead through the extended pencil
 /// [[A, 0, B], [−Q, −Aᵀ, −S], [Sᵀ, Bᵀ, R]] − λ·diag(E, Eᵀ, 0) (Van Dooren, SIAM J. Sci. Stat.
 /// Comput. 2 (1981); Arnold & Laub, Proc. IEEE 72 (1984)): norm scaling and symplectic
-/// balancing, a QR compression of its last block column, an ordered complex QZ, and
+/// balancing, a QR compression of its last block column, an ordered real QZ, and
 /// X = U₂(EU₁)⁻¹, K = −U₃U₁⁻¹ from the stable deflating subspace — R⁻¹ is never formed. On a
 /// family with R = U diag(1, d) Uᵀ the forward error falls from 1.3·10⁻⁷ (Hamiltonian) to
-/// 8·10⁻¹³ at d = 10⁻¹⁰ (`tests/data/ill_conditioned_r.py`). See
+/// 1.4·10⁻¹² at d = 10⁻¹⁰ (`tests/data/ill_conditioned_r.py`). See
 /// [`RiccatiSolution::residual`] for what is reported then.
 ///
 /// # Errors
@@ -133,7 +133,7 @@ impl Care<'_> {
 /// rounding error of R⁻¹ (ε‖G‖, which grows like κ(R), in every direction) into X. Measured on
 /// the family R = U diag(1, d) Uᵀ of `tests/data/ill_conditioned_r.py` against its 80-digit
 /// solutions: the Hamiltonian's forward error is 1·10⁻¹⁵ at d = 10⁻¹, 4·10⁻¹⁵ at 10⁻² and
-/// 1.5·10⁻¹³ at 10⁻³; the extended pencil's 8·10⁻¹⁶ at 10⁻² and 5·10⁻¹⁶ at 10⁻³.
+/// 1.5·10⁻¹³ at 10⁻³; the extended pencil's 7·10⁻¹⁶ at 10⁻² and 1.1·10⁻¹⁵ at 10⁻³.
 const EXTENDED_PENCIL_BELOW: f64 = 1e-2;
 
 fn r_is_ill_conditioned(p: &Problem) -> Result<bool> {

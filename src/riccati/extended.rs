@@ -13,23 +13,17 @@
 //! The m infinite eigenvalues are removed by a QR factorisation of the last block column
 //! W = [B; −S; R] (full column rank even when R is singular): Qᵂᵀ(M, L) has m leading rows
 //! [M_top, R̂] and a 2n-order pencil (M̃, L̃) below, with the same finite eigenvalues. Its
-//! stable deflating subspace, from the ordered QZ form ([`ComplexQz`]), gives
+//! stable deflating subspace, from the ordered real QZ form ([`RealQz`]), gives
 //! X = U₂(EU₁)⁻¹; the leading rows give the gain from the subspace too,
 //! U₃ = R̂⁻¹(L_top U Λ − M_top U), K = −U₃U₁⁻¹ with Λ = T₁₁⁻¹S₁₁ — so neither X nor K is
 //! computed from R⁻¹, whose rounding error the Hamiltonian G = BR⁻¹Bᵀ carries into X.
 
-// The triangular substitutions index the eigenvector and the pencil with the same offsets.
-#![allow(clippy::needless_range_loop)]
-
-use super::problem::{verify, Problem};
+use super::problem::{eigenvalue_condition, verify, Problem};
 use super::RiccatiSolution;
 use crate::error::{Error, Result};
-use crate::linalg::qz::{ComplexQz, PencilEigenvalue};
+use crate::linalg::real_qz::RealQz;
 use crate::linalg::{self, mul, norm_fro, relative_residual, symmetric_part, CheckedLu};
 use faer::Mat;
-use num_complex::Complex64;
-
-type C = Complex64;
 
 /// Solves the CARE of `p` (R symmetric positive definite, possibly ill-conditioned) through the
 /// extended pencil; see the module documentation.
@@ -38,16 +32,18 @@ pub(crate) fn care_extended(p: &Problem, e_lu: Option<CheckedLu>) -> Result<Ricc
     let m = p.b.ncols();
     let sigma = norm_scaling(p);
     let pencil = compressed_pencil(p, sigma);
-    let mut qz = ComplexQz::new(pencil.m.as_ref(), pencil.l.as_ref())?;
+    let mut qz = RealQz::new(pencil.m.as_ref(), pencil.l.as_ref())?;
     let l_norm = linalg::norm1(pencil.l.as_ref());
     let m_norm = linalg::norm1(pencil.m.as_ref());
-    check_off_axis(&qz, m_norm, l_norm)?;
-    let stable = |e: PencilEigenvalue| e.finite(l_norm).is_some_and(|lambda| lambda.re < 0.0);
-    let count = qz.reorder(stable)?;
+    check_off_axis(&qz, &pencil, m_norm, l_norm)?;
+    let count = qz.reorder(l_norm, |e| e.is_some_and(|lambda| lambda.re < 0.0))?;
     if count != n {
-        let infinite = (0..2 * n)
-            .filter(|&k| qz.eigenvalue(k).finite(l_norm).is_none())
-            .count();
+        let infinite: usize = qz
+            .blocks()
+            .into_iter()
+            .filter(|&b| qz.block_eigenvalue(b, l_norm).is_none())
+            .map(|b| b.1)
+            .sum();
         let reason = if infinite > 0 {
             format!(
                 "{infinite} eigenvalue(s) of the extended pencil are infinite to working \
@@ -65,26 +61,42 @@ pub(crate) fn care_extended(p: &Problem, e_lu: Option<CheckedLu>) -> Result<Ricc
     let z1 = qz.z.as_ref().subcols(0, n).to_owned();
     // Λ = T₁₁⁻¹S₁₁: the closed loop in the basis U (T₁₁ is nonsingular, its eigenvalues finite).
     let lambda = upper_triangular_solve(
-        qz.t.as_ref().submatrix(0, 0, n, n).to_owned(),
+        qz.t.as_ref().submatrix(0, 0, n, n),
         qz.s.as_ref().submatrix(0, 0, n, n).to_owned(),
     );
     let lz = &pencil.l_top * &z1;
     let mz = &pencil.m_top * &z1;
-    let u3 = upper_triangular_solve(pencil.r_hat.clone(), &(&lz * &lambda) - &mz);
+    let u3 = upper_triangular_solve(pencil.r_hat.as_ref(), &(&lz * &lambda) - &mz);
     // The basis of the unbalanced pencil's subspace: U = DŨ.
     let d = &pencil.d;
     let u1 = Mat::from_fn(n, n, |i, j| z1[(i, j)] * d[i]);
     let u2 = Mat::from_fn(n, n, |i, j| z1[(n + i, j)] * d[n + i]);
     let u3 = Mat::from_fn(m, n, |i, j| u3[(i, j)] * d[2 * n + i]);
     let eu1 = match &p.e {
-        Some(e) => complex(e.as_ref()) * &u1,
+        Some(e) => e * &u1,
         None => u1.clone(),
     };
-    let (eu1_inv_t, rcond) = transposed_inverse_times(&eu1, &u2)?;
-    let (u1_inv_t, _) = transposed_inverse_times(&u1, &u3)?;
-    // X = σ·U₂(EU₁)⁻¹ and K = −U₃U₁⁻¹, formed as transposes of (EU₁)⁻ᵀU₂ᵀ and U₁⁻ᵀU₃ᵀ.
-    let x = symmetric_part(Mat::from_fn(n, n, |i, j| sigma * eu1_inv_t[(j, i)].re).as_ref());
-    let k = Mat::from_fn(m, n, |i, j| -u1_inv_t[(j, i)].re);
+    // X = σ·U₂(EU₁)⁻¹ and K = −U₃U₁⁻¹, from (EU₁)ᵀXᵀ = U₂ᵀ and U₁ᵀKᵀ = −U₃ᵀ.
+    let singular = |rcond: f64| Error::NoStabilizingSolution {
+        equation: "care",
+        reason: format!(
+            "the stable deflating subspace's U1 block is numerically singular (rcond {rcond:.2e})"
+        ),
+        unstable_poles: Vec::new(),
+    };
+    let eu1_lu = linalg::lu_checked("E·U1", eu1.as_ref()).map_err(|e| match e {
+        Error::Singular { rcond, .. } => singular(rcond),
+        other => other,
+    })?;
+    let rcond = eu1_lu.rcond;
+    let u1_lu = linalg::lu_checked("U1", u1.as_ref()).map_err(|e| match e {
+        Error::Singular { rcond, .. } => singular(rcond),
+        other => other,
+    })?;
+    let xt = eu1_lu.solve_transpose(u2.transpose());
+    let x = symmetric_part(Mat::from_fn(n, n, |i, j| sigma * xt[(j, i)]).as_ref());
+    let kt = u1_lu.solve_transpose(u3.transpose());
+    let k = Mat::from_fn(m, n, |i, j| -kt[(j, i)]);
     linalg::check_result("care solution", x.as_ref())?;
     let residual = two_equation_residual(p, &x, &k);
     verify(
@@ -122,9 +134,9 @@ struct CompressedPencil {
     m: Mat<f64>,
     l: Mat<f64>,
     /// The m leading rows of Qᵂᵀ M and Qᵂᵀ L (first 2n columns) and R̂ (Qᵂᵀ W = [R̂; 0]).
-    m_top: Mat<C>,
-    l_top: Mat<C>,
-    r_hat: Mat<C>,
+    m_top: Mat<f64>,
+    l_top: Mat<f64>,
+    r_hat: Mat<f64>,
     /// The balancing: the pencil above is D⁻¹(M, L)D, its subspace basis Ũ that of U = DŨ.
     d: Vec<f64>,
 }
@@ -169,9 +181,9 @@ fn compressed_pencil(p: &Problem, sigma: f64) -> CompressedPencil {
     CompressedPencil {
         m: qm.as_ref().submatrix(m, 0, 2 * n, 2 * n).to_owned(),
         l: ql.as_ref().submatrix(m, 0, 2 * n, 2 * n).to_owned(),
-        m_top: complex(qm.as_ref().submatrix(0, 0, m, 2 * n)),
-        l_top: complex(ql.as_ref().submatrix(0, 0, m, 2 * n)),
-        r_hat: complex(qm.as_ref().submatrix(0, 2 * n, m, m)),
+        m_top: qm.as_ref().submatrix(0, 0, m, 2 * n).to_owned(),
+        l_top: ql.as_ref().submatrix(0, 0, m, 2 * n).to_owned(),
+        r_hat: qm.as_ref().submatrix(0, 2 * n, m, m).to_owned(),
         d,
     }
 }
@@ -195,12 +207,8 @@ fn symplectic_balancing(full_m: &Mat<f64>, full_l: &Mat<f64>, n: usize) -> Vec<f
     d
 }
 
-fn complex(a: faer::MatRef<'_, f64>) -> Mat<C> {
-    Mat::from_fn(a.nrows(), a.ncols(), |i, j| C::new(a[(i, j)], 0.0))
-}
-
 /// U⁻¹B for U upper triangular (nonsingular), by back-substitution.
-fn upper_triangular_solve(u: Mat<C>, mut b: Mat<C>) -> Mat<C> {
+fn upper_triangular_solve(u: faer::MatRef<'_, f64>, mut b: Mat<f64>) -> Mat<f64> {
     let n = u.nrows();
     for col in 0..b.ncols() {
         for i in (0..n).rev() {
@@ -214,54 +222,24 @@ fn upper_triangular_solve(u: Mat<C>, mut b: Mat<C>) -> Mat<C> {
     b
 }
 
-/// (A⁻ᵀBᵀ, rcond₁(A)) for square complex A; `Error::NoStabilizingSolution` when A is
-/// numerically singular (the subspace is not a graph: no stabilising solution).
-fn transposed_inverse_times(a: &Mat<C>, b: &Mat<C>) -> Result<(Mat<C>, f64)> {
-    use faer::linalg::solvers::Solve;
-    let n = a.nrows();
-    let at = a.transpose().to_owned();
-    let lu = at.partial_piv_lu();
-    let inv = lu.solve(Mat::<C>::identity(n, n).as_ref());
-    let norm1 = |x: &Mat<C>| {
-        (0..x.ncols())
-            .map(|j| (0..x.nrows()).map(|i| x[(i, j)].norm()).sum::<f64>())
-            .fold(0.0, f64::max)
-    };
-    let rcond = 1.0 / (norm1(&at) * norm1(&inv));
-    if !(rcond > n as f64 * f64::EPSILON) {
-        return Err(Error::NoStabilizingSolution {
-            equation: "care",
-            reason: format!(
-                "the stable deflating subspace's U1 block is numerically singular (rcond {rcond:.2e})"
-            ),
-            unstable_poles: Vec::new(),
-        });
-    }
-    // A solve with the factors, not a product with the explicit inverse (which is not
-    // backward stable).
-    Ok((lu.solve(b.transpose().to_owned().as_ref()), rcond))
-}
-
-/// Refuses an eigenvalue whose real part cannot be told from 0: |Re λ| ≤ 10·dim·ε·(‖M̃‖ +
-/// |λ|‖L̃‖)·‖x‖‖y‖/|yᴴT x| (the first-order bound on |δλ| for perturbations of size ε‖·‖ of
-/// the pencil, x, y its right and left eigenvectors in the triangular form), as the Hamiltonian
-/// solver's boundary test does. Infinite eigenvalues are not on the axis.
-fn check_off_axis(qz: &ComplexQz, m_norm: f64, l_norm: f64) -> Result<()> {
+/// Refuses an eigenvalue whose real part cannot be told from 0:
+/// |Re λ| ≤ 10·dim·ε·(‖M̃‖₁ + |λ|‖L̃‖₁)·κ(λ), κ(λ) = 1/|yᴴL̃x| for unit right and left
+/// eigenvectors (the first-order bound on |δλ| for perturbations of size ε‖·‖ of the pencil),
+/// as the Hamiltonian solver's boundary test does. κ is computed only for eigenvalues near the
+/// axis relative to their own size, or to the pencil's scale for small ones: a close pair far
+/// from the axis has ill-conditioned members whose real parts are nevertheless resolved.
+/// Infinite eigenvalues are not on the axis.
+fn check_off_axis(qz: &RealQz, pencil: &CompressedPencil, m_norm: f64, l_norm: f64) -> Result<()> {
     let dim = qz.order();
-    for k in 0..dim {
-        let e = qz.eigenvalue(k);
-        let Some(lambda) = e.finite(l_norm) else {
+    for block in qz.blocks() {
+        let Some(lambda) = qz.block_eigenvalue(block, l_norm) else {
             continue;
         };
-        // Only eigenvalues near the axis relative to their own size (or to the pencil's scale,
-        // for small ones) need their condition number: a close pair far from the axis (a
-        // conjugate pair with a small imaginary part) has ill-conditioned members whose real
-        // parts are nevertheless resolved.
         let screen = super::BOUNDARY_TOLERANCE * lambda.norm().max(m_norm / l_norm);
         if lambda.re.abs() > screen {
             continue;
         }
-        let kappa = triangular_eigenvalue_condition(qz, k);
+        let kappa = eigenvalue_condition(&pencil.m, Some(&pencil.l), lambda, m_norm);
         let tolerance =
             10.0 * dim as f64 * f64::EPSILON * (m_norm + lambda.norm() * l_norm) * kappa;
         if !(lambda.re.abs() > tolerance) {
@@ -274,63 +252,6 @@ fn check_off_axis(qz: &ComplexQz, m_norm: f64, l_norm: f64) -> Result<()> {
         }
     }
     Ok(())
-}
-
-/// ‖x‖‖y‖/|yᴴTx| for the eigenvalue at position k of the triangular pencil (S, T): x and y
-/// from back- and forward substitution with βS − αT (whose k-th diagonal entry vanishes); a
-/// zero pivot (a repeated eigenvalue) is replaced by ε times the matrix scale, so that a
-/// defective eigenvalue gets a huge, not an infinite, condition number.
-fn triangular_eigenvalue_condition(qz: &ComplexQz, k: usize) -> f64 {
-    let dim = qz.order();
-    let (alpha, beta) = (qz.s[(k, k)], qz.t[(k, k)]);
-    let a = |i: usize, j: usize| beta * qz.s[(i, j)] - alpha * qz.t[(i, j)];
-    let scale = (beta.norm() * linalg_norm(&qz.s) + alpha.norm() * linalg_norm(&qz.t))
-        .max(f64::MIN_POSITIVE);
-    let pivot = |i: usize| {
-        let d = a(i, i);
-        if d.norm() < f64::EPSILON * scale {
-            C::new(f64::EPSILON * scale, 0.0)
-        } else {
-            d
-        }
-    };
-    let mut x = vec![C::new(0.0, 0.0); dim];
-    x[k] = C::new(1.0, 0.0);
-    for i in (0..k).rev() {
-        let mut v = C::new(0.0, 0.0);
-        for j in i + 1..=k {
-            v -= a(i, j) * x[j];
-        }
-        x[i] = v / pivot(i);
-    }
-    // yᴴA = 0 with y_k = 1: conj(y_i)·A_ii = −Σ_{k≤j<i} conj(y_j)·A_ji.
-    let mut yc = vec![C::new(0.0, 0.0); dim];
-    yc[k] = C::new(1.0, 0.0);
-    for i in k + 1..dim {
-        let mut v = C::new(0.0, 0.0);
-        for j in k..i {
-            v -= yc[j] * a(j, i);
-        }
-        yc[i] = v / pivot(i);
-    }
-    let mut ytx = C::new(0.0, 0.0);
-    for i in k..dim {
-        for j in 0..=k.min(i) {
-            // T is upper triangular: only j ≤ i contributes, and x_j = 0 beyond k.
-            ytx += yc[i] * qz.t[(i, j)] * x[j];
-        }
-    }
-    let norm = |v: &[C]| v.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
-    let kappa = norm(&x) * norm(&yc) / ytx.norm();
-    if kappa.is_finite() {
-        kappa
-    } else {
-        f64::INFINITY
-    }
-}
-
-fn linalg_norm(a: &Mat<C>) -> f64 {
-    a.norm_l2()
 }
 
 /// The relative residual of the equation as the two it is equivalent to, evaluated without

@@ -10,7 +10,7 @@
 //! a Schur-vector method on the Hamiltonian matrix (CARE, Laub 1979) or on the Cayley transform of
 //! the symplectic pencil (DARE), with norm scaling, followed by Newton refinement (Kleinman 1968,
 //! Hewer 1971) whenever the residual is above working accuracy; a CARE whose R is
-//! ill-conditioned (rcond < 10⁻²) is solved through the extended pencil with an ordered complex
+//! ill-conditioned (rcond < 10⁻²) is solved through the extended pencil with an ordered real
 //! QZ instead (Van Dooren 1981, Arnold & Laub 1984), which never forms R⁻¹.
 
 mod balance;
@@ -99,8 +99,8 @@ pub struct RiccatiSolution {
     /// RK = BᵀXE + Sᵀ — and this is the larger of their normwise backward errors
     /// ‖Res‖_F / (sum of the products of the Frobenius norms of each term's factors). With
     /// ill-conditioned R the Riccati residual itself cannot be evaluated to better than about
-    /// ε‖R‖‖K‖²: CAREX 2.2 (κ(R) = 4·10⁸) has forward error 5·10⁻¹³ and an exactly evaluated
-    /// Riccati residual of 5·10⁻¹⁰.
+    /// ε‖R‖‖K‖²: CAREX 2.2 (κ(R) = 4·10⁸) has forward error 1·10⁻¹² and an exactly evaluated
+    /// Riccati residual of 9·10⁻¹⁰.
     pub residual: f64,
     /// Reciprocal condition number (1-norm estimate) of U₁₁, the upper half of the basis of the
     /// stable subspace; small values signal a nearly unbounded X.

@@ -372,7 +372,7 @@ fn unresolved_axis_eigenvalue(
         if lambda.re.abs() > screen {
             continue;
         }
-        let kappa = eigenvalue_condition(h, lambda, hnorm);
+        let kappa = eigenvalue_condition(h, None, lambda, hnorm);
         let threshold = 10.0 * dim as f64 * f64::EPSILON * hnorm * kappa;
         if !(lambda.re.abs() > threshold) {
             return Some((lambda, lambda.re.abs(), threshold));
@@ -382,13 +382,26 @@ fn unresolved_axis_eigenvalue(
 }
 
 /// κ(λ) by two steps of inverse iteration for the right and left eigenvectors (complex LU of
-/// H − μI with μ a hair off λ); ∞ when the iteration breaks down.
-fn eigenvalue_condition(h: &Mat<f64>, lambda: Complex64, hnorm: f64) -> f64 {
+/// H − μL, L = I unless given, with μ a hair off λ): 1/|yᴴLx| for unit x, y, the first-order
+/// sensitivity of λ to perturbations of the pencil; ∞ when the iteration breaks down. `scale`
+/// is the pencil's norm (the size of the offset of μ).
+pub(crate) fn eigenvalue_condition(
+    h: &Mat<f64>,
+    l: Option<&Mat<f64>>,
+    lambda: Complex64,
+    scale: f64,
+) -> f64 {
     use faer::linalg::solvers::Solve;
     let dim = h.nrows();
-    let mu = lambda + Complex64::new(1e-10 * hnorm, 1e-10 * hnorm);
+    let zero = Complex64::new(0.0, 0.0);
+    let l_entry = |i: usize, j: usize| match l {
+        Some(l) => Complex64::new(l[(i, j)], 0.0),
+        None if i == j => Complex64::new(1.0, 0.0),
+        None => zero,
+    };
+    let mu = lambda + Complex64::new(1e-10 * scale, 1e-10 * scale);
     let shifted = Mat::from_fn(dim, dim, |i, j| {
-        Complex64::new(h[(i, j)], 0.0) - if i == j { mu } else { Complex64::new(0.0, 0.0) }
+        Complex64::new(h[(i, j)], 0.0) - mu * l_entry(i, j)
     });
     let lu = shifted.partial_piv_lu();
     let normalize = |v: Mat<Complex64>| {
@@ -404,9 +417,10 @@ fn eigenvalue_condition(h: &Mat<f64>, lambda: Complex64, hnorm: f64) -> f64 {
         x = normalize(lu.solve(x.as_ref()));
         y = normalize(lu.solve_adjoint(y.as_ref()));
     }
-    let mut dot = Complex64::new(0.0, 0.0);
+    let mut dot = zero;
     for i in 0..dim {
-        dot += y[(i, 0)].conj() * x[(i, 0)];
+        let lx: Complex64 = (0..dim).map(|j| l_entry(i, j) * x[(j, 0)]).sum();
+        dot += y[(i, 0)].conj() * lx;
     }
     let kappa = 1.0 / dot.norm();
     if kappa.is_finite() {
