@@ -1,4 +1,5 @@
-//! care, dare and lqr at n = 6, 20, 50, 200 (m = n/3 inputs), and the 6-state truck-seat lqr.
+//! care, dare and lqr at n = 6, 20, 50, 200 (m = n/3 inputs), the 6-state truck-seat lqr, and
+//! the extended-pencil CARE (R with condition 10⁸) at n = 6, 20, 50.
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
 use faer::Mat;
 use lqcontrol::truck_seat::{Actuator, Seat, Weights};
@@ -56,6 +57,33 @@ fn bench(c: &mut Criterion) {
                 .unwrap()
             })
         });
+        if n <= 50 {
+            // The same data with R = diag(1, …, 10⁻⁸) (log-spaced): rcond(R) < 10⁻² sends the
+            // CARE through the extended pencil and the real QZ.
+            let m = p.r.nrows();
+            let r_ill = Mat::from_fn(m, m, |i, j| {
+                if i == j {
+                    10f64.powf(-8.0 * i as f64 / (m.max(2) - 1) as f64)
+                } else {
+                    0.0
+                }
+            });
+            g.bench_with_input(
+                BenchmarkId::new("care_ill_conditioned_r", n),
+                &(&p, r_ill),
+                |bch, (p, r)| {
+                    bch.iter(|| {
+                        lqcontrol::care(
+                            black_box(p.a.as_ref()),
+                            p.b.as_ref(),
+                            p.q.as_ref(),
+                            r.as_ref(),
+                        )
+                        .unwrap()
+                    })
+                },
+            );
+        }
         let sys = lqcontrol::StateSpace::continuous(
             p.a.as_ref(),
             p.b.as_ref(),

@@ -48,7 +48,12 @@ impl RealQz {
         let mut q = q0;
         let mut z = Mat::<f64>::identity(n, n);
         let hessenberg_params = <gen_hessenberg::GeneralizedHessenbergParams as Auto<f64>>::auto();
-        let schur_params = <GeneralizedSchurParams as Auto<f64>>::auto();
+        // Always faer's unblocked (double-shift, `dhgeqz`-like) iteration: its blocked one
+        // (multishift with aggressive early deflation) took 2–4 s instead of ~4 ms on random
+        // pencils of order 76, 80 and 88 (and 3–7× too long at 64, 84, 116, 140) on this
+        // project's machine with faer 0.24.4, while at 200–300 it is only ~2× faster.
+        let mut schur_params = <GeneralizedSchurParams as Auto<f64>>::auto();
+        schur_params.blocking_threshold = usize::MAX;
         let scratch =
             gen_hessenberg::generalized_hessenberg_scratch::<f64>(n, hessenberg_params).or(
                 qz_real::hessenberg_to_qz_scratch::<f64>(n, Par::Seq, schur_params),
@@ -321,14 +326,20 @@ impl RealQz {
         for (a, new) in [(&mut self.s, new_s), (&mut self.t, new_t)] {
             // Rows j..j+m right of the block: Qₗᵀ·A.
             for k in j + m..n {
-                let col: Vec<f64> = (0..m).map(|i| a[(j + i, k)]).collect();
+                let mut col = [0.0f64; 4];
+                for i in 0..m {
+                    col[i] = a[(j + i, k)];
+                }
                 for i in 0..m {
                     a[(j + i, k)] = (0..m).map(|p| ql[p][i] * col[p]).sum();
                 }
             }
             // Columns j..j+m above the block: A·Zᵣ.
             for r in 0..j {
-                let row: Vec<f64> = (0..m).map(|k| a[(r, j + k)]).collect();
+                let mut row = [0.0f64; 4];
+                for k in 0..m {
+                    row[k] = a[(r, j + k)];
+                }
                 for k in 0..m {
                     a[(r, j + k)] = (0..m).map(|p| row[p] * zr[p][k]).sum();
                 }
@@ -341,7 +352,10 @@ impl RealQz {
         }
         for (a, u) in [(&mut self.q, ql), (&mut self.z, zr)] {
             for r in 0..n {
-                let row: Vec<f64> = (0..m).map(|k| a[(r, j + k)]).collect();
+                let mut row = [0.0f64; 4];
+                for k in 0..m {
+                    row[k] = a[(r, j + k)];
+                }
                 for k in 0..m {
                     a[(r, j + k)] = (0..m).map(|p| row[p] * u[p][k]).sum();
                 }
