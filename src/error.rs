@@ -306,7 +306,7 @@ impl fmt::Display for Error {
                 tolerance,
             } => write!(
                 f,
-                "{solver}: relative residual {residual:.3e} does not meet the bound {tolerance:.3e}"
+                "{solver}: relative residual {residual:.3e} does not meet the bound {tolerance:.3e}; the equation is too ill-conditioned to be solved to that accuracy in double precision (a looser bound can be requested, e.g. `Care::max_residual`)"
             ),
         }
     }

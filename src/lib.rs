@@ -46,4 +46,4 @@ pub use linalg::expm::expm;
 pub use lqr::{dlqr, lqr, lqrd, DigitalLqr, Lqr};
 pub use lti::{Domain, StateSpace};
 pub use lyapunov::{dlyap, lyap, sylvester};
-pub use riccati::{care, dare, Care, Dare, RiccatiSolution};
+pub use riccati::{care, dare, Care, Dare, RiccatiSolution, DEFAULT_MAX_RESIDUAL};

@@ -689,3 +689,36 @@ fn large_solutions_keep_the_accuracy_of_the_schur_method() {
         assert!(sol.poles.iter().all(|p| p.re < 0.0), "{seed}");
     }
 }
+
+#[test]
+fn an_equation_beyond_double_precision_is_refused_unless_asked_for() {
+    // 28 states, one input, ‖X‖ = 8.5·10¹³, rcond(U₁₁) = 7·10⁻¹⁵ (beyond550 in
+    // tests/data/large_x_care.txt): the residual's own rounding floor is ~2·10⁻², this crate's X
+    // has residual 2.5·10⁻³ and forward error 4.8·10⁻³ against the 60-digit solution (scipy
+    // 1.17: 6.6·10⁻⁴). By default that is refused with the residual achieved; with
+    // `max_residual(∞)` it is returned, its residual reported.
+    let data = read_reference("large_x_care.txt");
+    let get = |name: &str| &data[&format!("beyond550.{name}")];
+    let equation = Care::new(
+        get("a").as_ref(),
+        get("b").as_ref(),
+        get("q").as_ref(),
+        get("r").as_ref(),
+    );
+    match equation.solve() {
+        Err(Error::AccuracyNotMet {
+            solver,
+            residual,
+            tolerance,
+        }) => {
+            assert_eq!(solver, "care");
+            assert_eq!(tolerance, lqcontrol::DEFAULT_MAX_RESIDUAL);
+            assert!(residual > 1e-5, "{residual:e}");
+        }
+        other => panic!("expected AccuracyNotMet, got {other:?}"),
+    }
+    let sol = equation.max_residual(f64::INFINITY).solve().unwrap();
+    assert!(sol.residual > 1e-5);
+    assert!(rel_err(&sol.x, get("x_exact")) < 1e-2);
+    assert!(sol.poles.iter().all(|p| p.re < 0.0));
+}

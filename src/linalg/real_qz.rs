@@ -41,6 +41,15 @@ impl RealQz {
         use faer::linalg::gevd::{gen_hessenberg, qz_real, GeneralizedSchurParams};
         use faer::{Auto, Par};
         let n = m.nrows();
+        // The iteration's convergence tests assume finite data (a scaled pencil of extreme data
+        // can overflow).
+        let finite_input =
+            |a: MatRef<'_, f64>| a.col_iter().all(|c| c.iter().all(|v| v.is_finite()));
+        if !(finite_input(m) && finite_input(l)) {
+            return Err(Error::Overflow {
+                what: "the pencil of the QZ iteration",
+            });
+        }
         let qr = l.qr();
         let q0 = qr.compute_Q();
         let mut t = qr.R().to_owned();

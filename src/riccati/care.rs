@@ -61,6 +61,10 @@ use std::cell::Cell;
 /// for |Re λ| ≤ √ε·max(|λ|, ‖M̃‖₁/‖L̃‖₁)), an eigenvalue with |β| ≤ 8ε‖L̃‖₁ counts as infinite
 /// (R singular at working precision) and then gives `NoStabilizingSolution` with that reason,
 /// and a rejected QZ swap gives [`Error::SwapRejected`].
+/// [`Error::AccuracyNotMet`] when the verified solution's relative residual exceeds
+/// [`DEFAULT_MAX_RESIDUAL`](crate::DEFAULT_MAX_RESIDUAL) (√ε), or the bound set with
+/// [`max_residual`](super::Riccati::max_residual): the equation is too ill-conditioned for
+/// double precision, and the error says which residual was reached.
 ///
 /// # Example
 /// ```
@@ -83,7 +87,9 @@ pub type Care<'a> = Riccati<'a, Continuous>;
 impl Care<'_> {
     /// Computes the stabilising solution (see the type's documentation).
     pub fn solve(&self) -> Result<RiccatiSolution> {
-        with_balancing_fallback(|balancing, balanced| self.solve_with(balancing, balanced))
+        let sol =
+            with_balancing_fallback(|balancing, balanced| self.solve_with(balancing, balanced))?;
+        self.accurate_enough("care", sol)
     }
 
     /// [`Care::solve`] with or without symplectic balancing; `balanced` is set when balancing

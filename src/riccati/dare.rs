@@ -47,7 +47,8 @@ use std::cell::{Cell, RefCell};
 /// for E, R, both Cayley factors, or R + BᵀXB; [`Error::EigenvalueOnBoundary`] when for some
 /// pencil eigenvalue z the side of the unit circle cannot be resolved (the test of
 /// [`Care`](super::Care) applied to the Cayley transform, whose eigenvalue c has
-/// Re c ≈ (|z|² − 1)/|z + 1|²; the error's distance and tolerance are those of Re c); [`Error::NoStabilizingSolution`].
+/// Re c ≈ (|z|² − 1)/|z + 1|²; the error's distance and tolerance are those of Re c); [`Error::NoStabilizingSolution`];
+/// [`Error::AccuracyNotMet`] above the accepted residual (see [`Care`](super::Care)).
 ///
 /// # Example
 /// ```
@@ -68,7 +69,9 @@ pub type Dare<'a> = Riccati<'a, Discrete>;
 impl Dare<'_> {
     /// Computes the stabilising solution (see the type's documentation).
     pub fn solve(&self) -> Result<RiccatiSolution> {
-        with_balancing_fallback(|balancing, balanced| self.solve_with(balancing, balanced))
+        let sol =
+            with_balancing_fallback(|balancing, balanced| self.solve_with(balancing, balanced))?;
+        self.accurate_enough("dare", sol)
     }
 
     /// [`Dare::solve`] with or without symplectic balancing; `balanced` is set when balancing

@@ -45,8 +45,17 @@ pub struct Riccati<'a, Equation> {
     r: MatRef<'a, f64>,
     s: Option<MatRef<'a, f64>>,
     e: Option<MatRef<'a, f64>>,
+    max_residual: f64,
     equation: PhantomData<Equation>,
 }
+
+/// The relative residual above which a solution is refused by default with
+/// [`Error::AccuracyNotMet`](crate::Error::AccuracyNotMet): √ε ≈ 1.5·10⁻⁸ (the line MATLAB's
+/// `care` draws for "solution may be inaccurate"). Every solvable CAREX/DAREX example is solved
+/// to ≤ 2.1·10⁻¹⁴; beyond this bound lie equations too ill-conditioned for double precision —
+/// e.g. random 28-state single-input plants with ‖X‖ ~ 10¹⁴ and rcond(U₁₁) ~ 10⁻¹⁴, whose
+/// solutions from this crate and from scipy alike have forward errors of 10⁻⁵…10⁻³.
+pub const DEFAULT_MAX_RESIDUAL: f64 = 1.4901161193847656e-8;
 
 impl<'a, Equation> Riccati<'a, Equation> {
     /// The equation with data (A, B, Q, R), without cross term (S = 0) or descriptor (E = I).
@@ -63,6 +72,7 @@ impl<'a, Equation> Riccati<'a, Equation> {
             r,
             s: None,
             e: None,
+            max_residual: DEFAULT_MAX_RESIDUAL,
             equation: PhantomData,
         }
     }
@@ -75,6 +85,30 @@ impl<'a, Equation> Riccati<'a, Equation> {
     pub fn descriptor(mut self, e: MatRef<'a, f64>) -> Self {
         self.e = Some(e);
         self
+    }
+    /// Accepts a solution whose relative residual ([`RiccatiSolution::residual`]) is at most
+    /// `tolerance` instead of [`DEFAULT_MAX_RESIDUAL`]; `f64::INFINITY` accepts any verified
+    /// stabilising solution (the closed loop is checked regardless). A larger residual gives
+    /// [`Error::AccuracyNotMet`](crate::Error::AccuracyNotMet) with the residual achieved.
+    pub fn max_residual(mut self, tolerance: f64) -> Self {
+        self.max_residual = tolerance;
+        self
+    }
+    /// `Err(AccuracyNotMet)` for a solution above the accepted residual.
+    fn accurate_enough(
+        &self,
+        solver: &'static str,
+        sol: RiccatiSolution,
+    ) -> Result<RiccatiSolution> {
+        if sol.residual <= self.max_residual {
+            Ok(sol)
+        } else {
+            Err(crate::Error::AccuracyNotMet {
+                solver,
+                residual: sol.residual,
+                tolerance: self.max_residual,
+            })
+        }
     }
     /// The validated data.
     fn problem(&self) -> Result<problem::Problem> {
