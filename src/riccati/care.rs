@@ -7,7 +7,7 @@ use super::problem::{
 };
 use super::{
     absolute, refine, rounding_floor, verification_margin, with_balancing_fallback, Balancing,
-    Continuous, Evaluated, Riccati, RiccatiSolution,
+    Continuous, Evaluated, FloorWanted, Riccati, RiccatiSolution,
 };
 use crate::cost::check_positive_definite;
 use crate::error::Result;
@@ -112,7 +112,7 @@ impl Care<'_> {
         // operator; exact Kleinman steps follow if it is not enough (or not accepted).
         let y = refine(
             basis.y.clone(),
-            |y| reduced_residual(&red, y),
+            |y, floor| reduced_residual(&red, y, floor),
             &|y, res| newton_step(&red, y, res),
             // (A_s − GY₀)U₁ = U₁T₁₁: the closed loop in the stable basis is T₁₁ itself.
             Some(&|_, res| {
@@ -173,7 +173,7 @@ fn stable_basis(
 
 /// Res(Y) = A_sᵀY + YA_s − YGY + Q_s of the reduced equation, with its relative size and
 /// rounding floor.
-fn reduced_residual(red: &Reduced, y: &Mat<f64>) -> Result<Evaluated> {
+fn reduced_residual(red: &Reduced, y: &Mat<f64>, floor: FloorWanted) -> Result<Evaluated> {
     let aty = mul(red.a.transpose(), y.as_ref());
     let ygy = mul3(y.as_ref(), red.g.as_ref(), y.as_ref());
     let res = symmetric_combination(&[
@@ -189,6 +189,9 @@ fn reduced_residual(red: &Reduced, y: &Mat<f64>) -> Result<Evaluated> {
         norm_fro(red.q.as_ref()),
     ];
     let rel = relative_residual(res.as_ref(), &terms);
+    if !floor.at(rel) {
+        return Ok((res, rel, 0.0));
+    }
     let abs_y = absolute(y.as_ref());
     let floor = rounding_floor(
         &[

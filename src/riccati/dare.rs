@@ -6,7 +6,7 @@ use super::problem::{
 };
 use super::{
     absolute, refine, rounding_floor, verification_margin, with_balancing_fallback, Balancing,
-    Correction, Discrete, Evaluated, Riccati, RiccatiSolution,
+    Correction, Discrete, Evaluated, FloorWanted, Riccati, RiccatiSolution,
 };
 use crate::error::Result;
 use crate::linalg::sylvester::quasi_triangular_stein;
@@ -93,8 +93,8 @@ impl Dare<'_> {
         let last: RefCell<Option<Evaluation>> = RefCell::new(None);
         let y = refine(
             basis.y.clone(),
-            |y| {
-                let ((res, rel, floor), k) = s_form(&p, &red, y)?;
+            |y, wanted| {
+                let ((res, rel, floor), k) = s_form(&p, &red, y, wanted)?;
                 *last.borrow_mut() = Some(Evaluation {
                     y: y.clone(),
                     k,
@@ -109,7 +109,7 @@ impl Dare<'_> {
                 };
                 let k = match cached {
                     Some(k) => k,
-                    None => s_form(&p, &red, y)?.1,
+                    None => s_form(&p, &red, y, FloorWanted::No)?.1,
                 };
                 hewer_step(&red, &k, res)
             },
@@ -298,7 +298,12 @@ fn pencil_weight(p: &Problem) -> (Mat<f64>, bool) {
 
 /// The E-reduced equation with its cross term, (Ã, B̃, Q, R, S), at Y: the residual
 /// ÃᵀYÃ − Y − (ÃᵀYB̃ + S)(R + B̃ᵀYB̃)⁻¹(B̃ᵀYÃ + Sᵀ) + Q, its relative size, and the gain.
-fn s_form(p: &Problem, red: &Reduced, y: &Mat<f64>) -> Result<(Evaluated, Mat<f64>)> {
+fn s_form(
+    p: &Problem,
+    red: &Reduced,
+    y: &Mat<f64>,
+    floor: FloorWanted,
+) -> Result<(Evaluated, Mat<f64>)> {
     let t = terms(&red.a_e, &red.b, &p.r, y)?;
     let l = &t.atyb + &p.s;
     let k = t.gain_lu.solve(transpose(l.as_ref()).as_ref());
@@ -318,6 +323,9 @@ fn s_form(p: &Problem, red: &Reduced, y: &Mat<f64>) -> Result<(Evaluated, Mat<f6
         norm_fro(p.q.as_ref()),
     ];
     let rel = relative_residual(res.as_ref(), &terms);
+    if !floor.at(rel) {
+        return Ok(((symmetric_part(res.as_ref()), rel, 0.0), k));
+    }
     let abs_a = absolute(red.a_e.as_ref());
     let floor = rounding_floor(
         &[
@@ -421,7 +429,7 @@ mod tests {
         let red = Reduced::new(&p, &p.r).unwrap();
         let (basis, use_plus) = stable_basis(&red, Balancing::On, &Cell::new(false)).unwrap();
         let res = Mat::from_fn(3, 3, |i, j| 1e-3 * (1.0 + (i + j) as f64));
-        let (_, k) = s_form(&p, &red, &basis.y).unwrap();
+        let (_, k) = s_form(&p, &red, &basis.y, FloorWanted::No).unwrap();
         let exact = hewer_step(&red, &k, &res).unwrap();
         let z = cayley_closed_loop(&basis.t11, use_plus);
         let cheap = newton_step_in_subspace(&basis, &z, &res, quasi_triangular_stein).unwrap();

@@ -258,7 +258,24 @@ type Correction<'c> = &'c dyn Fn(&Mat<f64>, &Mat<f64>) -> Result<Mat<f64>>;
 /// *Accuracy and Stability of Numerical Algorithms*, 2nd ed., §3.5). When Y is large
 /// (ill-conditioned problems with rcond(U₁) ~ 10⁻⁹) it can be 10⁻⁸ and more, and Newton steps
 /// below it are driven by rounding.
+/// Only the first evaluation's floor is used, and only when refinement is due, so the floor
+/// (three extra products) is computed only when asked for ([`FloorWanted::Yes`]) and the
+/// relative residual exceeds [`REFINE_ABOVE`]; otherwise it is reported as 0.
 type Evaluated = (Mat<f64>, f64, f64);
+
+/// Whether a residual evaluation for [`refine`] should compute the rounding floor.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum FloorWanted {
+    Yes,
+    No,
+}
+
+impl FloorWanted {
+    /// True when the floor is needed for a residual of relative size `rel`.
+    fn at(self, rel: f64) -> bool {
+        self == FloorWanted::Yes && rel > REFINE_ABOVE
+    }
+}
 
 /// The rounding floor of an [`Evaluated`] residual: ε·Σ`absolute_terms` / Σ`term_norms`.
 fn rounding_floor(absolute_terms: &[f64], term_norms: &[f64]) -> f64 {
@@ -288,11 +305,11 @@ fn absolute(a: MatRef<'_, f64>) -> Mat<f64> {
 /// residual, the full `correction` is taken from the same iterate instead.
 fn refine(
     mut y: Mat<f64>,
-    residual: impl Fn(&Mat<f64>) -> Result<Evaluated>,
+    residual: impl Fn(&Mat<f64>, FloorWanted) -> Result<Evaluated>,
     correction: Correction<'_>,
     mut cheap_first: Option<Correction<'_>>,
 ) -> Result<Mat<f64>> {
-    let (mut res, mut rel, floor) = residual(&y)?;
+    let (mut res, mut rel, floor) = residual(&y, FloorWanted::Yes)?;
     for _ in 0..MAX_NEWTON_STEPS {
         if !(rel > REFINE_ABOVE && rel > floor) {
             break;
@@ -302,7 +319,7 @@ fn refine(
             let delta = step(&y, &res).ok()?;
             let candidate =
                 crate::linalg::symmetric_combination(&[(1.0, y.as_ref()), (1.0, delta.as_ref())]);
-            let (cand_res, cand_rel, _) = residual(&candidate).ok()?;
+            let (cand_res, cand_rel, _) = residual(&candidate, FloorWanted::No).ok()?;
             (cand_rel < rel).then_some((candidate, cand_res, cand_rel))
         };
         let next = cheap_first
