@@ -36,8 +36,8 @@ impl Covariance {
 /// Stationary response of `sys` to zero-mean white noise on all its inputs with intensity W
 /// (MATLAB's `covar(sys, W)`).
 ///
-/// * Continuous: E[w(t)w(s)ᵀ] = W δ(t − s); P solves A P + P Aᵀ + B W Bᵀ = 0.
-/// * Discrete: E[wₖwⱼᵀ] = W δₖⱼ; P solves A P Aᵀ − P + B W Bᵀ = 0.
+/// * Continuous: E\[w(t)w(s)ᵀ\] = W δ(t − s); P solves A P + P Aᵀ + B W Bᵀ = 0.
+/// * Discrete: E\[wₖwⱼᵀ\] = W δₖⱼ; P solves A P Aᵀ − P + B W Bᵀ = 0.
 ///
 /// Output covariance C P Cᵀ + D W Dᵀ (continuous: infinite for outputs with feedthrough).
 /// W need only be positive semidefinite (singular W is fine).

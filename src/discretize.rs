@@ -230,8 +230,8 @@ pub struct SampledNoise {
     pub qd: Mat<f64>,
 }
 
-/// For ẋ = A x + B w with continuous white noise w of intensity W (E[w(t)w(s)ᵀ] = W δ(t − s)),
-/// the exact discrete-time equivalent xₖ₊₁ = Ad xₖ + wₖ with E[wₖwₖᵀ] = Qd (see
+/// For ẋ = A x + B w with continuous white noise w of intensity W (E\[w(t)w(s)ᵀ\] = W δ(t − s)),
+/// the exact discrete-time equivalent xₖ₊₁ = Ad xₖ + wₖ with E\[wₖwₖᵀ\] = Qd (see
 /// [`SampledNoise`]). Uses the same stiff-safe integral as [`discretize_cost`].
 ///
 /// # Errors

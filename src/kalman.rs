@@ -47,7 +47,7 @@ fn noise_input(
 }
 
 /// Continuous steady-state Kalman filter (MATLAB's `lqe(A, G, C, Qn, Rn)`) for
-/// ẋ = A x + B u + G w, y = C x + v, E[wwᵀ] = Qn δ, E[vvᵀ] = Rn δ, w and v uncorrelated.
+/// ẋ = A x + B u + G w, y = C x + v, E\[wwᵀ\] = Qn δ, E\[vvᵀ\] = Rn δ, w and v uncorrelated.
 /// P solves the dual CARE A P + P Aᵀ − P Cᵀ Rn⁻¹ C P + G Qn Gᵀ = 0 and L = P Cᵀ Rn⁻¹.
 ///
 /// # Errors

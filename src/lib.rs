@@ -8,13 +8,13 @@
 //!   `lyap`: A X + X Aᵀ + Q = 0; `dlyap`: A X Aᵀ − X + Q = 0; `sylvester`: A X + X B = C;
 //!   `care`: Aᵀ X + X A − (X B + S) R⁻¹ (Bᵀ X + Sᵀ) + Q = 0;
 //!   `dare`: Aᵀ X A − X − (Aᵀ X B + S)(R + Bᵀ X B)⁻¹(Bᵀ X A + Sᵀ) + Q = 0; gains act as u = −K x.
-//! * Noise: continuous white noise of intensity W has E[w(t)w(s)ᵀ] = W δ(t − s); discrete white
-//!   noise E[wₖwⱼᵀ] = W δₖⱼ.
+//! * Noise: continuous white noise of intensity W has E\[w(t)w(s)ᵀ\] = W δ(t − s); discrete white
+//!   noise E\[wₖwⱼᵀ\] = W δₖⱼ.
 //! * Validation scales with the data (symmetry ‖M − Mᵀ‖ ≤ 100·n·ε·‖M‖, and what passes is
 //!   symmetrised); every failure is an [`Error`] variant carrying the numbers.
 //!
 //! # Module map
-//! Data flows one way: [`linalg`] ← [`lyapunov`], [`riccati`], [`discretize`] ← [`lqr`],
+//! Data flows one way: [`linalg`] ← [`lyapunov`], [`riccati`], [`discretize`] ← [`lqr`](mod@lqr),
 //! [`covariance`] ← [`truck_seat`]; `truck_seat` uses only the public API.
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]

@@ -231,9 +231,9 @@ impl GaussianSource {
     }
 }
 
-/// Simulates ẋ = A x + B w with continuous white noise w of intensity W (E[w(t)w(s)ᵀ] = Wδ(t−s))
+/// Simulates ẋ = A x + B w with continuous white noise w of intensity W (E\[w(t)w(s)ᵀ\] = Wδ(t−s))
 /// at the instants k·Ts, exactly in distribution: x_{k+1} = Ad xₖ + wₖ with
-/// E[wₖwₖᵀ] = ∫₀^Ts e^{At} B W Bᵀ e^{Aᵀt} dt (not W/Ts on the input). The noise covariance may be
+/// E\[wₖwₖᵀ\] = ∫₀^Ts e^{At} B W Bᵀ e^{Aᵀt} dt (not W/Ts on the input). The noise covariance may be
 /// singular; it is factored by a symmetric eigendecomposition.
 ///
 /// # Errors

@@ -48,20 +48,20 @@ use std::cell::Cell;
 /// [`RiccatiSolution::residual`] for what is reported then.
 ///
 /// # Errors
-/// [`Error::Shape`], [`Error::NonFinite`], [`Error::NotSymmetric`] (Q, R);
-/// [`Error::NotPositiveDefinite`] (R); [`Error::Singular`] (E);
-/// [`Error::EigenvalueOnBoundary`] when the sign of Re λ of a Hamiltonian eigenvalue cannot be
+/// [`Error::Shape`](crate::Error::Shape), [`Error::NonFinite`](crate::Error::NonFinite), [`Error::NotSymmetric`](crate::Error::NotSymmetric) (Q, R);
+/// [`Error::NotPositiveDefinite`](crate::Error::NotPositiveDefinite) (R); [`Error::Singular`](crate::Error::Singular) (E);
+/// [`Error::EigenvalueOnBoundary`](crate::Error::EigenvalueOnBoundary) when the sign of Re λ of a Hamiltonian eigenvalue cannot be
 /// resolved: |Re λ| ≤ 10·2n·ε·‖H‖₁·κ(λ), with κ(λ) the eigenvalue's condition number (computed
 /// only for |Re λ| ≤ √ε‖H‖₁). An axis eigenvalue with a Jordan block is moved off the axis by
 /// O(√ε‖H‖) in floating point; without the κ test the solver would return a closed loop that is
 /// only marginally stable (slycot's failure on CAREX 2.5);
-/// [`Error::NoStabilizingSolution`] when U₁ is singular (not stabilisable) or the closed loop is
+/// [`Error::NoStabilizingSolution`](crate::Error::NoStabilizingSolution) when U₁ is singular (not stabilisable) or the closed loop is
 /// not stable. On the extended-pencil path the same boundary test is made on the pencil's
 /// eigenvalues (|Re λ| ≤ 10·2n·ε·(‖M̃‖₁ + |λ|‖L̃‖₁)·κ(λ), κ from the triangular form, computed
 /// for |Re λ| ≤ √ε·max(|λ|, ‖M̃‖₁/‖L̃‖₁)), an eigenvalue with |β| ≤ 8ε‖L̃‖₁ counts as infinite
 /// (R singular at working precision) and then gives `NoStabilizingSolution` with that reason,
-/// and a rejected QZ swap gives [`Error::SwapRejected`].
-/// [`Error::AccuracyNotMet`] when the verified solution's relative residual exceeds
+/// and a rejected QZ swap gives [`Error::SwapRejected`](crate::Error::SwapRejected).
+/// [`Error::AccuracyNotMet`](crate::Error::AccuracyNotMet) when the verified solution's relative residual exceeds
 /// [`DEFAULT_MAX_RESIDUAL`](crate::DEFAULT_MAX_RESIDUAL) (√ε), or the bound set with
 /// [`max_residual`](super::Riccati::max_residual): the equation is too ill-conditioned for
 /// double precision, and the error says which residual was reached.

@@ -43,12 +43,12 @@ use std::cell::{Cell, RefCell};
 /// (R + BᵀXB)⁻¹ but never R⁻¹.
 ///
 /// # Errors
-/// [`Error::Shape`], [`Error::NonFinite`], [`Error::NotSymmetric`] (Q, R); [`Error::Singular`]
-/// for E, R, both Cayley factors, or R + BᵀXB; [`Error::EigenvalueOnBoundary`] when for some
+/// [`Error::Shape`](crate::Error::Shape), [`Error::NonFinite`](crate::Error::NonFinite), [`Error::NotSymmetric`](crate::Error::NotSymmetric) (Q, R); [`Error::Singular`](crate::Error::Singular)
+/// for E, R, both Cayley factors, or R + BᵀXB; [`Error::EigenvalueOnBoundary`](crate::Error::EigenvalueOnBoundary) when for some
 /// pencil eigenvalue z the side of the unit circle cannot be resolved (the test of
 /// [`Care`](super::Care) applied to the Cayley transform, whose eigenvalue c has
-/// Re c ≈ (|z|² − 1)/|z + 1|²; the error's distance and tolerance are those of Re c); [`Error::NoStabilizingSolution`];
-/// [`Error::AccuracyNotMet`] above the accepted residual (see [`Care`](super::Care)).
+/// Re c ≈ (|z|² − 1)/|z + 1|²; the error's distance and tolerance are those of Re c); [`Error::NoStabilizingSolution`](crate::Error::NoStabilizingSolution);
+/// [`Error::AccuracyNotMet`](crate::Error::AccuracyNotMet) above the accepted residual (see [`Care`](super::Care)).
 ///
 /// # Example
 /// ```
