@@ -252,8 +252,8 @@ impl RealQz {
                 orthonormal_completion(&basis(&r), m, n2),
             )
         };
-        let mut new_s = small_equivalence(&ql, &s, &zr, m);
-        let mut new_t = small_equivalence(&ql, &t, &zr, m);
+        let mut new_s = small_equivalence(&ql, &s, &zr, m, false);
+        let mut new_t = small_equivalence(&ql, &t, &zr, m, false);
         // Triangularise T within each new diagonal block by a rotation from the left.
         let mut ql = ql;
         for (start, size) in [(0, n2), (n2, n1)] {
@@ -301,8 +301,8 @@ impl RealQz {
             }
         }
         // Strong test: Q·(S', T')·Zᵀ reproduces the original blocks.
-        let back_s = small_back(&ql, &new_s, &zr, m);
-        let back_t = small_back(&ql, &new_t, &zr, m);
+        let back_s = small_equivalence(&ql, &new_s, &zr, m, true);
+        let back_t = small_equivalence(&ql, &new_t, &zr, m, true);
         let mut gap = 0.0f64;
         for i in 0..m {
             for k in 0..m {
@@ -523,7 +523,18 @@ fn generalized_sylvester(
             }
         }
     }
-    let x = solve_complete_pivoting(&mut a, &mut rhs, dim);
+    let biggest = a
+        .iter()
+        .take(dim)
+        .flat_map(|row| row.iter().take(dim))
+        .fold(0.0f64, |acc, v| acc.max(v.abs()));
+    super::sylvester::solve_small(
+        &mut a,
+        &mut rhs,
+        dim,
+        (f64::EPSILON * biggest).max(f64::MIN_POSITIVE),
+    );
+    let x = rhs;
     let mut r = [[0.0f64; 2]; 2];
     let mut l = [[0.0f64; 2]; 2];
     for i in 0..n1 {
@@ -533,54 +544,6 @@ fn generalized_sylvester(
         }
     }
     (r, l)
-}
-
-fn solve_complete_pivoting(a: &mut [[f64; 8]; 8], b: &mut [f64; 8], dim: usize) -> [f64; 8] {
-    let mut col_perm = [0usize, 1, 2, 3, 4, 5, 6, 7];
-    let biggest = (0..dim)
-        .flat_map(|i| (0..dim).map(move |j| (i, j)))
-        .map(|(i, j)| a[i][j].abs())
-        .fold(0.0f64, f64::max);
-    let smin = (f64::EPSILON * biggest).max(f64::MIN_POSITIVE);
-    for k in 0..dim {
-        let (mut pi, mut pj, mut best) = (k, k, -1.0f64);
-        for i in k..dim {
-            for j in k..dim {
-                if a[i][j].abs() > best {
-                    (pi, pj, best) = (i, j, a[i][j].abs());
-                }
-            }
-        }
-        a.swap(k, pi);
-        b.swap(k, pi);
-        for row in a.iter_mut() {
-            row.swap(k, pj);
-        }
-        col_perm.swap(k, pj);
-        if a[k][k].abs() < smin {
-            a[k][k] = smin;
-        }
-        for i in k + 1..dim {
-            let f = a[i][k] / a[k][k];
-            for j in k..dim {
-                a[i][j] -= f * a[k][j];
-            }
-            b[i] -= f * b[k];
-        }
-    }
-    let mut y = [0.0f64; 8];
-    for k in (0..dim).rev() {
-        let mut v = b[k];
-        for j in k + 1..dim {
-            v -= a[k][j] * y[j];
-        }
-        y[k] = v / a[k][k];
-    }
-    let mut x = [0.0f64; 8];
-    for k in 0..dim {
-        x[col_perm[k]] = y[k];
-    }
-    x
 }
 
 /// An orthogonal m×m matrix whose first `cols` columns span those of `v` (full column rank),
@@ -597,40 +560,31 @@ fn orthonormal_completion(v: &[[f64; 4]; 4], m: usize, cols: usize) -> [[f64; 4]
     out
 }
 
-/// Qᵀ A Z for m×m blocks.
+/// Qᵀ A Z for m×m blocks (`inverse` false) or Q A Zᵀ (`inverse` true, undoing the former).
 fn small_equivalence(
     q: &[[f64; 4]; 4],
     a: &[[f64; 4]; 4],
     z: &[[f64; 4]; 4],
     m: usize,
+    inverse: bool,
 ) -> [[f64; 4]; 4] {
+    let entry = |u: &[[f64; 4]; 4], i: usize, k: usize, transposed: bool| {
+        if transposed {
+            u[k][i]
+        } else {
+            u[i][k]
+        }
+    };
     let mut az = [[0.0f64; 4]; 4];
     for i in 0..m {
         for k in 0..m {
-            az[i][k] = (0..m).map(|p| a[i][p] * z[p][k]).sum();
+            az[i][k] = (0..m).map(|p| a[i][p] * entry(z, p, k, inverse)).sum();
         }
     }
     let mut out = [[0.0f64; 4]; 4];
     for i in 0..m {
         for k in 0..m {
-            out[i][k] = (0..m).map(|p| q[p][i] * az[p][k]).sum();
-        }
-    }
-    out
-}
-
-/// Q A Zᵀ for m×m blocks (the inverse of [`small_equivalence`]).
-fn small_back(q: &[[f64; 4]; 4], a: &[[f64; 4]; 4], z: &[[f64; 4]; 4], m: usize) -> [[f64; 4]; 4] {
-    let mut azt = [[0.0f64; 4]; 4];
-    for i in 0..m {
-        for k in 0..m {
-            azt[i][k] = (0..m).map(|p| a[i][p] * z[k][p]).sum();
-        }
-    }
-    let mut out = [[0.0f64; 4]; 4];
-    for i in 0..m {
-        for k in 0..m {
-            out[i][k] = (0..m).map(|p| q[i][p] * azt[p][k]).sum();
+            out[i][k] = (0..m).map(|p| entry(q, i, p, !inverse) * az[p][k]).sum();
         }
     }
     out

@@ -11,11 +11,20 @@ use super::dense::{axpy, Dense};
 use super::schur::diagonal_blocks;
 use faer::{Mat, MatRef};
 
-/// Solves the dense system `m · y = rhs` of order `dim ≤ 4` in place (solution in `rhs`) by
+/// Solves the dense system `m · y = rhs` of order `dim ≤ N` in place (solution in `rhs`) by
 /// Gaussian elimination with complete pivoting; pivots below `smin` are raised to `smin`
 /// (LAPACK `dlasy2`'s device: a perturbation within the backward error the caller accepts).
-pub(crate) fn solve_small(m: &mut [[f64; 4]; 4], rhs: &mut [f64; 4], dim: usize, smin: f64) {
-    let mut perm = [0usize, 1, 2, 3];
+/// N = 4 for the Sylvester blocks and block swaps, 8 for the generalized swaps of `real_qz`.
+pub(crate) fn solve_small<const N: usize>(
+    m: &mut [[f64; N]; N],
+    rhs: &mut [f64; N],
+    dim: usize,
+    smin: f64,
+) {
+    let mut perm = [0usize; N];
+    for (k, slot) in perm.iter_mut().enumerate() {
+        *slot = k;
+    }
     for p in 0..dim {
         let (mut bi, mut bj, mut best) = (p, p, -1.0);
         for (i, row) in m.iter().enumerate().take(dim).skip(p) {
@@ -48,7 +57,7 @@ pub(crate) fn solve_small(m: &mut [[f64; 4]; 4], rhs: &mut [f64; 4], dim: usize,
             }
         }
     }
-    let mut y = [0.0f64; 4];
+    let mut y = [0.0f64; N];
     for p in (0..dim).rev() {
         let mut s = rhs[p];
         for j in p + 1..dim {
