@@ -43,13 +43,8 @@ impl RealQz {
         let n = m.nrows();
         // The iteration's convergence tests assume finite data (a scaled pencil of extreme data
         // can overflow).
-        let finite_input =
-            |a: MatRef<'_, f64>| a.col_iter().all(|c| c.iter().all(|v| v.is_finite()));
-        if !(finite_input(m) && finite_input(l)) {
-            return Err(Error::Overflow {
-                what: "the pencil of the QZ iteration",
-            });
-        }
+        super::check_result("the pencil of the QZ iteration", m)?;
+        super::check_result("the pencil of the QZ iteration", l)?;
         let qr = l.qr();
         let q0 = qr.compute_Q();
         let mut t = qr.R().to_owned();
@@ -104,8 +99,7 @@ impl RealQz {
                 }
             }
         }
-        let finite = |a: &Mat<f64>| a.col_iter().all(|c| c.iter().all(|v| v.is_finite()));
-        if !(finite(&s) && finite(&t) && finite(&q) && finite(&z)) {
+        if ![&s, &t, &q, &z].iter().all(|a| a.is_all_finite()) {
             return Err(Error::NoConvergence {
                 algorithm: "QZ iteration",
                 iterations: 30 * n,
@@ -400,9 +394,9 @@ impl RealQz {
         let m11 = self.s[(k + 1, k + 1)] - lambda * self.t[(k + 1, k + 1)];
         // The kernel of the (singular) 2×2 S − λT, from its larger row.
         let (zc, zs) = if m00.hypot(m01) >= m10.hypot(m11) {
-            unit(m01, -m00)
+            givens(m01, -m00)
         } else {
-            unit(m11, -m10)
+            givens(m11, -m10)
         };
         self.rotate_cols(k, zc, zs, 0..k + 2);
         // S z and T z are parallel: rotate their direction onto e₁.
@@ -451,7 +445,7 @@ impl RealQz {
     }
 }
 
-/// (c, s) with [[c, s], [−s, c]]·(a, b) = (r, 0).
+/// (c, s) with [[c, s], [−s, c]]·(a, b) = (r, 0), i.e. (a, b)/‖(a, b)‖; (1, 0) for a zero vector.
 fn givens(a: f64, b: f64) -> (f64, f64) {
     let r = a.hypot(b);
     if r == 0.0 {
@@ -461,26 +455,21 @@ fn givens(a: f64, b: f64) -> (f64, f64) {
     }
 }
 
-/// (a, b)/‖(a, b)‖, or (1, 0).
-fn unit(a: f64, b: f64) -> (f64, f64) {
-    givens(a, b)
-}
-
 /// Qₗ and Zᵣ swapping two 1×1 blocks: Zᵣ's first column is the right eigenvector of the lower
 /// eigenvalue, Qₗ's first column the direction of S z (or T z, whichever is larger relative to
 /// its block).
 fn single_swap_rotations(s: &[[f64; 4]; 4], t: &[[f64; 4]; 4]) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
     let f = t[1][1] * s[0][0] - s[1][1] * t[0][0];
     let g = t[1][1] * s[0][1] - s[1][1] * t[0][1];
-    let (zc, zs) = unit(g, -f);
+    let (zc, zs) = givens(g, -f);
     let sz = (s[0][0] * zc + s[0][1] * zs, s[1][1] * zs);
     let tz = (t[0][0] * zc + t[0][1] * zs, t[1][1] * zs);
     let s_norm = (s[0][0].powi(2) + s[0][1].powi(2) + s[1][1].powi(2)).sqrt();
     let t_norm = (t[0][0].powi(2) + t[0][1].powi(2) + t[1][1].powi(2)).sqrt();
     let (qc, qs) = if sz.0.hypot(sz.1) * t_norm >= tz.0.hypot(tz.1) * s_norm {
-        unit(sz.0, sz.1)
+        givens(sz.0, sz.1)
     } else {
-        unit(tz.0, tz.1)
+        givens(tz.0, tz.1)
     };
     let mut ql = [[0.0f64; 4]; 4];
     let mut zr = [[0.0f64; 4]; 4];

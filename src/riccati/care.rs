@@ -220,10 +220,7 @@ fn newton_step(red: &Reduced, y: &Mat<f64>, res: &Mat<f64>) -> Result<Mat<f64>> 
 
 /// K = R⁻¹(BᵀXE + Sᵀ) and the relative residual of the original equation.
 fn gain_and_residual(p: &Problem, x: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
-    let xe = match &p.e {
-        Some(e) => mul(x.as_ref(), e.as_ref()),
-        None => x.clone(),
-    };
+    let xe = p.times_e(x);
     // L = EᵀXB + S, K = R⁻¹Lᵀ.
     let l = &mul(xe.transpose(), p.b.as_ref()) + &p.s;
     let r_lu = crate::linalg::lu_checked("r", p.r.as_ref())?;

@@ -84,15 +84,15 @@ pub(crate) fn care_extended(p: &Problem, e_lu: Option<CheckedLu>) -> Result<Ricc
         ),
         unstable_poles: Vec::new(),
     };
-    let eu1_lu = linalg::lu_checked("E·U1", eu1.as_ref()).map_err(|e| match e {
-        Error::Singular { rcond, .. } => singular(rcond),
-        other => other,
-    })?;
+    let factor = |what, a: &Mat<f64>| {
+        linalg::lu_checked(what, a.as_ref()).map_err(|e| match e {
+            Error::Singular { rcond, .. } => singular(rcond),
+            other => other,
+        })
+    };
+    let eu1_lu = factor("E·U1", &eu1)?;
     let rcond = eu1_lu.rcond;
-    let u1_lu = linalg::lu_checked("U1", u1.as_ref()).map_err(|e| match e {
-        Error::Singular { rcond, .. } => singular(rcond),
-        other => other,
-    })?;
+    let u1_lu = factor("U1", &u1)?;
     let xt = eu1_lu.solve_transpose(u2.transpose());
     let x = symmetric_part(Mat::from_fn(n, n, |i, j| sigma * xt[(j, i)]).as_ref());
     let kt = u1_lu.solve_transpose(u3.transpose());
@@ -207,18 +207,9 @@ fn symplectic_balancing(full_m: &Mat<f64>, full_l: &Mat<f64>, n: usize) -> Vec<f
     d
 }
 
-/// U⁻¹B for U upper triangular (nonsingular), by back-substitution.
+/// U⁻¹B for U upper triangular (nonsingular): faer's triangular solve.
 fn upper_triangular_solve(u: faer::MatRef<'_, f64>, mut b: Mat<f64>) -> Mat<f64> {
-    let n = u.nrows();
-    for col in 0..b.ncols() {
-        for i in (0..n).rev() {
-            let mut v = b[(i, col)];
-            for j in i + 1..n {
-                v -= u[(i, j)] * b[(j, col)];
-            }
-            b[(i, col)] = v / u[(i, i)];
-        }
-    }
+    faer::linalg::triangular_solve::solve_upper_triangular_in_place(u, b.as_mut(), faer::Par::Seq);
     b
 }
 
@@ -259,10 +250,7 @@ fn check_off_axis(qz: &RealQz, pencil: &CompressedPencil, m_norm: f64, l_norm: f
 /// equals the Riccati residual plus (K − K*)ᵀR(K − K*), K* the exact gain of X) and the gain
 /// equation RK = BᵀXE + Sᵀ; the larger of the two relative residuals.
 fn two_equation_residual(p: &Problem, x: &Mat<f64>, k: &Mat<f64>) -> f64 {
-    let xe = match &p.e {
-        Some(e) => mul(x.as_ref(), e.as_ref()),
-        None => x.clone(),
-    };
+    let xe = p.times_e(x);
     let atxe = mul(p.a.transpose(), xe.as_ref());
     let bk = mul(p.b.as_ref(), k.as_ref());
     let kbxe = mul(bk.transpose(), xe.as_ref());

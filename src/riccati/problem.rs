@@ -70,6 +70,14 @@ impl Problem {
     pub fn n(&self) -> usize {
         self.a.nrows()
     }
+
+    /// X·E (X itself without a descriptor).
+    pub fn times_e(&self, x: &Mat<f64>) -> Mat<f64> {
+        match &self.e {
+            Some(e) => mul(x.as_ref(), e.as_ref()),
+            None => x.clone(),
+        }
+    }
 }
 
 /// The standard-form problem the deflating-subspace methods solve, and how to map back.
