@@ -9,10 +9,11 @@
 //! LAPACK `dtgex2`/`dtgexc`/`dtgsen`): two 1×1 blocks by Givens rotations from their
 //! eigenvector; otherwise through the generalized Sylvester equations
 //! S₁₁R − LS₂₂ = S₁₂, T₁₁R − LT₂₂ = T₁₂, whose solution gives the deflating subspaces [−R; I]
-//! (right) and [−L; I] (left). Every swap is accepted only if it passes the weak test (the
-//! would-be-zero block is below 20·ε·‖(S, T)‖_F of the blocks) and the strong test (the
-//! equivalence reproduces the original blocks to the same tolerance); otherwise
-//! [`Error::SwapRejected`]. Unlike the complex form it keeps a conjugate pair together, so the
+//! (right) and [−L; I] (left), after which T is made upper triangular as a whole by an RQ or a
+//! QR factorisation, whichever leaves the smaller S₂₁. Every swap is accepted only if it passes
+//! the weak test (the would-be-zero S₂₁ — and for two 1×1 blocks T₂₁ — below 20·ε times the
+//! Frobenius norm of its matrix's blocks) and the strong test (the equivalence reproduces the
+//! original S and T blocks to the same tolerances); otherwise [`Error::SwapRejected`]. Unlike the complex form it keeps a conjugate pair together, so the
 //! selected deflating subspace is exactly real.
 
 // Block kernels index several small arrays with the same offsets.
@@ -21,6 +22,9 @@
 use crate::error::{Error, Result};
 use faer::{Mat, MatRef};
 use num_complex::Complex64;
+
+/// An m×m block (m ≤ 4) of the swap kernels, stored in the leading part of a 4×4 array.
+type Block = [[f64; 4]; 4];
 
 /// The real generalized Schur form of M − λL: M = Q S Zᵀ, L = Q T Zᵀ.
 pub(crate) struct RealQz {
@@ -214,16 +218,20 @@ impl RealQz {
         let m = n1 + n2;
         let mut s = [[0.0f64; 4]; 4];
         let mut t = [[0.0f64; 4]; 4];
-        let mut norm2 = 0.0f64;
+        let (mut norm2_s, mut norm2_t) = (0.0f64, 0.0f64);
         for i in 0..m {
             for k in 0..m {
                 s[i][k] = self.s[(j + i, j + k)];
                 t[i][k] = self.t[(j + i, j + k)];
-                norm2 += s[i][k].powi(2) + t[i][k].powi(2);
+                norm2_s += s[i][k].powi(2);
+                norm2_t += t[i][k].powi(2);
             }
         }
-        let thresh =
-            (SWAP_TOLERANCE * f64::EPSILON * norm2.sqrt()).max(f64::MIN_POSITIVE / f64::EPSILON);
+        // LAPACK `dtgex2`'s thresholds, one per matrix of the pencil.
+        let threshold = |norm2: f64| {
+            (SWAP_TOLERANCE * f64::EPSILON * norm2.sqrt()).max(f64::MIN_POSITIVE / f64::EPSILON)
+        };
+        let (thresh_s, thresh_t) = (threshold(norm2_s), threshold(norm2_t));
         let (ql, zr) = if m == 2 {
             single_swap_rotations(&s, &t)
         } else {
@@ -246,46 +254,49 @@ impl RealQz {
                 orthonormal_completion(&basis(&r), m, n2),
             )
         };
-        let mut new_s = small_equivalence(&ql, &s, &zr, m, false);
-        let mut new_t = small_equivalence(&ql, &t, &zr, m, false);
-        // Triangularise T within each new diagonal block by a rotation from the left.
-        let mut ql = ql;
-        for (start, size) in [(0, n2), (n2, n1)] {
-            if size == 2 {
-                let (c, sn) = givens(new_t[start][start], new_t[start + 1][start]);
-                for a in [&mut new_s, &mut new_t] {
-                    for k in 0..m {
-                        let (x, y) = (a[start][k], a[start + 1][k]);
-                        a[start][k] = c * x + sn * y;
-                        a[start + 1][k] = -sn * x + c * y;
-                    }
-                }
-                for i in 0..m {
-                    let (x, y) = (ql[i][start], ql[i][start + 1]);
-                    ql[i][start] = c * x + sn * y;
-                    ql[i][start + 1] = -sn * x + c * y;
-                }
-                new_t[start + 1][start] = 0.0;
-            }
-        }
-        // Weak test: the lower-left block (and T's lower triangle) are negligible.
-        let mut lower = 0.0f64;
-        for i in 0..m {
-            for k in 0..i {
-                if k < n2 && i >= n2 {
-                    lower += new_s[i][k].powi(2);
-                }
-                lower += new_t[i][k].powi(2);
-            }
-        }
-        let reject = |residual: f64| Error::SwapRejected {
+        let new_s = small_equivalence(&ql, &s, &zr, m, false);
+        let new_t = small_equivalence(&ql, &t, &zr, m, false);
+        let reject = |residual: f64, threshold: f64| Error::SwapRejected {
             position: j,
             residual,
-            threshold: thresh,
+            threshold,
         };
-        if !(lower.sqrt() <= thresh) {
-            return Err(reject(lower.sqrt()));
-        }
+        let (ql, zr, mut new_s, mut new_t) = if m == 2 {
+            // Weak test: both lower-left entries are negligible.
+            if !(new_s[1][0].abs() <= thresh_s) {
+                return Err(reject(new_s[1][0].abs(), thresh_s));
+            }
+            if !(new_t[1][0].abs() <= thresh_t) {
+                return Err(reject(new_t[1][0].abs(), thresh_t));
+            }
+            (ql, zr, new_s, new_t)
+        } else {
+            // T is made upper triangular exactly, by an RQ or a QR factorisation of the whole
+            // block, whichever leaves the smaller S₂₁ (LAPACK `dtgex2`): T₂₁ of the tentative
+            // swap carries the same rounding as S₂₁, and absorbing it keeps the equivalence
+            // exact. Weak test: S₂₁ is negligible.
+            let from_right = triangularize_from_right(new_s, new_t, zr, m);
+            let from_left = triangularize_from_left(new_s, new_t, ql, m);
+            let lower = |a: &Block| {
+                (n2..m)
+                    .flat_map(|i| (0..n2).map(move |k| (i, k)))
+                    .map(|(i, k)| a[i][k].powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            };
+            let (right_lower, left_lower) = (lower(&from_right.0), lower(&from_left.0));
+            let best = right_lower.min(left_lower);
+            if !(best <= thresh_s) {
+                return Err(reject(best, thresh_s));
+            }
+            if left_lower <= right_lower {
+                let (new_s, new_t, ql) = from_left;
+                (ql, zr, new_s, new_t)
+            } else {
+                let (new_s, new_t, zr) = from_right;
+                (ql, zr, new_s, new_t)
+            }
+        };
         for i in 0..m {
             for k in 0..i {
                 if k < n2 && i >= n2 {
@@ -297,14 +308,19 @@ impl RealQz {
         // Strong test: Q·(S', T')·Zᵀ reproduces the original blocks.
         let back_s = small_equivalence(&ql, &new_s, &zr, m, true);
         let back_t = small_equivalence(&ql, &new_t, &zr, m, true);
-        let mut gap = 0.0f64;
-        for i in 0..m {
-            for k in 0..m {
-                gap += (back_s[i][k] - s[i][k]).powi(2) + (back_t[i][k] - t[i][k]).powi(2);
-            }
+        let gap = |back: &Block, orig: &Block| {
+            (0..m)
+                .flat_map(|i| (0..m).map(move |k| (i, k)))
+                .map(|(i, k)| (back[i][k] - orig[i][k]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        };
+        let (gap_s, gap_t) = (gap(&back_s, &s), gap(&back_t, &t));
+        if !(gap_s <= thresh_s) {
+            return Err(reject(gap_s, thresh_s));
         }
-        if !(gap.sqrt() <= thresh) {
-            return Err(reject(gap.sqrt()));
+        if !(gap_t <= thresh_t) {
+            return Err(reject(gap_t, thresh_t));
         }
         self.apply(j, m, &ql, &zr, &new_s, &new_t);
         for (start, size) in [(j, n2), (j + n2, n1)] {
@@ -316,15 +332,7 @@ impl RealQz {
     }
 
     /// Writes the swapped m×m blocks at j and applies Qₗ, Zᵣ to the rest of (S, T), Q and Z.
-    fn apply(
-        &mut self,
-        j: usize,
-        m: usize,
-        ql: &[[f64; 4]; 4],
-        zr: &[[f64; 4]; 4],
-        new_s: &[[f64; 4]; 4],
-        new_t: &[[f64; 4]; 4],
-    ) {
+    fn apply(&mut self, j: usize, m: usize, ql: &Block, zr: &Block, new_s: &Block, new_t: &Block) {
         let n = self.order();
         for (a, new) in [(&mut self.s, new_s), (&mut self.t, new_t)] {
             // Rows j..j+m right of the block: Qₗᵀ·A.
@@ -455,10 +463,65 @@ fn givens(a: f64, b: f64) -> (f64, f64) {
     }
 }
 
+/// (S·G, T·G, Z·G) with G orthogonal (Givens rotations of columns) making T·G upper
+/// triangular: an RQ factorisation of the m×m block T.
+fn triangularize_from_right(
+    mut s: Block,
+    mut t: Block,
+    mut z: Block,
+    m: usize,
+) -> (Block, Block, Block) {
+    for i in (1..m).rev() {
+        for k in 0..i {
+            // Columns (k, i): T[i][k] → 0 against T[i][i]; the rows below keep their zeros.
+            let (c, sn) = givens(t[i][i], t[i][k]);
+            for a in [&mut s, &mut t, &mut z] {
+                for row in a.iter_mut().take(m) {
+                    let (x, y) = (row[i], row[k]);
+                    row[i] = c * x + sn * y;
+                    row[k] = -sn * x + c * y;
+                }
+            }
+            t[i][k] = 0.0;
+        }
+    }
+    (s, t, z)
+}
+
+/// (GᵀS, GᵀT, Q·G) with G orthogonal (Givens rotations of rows) making GᵀT upper triangular:
+/// a QR factorisation of the m×m block T.
+fn triangularize_from_left(
+    mut s: Block,
+    mut t: Block,
+    mut q: Block,
+    m: usize,
+) -> (Block, Block, Block) {
+    for k in 0..m {
+        for i in k + 1..m {
+            // Rows (k, i): T[i][k] → 0 against T[k][k]; the columns left keep their zeros.
+            let (c, sn) = givens(t[k][k], t[i][k]);
+            for a in [&mut s, &mut t] {
+                for col in 0..m {
+                    let (x, y) = (a[k][col], a[i][col]);
+                    a[k][col] = c * x + sn * y;
+                    a[i][col] = -sn * x + c * y;
+                }
+            }
+            for row in q.iter_mut().take(m) {
+                let (x, y) = (row[k], row[i]);
+                row[k] = c * x + sn * y;
+                row[i] = -sn * x + c * y;
+            }
+            t[i][k] = 0.0;
+        }
+    }
+    (s, t, q)
+}
+
 /// Qₗ and Zᵣ swapping two 1×1 blocks: Zᵣ's first column is the right eigenvector of the lower
 /// eigenvalue, Qₗ's first column the direction of S z (or T z, whichever is larger relative to
 /// its block).
-fn single_swap_rotations(s: &[[f64; 4]; 4], t: &[[f64; 4]; 4]) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
+fn single_swap_rotations(s: &Block, t: &Block) -> (Block, Block) {
     let f = t[1][1] * s[0][0] - s[1][1] * t[0][0];
     let g = t[1][1] * s[0][1] - s[1][1] * t[0][1];
     let (zc, zs) = givens(g, -f);
@@ -488,8 +551,8 @@ fn single_swap_rotations(s: &[[f64; 4]; 4], t: &[[f64; 4]; 4]) -> ([[f64; 4]; 4]
 /// system of order 2·n1·n2 by Gaussian elimination with complete pivoting, tiny pivots raised
 /// to ε times the largest entry (as LAPACK `dtgsy2`/`dlasy2`).
 fn generalized_sylvester(
-    s: &[[f64; 4]; 4],
-    t: &[[f64; 4]; 4],
+    s: &Block,
+    t: &Block,
     n1: usize,
     n2: usize,
 ) -> ([[f64; 2]; 2], [[f64; 2]; 2]) {
@@ -537,7 +600,7 @@ fn generalized_sylvester(
 
 /// An orthogonal m×m matrix whose first `cols` columns span those of `v` (full column rank),
 /// by Householder QR.
-fn orthonormal_completion(v: &[[f64; 4]; 4], m: usize, cols: usize) -> [[f64; 4]; 4] {
+fn orthonormal_completion(v: &Block, m: usize, cols: usize) -> Block {
     let mat = Mat::from_fn(m, cols, |i, j| v[i][j]);
     let q = mat.qr().compute_Q();
     let mut out = [[0.0f64; 4]; 4];
@@ -550,14 +613,8 @@ fn orthonormal_completion(v: &[[f64; 4]; 4], m: usize, cols: usize) -> [[f64; 4]
 }
 
 /// Qᵀ A Z for m×m blocks (`inverse` false) or Q A Zᵀ (`inverse` true, undoing the former).
-fn small_equivalence(
-    q: &[[f64; 4]; 4],
-    a: &[[f64; 4]; 4],
-    z: &[[f64; 4]; 4],
-    m: usize,
-    inverse: bool,
-) -> [[f64; 4]; 4] {
-    let entry = |u: &[[f64; 4]; 4], i: usize, k: usize, transposed: bool| {
+fn small_equivalence(q: &Block, a: &Block, z: &Block, m: usize, inverse: bool) -> Block {
+    let entry = |u: &Block, i: usize, k: usize, transposed: bool| {
         if transposed {
             u[k][i]
         } else {
@@ -670,5 +727,65 @@ mod tests {
         }
         // The swaps exercised 2×2 blocks, not only 1×1 ones.
         assert!(pairs_moved > 20, "{pairs_moved}");
+    }
+    #[test]
+    fn a_swap_of_badly_scaled_pairs_absorbs_the_rounding_of_t() {
+        // Two 2×2 blocks met while reordering the extended pencil of a random CARE with B's
+        // columns 10⁵ apart (tests/data/input_spread.txt, s = 1e+05, case 0): the first block
+        // has a column of size 10⁻⁴. Zeroing T's new lower-left block by rotations within the
+        // diagonal blocks left an error of 6.6·10⁻¹⁴ against a tolerance of 1.7·10⁻¹⁴, and the
+        // swap was rejected; triangularising T as a whole (as LAPACK `dtgex2`) passes both tests.
+        let s_block = [
+            [
+                1.6116940209196808,
+                0.00015788438902773825,
+                -0.40695817280186036,
+                -0.8358397702964886,
+            ],
+            [
+                -0.43319873315344815,
+                0.0001443226320021611,
+                0.7569233725128093,
+                0.6848987478884763,
+            ],
+            [0.0, 0.0, -1.5439786518497127, 0.6710188861356764],
+            [0.0, 0.0, -0.843146897468555, -1.763083050159414],
+        ];
+        let t_block = [
+            [
+                0.9999999901129369,
+                0.0,
+                1.1129447026318475e-9,
+                2.986373870417225e-9,
+            ],
+            [
+                0.0,
+                0.00014984489874497503,
+                -3.095938822570977e-10,
+                0.5429077546727954,
+            ],
+            [0.0, 0.0, 0.9999999999686797, 0.0],
+            [0.0, 0.0, 0.0, 0.8397923331675428],
+        ];
+        let m = Mat::from_fn(4, 4, |i, j| s_block[i][j]);
+        let l = Mat::from_fn(4, 4, |i, j| t_block[i][j]);
+        let mut qz = RealQz {
+            s: m.clone(),
+            t: l.clone(),
+            q: Mat::identity(4, 4),
+            z: Mat::identity(4, 4),
+        };
+        let before = spectrum(&qz);
+        qz.swap(0, 2, 2).unwrap();
+        assert!(backward_error(&qz, &m, &l) < 1e-14);
+        let after = spectrum(&qz);
+        for (x, y) in before[2..].iter().zip(&after[..2]) {
+            assert!((x - y).norm() < 1e-12 * x.norm(), "{x} moved to {y}");
+        }
+        for j in 0..4 {
+            for i in j + 1..4 {
+                assert_eq!(qz.t[(i, j)], 0.0);
+            }
+        }
     }
 }
