@@ -498,10 +498,11 @@ fn every_solvable_carex_example_is_solved_to_working_accuracy() {
         // 2.2 has R with condition 4·10⁸ (ε = 1e-8), so it is solved through the extended
         // pencil (no R⁻¹), and its reported residual is that of the two-equation form (see
         // RiccatiSolution::residual). Its forward error is checked below against X from
-        // mpmath at 80 digits (tests/data/carex_2_2_exact_residual.py): 1.0e-12, where scipy
-        // 1.17 reaches 3.1e-13, slycot sb02od 1.4e-9, sb02md 7.1e-9, python-control 7.8e-9,
-        // and this crate's Hamiltonian method (G = BR⁻¹Bᵀ) reached 7.7e-10. The Riccati
-        // residual with R⁻¹ evaluated exactly is 9.3e-10 (scipy 2.9e-10): at this κ(R) that
+        // mpmath at 80 digits (tests/data/carex_2_2_exact_residual.py): 5.8e-14 (1.0e-12
+        // before the pencil's inputs were equilibrated), where scipy 1.17 reaches 3.1e-13,
+        // slycot sb02od 1.4e-9, sb02md 7.1e-9, python-control 7.8e-9, and this crate's
+        // Hamiltonian method (G = BR⁻¹Bᵀ) reached 7.7e-10. The Riccati
+        // residual with R⁻¹ evaluated exactly is 5.0e-11 (scipy 2.9e-10): at this κ(R) that
         // residual amplifies the forward error ~10³-fold and is no measure of accuracy.
         let residual_bound = 1e-13;
         assert!(
@@ -523,7 +524,7 @@ fn every_solvable_carex_example_is_solved_to_working_accuracy() {
             // ill conditioned as ε → ∞ (κ ≈ ε): the forward error bound scales with them.
             let bound = match ex.name {
                 "2.1" | "2.3" => 1e-9,
-                "2.2" => 2e-12,
+                "2.2" => 2e-13,
                 _ => 1e-12,
             };
             assert!(
@@ -557,18 +558,48 @@ fn carex_4_1_beyond_its_default_size_is_refused_not_returned_inaccurate() {
 }
 
 #[test]
-fn carex_4_4_is_refused_as_numerically_unresolvable() {
-    // The rotating axle (n = 421): ‖A‖₁ = 6.6·10¹¹ against open-loop modes −0.016 ± 18 081i, and
-    // Hamiltonian eigenvalues near the origin so ill conditioned that their computed values
-    // depend on the balancing: LAPACK's dgeev on scipy's symplectic balancing of H finds ±0.350,
-    // on this crate's (the same ‖H‖₁ = 9.5·10⁵) −2.7·10⁻⁶ ± 0.081i, this crate's QR
-    // −1.2·10⁻⁶ ± 0.19i. No solver resolves the sign of Re λ there: scipy 1.17 returns an X with
-    // relative residual 3.4·10⁻⁵ (balanced; unbalanced it raises a reordering failure),
-    // python-control 0.10 / slycot SB02MD raise "cannot be appropriately ordered" (measured with
-    // the same matrices by tests/data/carex_incumbents.py). The solver must say so.
+fn carex_4_4_is_solved_where_the_incumbents_fail() {
+    // The rotating axle (n = 421, m = 211): ‖A‖₁ = 6.6·10¹¹ against open-loop modes
+    // −0.016 ± 18 081i. Its 211 inputs spread G = BBᵀ's eigenvalues over many decades, and the
+    // Hamiltonian, which carries G's rounding, has eigenvalues near the origin that depend on
+    // the balancing (LAPACK's dgeev on scipy's balancing: ±0.350; this crate's QR: −1.2·10⁻⁶ ±
+    // 0.19i) — its boundary test refuses the equation. The extended pencil, whose data carry
+    // B's rounding instead, separates the spectrum; its subspace solution has residual 9·10⁻⁹
+    // and two Kleinman steps take it to 4·10⁻¹⁴, the closed loop's abscissa being the
+    // untouched open-loop −0.016. The incumbents (tests/data/carex_incumbents.py): scipy 1.17
+    // returns an X with residual 3.4·10⁻⁵ (unbalanced: a reordering failure), python-control
+    // 0.10 / slycot SB02MD raise "cannot be appropriately ordered"; scipy followed by Kleinman
+    // steps with scipy's Lyapunov solver (tests/data/carex_4_4_newton.py) stalls at 2·10⁻⁹ with
+    // an indefinite X. Checked here independently of the solver's own report: the residual,
+    // the closed loop's eigenvalues and X ≥ 0.
     let ex = carex_4_4();
-    let err = care(ex.a.as_ref(), ex.b.as_ref(), ex.q.as_ref(), ex.r.as_ref()).unwrap_err();
-    assert!(matches!(err, Error::EigenvalueOnBoundary { .. }), "{err}");
+    let sol = care(ex.a.as_ref(), ex.b.as_ref(), ex.q.as_ref(), ex.r.as_ref()).unwrap();
+    let x = &sol.x;
+    let atx = ex.a.transpose() * x;
+    let xb = x * &ex.b;
+    let xgx = &xb * xb.transpose();
+    let res = &atx + atx.transpose() - &xgx + &ex.q;
+    let residual = res.norm_l2() / (2.0 * atx.norm_l2() + xgx.norm_l2() + ex.q.norm_l2());
+    assert!(residual <= 1e-13, "residual {residual:e}");
+    let k = xb.transpose();
+    let closed_loop = &ex.a - &ex.b * k;
+    let abscissa = lqcontrol::linalg::schur::real_schur(closed_loop.as_ref())
+        .unwrap()
+        .eigenvalues()
+        .iter()
+        .map(|l| l.re)
+        .fold(f64::MIN, f64::max);
+    assert!(abscissa < -0.01, "closed-loop abscissa {abscissa:e}");
+    let eigenvalues = x
+        .as_ref()
+        .self_adjoint_eigenvalues(faer::Side::Lower)
+        .unwrap();
+    let largest = eigenvalues.iter().copied().fold(0.0f64, f64::max);
+    let smallest = eigenvalues.iter().copied().fold(f64::MAX, f64::min);
+    assert!(
+        smallest >= -1e-14 * largest,
+        "X has eigenvalue {smallest:e}"
+    );
 }
 
 #[test]

@@ -159,6 +159,41 @@ proptest! {
     }
 
     #[test]
+    fn inputs_in_other_units_give_the_same_solution(seed in any::<u64>(), n in 1usize..8, m in 2usize..4, decades in 2u32..7) {
+        // The input change u = Tũ, T = VΛ^(-1/2) (V orthogonal, Λ spanning 10^(-2·decades)),
+        // turns (B, R = VΛVᵀ) into (BT, I) with the same X (and K = TK̃). The first form has
+        // R with rcond 10^(-2·decades) and is solved through the extended pencil alone; the
+        // second has R = I and inputs whose directions spread over `decades` decades, and is
+        // solved through the extended pencil with Newton refinement — the Hamiltonian, which
+        // took it before, loses ~2 digits per decade (docs/algorithms.md: 4·10⁻⁷ at 4 decades,
+        // 2·10⁻² at 6, where this bound is 10⁻⁷ and 10⁻⁴). The two paths check each other.
+        let mut rng = Rng::new(seed);
+        let a = rng.matrix(n, n);
+        let b = rng.matrix(n, m);
+        let c = rng.matrix(n, n);
+        let q = &c * c.transpose() + Mat::<f64>::identity(n, n);
+        let v = rng.matrix(m, m).qr().compute_Q();
+        let lambda: Vec<f64> = (0..m)
+            .map(|i| 10f64.powf(-2.0 * decades as f64 * i as f64 / (m - 1) as f64))
+            .collect();
+        let r = Mat::from_fn(m, m, |i, j| (0..m).map(|k| v[(i, k)] * lambda[k] * v[(j, k)]).sum::<f64>());
+        let r = Mat::from_fn(m, m, |i, j| 0.5 * (r[(i, j)] + r[(j, i)]));
+        let t = Mat::from_fn(m, m, |i, k| v[(i, k)] / lambda[k].sqrt());
+        let bt = &b * &t;
+        let ill = care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap();
+        let spread = Care::new(a.as_ref(), bt.as_ref(), q.as_ref(), Mat::<f64>::identity(m, m).as_ref())
+            .max_residual(f64::INFINITY)
+            .solve()
+            .unwrap();
+        let err = rel_err(&spread.x, &ill.x);
+        let bound = (1e-13 * 10f64.powf(1.5 * decades as f64)).max(1e-11);
+        prop_assert!(err < bound, "X differs by {:e} > {:e}", err, bound);
+        let k_from_spread = &t * &spread.k;
+        prop_assert!(rel_err(&k_from_spread, &ill.k) < 100.0 * bound);
+        prop_assert!(spread.poles.iter().all(|p| p.re < 0.0));
+    }
+
+    #[test]
     fn solutions_follow_a_change_of_state_units(seed in any::<u64>(), n in 2usize..8, spread in 10i32..40) {
         // States in units 2^k (|k| ≤ spread): x' = Sx, S = diag(2^kᵢ), so A' = SAS⁻¹, B' = SB,
         // Q' = S⁻¹QS⁻¹ and X' = S⁻¹XS⁻¹, K' = KS⁻¹ exactly. The balancing must recover the
@@ -671,9 +706,11 @@ fn ill_conditioned_r_dare_is_refined_on_the_true_equation() {
 fn large_solutions_keep_the_accuracy_of_the_schur_method() {
     // Random CAREs with ‖X‖ ~ 10⁸–10⁹ (tests/data/large_x_care.txt; X from mpmath at 60 digits,
     // tests/data/large_x_care.py). The Schur solution's residual (~4·10⁻⁹) is at the rounding
-    // floor of its own evaluation; Newton steps below that floor lowered it to 2.6·10⁻⁹ while
-    // taking the forward error from 7·10⁻⁹ to 1.5·10⁻⁵ (seed 550) and from 1.6·10⁻⁸ to 2·10⁻⁷
-    // (seed 339). scipy 1.17: 1.5·10⁻⁸ and 1.4·10⁻⁸.
+    // floor of the residual formed with G = bbᵀ; Newton steps below that floor lowered it to
+    // 2.6·10⁻⁹ while taking the forward error from 7·10⁻⁹ to 1.5·10⁻⁵ (seed 550) and from
+    // 1.6·10⁻⁸ to 2·10⁻⁷ (seed 339). Formed from W = bᵀY its floor is ~4·10⁻¹² (K = bᵀX/r is
+    // small where X is large), and one step gives 8·10⁻¹³ and forward errors 1.3·10⁻⁹ and
+    // 6.8·10⁻¹⁰. scipy 1.17: 1.5·10⁻⁸ and 1.4·10⁻⁸.
     let data = read_reference("large_x_care.txt");
     for seed in ["seed339", "seed550"] {
         let get = |name: &str| &data[&format!("{seed}.{name}")];
@@ -685,18 +722,69 @@ fn large_solutions_keep_the_accuracy_of_the_schur_method() {
         )
         .unwrap();
         let err = rel_err(&sol.x, get("x_exact"));
-        assert!(err < 5e-8, "{seed}: forward error {err:e}");
+        assert!(err < 5e-9, "{seed}: forward error {err:e}");
         assert!(sol.poles.iter().all(|p| p.re < 0.0), "{seed}");
     }
 }
 
 #[test]
-fn an_equation_beyond_double_precision_is_refused_unless_asked_for() {
+fn inputs_in_very_different_units_are_solved_to_working_accuracy() {
+    // Random CAREs with R = I and B's columns s^(-j/2) apart (n = 6, m = 3, 12 per s;
+    // tests/data/input_spread.txt, X from mpmath at 60 digits by tests/data/input_spread.py).
+    // G = BBᵀ has eigenvalues spanning ~s², and its rounding (ε‖G‖ per entry) swamps the small
+    // ones. The Hamiltonian's solution carries that error, and a Newton refinement whose
+    // residual was formed with G stopped at that residual's rounding floor: worst forward
+    // errors 1.0e-13 at s = 10, 1.6e-12 at 10³, 6.5e-12 at 10⁴, 3.8e-11 at 10⁵. Formed from
+    // W = BᵀY instead (with its own rounding floor) the refinement reaches the accuracy of
+    // the extended pencil. scipy 1.17 (extended pencil, no refinement), worst per s:
+    // 4.5e-14, 3.8e-14, 1.0e-13, 1.5e-13, 9.7e-14, 7.6e-13, 8.4e-13, 1.9e-11. The worst cases
+    // at 10³ (‖X‖ = 2.5·10⁴) and 10⁵ (5.4·10⁵) are ill conditioned: the exact X rounded to
+    // double has residual 2.4·10⁻¹⁴ at 10⁵.
+    let data = read_reference("input_spread.txt");
+    for (s, bound) in [
+        ("1e+00", 2e-14),
+        ("3e+00", 2e-14),
+        ("1e+01", 2e-14),
+        ("3e+01", 2e-14),
+        ("1e+02", 2e-14),
+        ("1e+03", 5e-13),
+        ("1e+04", 1e-13),
+        ("1e+05", 1.5e-11),
+    ] {
+        let mut worst = 0.0f64;
+        for k in 0..12 {
+            let get = |name: &str| &data[&format!("s{s}_{k}.{name}")];
+            let sol = care(
+                get("a").as_ref(),
+                get("b").as_ref(),
+                get("q").as_ref(),
+                Mat::<f64>::identity(3, 3).as_ref(),
+            )
+            .unwrap_or_else(|e| panic!("s = {s}, case {k}: {e}"));
+            assert!(
+                sol.residual < 1e-13,
+                "s = {s}, case {k}: residual {:e}",
+                sol.residual
+            );
+            assert!(sol.poles.iter().all(|p| p.re < 0.0));
+            worst = worst.max(rel_err(&sol.x, get("x_exact")));
+        }
+        assert!(
+            worst <= bound,
+            "s = {s}: forward error {worst:e} > {bound:e}"
+        );
+    }
+}
+
+#[test]
+fn an_equation_near_the_limit_of_double_precision_is_solved_and_a_tighter_bound_refused() {
     // 28 states, one input, ‖X‖ = 8.5·10¹³, rcond(U₁₁) = 7·10⁻¹⁵ (beyond550 in
-    // tests/data/large_x_care.txt): the residual's own rounding floor is ~2·10⁻², this crate's X
-    // has residual 2.5·10⁻³ and forward error 4.8·10⁻³ against the 60-digit solution (scipy
-    // 1.17: 6.6·10⁻⁴). By default that is refused with the residual achieved; with
-    // `max_residual(∞)` it is returned, its residual reported.
+    // tests/data/large_x_care.txt, X from mpmath at 60 digits). The Schur solution has residual
+    // 2.5·10⁻³; while refinement measured the residual with G = bbᵀ formed, its rounding
+    // floor (~3·10⁻²: X is huge, K = bᵀX/r is not) stopped it there, with forward error
+    // 4.8·10⁻³. Formed from W = bᵀY, the floor is 3·10⁻⁹, and two Kleinman steps reach
+    // residual 3.9·10⁻¹⁰, forward error 9.6·10⁻⁶ (scipy 1.17: 6.6·10⁻⁴). A bound on the
+    // residual below what was reached gives `AccuracyNotMet`, with the residual achieved.
     let data = read_reference("large_x_care.txt");
     let get = |name: &str| &data[&format!("beyond550.{name}")];
     let equation = Care::new(
@@ -705,20 +793,22 @@ fn an_equation_beyond_double_precision_is_refused_unless_asked_for() {
         get("q").as_ref(),
         get("r").as_ref(),
     );
-    match equation.solve() {
+    let sol = equation.solve().unwrap();
+    assert!(sol.residual < 1e-8, "residual {:e}", sol.residual);
+    let err = rel_err(&sol.x, get("x_exact"));
+    assert!(err < 1e-4, "forward error {err:e}");
+    assert!(sol.poles.iter().all(|p| p.re < 0.0));
+    let tolerance = sol.residual / 4.0;
+    match equation.max_residual(tolerance).solve() {
         Err(Error::AccuracyNotMet {
             solver,
             residual,
-            tolerance,
+            tolerance: bound,
         }) => {
             assert_eq!(solver, "care");
-            assert_eq!(tolerance, lqcontrol::DEFAULT_MAX_RESIDUAL);
-            assert!(residual > 1e-5, "{residual:e}");
+            assert_eq!(bound, tolerance);
+            assert_eq!(residual, sol.residual);
         }
         other => panic!("expected AccuracyNotMet, got {other:?}"),
     }
-    let sol = equation.max_residual(f64::INFINITY).solve().unwrap();
-    assert!(sol.residual > 1e-5);
-    assert!(rel_err(&sol.x, get("x_exact")) < 1e-2);
-    assert!(sol.poles.iter().all(|p| p.re < 0.0));
 }

@@ -1,19 +1,19 @@
 //! The continuous algebraic Riccati equation.
 
-use super::extended::care_extended;
+use super::extended::{extended_pencil_solution, two_equation_residual};
 use super::problem::{
     basis_scaling, newton_step_in_subspace, schur_off_boundary, stable_subspace_solution, verify,
     Problem, Reduced, StableSubspace,
 };
 use super::{
-    absolute, refine, rounding_floor, verification_margin, with_balancing_fallback, Balancing,
-    Continuous, Evaluated, FloorWanted, Riccati, RiccatiSolution,
+    absolute, better_of, refine, rounding_floor, verification_margin, with_balancing_fallback,
+    Balancing, Continuous, Evaluated, FloorWanted, Riccati, RiccatiSolution,
 };
 use crate::cost::check_positive_definite;
 use crate::error::Result;
 use crate::linalg::sylvester::quasi_triangular_sylvester;
 use crate::linalg::{
-    combination, mul, mul3, norm_fro, relative_residual, symmetric_combination, transpose,
+    combination, mul, norm_fro, relative_residual, symmetric_combination, transpose,
 };
 use crate::lyapunov::lyap;
 use faer::Mat;
@@ -33,8 +33,18 @@ use std::cell::Cell;
 /// H = [[A_s, −σG], [−Q_s/σ, −A_sᵀ]] is reduced to real Schur form and its n stable eigenvalues
 /// are moved to the top (Laub, "A Schur method for solving algebraic Riccati equations",
 /// IEEE TAC 24 (1979)); Y = U₂U₁⁻¹ from the Schur vectors. Newton steps (Kleinman, IEEE TAC 13
-/// (1968)) refine Y while the relative residual exceeds 10ε and decreases. Finally the closed loop
+/// (1968)) refine Y while the relative residual exceeds 10ε, decreases, and lies above the
+/// rounding floor of its own evaluation; the residual is formed as A_sᵀY + YA_s − WᵀR⁻¹W + Q_s
+/// with W = B̃ᵀY, never with G, whose rounding would hide Y's error in the directions where G
+/// is small (large X with a moderate gain, inputs in different units). Finally the closed loop
 /// is checked to be stable.
+///
+/// **Inputs in very different units** (the singular values of B̃L⁻ᵀ, R = LLᵀ, spread over more
+/// than a decade): the Hamiltonian's eigenvalues carry G's rounding, so when it refuses such an
+/// equation or solves it above the accepted residual, the equation is solved once more through
+/// the extended pencil below (then Newton-refined) and the better outcome kept. CAREX 4.4
+/// (211 inputs), refused by the Hamiltonian's boundary test, is solved so to a residual of
+/// 4·10⁻¹⁴, where scipy returns 3·10⁻⁵ and slycot refuses.
 ///
 /// **Ill-conditioned R** (1-norm rcond < 10⁻²): G = B̃R⁻¹B̃ᵀ carries R⁻¹'s rounding error into
 /// X, and Newton refinement cannot remove it (the residual it drives to zero is evaluated with
@@ -97,53 +107,137 @@ impl Care<'_> {
     fn solve_with(&self, balancing: Balancing, balanced: &Cell<bool>) -> Result<RiccatiSolution> {
         let p = self.problem()?;
         check_positive_definite("r", p.r.as_ref())?;
-        if p.n() > 0 && r_is_ill_conditioned(&p)? {
+        if p.n() > 0 && crate::linalg::lu_checked("r", p.r.as_ref())?.rcond < EXTENDED_PENCIL_BELOW
+        {
             let e_lu = match &p.e {
                 Some(e) => Some(crate::linalg::lu_checked("e", e.as_ref())?),
                 None => None,
             };
-            return care_extended(&p, e_lu);
+            let sub = extended_pencil_solution(&p)?;
+            let residual = two_equation_residual(&p, &sub.x, &sub.k);
+            return verify_care(&p, e_lu.as_ref(), sub.x, sub.k, (residual, sub.rcond));
         }
-        let red = Reduced::new(&p, &p.r)?;
-        let n = p.n();
-        let basis = stable_basis(&red, balancing, balanced)?;
-        let rcond = basis.rcond;
-        // The first step reuses the Hamiltonian's Schur form for the closed-loop Lyapunov
-        // operator; exact Kleinman steps follow if it is not enough (or not accepted).
-        let y = refine(
-            basis.y.clone(),
-            |y, floor| reduced_residual(&red, y, floor),
-            &|y, res| newton_step(&red, y, res),
-            // (A_s − GY₀)U₁ = U₁T₁₁: the closed loop in the stable basis is T₁₁ itself.
-            Some(&|_, res| {
-                newton_step_in_subspace(&basis, &basis.t11, res, quasi_triangular_sylvester)
-            }),
-        )?;
-        let x = red.to_original(&y);
-        crate::linalg::check_result("care solution", x.as_ref())?;
-        let (k, residual) = gain_and_residual(&p, &x)?;
-        verify(
-            "care",
-            &p,
-            red.e_lu.as_ref(),
-            x,
-            k,
-            (residual, rcond),
-            |l, scale| l.re >= -verification_margin(n) * scale,
-        )
+        let first = hamiltonian_solution(&p, balancing, balanced);
+        let settled = matches!(&first, Ok(sol) if sol.residual <= self.max_residual);
+        if settled || input_spread(&p) <= SECOND_OPINION_ABOVE_INPUT_SPREAD {
+            return first;
+        }
+        better_of(first, input_spread_solution(&p))
     }
 }
 
 /// Reciprocal condition (1-norm) of R below which the CARE is solved through the extended
-/// pencil ([`care_extended`]) rather than the Hamiltonian, whose G = BR⁻¹Bᵀ carries the
-/// rounding error of R⁻¹ (ε‖G‖, which grows like κ(R), in every direction) into X. Measured on
-/// the family R = U diag(1, d) Uᵀ of `tests/data/ill_conditioned_r.py` against its 80-digit
+/// pencil ([`extended_pencil_solution`]) rather than the Hamiltonian, whose G = BR⁻¹Bᵀ carries
+/// the rounding error of R⁻¹ (ε‖G‖, which grows like κ(R), in every direction) into X. Measured
+/// on the family R = U diag(1, d) Uᵀ of `tests/data/ill_conditioned_r.py` against its 80-digit
 /// solutions: the Hamiltonian's forward error is 1·10⁻¹⁵ at d = 10⁻¹, 4·10⁻¹⁵ at 10⁻² and
 /// 1.5·10⁻¹³ at 10⁻³; the extended pencil's 7·10⁻¹⁶ at 10⁻² and 1.1·10⁻¹⁵ at 10⁻³.
 const EXTENDED_PENCIL_BELOW: f64 = 1e-2;
 
-fn r_is_ill_conditioned(p: &Problem) -> Result<bool> {
-    Ok(crate::linalg::lu_checked("r", p.r.as_ref())?.rcond < EXTENDED_PENCIL_BELOW)
+/// Spread of the input directions ([`input_spread`]) above which a CARE that the Hamiltonian
+/// refuses, or solves above the accepted residual, is solved once more through the extended
+/// pencil (then Newton-refined) and the better outcome kept. G = BR⁻¹Bᵀ then has eigenvalues
+/// spanning more than two decades, and the Hamiltonian's backward error ε‖G‖ swamps the small
+/// ones — in its eigenvalues too: CAREX 4.4 (211 inputs) is refused by the Hamiltonian's
+/// boundary test (eigenvalues −1.2·10⁻⁶ ± 0.19i that depend on the balancing) and solved
+/// through the pencil, whose data carry B's rounding instead, to a residual of 5·10⁻¹⁴ with
+/// closed-loop abscissa −0.016. Accuracy alone does not call for the pencil: with the
+/// factored residual of [`reduced_residual`] Newton's method takes the Hamiltonian's solution
+/// to the pencil's accuracy (`tests/data/input_spread.txt`, B's columns up to 10⁵ apart).
+const SECOND_OPINION_ABOVE_INPUT_SPREAD: f64 = 10.0;
+
+/// σ_max/σ_min over the singular values of BL⁻ᵀ (R = LLᵀ, positive definite: checked) that are
+/// not negligible (above max(n, m)·ε·σ_max): √ of the spread of G's nonzero eigenvalues,
+/// invariant under a change of input units. 1 for a single input or B = 0.
+fn input_spread(p: &Problem) -> f64 {
+    let (n, m) = (p.n(), p.b.ncols());
+    if m < 2 {
+        return 1.0;
+    }
+    let Ok(llt) = p.r.llt(faer::Side::Lower) else {
+        return 1.0;
+    };
+    // Wᵀ = L⁻¹Bᵀ has the singular values of W = BL⁻ᵀ.
+    let mut wt = transpose(p.b.as_ref());
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+        llt.L(),
+        wt.as_mut(),
+        faer::Par::Seq,
+    );
+    let Ok(singular) = wt.singular_values() else {
+        return 1.0;
+    };
+    let largest = singular.iter().copied().fold(0.0f64, f64::max);
+    let negligible = n.max(m) as f64 * f64::EPSILON * largest;
+    let smallest = singular
+        .iter()
+        .copied()
+        .filter(|&s| s > negligible)
+        .fold(f64::INFINITY, f64::min);
+    if largest > 0.0 && smallest.is_finite() {
+        largest / smallest
+    } else {
+        1.0
+    }
+}
+
+/// Laub's method: the Hamiltonian's stable subspace, Newton-refined.
+fn hamiltonian_solution(
+    p: &Problem,
+    balancing: Balancing,
+    balanced: &Cell<bool>,
+) -> Result<RiccatiSolution> {
+    let red = Reduced::new(p, &p.r)?;
+    let basis = stable_basis(&red, balancing, balanced)?;
+    let rcond = basis.rcond;
+    // The first step reuses the Hamiltonian's Schur form for the closed-loop Lyapunov
+    // operator; exact Kleinman steps follow if it is not enough (or not accepted).
+    let y = refine(
+        basis.y.clone(),
+        |y, floor| reduced_residual(&red, y, floor),
+        &|y, res| newton_step(&red, y, res),
+        // (A_s − GY₀)U₁ = U₁T₁₁: the closed loop in the stable basis is T₁₁ itself.
+        Some(&|_, res| {
+            newton_step_in_subspace(&basis, &basis.t11, res, quasi_triangular_sylvester)
+        }),
+    )?;
+    let x = red.to_original(&y);
+    crate::linalg::check_result("care solution", x.as_ref())?;
+    let (k, residual) = gain_and_residual(p, &x)?;
+    verify_care(p, red.e_lu.as_ref(), x, k, (residual, rcond))
+}
+
+/// The extended pencil's X, Newton-refined on the reduced equation as on the Hamiltonian path
+/// (the subspace solution of CAREX 4.4 has relative residual 9·10⁻⁹, two steps take it to
+/// 5·10⁻¹⁴). R is well conditioned here, so the reported residual is the Riccati equation's
+/// own, as on the Hamiltonian path.
+fn input_spread_solution(p: &Problem) -> Result<RiccatiSolution> {
+    let sub = extended_pencil_solution(p)?;
+    let red = Reduced::new(p, &p.r)?;
+    let y = refine(
+        p.reduced_unknown(&sub.x),
+        |y, floor| reduced_residual(&red, y, floor),
+        &|y, res| newton_step(&red, y, res),
+        None,
+    )?;
+    let x = red.to_original(&y);
+    crate::linalg::check_result("care solution", x.as_ref())?;
+    let (k, residual) = gain_and_residual(p, &x)?;
+    verify_care(p, red.e_lu.as_ref(), x, k, (residual, sub.rcond))
+}
+
+/// [`verify`] with the CARE's stability test.
+fn verify_care(
+    p: &Problem,
+    e_lu: Option<&crate::linalg::CheckedLu>,
+    x: Mat<f64>,
+    k: Mat<f64>,
+    (residual, rcond): (f64, f64),
+) -> Result<RiccatiSolution> {
+    let n = p.n();
+    verify("care", p, e_lu, x, k, (residual, rcond), |l, scale| {
+        l.re >= -verification_margin(n) * scale
+    })
 }
 
 /// The stable invariant subspace of the scaled Hamiltonian, after the boundary test.
@@ -171,11 +265,22 @@ fn stable_basis(
     }
 }
 
-/// Res(Y) = A_sᵀY + YA_s − YGY + Q_s of the reduced equation, with its relative size and
-/// rounding floor.
+/// Res(Y) = A_sᵀY + YA_s − WᵀR⁻¹W + Q_s of the reduced equation, W = B̃ᵀY, with its relative
+/// size and rounding floor.
+///
+/// YGY is evaluated as WᵀR⁻¹W rather than with G = B̃R⁻¹B̃ᵀ: the rounding of G (ε‖G‖ in every
+/// entry) swamps G's small directions when its eigenvalues spread over decades (inputs in
+/// different units), so a residual formed with G cannot measure Y's accuracy there, while W's
+/// rounding is relative to each input's own column of B̃. The floor is the first-order bound
+/// on the evaluation's rounding: ε(2‖|A_s|ᵀ|Y|‖ + 2‖Pᵀ|R⁻¹||W|‖ + ‖|W|ᵀ|R⁻¹||W|‖ + ‖Q_s‖) over
+/// the terms' norms, P = |B̃|ᵀ|Y| bounding W's rounding (|G| in place of these would count
+/// the cancellation inside vᵀG for Y's large directions v as rounding: on a random CARE with
+/// B's columns 10⁵ apart the floor was then 4.5·10⁻¹¹ against a residual of 2.4·10⁻¹⁴ for
+/// the exact X rounded to double).
 fn reduced_residual(red: &Reduced, y: &Mat<f64>, floor: FloorWanted) -> Result<Evaluated> {
     let aty = mul(red.a.transpose(), y.as_ref());
-    let ygy = mul3(y.as_ref(), red.g.as_ref(), y.as_ref());
+    let w = mul(red.b.transpose(), y.as_ref());
+    let ygy = mul(w.transpose(), red.r_lu.solve(w.as_ref()).as_ref());
     let res = symmetric_combination(&[
         (2.0, aty.as_ref()),
         (-1.0, ygy.as_ref()),
@@ -193,17 +298,16 @@ fn reduced_residual(red: &Reduced, y: &Mat<f64>, floor: FloorWanted) -> Result<E
         return Ok((res, rel, 0.0));
     }
     let abs_y = absolute(y.as_ref());
+    let abs_w = absolute(w.as_ref());
+    let m = w.nrows();
+    let abs_r_inv = absolute(red.r_lu.solve(Mat::<f64>::identity(m, m).as_ref()).as_ref());
+    let r_inv_w = mul(abs_r_inv.as_ref(), abs_w.as_ref());
+    let w_rounding = mul(absolute(red.b.as_ref()).transpose(), abs_y.as_ref());
     let floor = rounding_floor(
         &[
             2.0 * norm_fro(mul(absolute(red.a.as_ref()).transpose(), abs_y.as_ref()).as_ref()),
-            norm_fro(
-                mul3(
-                    abs_y.as_ref(),
-                    absolute(red.g.as_ref()).as_ref(),
-                    abs_y.as_ref(),
-                )
-                .as_ref(),
-            ),
+            2.0 * norm_fro(mul(w_rounding.transpose(), r_inv_w.as_ref()).as_ref()),
+            norm_fro(mul(abs_w.transpose(), r_inv_w.as_ref()).as_ref()),
             terms[3],
         ],
         &terms,
@@ -211,10 +315,12 @@ fn reduced_residual(red: &Reduced, y: &Mat<f64>, floor: FloorWanted) -> Result<E
     Ok((res, rel, floor))
 }
 
-/// Kleinman's Newton step: (A_s − GY)ᵀΔ + Δ(A_s − GY) + Res(Y) = 0.
+/// Kleinman's Newton step: (A_s − B̃K)ᵀΔ + Δ(A_s − B̃K) + Res(Y) = 0, K = R⁻¹B̃ᵀY (GY without G,
+/// as in [`reduced_residual`]).
 fn newton_step(red: &Reduced, y: &Mat<f64>, res: &Mat<f64>) -> Result<Mat<f64>> {
-    let gy = mul(red.g.as_ref(), y.as_ref());
-    let acl = combination(&[(1.0, red.a.as_ref()), (-1.0, gy.as_ref())]);
+    let gain = red.r_lu.solve(mul(red.b.transpose(), y.as_ref()).as_ref());
+    let bk = mul(red.b.as_ref(), gain.as_ref());
+    let acl = combination(&[(1.0, red.a.as_ref()), (-1.0, bk.as_ref())]);
     lyap(transpose(acl.as_ref()).as_ref(), res.as_ref())
 }
 

@@ -18,20 +18,22 @@
 //! U₃ = R̂⁻¹(L_top U Λ − M_top U), K = −U₃U₁⁻¹ with Λ = T₁₁⁻¹S₁₁ — so neither X nor K is
 //! computed from R⁻¹, whose rounding error the Hamiltonian G = BR⁻¹Bᵀ carries into X.
 
-use super::problem::{eigenvalue_condition, verify, Problem};
-use super::RiccatiSolution;
+use super::problem::{eigenvalue_condition, Problem};
 use crate::error::{Error, Result};
 use crate::linalg::real_qz::RealQz;
-use crate::linalg::{self, mul, norm_fro, relative_residual, symmetric_part, CheckedLu};
+use crate::linalg::{self, mul, norm_fro, relative_residual, symmetric_part};
 use faer::Mat;
 
-/// Solves the CARE of `p` (R symmetric positive definite, possibly ill-conditioned) through the
-/// extended pencil; see the module documentation.
-pub(crate) fn care_extended(p: &Problem, e_lu: Option<CheckedLu>) -> Result<RiccatiSolution> {
+/// X and K of the CARE of `p` (R symmetric positive definite, possibly ill-conditioned) from the
+/// stable deflating subspace of its extended pencil (see the module documentation), and the
+/// reciprocal condition of EU₁; not yet verified.
+pub(crate) fn extended_pencil_solution(p: &Problem) -> Result<SubspaceSolution> {
     let n = p.n();
     let m = p.b.ncols();
-    let sigma = norm_scaling(p);
-    let pencil = compressed_pencil(p, sigma);
+    let input_scale = input_equilibration(p);
+    let equilibrated = in_scaled_inputs(p, &input_scale);
+    let sigma = norm_scaling(&equilibrated);
+    let pencil = compressed_pencil(&equilibrated, sigma);
     let mut qz = RealQz::new(pencil.m.as_ref(), pencil.l.as_ref())?;
     let l_norm = linalg::norm1(pencil.l.as_ref());
     let m_norm = linalg::norm1(pencil.m.as_ref());
@@ -96,18 +98,56 @@ pub(crate) fn care_extended(p: &Problem, e_lu: Option<CheckedLu>) -> Result<Ricc
     let xt = eu1_lu.solve_transpose(u2.transpose());
     let x = symmetric_part(Mat::from_fn(n, n, |i, j| sigma * xt[(j, i)]).as_ref());
     let kt = u1_lu.solve_transpose(u3.transpose());
-    let k = Mat::from_fn(m, n, |i, j| -kt[(j, i)]);
+    // K = DK̃ in the original inputs u = Dũ.
+    let k = Mat::from_fn(m, n, |i, j| -kt[(j, i)] * input_scale[i]);
     linalg::check_result("care solution", x.as_ref())?;
-    let residual = two_equation_residual(p, &x, &k);
-    verify(
-        "care",
-        p,
-        e_lu.as_ref(),
-        x,
-        k,
-        (residual, rcond),
-        |l, scale| l.re >= -super::verification_margin(n) * scale,
-    )
+    Ok(SubspaceSolution { x, k, rcond })
+}
+
+/// What [`extended_pencil_solution`] gives: X, K and the reciprocal condition of EU₁.
+pub(crate) struct SubspaceSolution {
+    pub x: Mat<f64>,
+    pub k: Mat<f64>,
+    pub rcond: f64,
+}
+
+/// D = diag(dⱼ), powers of 2, bringing every nonzero column of B to within a factor √2 of the
+/// largest column norm. The input change u = Dũ (B̃ = BD, R̃ = DRD, S̃ = SD; X unchanged,
+/// K = DK̃) is exact, and without it inputs in very different units leave ‖B‖ — and the norm
+/// scaling σ — to the largest column: when this path was first tried on random CAREs with
+/// R = I and B's columns 10⁴·⁵ apart (without the Newton steps that now follow it there), the
+/// forward error was 1.4·10⁻⁵ without it, 3·10⁻¹² with it; on CAREX 2.2 (κ(R) = 4·10⁸) it is
+/// 1.0·10⁻¹² without, 5.8·10⁻¹⁴ with (80-digit reference; scipy 3.1·10⁻¹³).
+fn input_equilibration(p: &Problem) -> Vec<f64> {
+    let column_norms: Vec<f64> = (0..p.b.ncols())
+        .map(|j| p.b.as_ref().col(j).norm_l2())
+        .collect();
+    let largest = column_norms.iter().copied().fold(0.0f64, f64::max);
+    let limit = linalg::balance::MAX_EXPONENT;
+    column_norms
+        .iter()
+        .map(|&c| {
+            if c > 0.0 && largest.is_finite() {
+                let k = (largest / c).log2().round() as i32;
+                linalg::balance::pow2(k.clamp(-limit, limit))
+            } else {
+                1.0
+            }
+        })
+        .collect()
+}
+
+/// The problem in the inputs u = Dũ: B̃ = BD, R̃ = DRD, S̃ = SD (exact: D holds powers of 2).
+fn in_scaled_inputs(p: &Problem, d: &[f64]) -> Problem {
+    let (n, m) = (p.n(), p.b.ncols());
+    Problem {
+        a: p.a.clone(),
+        b: Mat::from_fn(n, m, |i, j| p.b[(i, j)] * d[j]),
+        q: p.q.clone(),
+        r: Mat::from_fn(m, m, |i, j| d[i] * p.r[(i, j)] * d[j]),
+        s: Mat::from_fn(n, m, |i, j| p.s[(i, j)] * d[j]),
+        e: p.e.clone(),
+    }
 }
 
 /// X = σY with σ² = ‖Q‖₁‖R‖₁/‖B‖₁², a power of 2: the Hamiltonian solver's ‖Q‖/‖G‖ scaling with
@@ -249,7 +289,7 @@ fn check_off_axis(qz: &RealQz, pencil: &CompressedPencil, m_norm: f64, l_norm: f
 /// R⁻¹: the closed-loop form (A − BK)ᵀXE + EᵀX(A − BK) + Q − SK − KᵀSᵀ + KᵀRK = 0 (which
 /// equals the Riccati residual plus (K − K*)ᵀR(K − K*), K* the exact gain of X) and the gain
 /// equation RK = BᵀXE + Sᵀ; the larger of the two relative residuals.
-fn two_equation_residual(p: &Problem, x: &Mat<f64>, k: &Mat<f64>) -> f64 {
+pub(crate) fn two_equation_residual(p: &Problem, x: &Mat<f64>, k: &Mat<f64>) -> f64 {
     let xe = p.times_e(x);
     let atxe = mul(p.a.transpose(), xe.as_ref());
     let bk = mul(p.b.as_ref(), k.as_ref());

@@ -133,8 +133,9 @@ pub struct RiccatiSolution {
     /// RK = BᵀXE + Sᵀ — and this is the larger of their normwise backward errors
     /// ‖Res‖_F / (sum of the products of the Frobenius norms of each term's factors). With
     /// ill-conditioned R the Riccati residual itself cannot be evaluated to better than about
-    /// ε‖R‖‖K‖²: CAREX 2.2 (κ(R) = 4·10⁸) has forward error 1·10⁻¹² and an exactly evaluated
-    /// Riccati residual of 9·10⁻¹⁰.
+    /// ε‖R‖‖K‖²: CAREX 2.2 (κ(R) = 4·10⁸) has forward error 6·10⁻¹⁴ and an exactly evaluated
+    /// Riccati residual of 5·10⁻¹¹. (A CARE with well-conditioned R that takes the extended
+    /// pencil as a second opinion — see [`Care`] — reports the Riccati residual.)
     pub residual: f64,
     /// Reciprocal condition number (1-norm estimate) of U₁₁, the upper half of the basis of the
     /// stable subspace; small values signal a nearly unbounded X.
@@ -219,7 +220,16 @@ fn with_balancing_fallback(
     if acceptable || !balanced.get() {
         return first;
     }
-    match (first, solve(Balancing::Off, &std::cell::Cell::new(false))) {
+    better_of(first, solve(Balancing::Off, &std::cell::Cell::new(false)))
+}
+
+/// The better of two attempts at the same equation: the smaller residual if both succeeded,
+/// else the one that did, else the first error.
+fn better_of(
+    first: Result<RiccatiSolution>,
+    second: Result<RiccatiSolution>,
+) -> Result<RiccatiSolution> {
+    match (first, second) {
         (Ok(a), Ok(b)) => Ok(if b.residual < a.residual { b } else { a }),
         (Err(_), Ok(b)) => Ok(b),
         (first, Err(_)) => first,
@@ -252,12 +262,10 @@ const MAX_NEWTON_STEPS: usize = 12;
 type Correction<'c> = &'c dyn Fn(&Mat<f64>, &Mat<f64>) -> Result<Mat<f64>>;
 
 /// A residual evaluation for [`refine`]: (Res(Y), its relative size, the relative size below
-/// which the evaluation itself cannot resolve it). The last is ε times the sum of the norms of
-/// each term formed from the absolute values of its factors (e.g. ‖|Y||G||Y|‖ for YGY) over the
-/// sum of the terms' norms: the componentwise rounding error of forming the terms (Higham,
-/// *Accuracy and Stability of Numerical Algorithms*, 2nd ed., §3.5). When Y is large
-/// (ill-conditioned problems with rcond(U₁) ~ 10⁻⁹) it can be 10⁻⁸ and more, and Newton steps
-/// below it are driven by rounding.
+/// which the evaluation itself cannot resolve it). The last is ε times the first-order bound on
+/// the rounding of each term as it is formed (e.g. 2‖(|B̃|ᵀ|Y|)ᵀ|R⁻¹||W|‖ + ‖|W|ᵀ|R⁻¹||W|‖
+/// for WᵀR⁻¹W, W = B̃ᵀY) over the sum of the terms' norms (Higham, *Accuracy and Stability of
+/// Numerical Algorithms*, 2nd ed., §3.5); Newton steps below it are driven by rounding.
 /// Only the first evaluation's floor is used, and only when refinement is due, so the floor
 /// (three extra products) is computed only when asked for ([`FloorWanted::Yes`]) and the
 /// relative residual exceeds [`REFINE_ABOVE`]; otherwise it is reported as 0.

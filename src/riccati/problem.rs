@@ -71,6 +71,14 @@ impl Problem {
         self.a.nrows()
     }
 
+    /// Y = EᵀXE, the unknown of the reduced equation ([`Reduced`]) from X.
+    pub fn reduced_unknown(&self, x: &Mat<f64>) -> Mat<f64> {
+        match &self.e {
+            None => x.clone(),
+            Some(e) => symmetric_part(mul(e.transpose(), self.times_e(x).as_ref()).as_ref()),
+        }
+    }
+
     /// X·E (X itself without a descriptor).
     pub fn times_e(&self, x: &Mat<f64>) -> Mat<f64> {
         match &self.e {
@@ -92,6 +100,8 @@ pub(crate) struct Reduced {
     pub q: Mat<f64>,
     /// G = B̃ R⁻¹ B̃ᵀ.
     pub g: Mat<f64>,
+    /// LU of the R the cross term was eliminated with.
+    pub r_lu: CheckedLu,
     /// LU of E, if a descriptor was given.
     pub e_lu: Option<CheckedLu>,
 }
@@ -123,6 +133,7 @@ impl Reduced {
             b,
             q: q_s,
             g,
+            r_lu,
             e_lu,
         })
     }
