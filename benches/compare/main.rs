@@ -10,6 +10,10 @@
 //!    solver's relative residual with the same formula, and writes the ratio tables into
 //!    `docs/performance.md` between the `compare:begin` and `compare:end` markers.
 //!
+//! `cargo bench --bench compare -- accuracy` prints lqcontrol's CARE forward errors against the
+//! mpmath solutions of `benches/compare/care_accuracy.py` (the residual formula above has a
+//! rounding floor that hides the differences below ~10⁻¹³).
+//!
 //! Timing rule, identical on both sides: one warm-up call, then calls until 0.5 s have passed and
 //! at least 3 calls were made; the fastest call is reported (on a shared VM the minimum is the
 //! estimator least disturbed by other load, as Python's `timeit` documentation advises).
@@ -30,9 +34,34 @@ fn main() {
     match std::env::args().nth(1).as_deref() {
         Some("generate") => generate(),
         Some("run") => run(),
+        Some("accuracy") => accuracy(),
         _ => eprintln!(
-            "compare: nothing to do (use `-- generate` or `-- run`; see benches/compare/run.sh)"
+            "compare: nothing to do (use `-- generate`, `-- run` or `-- accuracy`; see \
+             benches/compare/run.sh and benches/compare/care_accuracy.py)"
         ),
+    }
+}
+
+/// lqcontrol's CARE forward error against the mpmath solutions that
+/// `benches/compare/care_accuracy.py` wrote (`target/compare/care_exact_<n>.txt`).
+fn accuracy() {
+    let systems = common::read_blocks(&format!("{DIR}/systems.txt"));
+    for n in SIZES {
+        let path = format!("{DIR}/care_exact_{n}.txt");
+        if !std::path::Path::new(&path).exists() {
+            continue;
+        }
+        let exact = &common::read_blocks(&path)["x"];
+        let m = |name: &str| &systems[&format!("{n}/{name}")];
+        let x = lqcontrol::care(
+            m("a").as_ref(),
+            m("b").as_ref(),
+            m("q").as_ref(),
+            m("r").as_ref(),
+        )
+        .unwrap()
+        .x;
+        println!("n = {n}: lqcontrol {:.1e}", fro(&(&x - exact)) / fro(exact));
     }
 }
 
