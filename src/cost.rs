@@ -91,22 +91,82 @@ impl QuadraticCost {
     }
 }
 
-/// R > 0 by Cholesky, reporting the smallest eigenvalue when it fails or when R is so
-/// ill-conditioned that its smallest eigenvalue is at rounding level.
+/// R > 0, tested on its Jacobi scaling C = D⁻¹RD⁻¹ (D = diag(√rⱼⱼ) rounded to powers of 2,
+/// so C is exact): a positive diagonal, a Cholesky factorisation of C, and C's smallest
+/// eigenvalue above m·ε·‖C‖₁. Scaling is a change of input units (u = D⁻¹û turns uᵀRu into
+/// ûᵀCû), so R = diag(1, 10⁻²⁰) is as positive definite as the identity — MATLAB's and
+/// slycot's Cholesky-based checks accept it too — while a C whose smallest eigenvalue is at
+/// rounding level is singular in every choice of units. The error reports R's own smallest
+/// eigenvalue.
 pub(crate) fn check_positive_definite(argument: &'static str, r: MatRef<'_, f64>) -> Result<()> {
     let m = r.nrows();
     if m == 0 {
         return Ok(());
     }
-    let lo = linalg::min_eigenvalue_symmetric(r);
-    let hi = linalg::norm1(r);
+    let refuse = || Error::NotPositiveDefinite {
+        argument,
+        min_eigenvalue: linalg::min_eigenvalue_symmetric(r),
+    };
+    let Some(d) = unit_weight_scaling(r) else {
+        return Err(refuse());
+    };
+    let c = Mat::from_fn(m, m, |i, j| r[(i, j)] / (d[i] * d[j]));
+    let lo = linalg::min_eigenvalue_symmetric(c.as_ref());
+    let hi = linalg::norm1(c.as_ref());
     // For a scalar the eigenvalue test is the whole test (no Cholesky needed).
-    let cholesky_fails = m > 1 && r.llt(faer::Side::Lower).is_err();
+    let cholesky_fails = m > 1 && c.llt(faer::Side::Lower).is_err();
     if cholesky_fails || !(lo > (m as f64) * f64::EPSILON * hi) {
-        return Err(Error::NotPositiveDefinite {
-            argument,
-            min_eigenvalue: lo,
-        });
+        return Err(refuse());
     }
     Ok(())
+}
+
+/// D = diag(dⱼ), dⱼ the power of 2 nearest √rⱼⱼ, so that D⁻¹RD⁻¹ has a diagonal in [½, 2]:
+/// the input units in which a weight R is best conditioned for a diagonal scaling (van der
+/// Sluis). `None` when a diagonal entry is not positive (R is then not positive definite).
+pub(crate) fn unit_weight_scaling(r: MatRef<'_, f64>) -> Option<Vec<f64>> {
+    (0..r.nrows())
+        .map(|j| {
+            let rjj = r[(j, j)];
+            (rjj > 0.0 && rjj.is_finite())
+                .then(|| linalg::balance::pow2((rjj.log2() / 2.0).round() as i32))
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn positive_definiteness_does_not_depend_on_the_input_units() {
+        let accepted = |r: Mat<f64>| check_positive_definite("r", r.as_ref()).is_ok();
+        // A weight in units 10¹⁰ apart is the identity in other units.
+        assert!(accepted(Mat::from_fn(2, 2, |i, j| match (i, j) {
+            (0, 0) => 1.0,
+            (1, 1) => 1e-20,
+            _ => 0.0,
+        })));
+        // So is a correlated one: D⁻¹RD⁻¹ = [[1, ½], [½, 1]].
+        assert!(accepted(Mat::from_fn(2, 2, |i, j| {
+            let d = [1e6, 1e-6];
+            d[i] * d[j] * if i == j { 1.0 } else { 0.5 }
+        })));
+        // Singular in every choice of units: the scaled matrix is [[1, 1], [1, 1 + 1e-17]].
+        assert!(!accepted(Mat::from_fn(2, 2, |i, j| {
+            let d = [1e6, 1e-6];
+            d[i] * d[j] * if i == 1 && j == 1 { 1.0 + 1e-17 } else { 1.0 }
+        })));
+        for bad in [-1e-30, 0.0, f64::NAN] {
+            let r = Mat::from_fn(2, 2, |i, j| match (i, j) {
+                (0, 0) => 1.0,
+                (1, 1) => bad,
+                _ => 0.0,
+            });
+            match check_positive_definite("r", r.as_ref()) {
+                Err(Error::NotPositiveDefinite { argument, .. }) => assert_eq!(argument, "r"),
+                other => panic!("{bad}: {other:?}"),
+            }
+        }
+    }
 }

@@ -194,6 +194,52 @@ proptest! {
     }
 
     #[test]
+    fn solutions_follow_a_change_of_input_units(seed in any::<u64>(), n in 1usize..7, m in 2usize..4, spread in 4i32..40) {
+        // Inputs in units 2^k (|k| ≤ spread): u = Dũ, D = diag(2^kⱼ), so B' = BD, R' = DRD,
+        // S' = SD, and X' = X, K' = D⁻¹K exactly. R' has condition up to 2^(4·spread) without
+        // being any harder: a diagonal R with a wide range is a choice of units, and MATLAB's
+        // and slycot's Cholesky-based checks accept it.
+        let mut rng = Rng::new(seed);
+        let a = rng.matrix(n, n);
+        let b = rng.matrix(n, m);
+        let c = rng.matrix(n, n);
+        let q = &c * c.transpose() + Mat::<f64>::identity(n, n);
+        let g = rng.matrix(m, m);
+        let r = &g * g.transpose() + Mat::<f64>::identity(m, m);
+        let s_cross = Mat::from_fn(n, m, |i, j| 0.1 * b[(i, j)]);
+        let d: Vec<f64> = (0..m)
+            .map(|_| 2f64.powi((rng.normal() * spread as f64 / 2.0).round().clamp(-(spread as f64), spread as f64) as i32))
+            .collect();
+        let b_d = Mat::from_fn(n, m, |i, j| b[(i, j)] * d[j]);
+        let r_d = Mat::from_fn(m, m, |i, j| d[i] * r[(i, j)] * d[j]);
+        let s_d = Mat::from_fn(n, m, |i, j| s_cross[(i, j)] * d[j]);
+        for discrete in [false, true] {
+            let (plain, scaled) = if discrete {
+                (
+                    Dare::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).cross(s_cross.as_ref()).solve(),
+                    Dare::new(a.as_ref(), b_d.as_ref(), q.as_ref(), r_d.as_ref()).cross(s_d.as_ref()).solve(),
+                )
+            } else {
+                (
+                    Care::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).cross(s_cross.as_ref()).solve(),
+                    Care::new(a.as_ref(), b_d.as_ref(), q.as_ref(), r_d.as_ref()).cross(s_d.as_ref()).solve(),
+                )
+            };
+            let plain = plain.unwrap();
+            let scaled = scaled.unwrap_or_else(|e| panic!("discrete {discrete}, units {d:?}: {e}"));
+            prop_assert!(scaled.residual < 1e-12, "discrete {discrete}: residual {:e}", scaled.residual);
+            if plain.rcond < 1e-6 {
+                continue;
+            }
+            let bound = 1e-10 / plain.rcond.min(1.0);
+            let err = rel_err(&scaled.x, &plain.x);
+            prop_assert!(err < bound, "discrete {discrete}: X error {err:e} (rcond {:e}, units {d:?})", plain.rcond);
+            let k = Mat::from_fn(m, n, |i, j| scaled.k[(i, j)] * d[i]);
+            prop_assert!(rel_err(&k, &plain.k) < bound, "discrete {discrete}: K error {:e}", rel_err(&k, &plain.k));
+        }
+    }
+
+    #[test]
     fn solutions_follow_a_change_of_state_units(seed in any::<u64>(), n in 2usize..8, spread in 10i32..40) {
         // States in units 2^k (|k| ≤ spread): x' = Sx, S = diag(2^kᵢ), so A' = SAS⁻¹, B' = SB,
         // Q' = S⁻¹QS⁻¹ and X' = S⁻¹XS⁻¹, K' = KS⁻¹ exactly. The balancing must recover the

@@ -105,24 +105,33 @@ impl Care<'_> {
     /// [`Care::solve`] with or without symplectic balancing; `balanced` is set when balancing
     /// changed the Hamiltonian.
     fn solve_with(&self, balancing: Balancing, balanced: &Cell<bool>) -> Result<RiccatiSolution> {
-        let p = self.problem()?;
-        check_positive_definite("r", p.r.as_ref())?;
+        check_positive_definite("r", self.r)?;
+        self.in_unit_input_weights(|p| self.solve_problem(p, balancing, balanced))
+    }
+
+    /// [`Care::solve_with`] on validated data.
+    fn solve_problem(
+        &self,
+        p: &Problem,
+        balancing: Balancing,
+        balanced: &Cell<bool>,
+    ) -> Result<RiccatiSolution> {
         if p.n() > 0 && crate::linalg::lu_checked("r", p.r.as_ref())?.rcond < EXTENDED_PENCIL_BELOW
         {
             let e_lu = match &p.e {
                 Some(e) => Some(crate::linalg::lu_checked("e", e.as_ref())?),
                 None => None,
             };
-            let sub = extended_pencil_solution(&p)?;
-            let residual = two_equation_residual(&p, &sub.x, &sub.k);
-            return verify_care(&p, e_lu.as_ref(), sub.x, sub.k, (residual, sub.rcond));
+            let sub = extended_pencil_solution(p)?;
+            let residual = two_equation_residual(p, &sub.x, &sub.k);
+            return verify_care(p, e_lu.as_ref(), sub.x, sub.k, (residual, sub.rcond));
         }
-        let first = hamiltonian_solution(&p, balancing, balanced);
+        let first = hamiltonian_solution(p, balancing, balanced);
         let settled = matches!(&first, Ok(sol) if sol.residual <= self.max_residual);
-        if settled || input_spread(&p) <= SECOND_OPINION_ABOVE_INPUT_SPREAD {
+        if settled || input_spread(p) <= SECOND_OPINION_ABOVE_INPUT_SPREAD {
             return first;
         }
-        better_of(first, input_spread_solution(&p))
+        better_of(first, input_spread_solution(p))
     }
 }
 

@@ -77,67 +77,75 @@ impl Dare<'_> {
     /// [`Dare::solve`] with or without symplectic balancing; `balanced` is set when balancing
     /// changed the pencil.
     fn solve_with(&self, balancing: Balancing, balanced: &Cell<bool>) -> Result<RiccatiSolution> {
-        let p = self.problem()?;
-        let (r_pencil, regularised) = pencil_weight(&p);
-        let red = Reduced::new(&p, &r_pencil)?;
-        let n = p.n();
-        let (basis, use_plus) = stable_basis(&red, balancing, balanced)?;
-        let rcond = basis.rcond;
-        // First Hewer step: the closed loop at the Schur solution is U₁ZU₁⁻¹ (see
-        // `cayley_closed_loop`), so its Stein equation needs no new Schur form.
-        let subspace_step = |_: &Mat<f64>, res: &Mat<f64>| {
-            let z = cayley_closed_loop(&basis.t11, use_plus);
-            newton_step_in_subspace(&basis, &z, res, quasi_triangular_stein)
-        };
-        // The residual evaluation forms the gain K(Y) the Hewer step needs: keep the last one.
-        let last: RefCell<Option<Evaluation>> = RefCell::new(None);
-        let y = refine(
-            basis.y.clone(),
-            |y, wanted| {
-                let ((res, rel, floor), k) = s_form(&p, &red, y, wanted)?;
-                *last.borrow_mut() = Some(Evaluation {
-                    y: y.clone(),
-                    k,
-                    rel,
-                });
-                Ok((res, rel, floor))
-            },
-            &|y, res| {
-                let cached = match &*last.borrow() {
-                    Some(e) if &e.y == y => Some(e.k.clone()),
-                    _ => None,
-                };
-                let k = match cached {
-                    Some(k) => k,
-                    None => s_form(&p, &red, y, FloorWanted::No)?.1,
-                };
-                hewer_step(&red, &k, res)
-            },
-            // The pencil's closed loop is the equation's only when R was not regularised.
-            (!regularised).then_some(&subspace_step as Correction<'_>),
-        )?;
-        let x = red.to_original(&y);
-        crate::linalg::check_result("dare solution", x.as_ref())?;
-        // Without a descriptor the reduced equation *is* the original one (same data, same
-        // operations), so the last evaluation at the returned Y already gave K and the residual.
-        let evaluated = match (last.into_inner(), &p.e) {
-            (Some(e), None) if e.y == y => Some((e.k, e.rel)),
-            _ => None,
-        };
-        let (k, residual) = match evaluated {
-            Some(done) => done,
-            None => gain_and_residual(&p, &x)?,
-        };
-        verify(
-            "dare",
-            &p,
-            red.e_lu.as_ref(),
-            x,
-            k,
-            (residual, rcond),
-            |l, _| l.norm() >= 1.0 - verification_margin(n),
-        )
+        self.in_unit_input_weights(|p| solve_problem(p, balancing, balanced))
     }
+}
+
+/// [`Dare::solve_with`] on validated data.
+fn solve_problem(
+    p: &Problem,
+    balancing: Balancing,
+    balanced: &Cell<bool>,
+) -> Result<RiccatiSolution> {
+    let (r_pencil, regularised) = pencil_weight(p);
+    let red = Reduced::new(p, &r_pencil)?;
+    let n = p.n();
+    let (basis, use_plus) = stable_basis(&red, balancing, balanced)?;
+    let rcond = basis.rcond;
+    // First Hewer step: the closed loop at the Schur solution is U₁ZU₁⁻¹ (see
+    // `cayley_closed_loop`), so its Stein equation needs no new Schur form.
+    let subspace_step = |_: &Mat<f64>, res: &Mat<f64>| {
+        let z = cayley_closed_loop(&basis.t11, use_plus);
+        newton_step_in_subspace(&basis, &z, res, quasi_triangular_stein)
+    };
+    // The residual evaluation forms the gain K(Y) the Hewer step needs: keep the last one.
+    let last: RefCell<Option<Evaluation>> = RefCell::new(None);
+    let y = refine(
+        basis.y.clone(),
+        |y, wanted| {
+            let ((res, rel, floor), k) = s_form(p, &red, y, wanted)?;
+            *last.borrow_mut() = Some(Evaluation {
+                y: y.clone(),
+                k,
+                rel,
+            });
+            Ok((res, rel, floor))
+        },
+        &|y, res| {
+            let cached = match &*last.borrow() {
+                Some(e) if &e.y == y => Some(e.k.clone()),
+                _ => None,
+            };
+            let k = match cached {
+                Some(k) => k,
+                None => s_form(p, &red, y, FloorWanted::No)?.1,
+            };
+            hewer_step(&red, &k, res)
+        },
+        // The pencil's closed loop is the equation's only when R was not regularised.
+        (!regularised).then_some(&subspace_step as Correction<'_>),
+    )?;
+    let x = red.to_original(&y);
+    crate::linalg::check_result("dare solution", x.as_ref())?;
+    // Without a descriptor the reduced equation *is* the original one (same data, same
+    // operations), so the last evaluation at the returned Y already gave K and the residual.
+    let evaluated = match (last.into_inner(), &p.e) {
+        (Some(e), None) if e.y == y => Some((e.k, e.rel)),
+        _ => None,
+    };
+    let (k, residual) = match evaluated {
+        Some(done) => done,
+        None => gain_and_residual(p, &x)?,
+    };
+    verify(
+        "dare",
+        p,
+        red.e_lu.as_ref(),
+        x,
+        k,
+        (residual, rcond),
+        |l, _| l.norm() >= 1.0 - verification_margin(n),
+    )
 }
 
 /// The stable deflating subspace of the (scaled) symplectic pencil through its Cayley

@@ -31,7 +31,7 @@ pub(crate) fn extended_pencil_solution(p: &Problem) -> Result<SubspaceSolution> 
     let n = p.n();
     let m = p.b.ncols();
     let input_scale = input_equilibration(p);
-    let equilibrated = in_scaled_inputs(p, &input_scale);
+    let equilibrated = p.in_input_units(&input_scale);
     let sigma = norm_scaling(&equilibrated);
     let pencil = compressed_pencil(&equilibrated, sigma);
     let mut qz = RealQz::new(pencil.m.as_ref(), pencil.l.as_ref())?;
@@ -135,19 +135,6 @@ fn input_equilibration(p: &Problem) -> Vec<f64> {
             }
         })
         .collect()
-}
-
-/// The problem in the inputs u = Dũ: B̃ = BD, R̃ = DRD, S̃ = SD (exact: D holds powers of 2).
-fn in_scaled_inputs(p: &Problem, d: &[f64]) -> Problem {
-    let (n, m) = (p.n(), p.b.ncols());
-    Problem {
-        a: p.a.clone(),
-        b: Mat::from_fn(n, m, |i, j| p.b[(i, j)] * d[j]),
-        q: p.q.clone(),
-        r: Mat::from_fn(m, m, |i, j| d[i] * p.r[(i, j)] * d[j]),
-        s: Mat::from_fn(n, m, |i, j| p.s[(i, j)] * d[j]),
-        e: p.e.clone(),
-    }
 }
 
 /// X = σY with σ² = ‖Q‖₁‖R‖₁/‖B‖₁², a power of 2: the Hamiltonian solver's ‖Q‖/‖G‖ scaling with

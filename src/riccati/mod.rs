@@ -114,6 +114,21 @@ impl<'a, Equation> Riccati<'a, Equation> {
     fn problem(&self) -> Result<problem::Problem> {
         problem::Problem::new(self.a, self.b, self.q, self.r, self.s, self.e)
     }
+    /// `solve(p)` on the validated data in the input units that give R a unit diagonal
+    /// ([`problem::Problem::in_unit_input_weights`]), with the gain mapped back (K = DK̃).
+    fn in_unit_input_weights(
+        &self,
+        solve: impl FnOnce(&problem::Problem) -> Result<RiccatiSolution>,
+    ) -> Result<RiccatiSolution> {
+        let (p, units) = self.problem()?.in_unit_input_weights();
+        let mut sol = solve(&p)?;
+        for (i, &d) in units.iter().enumerate() {
+            for j in 0..sol.k.ncols() {
+                sol.k[(i, j)] *= d;
+            }
+        }
+        Ok(sol)
+    }
 }
 
 /// The stabilising solution of a Riccati equation, with its diagnostics.

@@ -71,6 +71,39 @@ impl Problem {
         self.a.nrows()
     }
 
+    /// The same equation in the inputs u = Dũ, D = diag(`d`) of powers of 2 (exact):
+    /// B̃ = BD, R̃ = DRD, S̃ = SD; X is unchanged and K = DK̃.
+    pub fn in_input_units(&self, d: &[f64]) -> Problem {
+        let (n, m) = (self.n(), self.b.ncols());
+        Problem {
+            a: self.a.clone(),
+            b: Mat::from_fn(n, m, |i, j| self.b[(i, j)] * d[j]),
+            q: self.q.clone(),
+            r: Mat::from_fn(m, m, |i, j| d[i] * self.r[(i, j)] * d[j]),
+            s: Mat::from_fn(n, m, |i, j| self.s[(i, j)] * d[j]),
+            e: self.e.clone(),
+        }
+    }
+
+    /// The equation in the input units that give R a diagonal in [½, 2]
+    /// ([`unit_weight_scaling`](crate::cost::unit_weight_scaling)), and those units D
+    /// (u = Dũ, so K = DK̃): the solvers see a weight R = diag(1, 10⁻²⁰) — a choice of units —
+    /// as the identity, and their conditioning tests (rcond of R, of R + BᵀXB) as what they
+    /// are in every choice of units. Unchanged (D = I) when a diagonal entry of R is not
+    /// positive (a DARE's singular R).
+    pub fn in_unit_input_weights(self) -> (Problem, Vec<f64>) {
+        match crate::cost::unit_weight_scaling(self.r.as_ref()) {
+            Some(w) if w.iter().any(|&x| x != 1.0) => {
+                let d: Vec<f64> = w.iter().map(|x| 1.0 / x).collect();
+                (self.in_input_units(&d), d)
+            }
+            _ => {
+                let m = self.r.nrows();
+                (self, vec![1.0; m])
+            }
+        }
+    }
+
     /// Y = EᵀXE, the unknown of the reduced equation ([`Reduced`]) from X.
     pub fn reduced_unknown(&self, x: &Mat<f64>) -> Mat<f64> {
         match &self.e {
