@@ -152,10 +152,10 @@ mod tests {
             let d = [1e6, 1e-6];
             d[i] * d[j] * if i == j { 1.0 } else { 0.5 }
         })));
-        // Singular in every choice of units: the scaled matrix is [[1, 1], [1, 1 + 1e-17]].
+        // Singular in every choice of units: the scaled matrix is [[1, 1], [1, 1 + 1e-15]].
         assert!(!accepted(Mat::from_fn(2, 2, |i, j| {
             let d = [1e6, 1e-6];
-            d[i] * d[j] * if i == 1 && j == 1 { 1.0 + 1e-17 } else { 1.0 }
+            d[i] * d[j] * if i == 1 && j == 1 { 1.0 + 1e-15 } else { 1.0 }
         })));
         for bad in [-1e-30, 0.0, f64::NAN] {
             let r = Mat::from_fn(2, 2, |i, j| match (i, j) {
