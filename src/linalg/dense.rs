@@ -128,6 +128,22 @@ pub(crate) fn dot(x: &[f64], y: &[f64]) -> f64 {
     x.iter().zip(y).map(|(a, b)| a * b).sum()
 }
 
+/// Σ f(xᵢ) in four interleaved partial sums: the compiler vectorises it, where one running sum
+/// waits on the latency of every addition (a 50×50 1-norm: 3.5 µs). For estimates and norms,
+/// whose last bits do not matter; not for the kernels whose rounding is analysed.
+#[inline]
+pub(crate) fn sum_by_lanes(x: &[f64], f: impl Fn(f64) -> f64) -> f64 {
+    let mut lanes = [0.0f64; 4];
+    let mut chunks = x.chunks_exact(4);
+    for chunk in &mut chunks {
+        for (lane, &v) in lanes.iter_mut().zip(chunk) {
+            *lane += f(v);
+        }
+    }
+    let tail: f64 = chunks.remainder().iter().map(|&v| f(v)).sum();
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
+}
+
 /// x ← x + α y (the column update of the Schur and Sylvester kernels).
 #[inline]
 pub(crate) fn axpy(x: &mut [f64], alpha: f64, y: &[f64]) {

@@ -14,7 +14,6 @@
 // The constants are quoted digit for digit from the papers.
 #![allow(clippy::excessive_precision)]
 
-use super::dense::{dot, Dense};
 use super::{mul, norm1, UNIT_ROUNDOFF};
 use crate::error::Result;
 use faer::{Mat, MatRef};
@@ -184,12 +183,7 @@ fn scaling_and_squaring(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
         13,
     ) as i32;
     let f = 2f64.powi(-s);
-    let (b2, b4, b6) = (f * f, f.powi(4), f.powi(6));
-    let sa = Mat::from_fn(n, n, |i, j| a[(i, j)] * f);
-    let sa2 = Mat::from_fn(n, n, |i, j| a2[(i, j)] * b2);
-    let sa4 = Mat::from_fn(n, n, |i, j| a4[(i, j)] * b4);
-    let sa6 = Mat::from_fn(n, n, |i, j| a6[(i, j)] * b6);
-    let mut r = pade13(sa.as_ref(), &sa2, &sa4, &sa6)?;
+    let mut r = pade13(a, [&a2, &a4, &a6], f)?;
     let triangle = triangular_structure(a);
     fix_triangular(&mut r, a, f, triangle);
     for k in 1..=s {
@@ -276,42 +270,46 @@ fn ell(abs_powers: &mut AbsPowers, a_norm1: f64, m: u32) -> u32 {
 
 /// ‖ |A|ᵖ ‖₁ computed exactly as the largest entry of the row vector 1ᵀ|A|ᵖ, for increasing p:
 /// the row vector is kept, so asking for p = 7, 11, 15, 19 costs 19 vector products, not 52;
-/// each is one dot product per contiguous column of |A|.
+/// each is one of faer's matrix–vector products with |A|ᵀ (vectorised along its columns).
 struct AbsPowers {
-    abs: Vec<f64>,
-    row: Vec<f64>,
-    next: Vec<f64>,
+    abs_t: Mat<f64>,
+    row: Mat<f64>,
+    next: Mat<f64>,
     power: u32,
 }
 
 impl AbsPowers {
     fn new(a: MatRef<'_, f64>) -> Self {
         let n = a.nrows();
-        let mut abs = Dense::from_mat(a).into_data();
-        abs.iter_mut().for_each(|x| *x = x.abs());
         Self {
-            abs,
-            row: vec![1.0; n],
-            next: vec![0.0; n],
+            abs_t: Mat::from_fn(n, n, |i, j| a[(j, i)].abs()),
+            row: Mat::from_fn(n, 1, |_, _| 1.0),
+            next: Mat::zeros(n, 1),
             power: 0,
         }
     }
 
     /// ‖ |A|ᵖ ‖₁; `p` must not decrease between calls.
     fn norm1(&mut self, p: u32) -> f64 {
-        let n = self.row.len();
+        let n = self.row.nrows();
         if n == 0 {
             return 0.0;
         }
         debug_assert!(p >= self.power);
         while self.power < p {
-            for (slot, col) in self.next.iter_mut().zip(self.abs.chunks_exact(n)) {
-                *slot = dot(&self.row, col);
-            }
+            // (1ᵀ|A|ᵖ)ᵀ = |A|ᵀ(1ᵀ|A|ᵖ⁻¹)ᵀ.
+            faer::linalg::matmul::matmul(
+                self.next.as_mut(),
+                faer::Accum::Replace,
+                self.abs_t.as_ref(),
+                self.row.as_ref(),
+                1.0,
+                faer::Par::Seq,
+            );
             std::mem::swap(&mut self.row, &mut self.next);
             self.power += 1;
         }
-        self.row.iter().copied().fold(0.0, f64::max)
+        (0..n).map(|i| self.row[(i, 0)]).fold(0.0, f64::max)
     }
 }
 
@@ -334,24 +332,45 @@ fn pade_ratio(a: MatRef<'_, f64>, even_powers: &[&Mat<f64>], b: &[f64]) -> Resul
     solve_pade(&u, &v)
 }
 
-/// The degree-13 approximant, evaluated with the 6 products of Higham (2005), eq. (3.4).
-fn pade13(a: MatRef<'_, f64>, a2: &Mat<f64>, a4: &Mat<f64>, a6: &Mat<f64>) -> Result<Mat<f64>> {
+/// The degree-13 approximant of e^{fA} (f a power of 2), evaluated with the 6 products of
+/// Higham (2005), eq. (3.4), from the unscaled powers `[A², A⁴, A⁶]`: the scale factors fᵏ
+/// are folded into the coefficients and into the last product's left factor (exact, as f is
+/// a power of 2, so the result is the one from scaled powers bit for bit, without forming
+/// them).
+fn pade13(a: MatRef<'_, f64>, powers: [&Mat<f64>; 3], f: f64) -> Result<Mat<f64>> {
     let n = a.nrows();
     let b = &PADE13;
-    let comb = |c6: f64, c4: f64, c2: f64, c0: f64| {
-        Mat::from_fn(n, n, |i, j| {
-            c6 * a6[(i, j)] + c4 * a4[(i, j)] + c2 * a2[(i, j)] + if i == j { c0 } else { 0.0 }
-        })
+    let scale = [f * f, f.powi(4), f.powi(6)];
+    // Σ cₖ(fᵏA^{2k}) + c₀I over k = 1, 2, 3, times `outer`, one pass per column.
+    let comb = |c: [f64; 3], c0: f64, outer: f64| {
+        let mut out = Mat::<f64>::zeros(n, n);
+        let coefficient: [f64; 3] = std::array::from_fn(|k| outer * c[k] * scale[k]);
+        for j in 0..n {
+            let column = out.col_as_slice_mut(j);
+            for (power, &ck) in powers.iter().zip(&coefficient) {
+                column
+                    .iter_mut()
+                    .zip(power.col_as_slice(j))
+                    .for_each(|(x, p)| *x += ck * p);
+            }
+            column[j] += outer * c0;
+        }
+        out
     };
-    let u_high = comb(b[13], b[11], b[9], 0.0);
-    let mut u_inner = mul(a6.as_ref(), u_high.as_ref());
-    let u_low = comb(b[7], b[5], b[3], b[1]);
-    u_inner += &u_low;
+    let f6 = scale[2];
+    // U = fA·(f⁶A⁶·(b₁₃f⁶A⁶ + b₁₁f⁴A⁴ + b₉f²A²) + b₇f⁶A⁶ + … + b₁I), with f and f⁶ moved into
+    // the right factors.
+    let mut u_inner = mul(
+        powers[2].as_ref(),
+        comb([b[9], b[11], b[13]], 0.0, f * f6).as_ref(),
+    );
+    u_inner += &comb([b[3], b[5], b[7]], b[1], f);
     let u = mul(a, u_inner.as_ref());
-    let v_high = comb(b[12], b[10], b[8], 0.0);
-    let mut v = mul(a6.as_ref(), v_high.as_ref());
-    let v_low = comb(b[6], b[4], b[2], b[0]);
-    v += &v_low;
+    let mut v = mul(
+        powers[2].as_ref(),
+        comb([b[8], b[10], b[12]], 0.0, f6).as_ref(),
+    );
+    v += &comb([b[2], b[4], b[6]], b[0], 1.0);
     solve_pade(&u, &v)
 }
 

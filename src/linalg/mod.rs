@@ -38,15 +38,11 @@ pub(crate) fn mul_add(out: &mut Mat<f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>
 
 /// Induced 1-norm (maximum absolute column sum). faer's `norm_l1` is the entrywise sum.
 pub(crate) fn norm1(a: MatRef<'_, f64>) -> f64 {
-    let mut best = 0.0f64;
-    for j in 0..a.ncols() {
-        let mut s = 0.0;
-        for i in 0..a.nrows() {
-            s += a[(i, j)].abs();
-        }
-        best = best.max(s);
-    }
-    best
+    let column_sum = |j: usize| match a.col(j).try_as_col_major() {
+        Some(column) => dense::sum_by_lanes(column.as_slice(), f64::abs),
+        None => a.col(j).iter().map(|x| x.abs()).sum::<f64>(),
+    };
+    (0..a.ncols()).map(column_sum).fold(0.0f64, f64::max)
 }
 
 /// Frobenius norm.
