@@ -29,6 +29,44 @@ fn stiff_lower_triangular_matrix_of_scipy_issue_19584() {
 }
 
 #[test]
+fn strongly_nonnormal_triangular_matrices_have_their_closed_form() {
+    // e^{[[a, b], [0, c]]} = [[e^a, b (e^a − e^c)/(a − c)], [0, e^c]] (b e^a for a = c), and for
+    // A = I + N with N the 3×3 shift times b: e·(I + N + N²/2). For b ≥ 10¹⁰ the degree chosen
+    // from ‖Aᵏ‖^(1/k) (A² − 2A + I = 0) left the Padé denominator with rcond 2.5·10⁻¹⁸, and it
+    // was refused as singular; scipy 1.17 returns these to 1e-16.
+    for &b in &[1e5, 1e10, 1e15] {
+        for &(a, c) in &[(1.0f64, 1.0f64), (0.0, 0.0), (2.0, 1.0), (-1.0, -1.0)] {
+            let e = expm(mat(&[&[a, b], &[0.0, c]]).as_ref())
+                .unwrap_or_else(|err| panic!("b = {b:e}, a = {a}, c = {c}: {err}"));
+            let off = if a == c {
+                b * a.exp()
+            } else {
+                b * (a.exp() - c.exp()) / (a - c)
+            };
+            let exact = mat(&[&[a.exp(), off], &[0.0, c.exp()]]);
+            assert!(
+                rel_err(&e, &exact) < 1e-15,
+                "b = {b:e}, a = {a}, c = {c}: {:e}",
+                rel_err(&e, &exact)
+            );
+        }
+        let a = mat(&[&[1.0, b, 0.0], &[0.0, 1.0, b], &[0.0, 0.0, 1.0]]);
+        let e1 = 1f64.exp();
+        let exact = mat(&[
+            &[e1, e1 * b, e1 * b * b / 2.0],
+            &[0.0, e1, e1 * b],
+            &[0.0, 0.0, e1],
+        ]);
+        let e = expm(a.as_ref()).unwrap();
+        assert!(
+            rel_err(&e, &exact) < 1e-15,
+            "3×3, b = {b:e}: {:e}",
+            rel_err(&e, &exact)
+        );
+    }
+}
+
+#[test]
 fn rotation_generator() {
     for &th in &[0.1, 1.0, 3.0, 30.0] {
         let e = expm(mat(&[&[0.0, th], &[-th, 0.0]]).as_ref()).unwrap();

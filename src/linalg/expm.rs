@@ -15,7 +15,7 @@
 #![allow(clippy::excessive_precision)]
 
 use super::{mul, norm1, UNIT_ROUNDOFF};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use faer::{Mat, MatRef};
 
 const PADE3: [f64; 4] = [120.0, 60.0, 12.0, 1.0];
@@ -130,6 +130,30 @@ fn scaling_and_squaring(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     let a2 = mul(a, a);
     let a4 = mul(a2.as_ref(), a2.as_ref());
     let a6 = mul(a4.as_ref(), a2.as_ref());
+    match degree_and_scaling_by_powers(a, a1, &a2, &a4, &a6) {
+        // The choice by ‖Aᵏ‖^(1/k) can leave ‖2⁻ˢA‖ far above θₘ for a nonnormal A, and the
+        // Padé denominator qₘ(2⁻ˢA) then as ill-conditioned as A is nonnormal: [[1, 10¹⁰],
+        // [0, 1]] has A² − 2A + I = 0, so degree 3 without scaling, and rcond(q₃) = 2.5·10⁻¹⁸
+        // (scipy, whose denominator solve has no such check, returns e·A to 1.4·10⁻¹⁶). Then
+        // the scaling of Higham (2005), ‖2⁻ˢA‖₁ ≤ θ₁₃, which bounds κ(q₁₃(2⁻ˢA)) by a small
+        // constant (Higham, *Functions of Matrices*, §10.3), and degree 13.
+        Err(Error::Singular { .. }) => {
+            let s = ((a1 / THETA13).log2().ceil()).max(0.0) as i32;
+            pade13_and_square(a, [&a2, &a4, &a6], s)
+        }
+        other => other,
+    }
+}
+
+/// Al-Mohy & Higham's choice of degree and scaling from ‖Aᵏ‖^(1/k), then the approximant.
+fn degree_and_scaling_by_powers(
+    a: MatRef<'_, f64>,
+    a1: f64,
+    a2: &Mat<f64>,
+    a4: &Mat<f64>,
+    a6: &Mat<f64>,
+) -> Result<Mat<f64>> {
+    let n = a.nrows();
     let d4 = norm1(a4.as_ref()).powf(0.25);
     let d6 = norm1(a6.as_ref()).powf(1.0 / 6.0);
 
@@ -137,10 +161,10 @@ fn scaling_and_squaring(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     // ‖|A|ᵖ‖₁ for p = 7, 11, 15, 19, computed incrementally as the degrees are tried.
     let mut abs_powers = AbsPowers::new(a);
     if eta1 <= THETA3 && ell(&mut abs_powers, a1, 3) == 0 {
-        return pade_ratio(a, &[&a2], &PADE3);
+        return pade_ratio(a, &[a2], &PADE3);
     }
     if eta1 <= THETA5 && ell(&mut abs_powers, a1, 5) == 0 {
-        return pade_ratio(a, &[&a2, &a4], &PADE5);
+        return pade_ratio(a, &[a2, a4], &PADE5);
     }
     // η₃ = max(d₆, d₈) ≥ d₆ and d₈ ≤ d₄ (‖A⁸‖ ≤ ‖A⁴‖²): when d₆ > θ₉ degrees 7 and 9 are out
     // and, with max(d₄, d₆) below θ₁₃ (with a margin for the rounding of d₈ ≤ d₄), so is any
@@ -152,10 +176,10 @@ fn scaling_and_squaring(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
         let d8 = norm1(a8.as_ref()).powf(0.125);
         let eta3 = d6.max(d8);
         if eta3 <= THETA7 && ell(&mut abs_powers, a1, 7) == 0 {
-            return pade_ratio(a, &[&a2, &a4, &a6], &PADE7);
+            return pade_ratio(a, &[a2, a4, a6], &PADE7);
         }
         if eta3 <= THETA9 && ell(&mut abs_powers, a1, 9) == 0 {
-            return pade_ratio(a, &[&a2, &a4, &a6, &a8], &PADE9);
+            return pade_ratio(a, &[a2, a4, a6, &a8], &PADE9);
         }
         // η₅ = min(η₃, max(d₈, d₁₀)) ≤ η₃, so when η₃ ≤ θ₁₃ no squaring is needed whatever
         // d₁₀ is, and A¹⁰ (one product, ~1/8 of the work at this degree) is not formed.
@@ -182,8 +206,14 @@ fn scaling_and_squaring(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
         norm1(scaled.as_ref()),
         13,
     ) as i32;
+    pade13_and_square(a, [a2, a4, a6], s)
+}
+
+/// r₁₃(2⁻ˢA) squared s times, with the diagonal and first off-diagonal of a triangular A
+/// recomputed exactly at every step.
+fn pade13_and_square(a: MatRef<'_, f64>, powers: [&Mat<f64>; 3], s: i32) -> Result<Mat<f64>> {
     let f = 2f64.powi(-s);
-    let mut r = pade13(a, [&a2, &a4, &a6], f)?;
+    let mut r = pade13(a, powers, f)?;
     let triangle = triangular_structure(a);
     fix_triangular(&mut r, a, f, triangle);
     for k in 1..=s {
