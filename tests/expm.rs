@@ -67,6 +67,36 @@ fn strongly_nonnormal_triangular_matrices_have_their_closed_form() {
 }
 
 #[test]
+fn classic_test_matrices_match_mpmath() {
+    // Moler & Van Loan's 2×2, Ward's three, and stiff, nonnormal, Jordan, rotation, mixed-unit
+    // and Hilbert cases, against mpmath at 60 digits (tests/data/expm_classics.py, which also
+    // prints scipy 1.17's errors: 4.5e-15, 1.1e-13, 2.4e-13, 4.1e-14, 1.4e-16, 1.1e-16,
+    // 1.8e-15, 9.7e-12, 4.2e-16, 1.4e-15 in the order below). Bounds are 10–20× what this crate
+    // reaches, at least 1e-14. Ward's third has eigenvalues −1, −2, −20 with a condition of the
+    // exponential near 10⁵ (Ward 1977): 1.5e-13 here. The rotation through 10³ rad loses
+    // ~log10(10³) digits in the squarings (1.0e-13 here, scipy 9.7e-12).
+    let data = common::read_reference("expm_classics.txt");
+    for (name, bound) in [
+        ("moler_vanloan", 2e-13),
+        ("ward1", 1e-14),
+        ("ward2", 2e-13),
+        ("ward3", 2e-12),
+        ("nonnormal_1e10", 1e-14),
+        ("stiff", 1e-14),
+        ("jordan4", 1e-14),
+        ("rotation_1e3", 1e-12),
+        ("mixed_units", 1e-14),
+        ("hilbert8_times_minus20", 5e-14),
+    ] {
+        let a = &data[&format!("{name}.a")];
+        let exact = &data[&format!("{name}.e")];
+        let e = expm(a.as_ref()).unwrap_or_else(|err| panic!("{name}: {err}"));
+        let err = rel_err(&e, exact);
+        assert!(err <= bound, "{name}: relative error {err:e} > {bound:e}");
+    }
+}
+
+#[test]
 fn rotation_generator() {
     for &th in &[0.1, 1.0, 3.0, 30.0] {
         let e = expm(mat(&[&[0.0, th], &[-th, 0.0]]).as_ref()).unwrap();
