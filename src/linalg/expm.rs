@@ -14,6 +14,7 @@
 // The constants are quoted digit for digit from the papers.
 #![allow(clippy::excessive_precision)]
 
+use super::dense::axpy;
 use super::{mul, norm1, UNIT_ROUNDOFF};
 use crate::error::{Error, Result};
 use faer::{Mat, MatRef};
@@ -299,47 +300,65 @@ fn ell(abs_powers: &mut AbsPowers, a_norm1: f64, m: u32) -> u32 {
 }
 
 /// ‖ |A|ᵖ ‖₁ computed exactly as the largest entry of the row vector 1ᵀ|A|ᵖ, for increasing p:
-/// the row vector is kept, so asking for p = 7, 11, 15, 19 costs 19 vector products, not 52;
-/// each is one of faer's matrix–vector products with |A|ᵀ (vectorised along its columns).
+/// the row vector is kept, so asking for p = 7, 11, 15, 19 costs 19 vector products, not 52.
+/// Each product is (1ᵀ|A|ᵖ)ᵀ = |A|ᵀ(1ᵀ|A|ᵖ⁻¹)ᵀ as n `axpy`s over the contiguous columns of
+/// |A|ᵀ, which vectorise (a dot product per column of |A| waits on every addition), or from
+/// n = [`GEMV_FROM`] as faer's matrix–vector product, which costs more in dispatch than in
+/// arithmetic below that (callgrind, 20 calls: n = 6 1.99 M instructions with `axpy`, 2.33 M
+/// with faer; n = 50 41.8 M and 37.4 M; 2.05 M and 48.6 M with a dot per column).
 struct AbsPowers {
-    abs_t: Mat<f64>,
-    row: Mat<f64>,
-    next: Mat<f64>,
+    /// |A|ᵀ, column-major: column k is row k of |A|.
+    abs_t: Vec<f64>,
+    row: Vec<f64>,
+    next: Vec<f64>,
     power: u32,
 }
+
+/// Order from which [`AbsPowers`] uses faer's matrix–vector product.
+const GEMV_FROM: usize = 32;
 
 impl AbsPowers {
     fn new(a: MatRef<'_, f64>) -> Self {
         let n = a.nrows();
+        let mut abs_t = Vec::with_capacity(n * n);
+        for k in 0..n {
+            abs_t.extend((0..n).map(|j| a[(k, j)].abs()));
+        }
         Self {
-            abs_t: Mat::from_fn(n, n, |i, j| a[(j, i)].abs()),
-            row: Mat::from_fn(n, 1, |_, _| 1.0),
-            next: Mat::zeros(n, 1),
+            abs_t,
+            row: vec![1.0; n],
+            next: vec![0.0; n],
             power: 0,
         }
     }
 
     /// ‖ |A|ᵖ ‖₁; `p` must not decrease between calls.
     fn norm1(&mut self, p: u32) -> f64 {
-        let n = self.row.nrows();
+        let n = self.row.len();
         if n == 0 {
             return 0.0;
         }
         debug_assert!(p >= self.power);
         while self.power < p {
-            // (1ᵀ|A|ᵖ)ᵀ = |A|ᵀ(1ᵀ|A|ᵖ⁻¹)ᵀ.
-            faer::linalg::matmul::matmul(
-                self.next.as_mut(),
-                faer::Accum::Replace,
-                self.abs_t.as_ref(),
-                self.row.as_ref(),
-                1.0,
-                faer::Par::Seq,
-            );
+            if n < GEMV_FROM {
+                self.next.fill(0.0);
+                for (&weight, column) in self.row.iter().zip(self.abs_t.chunks_exact(n)) {
+                    axpy(&mut self.next, weight, column);
+                }
+            } else {
+                faer::linalg::matmul::matmul(
+                    faer::MatMut::from_column_major_slice_mut(&mut self.next, n, 1),
+                    faer::Accum::Replace,
+                    faer::MatRef::from_column_major_slice(&self.abs_t, n, n),
+                    faer::MatRef::from_column_major_slice(&self.row, n, 1),
+                    1.0,
+                    faer::Par::Seq,
+                );
+            }
             std::mem::swap(&mut self.row, &mut self.next);
             self.power += 1;
         }
-        (0..n).map(|i| self.row[(i, 0)]).fold(0.0, f64::max)
+        self.row.iter().copied().fold(0.0, f64::max)
     }
 }
 
