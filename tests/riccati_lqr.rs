@@ -823,6 +823,37 @@ fn inputs_in_very_different_units_are_solved_to_working_accuracy() {
 }
 
 #[test]
+fn large_dare_solutions_are_accurate() {
+    // Ten random single-input DAREs with ‖X‖ = 1.7·10⁷ … 6.2·10¹⁰ (tests/data/large_x_dare.txt,
+    // X from mpmath at 60 digits). Forward errors of this crate (Hewer's iteration on the true
+    // equation after the Cayley-transformed subspace): 4.7e-11, 3.2e-10, 6.1e-9, 1.8e-11,
+    // 3.5e-11, 4.1e-8, 2.9e-10, 4.6e-9, 8.2e-13, 1.3e-11; scipy 1.17: 6.8e-9, 7.6e-9, 2.8e-7,
+    // 1.1e-8, 2.9e-10, 2.9e-6, 2.7e-9, 1.8e-7, 7.6e-10, 2.4e-7. The bound is 10× this crate's
+    // error, at least 1e-11, and never above scipy's.
+    let data = read_reference("large_x_dare.txt");
+    let bounds = [
+        5e-10, 3e-9, 6e-8, 1e-10, 2.9e-10, 4e-7, 2.7e-9, 4.6e-8, 1e-11, 1.3e-10,
+    ];
+    for (k, bound) in bounds.iter().enumerate() {
+        let get = |name: &str| &data[&format!("c{k}.{name}")];
+        let sol = dare(
+            get("a").as_ref(),
+            get("b").as_ref(),
+            get("q").as_ref(),
+            get("r").as_ref(),
+        )
+        .unwrap_or_else(|e| panic!("case {k}: {e}"));
+        let err = rel_err(&sol.x, get("x"));
+        assert!(err <= *bound, "case {k}: forward error {err:e} > {bound:e}");
+        assert!(
+            sol.residual < 1e-13,
+            "case {k}: residual {:e}",
+            sol.residual
+        );
+    }
+}
+
+#[test]
 fn an_equation_near_the_limit_of_double_precision_is_solved_and_a_tighter_bound_refused() {
     // 28 states, one input, ‖X‖ = 8.5·10¹³, rcond(U₁₁) = 7·10⁻¹⁵ (beyond550 in
     // tests/data/large_x_care.txt, X from mpmath at 60 digits). The Schur solution has residual
