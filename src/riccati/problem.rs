@@ -90,10 +90,11 @@ impl Problem {
     /// (u = Dũ, so K = DK̃): the solvers see a weight R = diag(1, 10⁻²⁰) — a choice of units —
     /// as the identity, and their conditioning tests (rcond of R, of R + BᵀXB) as what they
     /// are in every choice of units. Unchanged (D = I) when a diagonal entry of R is not
-    /// positive (a DARE's singular R).
+    /// positive (a DARE's singular R), and for a single input, whose scale no test or
+    /// routing decision depends on (a scalar R has condition 1).
     pub fn in_unit_input_weights(self) -> (Problem, Vec<f64>) {
         match crate::cost::unit_weight_scaling(self.r.as_ref()) {
-            Some(w) if w.iter().any(|&x| x != 1.0) => {
+            Some(w) if w.len() > 1 && w.iter().any(|&x| x != 1.0) => {
                 let d: Vec<f64> = w.iter().map(|x| 1.0 / x).collect();
                 (self.in_input_units(&d), d)
             }
