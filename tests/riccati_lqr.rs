@@ -198,7 +198,7 @@ proptest! {
         // Inputs in units 2^k (|k| ≤ spread): u = Dũ, D = diag(2^kⱼ), so B' = BD, R' = DRD,
         // S' = SD, and X' = X, K' = D⁻¹K exactly. R' has condition up to 2^(4·spread) without
         // being any harder: a diagonal R with a wide range is a choice of units, and MATLAB's
-        // and slycot's Cholesky-based checks accept it.
+        // and slycot's Cholesky-based checks accept it. With a cross term and a descriptor.
         let mut rng = Rng::new(seed);
         let a = rng.matrix(n, n);
         let b = rng.matrix(n, m);
@@ -207,6 +207,8 @@ proptest! {
         let g = rng.matrix(m, m);
         let r = &g * g.transpose() + Mat::<f64>::identity(m, m);
         let s_cross = Mat::from_fn(n, m, |i, j| 0.1 * b[(i, j)]);
+        let e_noise = rng.matrix(n, n);
+        let e = Mat::from_fn(n, n, |i, j| if i == j { 2.0 } else { 0.0 } + 0.1 * e_noise[(i, j)]);
         let d: Vec<f64> = (0..m)
             .map(|_| 2f64.powi((rng.normal() * spread as f64 / 2.0).round().clamp(-(spread as f64), spread as f64) as i32))
             .collect();
@@ -216,13 +218,13 @@ proptest! {
         for discrete in [false, true] {
             let (plain, scaled) = if discrete {
                 (
-                    Dare::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).cross(s_cross.as_ref()).solve(),
-                    Dare::new(a.as_ref(), b_d.as_ref(), q.as_ref(), r_d.as_ref()).cross(s_d.as_ref()).solve(),
+                    Dare::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).cross(s_cross.as_ref()).descriptor(e.as_ref()).solve(),
+                    Dare::new(a.as_ref(), b_d.as_ref(), q.as_ref(), r_d.as_ref()).cross(s_d.as_ref()).descriptor(e.as_ref()).solve(),
                 )
             } else {
                 (
-                    Care::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).cross(s_cross.as_ref()).solve(),
-                    Care::new(a.as_ref(), b_d.as_ref(), q.as_ref(), r_d.as_ref()).cross(s_d.as_ref()).solve(),
+                    Care::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).cross(s_cross.as_ref()).descriptor(e.as_ref()).solve(),
+                    Care::new(a.as_ref(), b_d.as_ref(), q.as_ref(), r_d.as_ref()).cross(s_d.as_ref()).descriptor(e.as_ref()).solve(),
                 )
             };
             let plain = plain.unwrap();
