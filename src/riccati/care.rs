@@ -149,7 +149,7 @@ const EXTENDED_PENCIL_BELOW: f64 = 1e-2;
 /// spanning more than two decades, and the Hamiltonian's backward error ε‖G‖ swamps the small
 /// ones — in its eigenvalues too: CAREX 4.4 (211 inputs) is refused by the Hamiltonian's
 /// boundary test (eigenvalues −1.2·10⁻⁶ ± 0.19i that depend on the balancing) and solved
-/// through the pencil, whose data carry B's rounding instead, to a residual of 5·10⁻¹⁴ with
+/// through the pencil, whose data carry B's rounding instead, to a residual of 4·10⁻¹⁴ with
 /// closed-loop abscissa −0.016. Accuracy alone does not call for the pencil: with the
 /// factored residual of [`reduced_residual`] Newton's method takes the Hamiltonian's solution
 /// to the pencil's accuracy (`tests/data/input_spread.txt`, B's columns up to 10⁵ apart).
@@ -218,7 +218,7 @@ fn hamiltonian_solution(
 
 /// The extended pencil's X, Newton-refined on the reduced equation as on the Hamiltonian path
 /// (the subspace solution of CAREX 4.4 has relative residual 9·10⁻⁹, two steps take it to
-/// 5·10⁻¹⁴). R is well conditioned here, so the reported residual is the Riccati equation's
+/// 4·10⁻¹⁴). R is well conditioned here, so the reported residual is the Riccati equation's
 /// own, as on the Hamiltonian path.
 fn input_spread_solution(p: &Problem) -> Result<RiccatiSolution> {
     let sub = extended_pencil_solution(p)?;
