@@ -70,9 +70,9 @@ const THETA13: f64 = 4.25;
 /// exponential times the unit roundoff.
 ///
 /// # Errors
-/// [`Error::Shape`](crate::Error::Shape) if `a` is not square, [`Error::NonFinite`](crate::Error::NonFinite) if it has NaN or ±∞,
-/// [`Error::Singular`](crate::Error::Singular) if the Padé denominator cannot be factored (only possible for overflowing
-/// input), [`Error::Overflow`](crate::Error::Overflow) if e^A itself overflows.
+/// [`Error::Shape`] if `a` is not square, [`Error::NonFinite`] if it has NaN or ±∞,
+/// [`Error::Singular`] if the Padé denominator cannot be factored (only possible for overflowing
+/// input), [`Error::Overflow`] if e^A itself overflows.
 ///
 /// # Example
 /// ```
