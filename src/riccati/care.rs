@@ -7,7 +7,8 @@ use super::problem::{
 };
 use super::{
     absolute, better_of, refine, rounding_floor, verification_margin, with_balancing_fallback,
-    Balancing, Continuous, Evaluated, FloorWanted, Riccati, RiccatiSolution,
+    Balancing, Continuous, Correction, Evaluated, Evaluation, FloorWanted, Riccati,
+    RiccatiSolution,
 };
 use crate::cost::check_positive_definite;
 use crate::error::Result;
@@ -17,7 +18,7 @@ use crate::linalg::{
 };
 use crate::lyapunov::lyap;
 use faer::Mat;
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 
 /// Builder for the general CARE **Aᵀ X E + Eᵀ X A − (Eᵀ X B + S) R⁻¹ (Bᵀ X E + Sᵀ) + Q = 0**,
 /// gain K = R⁻¹(Bᵀ X E + Sᵀ), closed loop (A − B K, E).
@@ -198,22 +199,51 @@ fn hamiltonian_solution(
 ) -> Result<RiccatiSolution> {
     let red = Reduced::new(p, &p.r)?;
     let basis = stable_basis(&red, balancing, balanced)?;
-    let rcond = basis.rcond;
     // The first step reuses the Hamiltonian's Schur form for the closed-loop Lyapunov
     // operator; exact Kleinman steps follow if it is not enough (or not accepted).
+    // (A_s − GY₀)U₁ = U₁T₁₁: the closed loop in the stable basis is T₁₁ itself.
+    let subspace_step = |_: &Mat<f64>, res: &Mat<f64>| {
+        newton_step_in_subspace(&basis, &basis.t11, res, quasi_triangular_sylvester)
+    };
+    let (x, k, residual) = refined_solution(p, &red, basis.y.clone(), Some(&subspace_step))?;
+    verify_care(p, red.e_lu.as_ref(), x, k, (residual, basis.rcond))
+}
+
+/// Y refined by Newton's method from `y0` (see [`refine`]), mapped back to X, with the gain and
+/// the original equation's relative residual. Without a descriptor or a cross term the reduced
+/// equation *is* the original one, so the last residual evaluation at the returned Y already
+/// gave both (as in the DARE).
+fn refined_solution(
+    p: &Problem,
+    red: &Reduced,
+    y0: Mat<f64>,
+    cheap_first: Option<Correction<'_>>,
+) -> Result<(Mat<f64>, Mat<f64>, f64)> {
+    let last: RefCell<Option<Evaluation>> = RefCell::new(None);
     let y = refine(
-        basis.y.clone(),
-        |y, floor| reduced_residual(&red, y, floor),
-        &|y, res| newton_step(&red, y, res),
-        // (A_s − GY₀)U₁ = U₁T₁₁: the closed loop in the stable basis is T₁₁ itself.
-        Some(&|_, res| {
-            newton_step_in_subspace(&basis, &basis.t11, res, quasi_triangular_sylvester)
-        }),
+        y0,
+        |y, floor| {
+            let (evaluated, gain) = reduced_residual(red, y, floor)?;
+            *last.borrow_mut() = Some(Evaluation {
+                y: y.clone(),
+                k: gain,
+                rel: evaluated.1,
+            });
+            Ok(evaluated)
+        },
+        &|y, res| newton_step(red, y, res),
+        cheap_first,
     )?;
     let x = red.to_original(&y);
     crate::linalg::check_result("care solution", x.as_ref())?;
-    let (k, residual) = gain_and_residual(p, &x)?;
-    verify_care(p, red.e_lu.as_ref(), x, k, (residual, rcond))
+    let reduced_is_original = p.e.is_none() && p.s.norm_max() == 0.0;
+    match last.into_inner() {
+        Some(e) if reduced_is_original && e.y == y => Ok((x, e.k, e.rel)),
+        _ => {
+            let (k, residual) = gain_and_residual(p, &x)?;
+            Ok((x, k, residual))
+        }
+    }
 }
 
 /// The extended pencil's X, Newton-refined on the reduced equation as on the Hamiltonian path
@@ -223,15 +253,7 @@ fn hamiltonian_solution(
 fn input_spread_solution(p: &Problem) -> Result<RiccatiSolution> {
     let sub = extended_pencil_solution(p)?;
     let red = Reduced::new(p, &p.r)?;
-    let y = refine(
-        p.reduced_unknown(&sub.x),
-        |y, floor| reduced_residual(&red, y, floor),
-        &|y, res| newton_step(&red, y, res),
-        None,
-    )?;
-    let x = red.to_original(&y);
-    crate::linalg::check_result("care solution", x.as_ref())?;
-    let (k, residual) = gain_and_residual(p, &x)?;
+    let (x, k, residual) = refined_solution(p, &red, p.reduced_unknown(&sub.x), None)?;
     verify_care(p, red.e_lu.as_ref(), x, k, (residual, sub.rcond))
 }
 
@@ -275,7 +297,7 @@ fn stable_basis(
 }
 
 /// Res(Y) = A_sᵀY + YA_s − WᵀR⁻¹W + Q_s of the reduced equation, W = B̃ᵀY, with its relative
-/// size and rounding floor.
+/// size and rounding floor, and the gain R⁻¹W it formed.
 ///
 /// YGY is evaluated as WᵀR⁻¹W rather than with G = B̃R⁻¹B̃ᵀ: the rounding of G (ε‖G‖ in every
 /// entry) swamps G's small directions when its eigenvalues spread over decades (inputs in
@@ -286,10 +308,15 @@ fn stable_basis(
 /// the cancellation inside vᵀG for Y's large directions v as rounding: on a random CARE with
 /// B's columns 10⁵ apart the floor was then 4.5·10⁻¹¹ against a residual of 2.4·10⁻¹⁴ for
 /// the exact X rounded to double).
-fn reduced_residual(red: &Reduced, y: &Mat<f64>, floor: FloorWanted) -> Result<Evaluated> {
+fn reduced_residual(
+    red: &Reduced,
+    y: &Mat<f64>,
+    floor: FloorWanted,
+) -> Result<(Evaluated, Mat<f64>)> {
     let aty = mul(red.a.transpose(), y.as_ref());
     let w = mul(red.b.transpose(), y.as_ref());
-    let ygy = mul(w.transpose(), red.r_lu.solve(w.as_ref()).as_ref());
+    let gain = red.r_lu.solve(w.as_ref());
+    let ygy = mul(w.transpose(), gain.as_ref());
     let res = symmetric_combination(&[
         (2.0, aty.as_ref()),
         (-1.0, ygy.as_ref()),
@@ -304,7 +331,7 @@ fn reduced_residual(red: &Reduced, y: &Mat<f64>, floor: FloorWanted) -> Result<E
     ];
     let rel = relative_residual(res.as_ref(), &terms);
     if !floor.at(rel) {
-        return Ok((res, rel, 0.0));
+        return Ok(((res, rel, 0.0), gain));
     }
     let abs_y = absolute(y.as_ref());
     let abs_w = absolute(w.as_ref());
@@ -321,7 +348,7 @@ fn reduced_residual(red: &Reduced, y: &Mat<f64>, floor: FloorWanted) -> Result<E
         ],
         &terms,
     );
-    Ok((res, rel, floor))
+    Ok(((res, rel, floor), gain))
 }
 
 /// Kleinman's Newton step: (A_s − B̃K)ᵀΔ + Δ(A_s − B̃K) + Res(Y) = 0, K = R⁻¹B̃ᵀY (GY without G,

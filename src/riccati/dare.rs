@@ -6,7 +6,7 @@ use super::problem::{
 };
 use super::{
     absolute, refine, rounding_floor, verification_margin, with_balancing_fallback, Balancing,
-    Correction, Discrete, Evaluated, FloorWanted, Riccati, RiccatiSolution,
+    Correction, Discrete, Evaluated, Evaluation, FloorWanted, Riccati, RiccatiSolution,
 };
 use crate::error::Result;
 use crate::linalg::sylvester::quasi_triangular_stein;
@@ -229,13 +229,6 @@ fn cayley_closed_loop(t: &Mat<f64>, use_plus: bool) -> Mat<f64> {
         }
     }
     Mat::from_fn(n, n, |i, j| sign * z[(i, j)])
-}
-
-/// One residual evaluation of the refinement: at `y`, the gain K(Y) and the relative residual.
-struct Evaluation {
-    y: Mat<f64>,
-    k: Mat<f64>,
-    rel: f64,
 }
 
 /// rcond above which M + L is used for the Cayley transform without trying M − L.

@@ -273,6 +273,14 @@ const STAGNATION_RATIO: f64 = 0.5;
 /// Newton refinement steps at most (each costs one Lyapunov/Stein solve).
 const MAX_NEWTON_STEPS: usize = 12;
 
+/// One residual evaluation of the refinement: at `y`, the gain K(Y) and the relative residual
+/// (kept so that the final gain and residual need not be formed again).
+struct Evaluation {
+    y: Mat<f64>,
+    k: Mat<f64>,
+    rel: f64,
+}
+
 /// A Newton correction: Δ from (Y, Res(Y)).
 type Correction<'c> = &'c dyn Fn(&Mat<f64>, &Mat<f64>) -> Result<Mat<f64>>;
 
