@@ -18,40 +18,14 @@ import numpy as np
 import scipy.linalg as sl
 
 ROOT = os.path.join(os.path.dirname(__file__), "..", "..")
+sys.path.insert(0, os.path.join(ROOT, "tests", "data"))
+from mp_riccati import care_x as exact_x, read_blocks  # noqa: E402
+
 mp.mp.dps = 50
 
 
-def read_blocks(path):
-    out, lines = {}, [l for l in open(path).read().splitlines() if l.strip() and not l.startswith("#")]
-    i = 0
-    while i < len(lines):
-        name, r, c = lines[i].split()
-        r, c = int(r), int(c)
-        out[name] = np.array([[float(v) for v in lines[i + 1 + k].split()] for k in range(r)])
-        i += 1 + r
-    return out
-
-
-def exact_x(a, b, q, r):
-    n = a.shape[0]
-    a, b, q, r = (mp.matrix(m.tolist()) for m in (a, b, q, r))
-    g = b * mp.inverse(r) * b.T
-    h = mp.matrix(2 * n, 2 * n)
-    for i in range(n):
-        for j in range(n):
-            h[i, j], h[i, j + n] = a[i, j], -g[i, j]
-            h[i + n, j], h[i + n, j + n] = -q[i, j], -a[j, i]
-    values, vectors = mp.eig(h)
-    stable = [k for k in range(2 * n) if mp.re(values[k]) < 0]
-    assert len(stable) == n
-    u1 = mp.matrix([[vectors[i, k] for k in stable] for i in range(n)])
-    u2 = mp.matrix([[vectors[i + n, k] for k in stable] for i in range(n)])
-    x = u2 * mp.inverse(u1)
-    return np.array([[float(mp.re(x[i, j])) for j in range(n)] for i in range(n)])
-
-
 def main():
-    systems = read_blocks(os.path.join(ROOT, "target", "compare", "systems.txt"))
+    systems = read_blocks(open(os.path.join(ROOT, "target", "compare", "systems.txt")).read())
     for n in [int(s) for s in sys.argv[1:]] or [6, 20]:
         a, b, q, r = (systems[f"{n}/{k}"] for k in "abqr")
         x = exact_x(a, b, q, r)

@@ -15,6 +15,8 @@ import mpmath as mp
 import numpy as np
 import scipy.linalg as sl
 
+from mp_riccati import care_x as exact_x, dare_x as exact_x_discrete
+
 mp.mp.dps = 80
 N = 4
 A = np.array([[((i * 7 + j * 3) % 5) * 0.3 - 0.5 + (0.2 if i == j else 0.0) for j in range(N)] for i in range(N)])
@@ -27,43 +29,6 @@ U = np.array([[C, -S], [S, C]])
 def r_of(d):
     # The same expression, in the same order, as the Rust test.
     return np.array([[U[i][0] * U[j][0] * 1.0 + U[i][1] * U[j][1] * d for j in range(2)] for i in range(2)])
-
-
-def exact_x(a, b, q, r):
-    a, b, q, r = (mp.matrix(m.tolist()) for m in (a, b, q, r))
-    g = b * mp.inverse(r) * b.T
-    h = mp.matrix(2 * N, 2 * N)
-    for i in range(N):
-        for j in range(N):
-            h[i, j], h[i, j + N] = a[i, j], -g[i, j]
-            h[i + N, j], h[i + N, j + N] = -q[i, j], -a[j, i]
-    values, vectors = mp.eig(h)
-    stable = [k for k in range(2 * N) if mp.re(values[k]) < 0]
-    assert len(stable) == N
-    u1 = mp.matrix([[vectors[i, k] for k in stable] for i in range(N)])
-    u2 = mp.matrix([[vectors[i + N, k] for k in stable] for i in range(N)])
-    x = u2 * mp.inverse(u1)
-    return np.array([[float(mp.re(x[i, j])) for j in range(N)] for i in range(N)])
-
-
-def exact_x_discrete(a, b, q, r):
-    """The DARE's stabilising X from the stable eigenvectors of L^-1 M, M = [[A, 0], [-Q, I]],
-    L = [[I, G], [0, A^T]] (A is invertible here)."""
-    a, b, q, r = (mp.matrix(m.tolist()) for m in (a, b, q, r))
-    g = b * mp.inverse(r) * b.T
-    m, l = mp.matrix(2 * N, 2 * N), mp.matrix(2 * N, 2 * N)
-    for i in range(N):
-        for j in range(N):
-            m[i, j], m[i + N, j] = a[i, j], -q[i, j]
-            l[i, j + N], l[i + N, j + N] = g[i, j], a[j, i]
-        m[i + N, i + N], l[i, i] = 1, 1
-    values, vectors = mp.eig(mp.inverse(l) * m)
-    stable = [k for k in range(2 * N) if abs(values[k]) < 1]
-    assert len(stable) == N
-    u1 = mp.matrix([[vectors[i, k] for k in stable] for i in range(N)])
-    u2 = mp.matrix([[vectors[i + N, k] for k in stable] for i in range(N)])
-    x = u2 * mp.inverse(u1)
-    return np.array([[float(mp.re(x[i, j])) for j in range(N)] for i in range(N)])
 
 
 rng = np.random.default_rng(1)

@@ -15,28 +15,12 @@ import mpmath as mp
 import numpy as np
 import scipy.linalg as sl
 
+from mp_riccati import care_x
+
 mp.mp.dps = 60
 N, M = 6, 3
 SPREADS = [1.0, 3.0, 10.0, 30.0, 1e2, 1e3, 1e4, 1e5]
 PER_SPREAD = 12
-
-
-def exact_x(a, b, q):
-    a, b, q = (mp.matrix(m.tolist()) for m in (a, b, q))
-    g = b * b.T
-    n = a.rows
-    h = mp.matrix(2 * n, 2 * n)
-    for i in range(n):
-        for j in range(n):
-            h[i, j], h[i, j + n] = a[i, j], -g[i, j]
-            h[i + n, j], h[i + n, j + n] = -q[i, j], -a[j, i]
-    values, vectors = mp.eig(h)
-    stable = [k for k in range(2 * n) if mp.re(values[k]) < 0]
-    assert len(stable) == n
-    u1 = mp.matrix([[vectors[i, k] for k in stable] for i in range(n)])
-    u2 = mp.matrix([[vectors[i + n, k] for k in stable] for i in range(n)])
-    x = u2 * mp.inverse(u1)
-    return np.array([[float(mp.re(x[i, j])) for j in range(n)] for i in range(n)])
 
 
 def block(out, name, m):
@@ -58,7 +42,7 @@ def main():
             c = rng.standard_normal((N, N))
             q = c @ c.T + np.eye(N)
             b = rng.standard_normal((N, M)) * np.array([s ** (-j / (M - 1)) for j in range(M)])
-            x = exact_x(a, b, q)
+            x = care_x(a, b, q, np.eye(M))
             xs = sl.solve_continuous_are(a, b, q, np.eye(M))
             errors.append(np.linalg.norm(xs - x) / np.linalg.norm(x))
             name = f"s{s:.0e}_{k}"

@@ -14,36 +14,9 @@ import mpmath as mp
 import numpy as np
 import scipy.linalg as sl
 
+from mp_riccati import care_x as exact_x, read_blocks
+
 PATH = os.path.join(os.path.dirname(__file__), "large_x_care.txt")
-
-
-def read_blocks(text):
-    blocks, lines = {}, [l for l in text.splitlines() if l.strip() and not l.startswith("#")]
-    i = 0
-    while i < len(lines):
-        name, r, c = lines[i].split()
-        r, c = int(r), int(c)
-        blocks[name] = np.array([[float(v) for v in lines[i + 1 + k].split()] for k in range(r)])
-        i += 1 + r
-    return blocks
-
-
-def exact_x(a, b, q, r):
-    n = a.shape[0]
-    am, qm = mp.matrix(a.tolist()), mp.matrix(q.tolist())
-    gm = mp.matrix(b.tolist()) * mp.inverse(mp.matrix(r.tolist())) * mp.matrix(b.tolist()).T
-    h = mp.matrix(2 * n, 2 * n)
-    for i in range(n):
-        for j in range(n):
-            h[i, j], h[i, j + n] = am[i, j], -gm[i, j]
-            h[i + n, j], h[i + n, j + n] = -qm[i, j], -am[j, i]
-    values, vectors = mp.eig(h)
-    stable = [k for k in range(2 * n) if mp.re(values[k]) < 0]
-    assert len(stable) == n
-    u1 = mp.matrix([[vectors[i, k] for k in stable] for i in range(n)])
-    u2 = mp.matrix([[vectors[i + n, k] for k in stable] for i in range(n)])
-    x = u2 * mp.inverse(u1)
-    return np.array([[float(mp.re(x[i, j])) for j in range(n)] for i in range(n)])
 
 
 mp.mp.dps = 60

@@ -13,25 +13,10 @@ import mpmath as mp
 import numpy as np
 import scipy.linalg as sl
 
+from mp_riccati import dare_x as exact_dare
+
 mp.mp.dps = 60
 rng = np.random.default_rng(7)
-def exact_dare(a, b, q, r):
-    n = a.shape[0]
-    A, B, Q, R = (mp.matrix(m.tolist()) for m in (a, b, q, r))
-    G = B * mp.inverse(R) * B.T
-    M = mp.matrix(2*n, 2*n); L = mp.matrix(2*n, 2*n)
-    for i in range(n):
-        for j in range(n):
-            M[i, j] = A[i, j]; M[i+n, j] = -Q[i, j]
-            L[i, j+n] = G[i, j]; L[i+n, j+n] = A[j, i]
-        M[i+n, i+n] = 1; L[i, i] = 1
-    vals, vecs = mp.eig(mp.inverse(L) * M)
-    st = [k for k in range(2*n) if abs(vals[k]) < 1]
-    assert len(st) == n, len(st)
-    U1 = mp.matrix([[vecs[i, k] for k in st] for i in range(n)])
-    U2 = mp.matrix([[vecs[i+n, k] for k in st] for i in range(n)])
-    X = U2 * mp.inverse(U1)
-    return np.array([[float(mp.re(X[i, j])) for j in range(n)] for i in range(n)])
 out = []
 count = 0
 for trial in range(400):
