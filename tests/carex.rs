@@ -583,12 +583,7 @@ fn carex_4_4_is_solved_where_the_incumbents_fail() {
     assert!(residual <= 1e-13, "residual {residual:e}");
     let k = xb.transpose();
     let closed_loop = &ex.a - &ex.b * k;
-    let abscissa = lqcontrol::linalg::schur::real_schur(closed_loop.as_ref())
-        .unwrap()
-        .eigenvalues()
-        .iter()
-        .map(|l| l.re)
-        .fold(f64::MIN, f64::max);
+    let abscissa = common::spectral_abscissa(&closed_loop);
     assert!(abscissa < -0.01, "closed-loop abscissa {abscissa:e}");
     let eigenvalues = x
         .as_ref()

@@ -44,16 +44,21 @@ impl Rng {
     /// A random n×n matrix shifted so that its spectral abscissa is −`margin`.
     pub fn stable_matrix(&mut self, n: usize, margin: f64) -> Mat<f64> {
         let m = self.matrix(n, n);
-        let abscissa = lqcontrol::linalg::schur::real_schur(m.as_ref())
-            .unwrap()
-            .eigenvalues()
-            .iter()
-            .map(|l| l.re)
-            .fold(f64::MIN, f64::max);
+        let abscissa = spectral_abscissa(&m);
         Mat::from_fn(n, n, |i, j| {
             m[(i, j)] - if i == j { abscissa + margin } else { 0.0 }
         })
     }
+}
+
+/// The largest real part of the eigenvalues of `a` (from its real Schur form).
+pub fn spectral_abscissa(a: &Mat<f64>) -> f64 {
+    lqcontrol::linalg::schur::real_schur(a.as_ref())
+        .unwrap()
+        .eigenvalues()
+        .iter()
+        .map(|l| l.re)
+        .fold(f64::MIN, f64::max)
 }
 
 /// Reads `tests/data/<file>` (the format of [`read_blocks`]).
