@@ -364,21 +364,28 @@ impl AbsPowers {
 
 /// rₘ(A) = (V − U)⁻¹(V + U) with U = A Σ b₂ₖ₊₁ A²ᵏ, V = Σ b₂ₖ A²ᵏ, for m ≤ 9.
 fn pade_ratio(a: MatRef<'_, f64>, even_powers: &[&Mat<f64>], b: &[f64]) -> Result<Mat<f64>> {
-    let n = a.nrows();
-    let mut u_inner = Mat::from_fn(n, n, |i, j| if i == j { b[1] } else { 0.0 });
-    let mut v = Mat::from_fn(n, n, |i, j| if i == j { b[0] } else { 0.0 });
-    for (k, p) in even_powers.iter().enumerate() {
-        let (bu, bv) = (b[2 * k + 3], b[2 * k + 2]);
-        for j in 0..n {
-            let p = p.col_as_slice(j);
-            let u = u_inner.col_as_slice_mut(j);
-            u.iter_mut().zip(p).for_each(|(u, p)| *u += bu * p);
-            let v = v.col_as_slice_mut(j);
-            v.iter_mut().zip(p).for_each(|(v, p)| *v += bv * p);
+    let odd: Vec<f64> = (0..even_powers.len()).map(|k| b[2 * k + 3]).collect();
+    let even: Vec<f64> = (0..even_powers.len()).map(|k| b[2 * k + 2]).collect();
+    let u = mul(a, power_combination(even_powers, &odd, b[1]).as_ref());
+    solve_pade(&u, &power_combination(even_powers, &even, b[0]))
+}
+
+/// Σₖ cₖPₖ + c₀I, one pass per column, each entry summed from the last power to the first and
+/// the identity term last (the order of the degree-13 step's original expression).
+fn power_combination(powers: &[&Mat<f64>], coefficients: &[f64], identity: f64) -> Mat<f64> {
+    let n = powers[0].nrows();
+    let mut out = Mat::<f64>::zeros(n, n);
+    for j in 0..n {
+        let column = out.col_as_slice_mut(j);
+        for (power, &c) in powers.iter().zip(coefficients).rev() {
+            column
+                .iter_mut()
+                .zip(power.col_as_slice(j))
+                .for_each(|(x, p)| *x += c * p);
         }
+        column[j] += identity;
     }
-    let u = mul(a, u_inner.as_ref());
-    solve_pade(&u, &v)
+    out
 }
 
 /// The degree-13 approximant of e^{fA} (f a power of 2), evaluated with the 6 products of
@@ -387,24 +394,12 @@ fn pade_ratio(a: MatRef<'_, f64>, even_powers: &[&Mat<f64>], b: &[f64]) -> Resul
 /// a power of 2, so the result is the one from scaled powers bit for bit, without forming
 /// them).
 fn pade13(a: MatRef<'_, f64>, powers: [&Mat<f64>; 3], f: f64) -> Result<Mat<f64>> {
-    let n = a.nrows();
     let b = &PADE13;
     let scale = [f * f, f.powi(4), f.powi(6)];
-    // Σ cₖ(fᵏA^{2k}) + c₀I over k = 1, 2, 3, times `outer`, one pass per column.
+    // (Σ cₖ(f^{2k}A^{2k}) + c₀I)·`outer` over k = 1, 2, 3 (f and `outer` powers of 2: exact).
     let comb = |c: [f64; 3], c0: f64, outer: f64| {
-        let mut out = Mat::<f64>::zeros(n, n);
         let coefficient: [f64; 3] = std::array::from_fn(|k| outer * c[k] * scale[k]);
-        for j in 0..n {
-            let column = out.col_as_slice_mut(j);
-            for (power, &ck) in powers.iter().zip(&coefficient) {
-                column
-                    .iter_mut()
-                    .zip(power.col_as_slice(j))
-                    .for_each(|(x, p)| *x += ck * p);
-            }
-            column[j] += outer * c0;
-        }
-        out
+        power_combination(&powers, &coefficient, outer * c0)
     };
     let f6 = scale[2];
     // U = fA·(f⁶A⁶·(b₁₃f⁶A⁶ + b₁₁f⁴A⁴ + b₉f²A²) + b₇f⁶A⁶ + … + b₁I), with f and f⁶ moved into
