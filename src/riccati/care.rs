@@ -231,7 +231,18 @@ fn refined_solution(
             });
             Ok(evaluated)
         },
-        &|y, res| newton_step(red, y, res),
+        // The evaluation at the same Y has just formed the gain the step needs (as in the DARE).
+        &|y, res| {
+            let cached = match &*last.borrow() {
+                Some(e) if &e.y == y => Some(e.k.clone()),
+                _ => None,
+            };
+            let gain = match cached {
+                Some(k) => k,
+                None => red.r_lu.solve(mul(red.b.transpose(), y.as_ref()).as_ref()),
+            };
+            newton_step(red, &gain, res)
+        },
         cheap_first,
     )?;
     let x = red.to_original(&y);
@@ -351,10 +362,9 @@ fn reduced_residual(
     Ok(((res, rel, floor), gain))
 }
 
-/// Kleinman's Newton step: (A_s − B̃K)ᵀΔ + Δ(A_s − B̃K) + Res(Y) = 0, K = R⁻¹B̃ᵀY (GY without G,
-/// as in [`reduced_residual`]).
-fn newton_step(red: &Reduced, y: &Mat<f64>, res: &Mat<f64>) -> Result<Mat<f64>> {
-    let gain = red.r_lu.solve(mul(red.b.transpose(), y.as_ref()).as_ref());
+/// Kleinman's Newton step: (A_s − B̃K)ᵀΔ + Δ(A_s − B̃K) + Res(Y) = 0 at the gain
+/// K = R⁻¹B̃ᵀY (GY without G, as in [`reduced_residual`]).
+fn newton_step(red: &Reduced, gain: &Mat<f64>, res: &Mat<f64>) -> Result<Mat<f64>> {
     let bk = mul(red.b.as_ref(), gain.as_ref());
     let acl = combination(&[(1.0, red.a.as_ref()), (-1.0, bk.as_ref())]);
     lyap(transpose(acl.as_ref()).as_ref(), res.as_ref())
@@ -406,7 +416,10 @@ mod tests {
         let red = Reduced::new(&p, &p.r).unwrap();
         let basis = stable_basis(&red, Balancing::On, &Cell::new(false)).unwrap();
         let res = Mat::from_fn(3, 3, |i, j| 1e-3 * (1.0 + (i * j) as f64));
-        let exact = newton_step(&red, &basis.y, &res).unwrap();
+        let gain = red
+            .r_lu
+            .solve(mul(red.b.transpose(), basis.y.as_ref()).as_ref());
+        let exact = newton_step(&red, &gain, &res).unwrap();
         let cheap =
             newton_step_in_subspace(&basis, &basis.t11, &res, quasi_triangular_sylvester).unwrap();
         assert!((&cheap - &exact).norm_max() <= 1e-12 * exact.norm_max());
