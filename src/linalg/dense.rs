@@ -6,7 +6,7 @@
 //! from 15.6 µs to the figure in docs/performance.md). Only these kernels use it; everything at
 //! the API stays `faer::Mat`.
 
-use faer::{Mat, MatRef};
+use faer::{Mat, MatMut, MatRef};
 use std::ops::{Index, IndexMut};
 
 /// Column-major dense matrix.
@@ -32,6 +32,13 @@ impl Dense {
             }
         }
         Self { rows, data }
+    }
+
+    pub fn zeros(rows: usize, cols: usize) -> Self {
+        Self {
+            rows,
+            data: vec![0.0; rows * cols],
+        }
     }
 
     pub fn identity(n: usize) -> Self {
@@ -86,6 +93,12 @@ impl Dense {
     pub fn as_mat_ref(&self) -> MatRef<'_, f64> {
         let cols = self.data.len().checked_div(self.rows).unwrap_or(0);
         MatRef::from_column_major_slice(&self.data, self.rows, cols)
+    }
+
+    /// A mutable faer view of the matrix (no copy), e.g. as the output of a product.
+    pub fn as_mat_mut(&mut self) -> MatMut<'_, f64> {
+        let cols = self.data.len().checked_div(self.rows).unwrap_or(0);
+        MatMut::from_column_major_slice_mut(&mut self.data, self.rows, cols)
     }
 
     /// The column-major entries.

@@ -20,7 +20,8 @@
 //! accurate relative to the terms that make it up (not merely relative to the largest block):
 //! this is what keeps Rd accurate next to a Qd 10⁵ times larger.
 
-use super::{norm1, symmetric_part, transpose};
+use super::dense::Dense;
+use super::{norm1, transpose};
 use crate::error::{Error, Result};
 use faer::{Mat, MatRef};
 
@@ -75,6 +76,7 @@ fn unbalanced_exp_gramian(f: MatRef<'_, f64>, w: MatRef<'_, f64>, t: f64) -> Res
     let h = t / 2f64.powi(doublings);
     let (mut phi, mut integral) = taylor_step(f, w, h);
     double_up(&mut phi, &mut integral, doublings);
+    let (phi, integral) = (phi.to_mat(), integral.to_mat());
     for m in [&phi, &integral] {
         super::check_finite("exp_gramian", m.as_ref()).map_err(|_| Error::InvalidParameter {
             name: "ts",
@@ -86,27 +88,27 @@ fn unbalanced_exp_gramian(f: MatRef<'_, f64>, w: MatRef<'_, f64>, t: f64) -> Res
 }
 
 /// `doublings` times (φ, I) ← (φ², sym(I + φᵀIφ)), i.e. from the step h to 2^doublings·h, in
-/// three workspaces (the doublings were most of the allocations of an `lqrd`).
-fn double_up(phi: &mut Mat<f64>, integral: &mut Mat<f64>, doublings: i32) {
+/// two workspaces (the doublings were most of the allocations of an `lqrd`).
+fn double_up(phi: &mut Dense, integral: &mut Dense, doublings: i32) {
     use faer::linalg::matmul::matmul;
     use faer::{Accum, Par};
     let n = phi.nrows();
-    let mut half = Mat::<f64>::zeros(n, n);
-    let mut carried = Mat::<f64>::zeros(n, n);
+    let mut half = Dense::zeros(n, n);
+    let mut carried = Dense::zeros(n, n);
     for _ in 0..doublings {
         matmul(
-            half.as_mut(),
+            half.as_mat_mut(),
             Accum::Replace,
-            integral.as_ref(),
-            phi.as_ref(),
+            integral.as_mat_ref(),
+            phi.as_mat_ref(),
             1.0,
             Par::Seq,
         );
         matmul(
-            carried.as_mut(),
+            carried.as_mat_mut(),
             Accum::Replace,
-            phi.transpose(),
-            half.as_ref(),
+            phi.as_mat_ref().transpose(),
+            half.as_mat_ref(),
             1.0,
             Par::Seq,
         );
@@ -118,10 +120,10 @@ fn double_up(phi: &mut Mat<f64>, integral: &mut Mat<f64>, doublings: i32) {
             }
         }
         matmul(
-            half.as_mut(),
+            half.as_mat_mut(),
             Accum::Replace,
-            phi.as_ref(),
-            phi.as_ref(),
+            phi.as_mat_ref(),
+            phi.as_mat_ref(),
             1.0,
             Par::Seq,
         );
@@ -152,44 +154,53 @@ fn taylor_terms(theta: f64) -> usize {
 
 /// (e^{Fh}, ∫₀ʰ e^{Fᵀt} W e^{Ft} dt) by their Taylor series, for ‖F‖₁h ≤ 1/2. Every product
 /// is written into a workspace allocated once (the series' ~5 temporaries per term were most of
-/// the cost for the small matrices of `lqrd`).
-fn taylor_step(f: MatRef<'_, f64>, w: MatRef<'_, f64>, h: f64) -> (Mat<f64>, Mat<f64>) {
+/// the cost for the small matrices of `lqrd`), and the workspaces are plain column-major
+/// arrays: the symmetric updates below touch every entry twice per term, which through faer's
+/// checked generic indexing had cost more than the products themselves at n = 7.
+fn taylor_step(f: MatRef<'_, f64>, w: MatRef<'_, f64>, h: f64) -> (Dense, Dense) {
     use faer::linalg::matmul::matmul;
     use faer::{Accum, Par};
     let n = f.nrows();
-    let fh = Mat::from_fn(n, n, |i, j| f[(i, j)] * h);
-    let terms = taylor_terms(norm1(fh.as_ref()));
+    let mut fh = Dense::from_mat(f);
+    fh.scale(h);
+    let terms = taylor_terms(norm1(fh.as_mat_ref()));
     // Mₖ·hᵏ/k! carried as `m`, so each term is scaled once: term = h·m/(k+1).
     // Symmetric exactly from the start, so that every Mₖ is and FᵀMₖ + MₖF = P + Pᵀ.
-    let mut m = symmetric_part(w);
-    let mut integral = Mat::from_fn(n, n, |i, j| h * m[(i, j)]);
-    let mut next = Mat::<f64>::zeros(n, n);
-    let mut power = Mat::<f64>::identity(n, n);
-    let mut phi = Mat::<f64>::identity(n, n);
+    let mut m = Dense::zeros(n, n);
+    let mut integral = Dense::zeros(n, n);
+    for j in 0..n {
+        for i in 0..n {
+            m[(i, j)] = 0.5 * (w[(i, j)] + w[(j, i)]);
+            integral[(i, j)] = h * m[(i, j)];
+        }
+    }
+    let mut next = Dense::zeros(n, n);
+    let mut power = Dense::identity(n);
+    let mut phi = Dense::identity(n);
     for k in 1..=terms {
         let scale = 1.0 / k as f64;
         // power ← power·Fh/k; φ += power. (Paterson–Stockmeyer would need 7 products instead of
         // 18 for φ, but its extra workspaces cost more than the products at lqrd's sizes:
         // measured 45.4 against 43.5 µs for the truck-seat pipeline.)
         matmul(
-            next.as_mut(),
+            next.as_mat_mut(),
             Accum::Replace,
-            power.as_ref(),
-            fh.as_ref(),
+            power.as_mat_ref(),
+            fh.as_mat_ref(),
             scale,
             Par::Seq,
         );
         std::mem::swap(&mut power, &mut next);
         for j in 0..n {
-            let (p, ph) = (power.col_as_slice(j), phi.col_as_slice_mut(j));
-            ph.iter_mut().zip(p).for_each(|(x, y)| *x += y);
+            let [ph] = phi.cols_mut::<1>(j);
+            ph.iter_mut().zip(power.col(j)).for_each(|(x, y)| *x += y);
         }
         // m ← (Fhᵀ m + m Fh)/k = P + Pᵀ with P = m Fh/k: one product instead of two.
         matmul(
-            next.as_mut(),
+            next.as_mat_mut(),
             Accum::Replace,
-            m.as_ref(),
-            fh.as_ref(),
+            m.as_mat_ref(),
+            fh.as_mat_ref(),
             scale,
             Par::Seq,
         );
