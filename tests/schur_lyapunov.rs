@@ -396,3 +396,50 @@ fn extreme_scaling_is_handled_exactly() {
         );
     }
 }
+
+#[test]
+fn ctlex_and_dtlex_examples_are_solved_as_accurately_as_lapack() {
+    // Examples 4.1 and 4.2 of the Lyapunov benchmark collections CTLEX and DTLEX (Kressner,
+    // Mehrmann & Penzl, SLICOT Working Notes 1999-6/-7; generators BB03AD/BB04AD) at their
+    // default parameters and at harder ones (tests/data/lyapunov_benchmarks.txt, written by
+    // lyapunov_benchmarks.py; X exact for the rounded data). Forward errors, this crate /
+    // scipy 1.17 / slycot 0.7 sb03md on the same data:
+    //   CTLEX 4.1 n=10 r=s=1.5 (default)  3.7e-15 / 2.9e-15 / 3.0e-15
+    //   CTLEX 4.1 n=20 r=s=1.5            7.7e-12 / 7.6e-12 / 3.7e-11
+    //   CTLEX 4.1 n=10 r=1.1 s=3          4.2e-13 / 3.1e-13 / 5.9e-13
+    //   CTLEX 4.1 n=30 r=s=1.2            7.5e-15 / 1.2e-14 / 2.5e-14
+    //   CTLEX 4.2 n=10 λ=−0.5 s=1.5 (def) 1.6e-13 / 6.2e-13 / 2.1e-12
+    //   CTLEX 4.2 n=6 λ=−1 s=2            4.4e-15 / 4.1e-15 / 3.1e-15
+    //   CTLEX 4.2 n=14 λ=−0.5 s=1.5       3.1e-11 / 8.7e-13 / 8.0e-11
+    //   DTLEX 4.1 n=10 r=s=1.5 (default)  1.9e-15 / 3.7e-15 / 2.1e-15
+    //   DTLEX 4.1 n=20 r=2 s=1.2          1.7e-12 / 1.7e-11 / 1.2e-11
+    //   DTLEX 4.1 n=10 r=1.1 s=3          3.1e-13 / 4.4e-12 / 8.0e-13
+    //   DTLEX 4.2 n=10 λ=−0.5 s=1.5 (def) 3.4e-14 / 1.2e-13 / 3.1e-14
+    //   DTLEX 4.2 n=10 λ=0.9 s=1.5        5.5e-7  / 3.0e-7  / 1.7e-6   (‖X‖ = 8.7e16)
+    //   DTLEX 4.2 n=14 λ=−0.5 s=1.5       8.7e-13 / 1.6e-11 / 2.6e-12
+    // All three are Bartels–Stewart solvers, backward stable in the residual only; on the
+    // ill-conditioned cases their errors scatter by up to 90× (CTLEX 4.2, n = 14) with the
+    // rounding of the data (without balancing this crate's error there is the same). The bound
+    // is therefore 4× the worse incumbent's error: no worse than LAPACK-based solvers achieve.
+    let data = read_reference("lyapunov_benchmarks.txt");
+    for k in 0..13 {
+        let get = |name: &str| &data[&format!("c{k}.{name}")];
+        let (a, q, exact) = (get("a"), get("q"), get("x"));
+        let discrete = get("kind")[(0, 0)] == 1.0;
+        let x = if discrete {
+            dlyap(a.as_ref(), q.as_ref())
+        } else {
+            lyap(a.as_ref(), q.as_ref())
+        }
+        .unwrap_or_else(|e| panic!("case {k}: {e}"));
+        let err = rel_err(&x, exact);
+        let incumbents = get("incumbent_errors");
+        let bound = 4.0 * incumbents[(0, 0)].max(incumbents[(0, 1)]);
+        assert!(
+            err <= bound,
+            "case {k}: forward error {err:.1e} > {bound:.1e} (scipy {:.1e}, slycot {:.1e})",
+            incumbents[(0, 0)],
+            incumbents[(0, 1)]
+        );
+    }
+}

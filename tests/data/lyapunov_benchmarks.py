@@ -1,0 +1,155 @@
+#!/usr/bin/env python3
+"""The scalable examples 4.1 and 4.2 of the Lyapunov benchmark collections CTLEX and DTLEX
+(Kressner, Mehrmann & Penzl, "CTLEX/DTLEX - a collection of benchmark examples for
+continuous-/discrete-time Lyapunov equations", SLICOT Working Notes 1999-6 and 1999-7; the
+generators ship with the SLICOT reference as BB03AD/BB04AD), at their default parameters and
+at harder ones, with E = I:
+
+    CTLEX  A'X + XA = Y,      DTLEX  A'XA - X = Y,      Y = -B'B,
+
+    A = H2 S H1 A0 H1 S^-1 H2,  B = b0' H1 S^-1 H2,  H1 = I - (2/n) e e',
+    H2 = I - (2/n) f f' (e = ones, f = (-1, 1, -1, ...)), S = diag(s^(i-1)),
+    4.1: A0 = diag(-r^(i-1))            (CTLEX, b0 = (1..n)),
+         A0 = diag((r^(i-1)-1)/(r^(i-1)+1))  (DTLEX, b0 = e1),
+    4.2: A0 = lambda I + (ones on the superdiagonal), b0 = e1 (a Jordan block: the operator's
+         condition grows quickly with n).
+
+The data are formed in mpmath at 60 digits and rounded to double; X is the exact solution of
+the rounded data (to ~30 digits: mixed-precision iterative refinement, scipy's solver for the
+corrections, the residual in mpmath), so a forward error measures the solver alone. The
+incumbents' forward errors on the same data are recorded (scipy 1.17 solve_continuous_lyapunov /
+solve_discrete_lyapunov, slycot 0.7 sb03md), and tests/schur_lyapunov.rs
+(`ctlex_and_dtlex_examples_are_solved_as_accurately_as_lapack`) asserts that lqcontrol's error
+is no worse than theirs (within a factor). In this crate's convention (`lyap`: A X + X A' + Q = 0,
+`dlyap`: A X A' - X + Q = 0) the equations are lyap(A', B'B) and dlyap(A', B'B).
+Run by hand (numpy, scipy, slycot, mpmath):
+
+    python3 tests/data/lyapunov_benchmarks.py
+"""
+import os
+import warnings
+
+import mpmath as mp
+import numpy as np
+import scipy.linalg as sl
+import slycot
+
+mp.mp.dps = 60
+warnings.filterwarnings("ignore", category=DeprecationWarning)  # slycot's sb03md signature
+
+
+def householder(v):
+    n = len(v)
+    return mp.eye(n) - mp.mpf(2) / n * (mp.matrix(v) * mp.matrix(v).T)
+
+
+def generate(kind, example, n, p1, p2):
+    """(A, B) in mpmath."""
+    e = [1] * n
+    f = [1 - 2 * ((j + 1) % 2) for j in range(n)]
+    h1, h2 = householder(e), householder(f)
+    s = mp.diag([mp.mpf(p2) ** i for i in range(n)])
+    s_inv = mp.diag([mp.mpf(p2) ** (-i) for i in range(n)])
+    a0 = mp.zeros(n, n)
+    b0 = mp.zeros(1, n)
+    if example == 1:
+        for i in range(n):
+            t = mp.mpf(p1) ** i
+            a0[i, i] = -t if kind == "ct" else (t - 1) / (t + 1)
+            b0[0, i] = i + 1 if kind == "ct" else (1 if i == 0 else 0)
+    else:
+        for i in range(n):
+            a0[i, i] = mp.mpf(p1)
+            if i + 1 < n:
+                a0[i, i + 1] = 1
+        b0[0, 0] = 1
+    a = h2 * s * h1 * a0 * h1 * s_inv * h2
+    b = b0 * h1 * s_inv * h2
+    return a, b
+
+
+def to_np(m):
+    return np.array([[float(m[i, j]) for j in range(m.cols)] for i in range(m.rows)])
+
+
+def residual_mp(kind, a, q, xm):
+    """lqcontrol's form with a = A': a X + X a' + q (ct), a X a' - X + q (dt), in mpmath."""
+    am, qm = mp.matrix(a.tolist()), mp.matrix(q.tolist())
+    if kind == "ct":
+        r = am * xm + xm * am.T + qm
+    else:
+        r = am * xm * am.T - xm + qm
+    return r
+
+
+def exact_solution(kind, a, q):
+    """X of the rounded data: scipy's solution refined by corrections d solving the equation
+    with the residual (formed in mpmath) as right-hand side, until ||d|| <= 1e-32 ||X||."""
+    solve = sl.solve_continuous_lyapunov if kind == "ct" else sl.solve_discrete_lyapunov
+    # scipy: a X + X a' = c (ct), a X a' - X + c = 0 (dt).
+    correction = (lambda rhs: solve(a, -rhs)) if kind == "ct" else (lambda rhs: solve(a, rhs))
+    xm = mp.matrix(correction(q).tolist())
+    for step in range(40):
+        d = correction(to_np(residual_mp(kind, a, q, xm)))
+        xm = xm + mp.matrix(d.tolist())
+        if np.linalg.norm(d) <= 1e-32 * mp.norm(xm):
+            break
+    else:
+        raise RuntimeError("refinement did not converge")
+    return to_np((xm + xm.T) / 2), step + 1
+
+
+def incumbents(kind, a, q):
+    if kind == "ct":
+        xs = sl.solve_continuous_lyapunov(a, -q)
+        # sb03md: A_data' X + X A_data = C (ct), A_data' X A_data - X = C (dt), C = -q.
+        xy = slycot.sb03md(a.shape[0], -q.copy(), a.T.copy(), np.eye(a.shape[0]), "C", "X")[0]
+    else:
+        xs = sl.solve_discrete_lyapunov(a, q)
+        xy = slycot.sb03md(a.shape[0], -q.copy(), a.T.copy(), np.eye(a.shape[0]), "D", "X")[0]
+    return xs, xy
+
+
+CASES = [
+    # (kind, example, n, first parameter, s): defaults first (n = 10, r = s = 1.5;
+    # lambda = -0.5, s = 1.5), then harder ones.
+    ("ct", 1, 10, 1.5, 1.5),
+    ("ct", 1, 20, 1.5, 1.5),
+    ("ct", 1, 10, 1.1, 3.0),
+    ("ct", 1, 30, 1.2, 1.2),
+    ("ct", 2, 10, -0.5, 1.5),
+    ("ct", 2, 6, -1.0, 2.0),
+    ("ct", 2, 14, -0.5, 1.5),
+    ("dt", 1, 10, 1.5, 1.5),
+    ("dt", 1, 20, 2.0, 1.2),
+    ("dt", 1, 10, 1.1, 3.0),
+    ("dt", 2, 10, -0.5, 1.5),
+    ("dt", 2, 10, 0.9, 1.5),
+    ("dt", 2, 14, -0.5, 1.5),
+]
+
+out = []
+for k, (kind, example, n, p1, p2) in enumerate(CASES):
+    am, bm = generate(kind, example, n, p1, p2)
+    a_data, b_data = to_np(am), to_np(bm)
+    # lqcontrol's form: the transpose of the collection's A, and Q = B'B of the rounded B.
+    a = a_data.T.copy()
+    q = to_np(mp.matrix(b_data.T.tolist()) * mp.matrix(b_data.tolist()))
+    x, steps = exact_solution(kind, a, q)
+    xs, xy = incumbents(kind, a, q)
+    err = lambda y: np.linalg.norm(y - x) / np.linalg.norm(x)
+    es, ey = err(xs), err(xy)
+    name = f"{'CTLEX' if kind == 'ct' else 'DTLEX'} {4}.{example} n={n} p=({p1}, {p2})"
+    print(f"case {k}: {name}: |X| = {np.linalg.norm(x):.2e} ({steps} refinement steps), "
+          f"scipy {es:.1e}, slycot {ey:.1e}")
+    out.append(f"# case {k}: {name}")
+    for lab, m in (("a", a), ("q", q), ("x", x),
+                   ("kind", np.array([[0.0 if kind == "ct" else 1.0]])),
+                   ("incumbent_errors", np.array([[es, ey]]))):
+        out.append(f"c{k}.{lab} {m.shape[0]} {m.shape[1]}")
+        out += [" ".join(repr(float(v)) for v in row) for row in m]
+open(os.path.join(os.path.dirname(__file__), "lyapunov_benchmarks.txt"), "w").write(
+    "# CTLEX/DTLEX examples 4.1 and 4.2 (tests/data/lyapunov_benchmarks.py); x exact for the\n"
+    "# rounded data (mpmath refinement), incumbent_errors = (scipy, slycot) forward errors.\n"
+    + "\n".join(out) + "\n"
+)
