@@ -64,6 +64,100 @@ fn schur_of_sizes_1_2_63_64_and_100() {
     }
 }
 
+/// Eigenvalues matched greedily: the largest distance from one of `ours` to the nearest unused
+/// one of `theirs`.
+fn spectrum_distance(ours: &[Complex64], theirs: &[Complex64]) -> f64 {
+    let mut used = vec![false; theirs.len()];
+    let mut worst = 0.0f64;
+    for o in ours {
+        let (mut best, mut at) = (f64::INFINITY, 0);
+        for (j, t) in theirs.iter().enumerate() {
+            if !used[j] && (o - t).norm() < best {
+                (best, at) = ((o - t).norm(), j);
+            }
+        }
+        used[at] = true;
+        worst = worst.max(best);
+    }
+    worst
+}
+
+#[test]
+fn multishift_schur_of_large_structured_matrices() {
+    // From n = 150 the Schur form is the multishift QR with aggressive early deflation: every
+    // path of the deflation window (converged blocks, blocks moved up, a whole block deflated,
+    // immediate deflation of triangular input) and of the bulge chain, on matrices that make
+    // the QR iteration slow or degenerate. Eigenvalues of the normal ones (symmetric, skew,
+    // cyclic: condition 1) are checked against faer's own (independent) eigenvalue solver.
+    let mut rng = Rng::new(11);
+    for n in [150usize, 201] {
+        let g = rng.matrix(n, n);
+        let upper = Mat::from_fn(n, n, |i, j| if i <= j { g[(i, j)] } else { 0.0 });
+        let cases: Vec<(&str, Mat<f64>, bool)> = vec![
+            ("gaussian", g.clone(), false),
+            (
+                "graded",
+                Mat::from_fn(n, n, |i, j| {
+                    g[(i, j)] * 2f64.powi((i as i32 - j as i32) / 3)
+                }),
+                false,
+            ),
+            ("symmetric", &g + g.transpose(), true),
+            ("skew-symmetric", &g - g.transpose(), true),
+            (
+                "cyclic shift",
+                Mat::from_fn(n, n, |i, j| if (i + 1) % n == j { 1.0 } else { 0.0 }),
+                true,
+            ),
+            (
+                "companion",
+                Mat::from_fn(n, n, |i, j| {
+                    if i == 0 {
+                        -1.0 / (j + 1) as f64
+                    } else if i == j + 1 {
+                        1.0
+                    } else {
+                        0.0
+                    }
+                }),
+                false,
+            ),
+            (
+                "Jordan block",
+                Mat::from_fn(n, n, |i, j| {
+                    if i == j {
+                        2.0
+                    } else if j == i + 1 {
+                        1.0
+                    } else {
+                        0.0
+                    }
+                }),
+                false,
+            ),
+            ("triangular", upper, false),
+            ("identity", Mat::<f64>::identity(n, n), true),
+        ];
+        for (name, a, normal) in cases {
+            let s = real_schur(a.as_ref()).unwrap_or_else(|e| panic!("{name}, n = {n}: {e}"));
+            check_schur(&a, &s.t, &s.z);
+            if normal {
+                let theirs: Vec<Complex64> = a
+                    .eigenvalues()
+                    .unwrap()
+                    .iter()
+                    .map(|c| Complex64::new(c.re, c.im))
+                    .collect();
+                let d = spectrum_distance(&s.eigenvalues(), &theirs);
+                assert!(
+                    d <= 100.0 * n as f64 * eps() * a.norm_l2().max(1.0),
+                    "{name}, n = {n}: eigenvalues {d:e} from faer's"
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn eigenvalues_only_path_matches_the_full_schur_form() {
     // The QR iteration on T does not depend on whether Z is accumulated: on balanced input

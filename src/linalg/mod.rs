@@ -6,6 +6,7 @@ pub(crate) mod balance;
 pub(crate) mod dense;
 pub mod expm;
 pub(crate) mod gramian;
+pub(crate) mod multishift;
 pub mod quadrature;
 pub(crate) mod real_qz;
 pub(crate) mod reorder;

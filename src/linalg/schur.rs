@@ -5,9 +5,10 @@
 //!
 //! faer 0.24 keeps its own Schur form private, so this is a port of the LAPACK path: Householder
 //! reduction to Hessenberg form (`dgehrd`), then the Francis double-shift QR iteration with
-//! Ahues–Tisseur deflation and exceptional shifts (`dlahqr`), and the standardisation of 2×2
-//! blocks by a plane rotation (`dlanv2`). The iteration is backward stable: the computed T and Z
-//! satisfy ‖A − Z T Zᵀ‖ = O(ε‖A‖) and ‖ZᵀZ − I‖ = O(ε).
+//! Ahues–Tisseur deflation and exceptional shifts (`dlahqr`) — from n = 150 on the multishift QR
+//! with aggressive early deflation of LAPACK's `dlaqr0` (`docs/algorithms.md`) — and the
+//! standardisation of 2×2 blocks by a plane rotation (`dlanv2`). The iteration is backward stable: the computed T and Z satisfy
+//! ‖A − Z T Zᵀ‖ = O(ε‖A‖) and ‖ZᵀZ − I‖ = O(ε).
 
 // LAPACK-style index loops.
 #![allow(clippy::needless_range_loop)]
@@ -345,28 +346,45 @@ pub(crate) fn rotate_cols(
     }
 }
 
-/// Francis double-shift QR on an upper Hessenberg matrix (LAPACK `dlahqr`, wantt = wantz = true).
-fn hessenberg_qr(h: &mut Dense, mut z: Option<&mut Dense>) -> Result<()> {
+/// Francis double-shift QR on an upper Hessenberg matrix (LAPACK `dlahqr`, wantt = wantz = true);
+/// from [`super::multishift::MULTISHIFT_FROM`] on, the multishift QR of [`super::multishift`].
+fn hessenberg_qr(h: &mut Dense, z: Option<&mut Dense>) -> Result<()> {
     let n = h.nrows();
-    if n == 0 {
-        return Ok(());
+    if n >= super::multishift::MULTISHIFT_FROM {
+        super::multishift::multishift_qr(h, z)
+    } else if n > 0 {
+        hessenberg_qr_range(h, z, 0, n - 1)
+    } else {
+        Ok(())
     }
-    for j in 0..n.saturating_sub(3) {
+}
+
+/// [`hessenberg_qr`]'s double-shift iteration (`dlahqr`) on the active block `ilo..=ihi` of an
+/// upper Hessenberg matrix whose subdiagonal entries at `ilo` and `ihi + 1` are zero: the
+/// transformations are applied to all of `h` (the full Schur form) and `z`.
+pub(crate) fn hessenberg_qr_range(
+    h: &mut Dense,
+    mut z: Option<&mut Dense>,
+    ilo: usize,
+    ihi: usize,
+) -> Result<()> {
+    let n = h.nrows();
+    for j in ilo..(ihi + 1).saturating_sub(3) {
         h[(j + 2, j)] = 0.0;
         h[(j + 3, j)] = 0.0;
     }
-    if n >= 3 {
-        h[(n - 1, n - 3)] = 0.0;
+    if ihi >= ilo + 2 {
+        h[(ihi, ihi - 2)] = 0.0;
     }
     const KEXSH: usize = 10;
     let ulp = f64::EPSILON;
     let smlnum = f64::MIN_POSITIVE * (n as f64 / ulp);
-    let itmax = 30 * n.max(10);
+    let itmax = 30 * (ihi + 1 - ilo).max(10);
     let mut kdefl = 0usize;
-    let mut i = n as isize - 1;
-    while i >= 0 {
+    let mut i = ihi as isize;
+    while i >= ilo as isize {
         let iu = i as usize;
-        let mut l = 0usize;
+        let mut l = ilo;
         let mut converged = false;
         for _its in 0..=itmax {
             // Look for a single small subdiagonal element (Ahues & Tisseur criterion).
@@ -562,7 +580,14 @@ fn hessenberg_qr(h: &mut Dense, mut z: Option<&mut Dense>) -> Result<()> {
 
 /// Applies a 3-element reflector from the right to three columns (one row at a time).
 #[inline(always)]
-fn reflect3(c0: &mut [f64], c1: &mut [f64], c2: &mut [f64], v2: f64, v3: f64, t: [f64; 3]) {
+pub(crate) fn reflect3(
+    c0: &mut [f64],
+    c1: &mut [f64],
+    c2: &mut [f64],
+    v2: f64,
+    v3: f64,
+    t: [f64; 3],
+) {
     for ((a, b), c) in c0.iter_mut().zip(c1.iter_mut()).zip(c2.iter_mut()) {
         let sum = *a + v2 * *b + v3 * *c;
         *a -= sum * t[0];
@@ -573,7 +598,7 @@ fn reflect3(c0: &mut [f64], c1: &mut [f64], c2: &mut [f64], v2: f64, v3: f64, t:
 
 /// Applies a 2-element reflector from the right to two columns.
 #[inline(always)]
-fn reflect2(c0: &mut [f64], c1: &mut [f64], v2: f64, t: [f64; 2]) {
+pub(crate) fn reflect2(c0: &mut [f64], c1: &mut [f64], v2: f64, t: [f64; 2]) {
     for (a, b) in c0.iter_mut().zip(c1.iter_mut()) {
         let sum = *a + v2 * *b;
         *a -= sum * t[0];
