@@ -155,16 +155,119 @@ fn block_rhs(current: &[f64], m: usize, (k0, p): (usize, usize), q: usize) -> [[
     rhs
 }
 
+/// Order from which the kernels below work in square tiles ([`TILE`]) whose couplings are matrix
+/// products (LAPACK `dtrsyl3`'s scheme), rather than in 1–2-column strips updated by axpys:
+/// the O(mn(m + n)) updates become level-3 work.
+const TILED_FROM: usize = 128;
+/// Tile order of the tiled kernels (a tile never splits a 2×2 diagonal block).
+const TILE: usize = 64;
+
+/// Consecutive index ranges of at most [`TILE`] (one more to keep a 2×2 block whole) covering
+/// the diagonal blocks of an upper quasi-triangular T.
+fn tiles(t: MatRef<'_, f64>) -> Vec<std::ops::Range<usize>> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    for (k, size) in diagonal_blocks(t.nrows(), |k| t[(k + 1, k)]) {
+        if k + size - start >= TILE {
+            out.push(start..k + size);
+            start = k + size;
+        }
+    }
+    if start < t.nrows() {
+        out.push(start..t.nrows());
+    }
+    out
+}
+
 /// Solves S Y + Y R = C with S (m×m) and R (n×n) upper quasi-triangular.
 ///
-/// Column block by column block (as LAPACK `dtrsyl`): the finished columns' term −Y R is
-/// subtracted first, then the block rows are solved bottom-up, each solved block updating the
-/// rows above it. Every update is an axpy on contiguous columns of Y and S.
+/// From [`TILED_FROM`] on, by tiles: for each column tile L (left to right) C[:, L] −=
+/// Y[:, <L]·R[<L, L], then for each row tile K (bottom up) the tile equation
+/// S_KK Y_KL + Y_KL R_LL = C_KL by the strip kernel below and C[<K, L] −= S[<K, K]·Y_KL.
 pub(crate) fn quasi_triangular_sylvester(
     s: MatRef<'_, f64>,
     r: MatRef<'_, f64>,
     c: MatRef<'_, f64>,
 ) -> Mat<f64> {
+    tiled(Kind::Sylvester, s, r, c)
+}
+
+/// Solves S Y R − Y = C with S (m×m) and R (n×n) upper quasi-triangular; tiled from
+/// [`TILED_FROM`] on as [`quasi_triangular_sylvester`], the couplings being
+/// C[:, L] −= S·(Y[:, <L]·R[<L, L]) and C[<K, L] −= S[<K, K]·(Y_KL·R_LL).
+pub(crate) fn quasi_triangular_stein(
+    s: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+) -> Mat<f64> {
+    tiled(Kind::Stein, s, r, c)
+}
+
+/// The tiled driver of both kernels (see [`quasi_triangular_sylvester`]).
+fn tiled(kind: Kind, s: MatRef<'_, f64>, r: MatRef<'_, f64>, c: MatRef<'_, f64>) -> Mat<f64> {
+    use faer::linalg::matmul::matmul;
+    use faer::{Accum, Par};
+    let strip = |s: MatRef<'_, f64>, r: MatRef<'_, f64>, c: MatRef<'_, f64>| match kind {
+        Kind::Sylvester => sylvester_strips(s, r, c),
+        Kind::Stein => stein_strips(s, r, c),
+    };
+    let (m, n) = (s.nrows(), r.nrows());
+    if m.max(n) < TILED_FROM {
+        return strip(s, r, c);
+    }
+    let mut y = c.to_owned();
+    let (row_tiles, col_tiles) = (tiles(s), tiles(r));
+    for cols in &col_tiles {
+        let width = cols.len();
+        if cols.start > 0 {
+            let (done, mut rest) = y.as_mut().split_at_col_mut(cols.start);
+            let current = rest.as_mut().subcols_mut(0, width);
+            let coupling = r.submatrix(0, cols.start, cols.start, width);
+            match kind {
+                Kind::Sylvester => {
+                    matmul(current, Accum::Add, done.as_ref(), coupling, -1.0, Par::Seq)
+                }
+                Kind::Stein => {
+                    let u = super::mul(done.as_ref(), coupling);
+                    matmul(current, Accum::Add, s, u.as_ref(), -1.0, Par::Seq);
+                }
+            }
+        }
+        let r_ll = r.submatrix(cols.start, cols.start, width, width);
+        for rows in row_tiles.iter().rev() {
+            let height = rows.len();
+            let s_kk = s.submatrix(rows.start, rows.start, height, height);
+            let y_kl = strip(
+                s_kk,
+                r_ll,
+                y.as_ref().submatrix(rows.start, cols.start, height, width),
+            );
+            y.as_mut()
+                .submatrix_mut(rows.start, cols.start, height, width)
+                .copy_from(y_kl.as_ref());
+            if rows.start > 0 {
+                let above = y.as_mut().submatrix_mut(0, cols.start, rows.start, width);
+                let s_above = s.submatrix(0, rows.start, rows.start, height);
+                match kind {
+                    Kind::Sylvester => {
+                        matmul(above, Accum::Add, s_above, y_kl.as_ref(), -1.0, Par::Seq)
+                    }
+                    Kind::Stein => {
+                        let yr = super::mul(y_kl.as_ref(), r_ll);
+                        matmul(above, Accum::Add, s_above, yr.as_ref(), -1.0, Par::Seq);
+                    }
+                }
+            }
+        }
+    }
+    y
+}
+
+/// [`quasi_triangular_sylvester`] in strips of one or two columns (as LAPACK `dtrsyl`): the
+/// finished columns' term −Y R is subtracted first, then the block rows are solved bottom-up,
+/// each solved block updating the rows above it. Every update is an axpy on contiguous columns
+/// of Y and S.
+fn sylvester_strips(s: MatRef<'_, f64>, r: MatRef<'_, f64>, c: MatRef<'_, f64>) -> Mat<f64> {
     let (m, n) = (s.nrows(), r.nrows());
     let sb = diagonal_blocks(m, |k| s[(k + 1, k)]);
     let rb = diagonal_blocks(n, |k| r[(k + 1, k)]);
@@ -207,16 +310,10 @@ pub(crate) fn quasi_triangular_sylvester(
     Mat::from_fn(m, n, |i, j| y[i + j * m])
 }
 
-/// Solves S Y R − Y = C with S (m×m) and R (n×n) upper quasi-triangular.
-///
-/// Column block l: with U = Y[:, <l]R[<l, l] from the finished columns, block row k satisfies
+/// [`quasi_triangular_stein`] in strips of one or two columns. Column block l: with U = Y[:, <l]R[<l, l] from the finished columns, block row k satisfies
 /// S_kk Y_kl R_ll − Y_kl = C_kl − (S U)_k − Σ_{t>k} S_kt Y_tl R_ll; S U is subtracted first, then
 /// the block rows are solved bottom-up, each subtracting S[:k, k]·(Y_kl R_ll) from the rows above.
-pub(crate) fn quasi_triangular_stein(
-    s: MatRef<'_, f64>,
-    r: MatRef<'_, f64>,
-    c: MatRef<'_, f64>,
-) -> Mat<f64> {
+fn stein_strips(s: MatRef<'_, f64>, r: MatRef<'_, f64>, c: MatRef<'_, f64>) -> Mat<f64> {
     let (m, n) = (s.nrows(), r.nrows());
     let sb = diagonal_blocks(m, |k| s[(k + 1, k)]);
     let rb = diagonal_blocks(n, |k| r[(k + 1, k)]);
@@ -339,18 +436,48 @@ mod tests {
 
     #[test]
     fn kernels_solve_larger_systems_with_many_blocks() {
-        for (m, n) in [(1, 1), (2, 5), (17, 9), (30, 31)] {
+        // From 128 on the kernels are tiled (tiles of 64 that keep 2×2 blocks whole). These
+        // triangular matrices are far from normal (‖Y‖ ~ 10¹¹ at 140×129), so the test is the
+        // backward error ‖Res‖/(‖S‖‖Y‖ + ‖Y‖‖R‖ + ‖C‖), for the tiles and the strips alike.
+        let backward = |res: Mat<f64>, terms: f64| res.norm_l2() / terms;
+        for (m, n) in [
+            (1, 1),
+            (2, 5),
+            (17, 9),
+            (30, 31),
+            (130, 7),
+            (9, 150),
+            (140, 129),
+        ] {
             let c = Mat::from_fn(m, n, |i, j| ((i * 5 + j * 3) % 11) as f64 - 5.0);
             let s = with_blocks(m, 1, 2.0, 1.0);
             let r = with_blocks(n, 4, 1.5, 1.0);
-            let y = quasi_triangular_sylvester(s.as_ref(), r.as_ref(), c.as_ref());
-            let res = &(mul(s.as_ref(), y.as_ref()) + mul(y.as_ref(), r.as_ref())) - &c;
-            assert!(res.norm_l2() < 1e-12 * c.norm_l2(), "sylvester {m}×{n}");
+            let (ns, nr, nc) = (s.norm_l2(), r.norm_l2(), c.norm_l2());
+            let mut solutions = vec![quasi_triangular_sylvester(
+                s.as_ref(),
+                r.as_ref(),
+                c.as_ref(),
+            )];
+            if m.max(n) >= TILED_FROM {
+                solutions.push(sylvester_strips(s.as_ref(), r.as_ref(), c.as_ref()));
+            }
+            for y in solutions {
+                let res = &(mul(s.as_ref(), y.as_ref()) + mul(y.as_ref(), r.as_ref())) - &c;
+                let err = backward(res, (ns + nr) * y.norm_l2() + nc);
+                assert!(err < 1e-15, "sylvester {m}×{n}: {err:e}");
+            }
             let s = with_blocks(m, 2, 0.1, 0.05);
             let r = with_blocks(n, 5, 0.1, 0.05);
-            let y = quasi_triangular_stein(s.as_ref(), r.as_ref(), c.as_ref());
-            let res = &(mul(mul(s.as_ref(), y.as_ref()).as_ref(), r.as_ref()) - &y) - &c;
-            assert!(res.norm_l2() < 1e-12 * c.norm_l2(), "stein {m}×{n}");
+            let (ns, nr) = (s.norm_l2(), r.norm_l2());
+            let mut solutions = vec![quasi_triangular_stein(s.as_ref(), r.as_ref(), c.as_ref())];
+            if m.max(n) >= TILED_FROM {
+                solutions.push(stein_strips(s.as_ref(), r.as_ref(), c.as_ref()));
+            }
+            for y in solutions {
+                let res = &(mul(mul(s.as_ref(), y.as_ref()).as_ref(), r.as_ref()) - &y) - &c;
+                let err = backward(res, (ns * nr + 1.0) * y.norm_l2() + nc);
+                assert!(err < 1e-15, "stein {m}×{n}: {err:e}");
+            }
         }
     }
 
