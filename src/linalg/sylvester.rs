@@ -90,6 +90,25 @@ fn solve_block(
     rhs: &mut [[f64; 2]; 2],
     smin: f64,
 ) {
+    if p == 1 && q == 1 {
+        // The scalar case of the elimination below, without assembling it (most blocks of a
+        // real spectrum): the same pivot, the same guard, the same quotient.
+        let pivot = match kind {
+            Kind::Sylvester => s[0][0] + r[0][0],
+            Kind::Stein => s[0][0] * r[0][0] - 1.0,
+        };
+        let pivot = if pivot.abs() < smin {
+            if pivot < 0.0 {
+                -smin
+            } else {
+                smin
+            }
+        } else {
+            pivot
+        };
+        rhs[0][0] /= pivot;
+        return;
+    }
     let dim = p * q;
     let mut m = [[0.0f64; 4]; 4];
     let mut b = [0.0f64; 4];
