@@ -288,6 +288,31 @@ proptest! {
     }
 
     #[test]
+    fn multishift_schur_of_random_structured_matrices(
+        seed in any::<u64>(),
+        n in 150usize..230,
+        density in 0.02f64..1.0,
+        grading in 0i32..24,
+        blocks in 1usize..4,
+    ) {
+        // The multishift path (n ≥ 150) on sparse, graded (row/column scales up to 2^±grading)
+        // and block-diagonal matrices (exact zeros on the subdiagonal from the start).
+        let mut rng = Rng::new(seed);
+        let g = rng.matrix(n, n);
+        let keep = rng.matrix(n, n);
+        let scale: Vec<f64> = (0..n)
+            .map(|_| 2f64.powi((rng.normal() * grading as f64 / 3.0).round() as i32))
+            .collect();
+        let block = |i: usize| i * blocks / n;
+        let a = Mat::from_fn(n, n, |i, j| {
+            let inside = block(i) == block(j) && (keep[(i, j)].abs() < 2.0 * density || i == j + 1);
+            if inside { g[(i, j)] * scale[i] / scale[j] } else { 0.0 }
+        });
+        let s = real_schur(a.as_ref()).unwrap();
+        check_schur(&a, &s.t, &s.z);
+    }
+
+    #[test]
     fn lyapunov_residuals_on_random_stable_systems(seed in any::<u64>(), n in 1usize..10) {
         let mut rng = Rng::new(seed);
         let a = rng.stable_matrix(n, 0.3);
