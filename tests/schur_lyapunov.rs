@@ -148,10 +148,18 @@ fn multishift_schur_of_large_structured_matrices() {
                     .iter()
                     .map(|c| Complex64::new(c.re, c.im))
                     .collect();
+                let tolerance = 100.0 * n as f64 * eps() * a.norm_l2().max(1.0);
                 let d = spectrum_distance(&s.eigenvalues(), &theirs);
                 assert!(
-                    d <= 100.0 * n as f64 * eps() * a.norm_l2().max(1.0),
+                    d <= tolerance,
                     "{name}, n = {n}: eigenvalues {d:e} from faer's"
+                );
+                // The eigenvalues-only path (no Z) through the same iteration.
+                let only = lqcontrol::linalg::schur::eigenvalues(a.as_ref()).unwrap();
+                let d = spectrum_distance(&only, &theirs);
+                assert!(
+                    d <= tolerance,
+                    "{name}, n = {n}: eigenvalues() {d:e} from faer's"
                 );
             }
         }
