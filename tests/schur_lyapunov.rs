@@ -4,7 +4,7 @@ mod common;
 use common::{mat, read_reference, rel_err, Rng};
 use faer::Mat;
 use lqcontrol::linalg::schur::real_schur;
-use lqcontrol::{dlyap, lyap, sylvester, Error};
+use lqcontrol::{dlyap, dlyap_descriptor, lyap, lyap_descriptor, sylvester, Error};
 use num_complex::Complex64;
 use proptest::prelude::*;
 
@@ -569,4 +569,133 @@ fn ctlex_and_dtlex_examples_are_solved_as_accurately_as_lapack() {
             incumbents[(0, 1)]
         );
     }
+}
+
+#[test]
+fn ctlex_and_dtlex_descriptor_examples_are_solved_as_accurately_as_slicot() {
+    // Examples 4.3 (exact X = ones) and 4.4 of CTLEX/DTLEX, whose E ≠ I, at the defaults and at
+    // harder parameters (tests/data/lyapunov_benchmarks.txt; X exact for the rounded data).
+    // Forward errors, this crate / slycot sg03ad with the QZ form of the collection's pencil
+    // (A, E) / sg03ad with that of this crate's (a, e) = (Aᵀ, Eᵀ) / python-control 0.10:
+    //   CTLEX 4.3 n=10 t=10 (default)  1.4e-12 / 8.9e-15 / 2.1e-12 / 2.1e-12
+    //   CTLEX 4.3 n=20 t=30            1.2e-6  / 1.8e-9  / 4.6e-7  / 5.8e-7
+    //   CTLEX 4.4 q=10 t=1.5 (default) 4.0e-14 / 8.5e-13 / 1.4e-13 / 1.4e-13
+    //   CTLEX 4.4 q=3 t=1.5            2.3e-15 / 2.4e-14 / 2.6e-15 / 2.4e-15
+    //   DTLEX 4.3 n=10 t=10 (default)  4.2e-13 / 1.3e-14 / 3.1e-14 / 3.8e-13
+    //   DTLEX 4.3 n=20 t=30            5.5e-7  / 6.5e-10 / 3.9e-8  / 3.0e-7
+    //   DTLEX 4.4 q=10 t=1.5 (default) 1.2e-13 / 3.1e-13 / 2.9e-14 / 2.9e-14
+    //   DTLEX 4.4 q=3 t=3              5.5e-15 / 1.7e-14 / 6.2e-15 / 6.8e-15
+    // Example 4.3's A is triangular with unit entries above the diagonal: the equation is
+    // ill-conditioned, and which pencil is decomposed matters more than the solver (sg03ad
+    // itself differs by up to 500× between the two orientations); every solver's backward error
+    // is at rounding level (this crate's ≤ 1e-15, checked below). The bound is 4× the worst of
+    // the three incumbents, as for examples 4.1–4.2.
+    let data = read_reference("lyapunov_benchmarks.txt");
+    for k in 0..8 {
+        let get = |name: &str| &data[&format!("d{k}.{name}")];
+        let (a, e, q, exact) = (get("a"), get("e"), get("q"), get("x"));
+        let discrete = get("kind")[(0, 0)] == 1.0;
+        let x = if discrete {
+            dlyap_descriptor(a.as_ref(), e.as_ref(), q.as_ref())
+        } else {
+            lyap_descriptor(a.as_ref(), e.as_ref(), q.as_ref())
+        }
+        .unwrap_or_else(|e| panic!("case {k}: {e}"));
+        let err = rel_err(&x, exact);
+        let incumbents = get("incumbent_errors");
+        let worst = (0..3).map(|j| incumbents[(0, j)]).fold(0.0f64, f64::max);
+        assert!(
+            err <= 4.0 * worst,
+            "case {k}: forward error {err:.1e} > 4 × {worst:.1e}"
+        );
+        let res = if discrete {
+            a * &x * a.transpose() - e * &x * e.transpose() + q
+        } else {
+            a * &x * e.transpose() + e * &x * a.transpose() + q
+        };
+        let scale = 2.0 * a.norm_l2() * x.norm_l2() * e.norm_l2() + q.norm_l2();
+        assert!(res.norm_l2() <= 1e-15 * scale, "case {k}: backward error");
+    }
+}
+
+#[test]
+fn descriptor_lyapunov_equations_on_random_pencils() {
+    // E X Aᵀ-type equations on random stable pencils A − λE (A = M E with M stable, E = G + 3I):
+    // backward error at rounding level, symmetry, and the E = I case equal to lyap / dlyap.
+    let mut rng = Rng::new(41);
+    for n in 1..9 {
+        let e = &rng.matrix(n, n) + Mat::<f64>::identity(n, n) * 3.0;
+        let m = rng.stable_matrix(n, 0.4);
+        let radius = 1.0 + m.norm_l2();
+        let md = Mat::from_fn(n, n, |i, j| m[(i, j)] / radius);
+        let g = rng.matrix(n, n);
+        let q = &g * g.transpose();
+        for discrete in [false, true] {
+            let a = if discrete { &md * &e } else { &m * &e };
+            let (x, res) = if discrete {
+                let x = dlyap_descriptor(a.as_ref(), e.as_ref(), q.as_ref()).unwrap();
+                let r = &a * &x * a.transpose() - &e * &x * e.transpose() + &q;
+                (x, r)
+            } else {
+                let x = lyap_descriptor(a.as_ref(), e.as_ref(), q.as_ref()).unwrap();
+                let r = &a * &x * e.transpose() + &e * &x * a.transpose() + &q;
+                (x, r)
+            };
+            let scale = 2.0 * a.norm_l2() * x.norm_l2() * e.norm_l2() + q.norm_l2();
+            assert!(
+                res.norm_l2() <= 1e-14 * scale,
+                "n = {n}, discrete {discrete}"
+            );
+            assert_eq!((&x - x.transpose()).norm_max(), 0.0);
+            let eye = Mat::<f64>::identity(n, n);
+            let (general, standard) = if discrete {
+                (
+                    dlyap_descriptor(md.as_ref(), eye.as_ref(), q.as_ref()).unwrap(),
+                    dlyap(md.as_ref(), q.as_ref()).unwrap(),
+                )
+            } else {
+                (
+                    lyap_descriptor(m.as_ref(), eye.as_ref(), q.as_ref()).unwrap(),
+                    lyap(m.as_ref(), q.as_ref()).unwrap(),
+                )
+            };
+            assert!(rel_err(&general, &standard) <= 1e-12, "n = {n}: E = I");
+        }
+    }
+}
+
+#[test]
+fn descriptor_lyapunov_errors() {
+    let a = mat(&[&[-1.0, 0.0], &[0.0, -2.0]]);
+    let q = mat(&[&[1.0, 0.0], &[0.0, 1.0]]);
+    let singular_e = mat(&[&[1.0, 1.0], &[1.0, 1.0]]);
+    assert!(matches!(
+        lyap_descriptor(a.as_ref(), singular_e.as_ref(), q.as_ref()),
+        Err(Error::Singular { what: "e", .. })
+    ));
+    assert!(matches!(
+        dlyap_descriptor(a.as_ref(), singular_e.as_ref(), q.as_ref()),
+        Err(Error::Singular { what: "e", .. })
+    ));
+    let wrong = mat(&[&[1.0]]);
+    assert!(matches!(
+        lyap_descriptor(a.as_ref(), wrong.as_ref(), q.as_ref()),
+        Err(Error::Shape { argument: "e", .. })
+    ));
+    // λ(A, E) = ±1: λᵢ + λⱼ = 0 (continuous) and λᵢλⱼ = 1 (discrete) for i = j.
+    let e = mat(&[&[2.0, 0.0], &[0.0, 2.0]]);
+    let a = mat(&[&[2.0, 0.0], &[0.0, -2.0]]);
+    assert!(matches!(
+        lyap_descriptor(a.as_ref(), e.as_ref(), q.as_ref()),
+        Err(Error::SingularEquation { .. })
+    ));
+    assert!(matches!(
+        dlyap_descriptor(a.as_ref(), e.as_ref(), q.as_ref()),
+        Err(Error::SingularEquation { .. })
+    ));
+    let nan = mat(&[&[f64::NAN, 0.0], &[0.0, 1.0]]);
+    assert!(matches!(
+        lyap_descriptor(a.as_ref(), nan.as_ref(), q.as_ref()),
+        Err(Error::NonFinite { argument: "e", .. })
+    ));
 }

@@ -386,6 +386,89 @@ fn stein_strips(s: MatRef<'_, f64>, r: MatRef<'_, f64>, c: MatRef<'_, f64>) -> M
     Mat::from_fn(m, n, |i, j| y[i + j * m])
 }
 
+/// Solves the pencil Lyapunov equation in generalized Schur form: S Y Tᵀ + T Y Sᵀ = C
+/// (`discrete` false) or S Y Sᵀ − T Y Tᵀ = C (true), S upper quasi-triangular, T upper
+/// triangular (a real QZ pair), C n×n.
+///
+/// Both are Σₚ cₚ Lₚ Y Rₚᵀ = C with two terms whose factors share S's block structure, solved
+/// as in Penzl, "Numerical solution of generalized Lyapunov equations", Adv. Comput. Math. 8
+/// (1998) (SLICOT `sg03ad` without its symmetric storage): column blocks J from the last, the
+/// finished columns entering as C[:, J] − Σₚ cₚ Lₚ (Y[:, >J] Rₚ[J, >J]ᵀ); then row blocks I
+/// from the last, each a Kronecker system of order ≤ 4 (complete pivoting, as the other
+/// kernels), whose solution updates the rows above it.
+pub(crate) fn quasi_triangular_pencil_lyapunov(
+    s: MatRef<'_, f64>,
+    t: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    discrete: bool,
+) -> Mat<f64> {
+    let n = s.nrows();
+    let blocks = diagonal_blocks(n, |k| s[(k + 1, k)]);
+    let terms: [(MatRef<'_, f64>, MatRef<'_, f64>, f64); 2] = if discrete {
+        [(s, s, 1.0), (t, t, -1.0)]
+    } else {
+        [(s, t, 1.0), (t, s, 1.0)]
+    };
+    let smin = smin_for(s, t);
+    let mut y = Mat::<f64>::zeros(n, n);
+    for &(j0, q) in blocks.iter().rev() {
+        let done = j0 + q;
+        let mut rhs = c.subcols(j0, q).to_owned();
+        if done < n {
+            for &(l, r, sign) in &terms {
+                let w = super::mul(
+                    y.as_ref().subcols(done, n - done),
+                    r.submatrix(j0, done, q, n - done).transpose(),
+                );
+                super::mul_add(&mut rhs, l, w.as_ref(), -sign);
+            }
+        }
+        for &(i0, p) in blocks.iter().rev() {
+            let mut m = [[0.0f64; 4]; 4];
+            let mut b = [0.0f64; 4];
+            // Unknown Y[i0 + ii][j0 + jj] ↦ index ii + p·jj; (L Y Rᵀ)ᵢⱼ = Σ L[i][i'] Y[i'][j'] R[j][j'].
+            for jj in 0..q {
+                for ii in 0..p {
+                    let row = ii + p * jj;
+                    b[row] = rhs[(i0 + ii, jj)];
+                    for jj2 in 0..q {
+                        for ii2 in 0..p {
+                            m[row][ii2 + p * jj2] = terms
+                                .iter()
+                                .map(|&(l, r, sign)| {
+                                    sign * l[(i0 + ii, i0 + ii2)] * r[(j0 + jj, j0 + jj2)]
+                                })
+                                .sum();
+                        }
+                    }
+                }
+            }
+            solve_small(&mut m, &mut b, p * q, smin);
+            for jj in 0..q {
+                for ii in 0..p {
+                    y[(i0 + ii, j0 + jj)] = b[ii + p * jj];
+                }
+            }
+            // The rows above see Y_IJ through Σₚ cₚ Lₚ[<I, I] (Y_IJ Rₚ[J, J]ᵀ).
+            for &(l, r, sign) in &terms {
+                for jj in 0..q {
+                    for ii in 0..p {
+                        let yr: f64 = (0..q)
+                            .map(|k| y[(i0 + ii, j0 + k)] * r[(j0 + jj, j0 + k)])
+                            .sum();
+                        if yr != 0.0 {
+                            for row in 0..i0 {
+                                rhs[(row, jj)] -= sign * l[(row, i0 + ii)] * yr;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    y
+}
+
 /// Reverses the order of columns (right multiplication by the exchange matrix J).
 pub(crate) fn reverse_columns(a: MatRef<'_, f64>) -> Mat<f64> {
     let n = a.ncols();

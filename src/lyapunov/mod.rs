@@ -6,6 +6,10 @@
 //! Numerical Algorithms*, §16.2): the residual is O(ε(‖A‖‖X‖ + ‖Q‖)), with the forward error
 //! governed additionally by the separation of the spectra.
 
+mod descriptor;
+
+pub use descriptor::{dlyap_descriptor, lyap_descriptor};
+
 use crate::error::{Error, Result};
 use crate::linalg::schur::{quasi_triangular_eigenvalues, real_schur, RealSchur};
 use crate::linalg::sylvester::{
