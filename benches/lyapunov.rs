@@ -1,4 +1,5 @@
-//! lyap, dlyap and covar at n = 6, 50, 200, and covar of the 6-state truck-seat closed loop.
+//! lyap, dlyap and covar at n = 6, 50, 200, lyap_descriptor and dlyap_descriptor (E = G + 3I)
+//! at the same sizes, and covar of the 6-state truck-seat closed loop.
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
 use faer::Mat;
 use lqcontrol::truck_seat::{Actuator, Sampling, Seat, Weights};
@@ -31,6 +32,29 @@ fn bench(c: &mut Criterion) {
         g.bench_with_input(BenchmarkId::new("dlyap", n), &(&ad, &q), |b, (a, q)| {
             b.iter(|| lqcontrol::dlyap(black_box(a.as_ref()), q.as_ref()).unwrap())
         });
+        // The same pencils' eigenvalues with a descriptor: A·E and (A/1.1ρ)·E against E.
+        let e = &common::Rng::new(n as u64 + 99).matrix(n, n) + Mat::<f64>::identity(n, n) * 3.0;
+        let (ae, ade) = (&a * &e, &ad * &e);
+        g.bench_with_input(
+            BenchmarkId::new("lyap_descriptor", n),
+            &(&ae, &e, &q),
+            |b, (a, e, q)| {
+                b.iter(|| {
+                    lqcontrol::lyap_descriptor(black_box(a.as_ref()), e.as_ref(), q.as_ref())
+                        .unwrap()
+                })
+            },
+        );
+        g.bench_with_input(
+            BenchmarkId::new("dlyap_descriptor", n),
+            &(&ade, &e, &q),
+            |b, (a, e, q)| {
+                b.iter(|| {
+                    lqcontrol::dlyap_descriptor(black_box(a.as_ref()), e.as_ref(), q.as_ref())
+                        .unwrap()
+                })
+            },
+        );
         let sys = lqcontrol::StateSpace::continuous(
             a.as_ref(),
             Mat::<f64>::identity(n, n).as_ref(),
