@@ -369,6 +369,41 @@ proptest! {
         let xsyl = sylvester(in_units(&a).as_ref(), in_units(&a).transpose(), (-&weight(&q)).as_ref()).unwrap();
         prop_assert!(rel_err(&unweight(&xsyl), &x) < 1e-11, "sylvester: {:e}", rel_err(&unweight(&xsyl), &x));
     }
+
+    #[test]
+    fn descriptor_lyapunov_follows_a_change_of_units(seed in any::<u64>(), n in 1usize..8, spread in 10i32..40) {
+        // States (columns of the pencil) and equations (rows) in units 2^k apart: the pencil
+        // D_r(A − λE)S with Q' = D_r Q D_r has X' = S⁻¹XS⁻¹. Without equilibration E was
+        // declared singular (rcond 10⁻²³) from spreads of 2^±20, and errors reached 1.5e-5 at
+        // 2^±10.
+        let mut rng = Rng::new(seed);
+        let e = &rng.matrix(n, n) + Mat::<f64>::identity(n, n) * 3.0;
+        let m = rng.stable_matrix(n, 0.3);
+        let g = rng.matrix(n, n);
+        let q = &g * g.transpose() + Mat::<f64>::identity(n, n);
+        let mut units = || -> Vec<f64> {
+            (0..n)
+                .map(|_| 2f64.powi((rng.normal() * spread as f64 / 2.0).round().clamp(-(spread as f64), spread as f64) as i32))
+                .collect()
+        };
+        let (rows, cols) = (units(), units());
+        let scaled = |p: &Mat<f64>| Mat::from_fn(n, n, |i, j| rows[i] * p[(i, j)] * cols[j]);
+        let weighted = Mat::from_fn(n, n, |i, j| rows[i] * q[(i, j)] * rows[j]);
+        let back = |x: &Mat<f64>| Mat::from_fn(n, n, |i, j| cols[i] * x[(i, j)] * cols[j]);
+        let radius = 1.0 + m.norm_l2();
+        for discrete in [false, true] {
+            let a = if discrete { Mat::from_fn(n, n, |i, j| m[(i, j)] / radius) * &e } else { &m * &e };
+            let solve = |a: &Mat<f64>, e: &Mat<f64>, q: &Mat<f64>| if discrete {
+                dlyap_descriptor(a.as_ref(), e.as_ref(), q.as_ref())
+            } else {
+                lyap_descriptor(a.as_ref(), e.as_ref(), q.as_ref())
+            };
+            let x = solve(&a, &e, &q).unwrap();
+            let xs = solve(&scaled(&a), &scaled(&e), &weighted).unwrap();
+            let err = rel_err(&back(&xs), &x);
+            prop_assert!(err < 1e-11, "discrete {}: {:e}", discrete, err);
+        }
+    }
 }
 
 #[test]

@@ -82,7 +82,8 @@ pub fn dlyap_descriptor(
     solve(a, e, q, true)
 }
 
-/// Both equations: validation, the QZ form, the singularity test, the kernel.
+/// Both equations: validation, then [`solve_equilibrated`] on the equilibrated pencil, verified
+/// in the original units.
 fn solve(
     a: MatRef<'_, f64>,
     e: MatRef<'_, f64>,
@@ -96,6 +97,130 @@ fn solve(
     if n == 0 {
         return Ok(Mat::zeros(0, 0));
     }
+    let symmetric = is_symmetric(q);
+    let Some((rows, cols)) = equilibration(a, e) else {
+        return solve_equilibrated(a, e, q, discrete, symmetric);
+    };
+    // D_r(A − λE)D_c has the eigenvalues of A − λE; X = D_c X̃ D_c solves the equation with
+    // D_r Q D_r (powers of 2: exact).
+    let a_s = Mat::from_fn(n, n, |i, j| rows[i] * a[(i, j)] * cols[j]);
+    let e_s = Mat::from_fn(n, n, |i, j| rows[i] * e[(i, j)] * cols[j]);
+    let q_s = Mat::from_fn(n, n, |i, j| rows[i] * q[(i, j)] * rows[j]);
+    // An error here is final: the equilibrated pencil's tests are the meaningful ones.
+    let x = solve_equilibrated(
+        a_s.as_ref(),
+        e_s.as_ref(),
+        q_s.as_ref(),
+        discrete,
+        symmetric,
+    )?;
+    let x = Mat::from_fn(n, n, |i, j| cols[i] * x[(i, j)] * cols[j]);
+    let rel = relative_residual(a, e, q, &x, discrete);
+    if rel <= 100.0 * n as f64 * f64::EPSILON {
+        return Ok(x);
+    }
+    // As for the standard equations: equilibration follows A and E alone, so a solution it
+    // produced is checked in the original units and the unequilibrated one kept if better.
+    match solve_equilibrated(a, e, q, discrete, symmetric) {
+        Ok(plain) if relative_residual(a, e, q, &plain, discrete) < rel => Ok(plain),
+        _ => Ok(x),
+    }
+}
+
+/// Row and column factors (powers of 2) that equilibrate the pencil: Ruiz's iteration ("A
+/// scaling algorithm to equilibrate both rows and columns norms in matrices", RAL-TR-2001-034)
+/// in the max norm on the rows and columns of [A E], each factor the power of 2 nearest to
+/// 1/√(largest entry), until no factor changes; `None` when none does (an O(1)-scaled pencil is
+/// left as given). Why: the QZ form is backward stable relative to ‖A‖ and ‖E‖, so a plant whose
+/// states (columns) or equations (rows) are in units 2²⁰ apart had E declared singular
+/// (rcond 10⁻²³) or X wrong in all digits; D_r, D_c of powers of 2 change no digit of the data.
+fn equilibration(a: MatRef<'_, f64>, e: MatRef<'_, f64>) -> Option<(Vec<f64>, Vec<f64>)> {
+    use crate::linalg::balance::{pow2, MAX_EXPONENT, MAX_SWEEPS};
+    let n = a.nrows();
+    let (mut row_exp, mut col_exp) = (vec![0i32; n], vec![0i32; n]);
+    let step = |largest: f64, current: i32| -> i32 {
+        if largest > 0.0 && largest.is_finite() {
+            let k = -((largest.log2() / 2.0).round() as i32);
+            k.clamp(-MAX_EXPONENT - current, MAX_EXPONENT - current)
+        } else {
+            0
+        }
+    };
+    let entry = |m: MatRef<'_, f64>, i: usize, j: usize, re: &[i32], ce: &[i32]| {
+        (m[(i, j)] * pow2(re[i] + ce[j])).abs()
+    };
+    for _ in 0..MAX_SWEEPS {
+        let mut changed = false;
+        for i in 0..n {
+            let largest = (0..n)
+                .map(|j| entry(a, i, j, &row_exp, &col_exp).max(entry(e, i, j, &row_exp, &col_exp)))
+                .fold(0.0f64, f64::max);
+            let k = step(largest, row_exp[i]);
+            row_exp[i] += k;
+            changed |= k != 0;
+        }
+        for j in 0..n {
+            let largest = (0..n)
+                .map(|i| entry(a, i, j, &row_exp, &col_exp).max(entry(e, i, j, &row_exp, &col_exp)))
+                .fold(0.0f64, f64::max);
+            let k = step(largest, col_exp[j]);
+            col_exp[j] += k;
+            changed |= k != 0;
+        }
+        if !changed {
+            break;
+        }
+    }
+    let any = row_exp.iter().chain(&col_exp).any(|&k| k != 0);
+    any.then(|| {
+        (
+            row_exp.iter().map(|&k| pow2(k)).collect(),
+            col_exp.iter().map(|&k| pow2(k)).collect(),
+        )
+    })
+}
+
+/// ‖Res‖_F over the sum of its terms' norms: A X Eᵀ + E X Aᵀ + Q, resp. A X Aᵀ − E X Eᵀ + Q.
+fn relative_residual(
+    a: MatRef<'_, f64>,
+    e: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    x: &Mat<f64>,
+    discrete: bool,
+) -> f64 {
+    use crate::linalg::{combination, norm_fro};
+    let (first, second) = if discrete {
+        (
+            mul3(a, x.as_ref(), a.transpose()),
+            mul3(e, x.as_ref(), e.transpose()),
+        )
+    } else {
+        (
+            mul3(a, x.as_ref(), e.transpose()),
+            mul3(e, x.as_ref(), a.transpose()),
+        )
+    };
+    let sign = if discrete { -1.0 } else { 1.0 };
+    let res = combination(&[(1.0, first.as_ref()), (sign, second.as_ref()), (1.0, q)]);
+    linalg::relative_residual(
+        res.as_ref(),
+        &[
+            norm_fro(first.as_ref()),
+            norm_fro(second.as_ref()),
+            norm_fro(q),
+        ],
+    )
+}
+
+/// The QZ form, the singularity tests and the kernel, on the pencil as given.
+fn solve_equilibrated(
+    a: MatRef<'_, f64>,
+    e: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    discrete: bool,
+    symmetric: bool,
+) -> Result<Mat<f64>> {
+    let n = a.nrows();
     linalg::lu_checked("e", e)?;
     let qz = RealQz::new(a, e)?;
     let eigenvalues = pencil_eigenvalues(&qz, norm1(e))?;
@@ -123,7 +248,7 @@ fn solve(
     let y = quasi_triangular_pencil_lyapunov(qz.s.as_ref(), qz.t.as_ref(), rhs.as_ref(), discrete);
     let x = mul3(qz.z.as_ref(), y.as_ref(), qz.z.transpose());
     linalg::check_result("Lyapunov solution", x.as_ref())?;
-    Ok(if is_symmetric(q) {
+    Ok(if symmetric {
         symmetric_part(x.as_ref())
     } else {
         x
