@@ -612,19 +612,21 @@ fn ctlex_and_dtlex_descriptor_examples_are_solved_as_accurately_as_slicot() {
     // harder parameters (tests/data/lyapunov_benchmarks.txt; X exact for the rounded data).
     // Forward errors, this crate / slycot sg03ad with the QZ form of the collection's pencil
     // (A, E) / sg03ad with that of this crate's (a, e) = (Aᵀ, Eᵀ) / python-control 0.10:
-    //   CTLEX 4.3 n=10 t=10 (default)  1.4e-12 / 8.9e-15 / 2.1e-12 / 2.1e-12
-    //   CTLEX 4.3 n=20 t=30            1.2e-6  / 1.8e-9  / 4.6e-7  / 5.8e-7
-    //   CTLEX 4.4 q=10 t=1.5 (default) 4.0e-14 / 8.5e-13 / 1.4e-13 / 1.4e-13
-    //   CTLEX 4.4 q=3 t=1.5            2.3e-15 / 2.4e-14 / 2.6e-15 / 2.4e-15
-    //   DTLEX 4.3 n=10 t=10 (default)  4.2e-13 / 1.3e-14 / 3.1e-14 / 3.8e-13
-    //   DTLEX 4.3 n=20 t=30            5.5e-7  / 6.5e-10 / 3.9e-8  / 3.0e-7
-    //   DTLEX 4.4 q=10 t=1.5 (default) 1.2e-13 / 3.1e-13 / 2.9e-14 / 2.9e-14
-    //   DTLEX 4.4 q=3 t=3              5.5e-15 / 1.7e-14 / 6.2e-15 / 6.8e-15
+    //   CTLEX 4.3 n=10 t=10 (default)  3.3e-13 / 8.9e-15 / 2.1e-12 / 2.1e-12
+    //   CTLEX 4.3 n=20 t=30            4.1e-7  / 1.8e-9  / 4.6e-7  / 5.8e-7
+    //   CTLEX 4.4 q=10 t=1.5 (default) 4.1e-14 / 8.5e-13 / 1.4e-13 / 1.4e-13
+    //   CTLEX 4.4 q=3 t=1.5            2.6e-15 / 2.4e-14 / 2.6e-15 / 2.4e-15
+    //   DTLEX 4.3 n=10 t=10 (default)  7.4e-14 / 1.3e-14 / 3.1e-14 / 3.8e-13
+    //   DTLEX 4.3 n=20 t=30            1.2e-7  / 6.5e-10 / 3.9e-8  / 3.0e-7
+    //   DTLEX 4.4 q=10 t=1.5 (default) 4.8e-14 / 3.1e-13 / 2.9e-14 / 2.9e-14
+    //   DTLEX 4.4 q=3 t=3              3.0e-15 / 1.7e-14 / 6.2e-15 / 6.8e-15
     // Example 4.3's A is triangular with unit entries above the diagonal: the equation is
     // ill-conditioned, and which pencil is decomposed matters more than the solver (sg03ad
     // itself differs by up to 500× between the two orientations); every solver's backward error
-    // is at rounding level (this crate's ≤ 1e-15, checked below). The bound is 4× the worst of
-    // the three incumbents, as for examples 4.1–4.2.
+    // is at rounding level (this crate's ≤ 1e-15, checked below). Equilibrating the pencil
+    // (rows and columns by powers of 2) took this crate's errors on 4.3 down 3–5× (before:
+    // 1.4e-12, 1.2e-6, 4.2e-13, 5.5e-7). The bound is 4× the worst of the three incumbents, as
+    // for examples 4.1–4.2.
     let data = read_reference("lyapunov_benchmarks.txt");
     for k in 0..8 {
         let get = |name: &str| &data[&format!("d{k}.{name}")];
