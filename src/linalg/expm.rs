@@ -201,12 +201,15 @@ fn degree_and_scaling_by_powers(
             0
         }
     };
-    let scaled = Mat::from_fn(n, n, |i, j| a[(i, j)] * 2f64.powi(-s));
-    s += ell(
-        &mut AbsPowers::new(scaled.as_ref()),
-        norm1(scaled.as_ref()),
-        13,
-    ) as i32;
+    let extra = ell_of_scaled(&mut abs_powers, a1, s, 13).unwrap_or_else(|| {
+        let scaled = Mat::from_fn(n, n, |i, j| a[(i, j)] * 2f64.powi(-s));
+        ell(
+            &mut AbsPowers::new(scaled.as_ref()),
+            norm1(scaled.as_ref()),
+            13,
+        )
+    });
+    s += extra as i32;
     pade13_and_square(a, [a2, a4, a6], s)
 }
 
@@ -275,20 +278,49 @@ fn fix_triangular(r: &mut Mat<f64>, a: MatRef<'_, f64>, c: f64, triangle: Triang
     }
 }
 
+/// 1/|c₂ₘ₊₁|, the denominator of the Padé error coefficient (Al-Mohy & Higham 2009, Table).
+fn pade_error_recip(m: u32) -> f64 {
+    match m {
+        3 => 100800.0,
+        5 => 10059033600.0,
+        7 => 4487938430976000.0,
+        9 => 5914384781877411840000.0,
+        _ => 113250775606021113483283660800000000.0,
+    }
+}
+
+/// [`ell`] of 2⁻ˢA from the powers of |A| itself: ‖|2⁻ˢA|ᵖ‖₁ = 2^{−ps}‖|A|ᵖ‖₁ exactly (a power
+/// of 2), so ℓₘ follows from log₂ of the unscaled norm — the products the degree tests formed
+/// are reused, and no scaled copy of |A| is built (at n = 20 these were a fifth of `expm`).
+/// `None` when |A|^{2m+1} overflows: then the scaled powers must be formed.
+fn ell_of_scaled(abs_powers: &mut AbsPowers, a_norm1: f64, s: i32, m: u32) -> Option<u32> {
+    if a_norm1 == 0.0 {
+        return Some(0);
+    }
+    let power = 2 * m + 1;
+    let norm = abs_powers.norm1(power);
+    if norm == 0.0 {
+        return Some(0);
+    }
+    if !norm.is_finite() {
+        return None;
+    }
+    // log₂ α, α = ‖|2⁻ˢA|ᵖ‖₁ / (‖2⁻ˢA‖₁ |c|⁻¹), in logarithms (the unscaled factors may overflow).
+    let log2_alpha = norm.log2()
+        - f64::from(power - 1) * f64::from(s)
+        - a_norm1.log2()
+        - pade_error_recip(m).log2();
+    let value = ((log2_alpha - UNIT_ROUNDOFF.log2()) / f64::from(2 * m)).ceil();
+    Some(value.max(0.0) as u32)
+}
+
 /// ℓₘ of Al-Mohy & Higham (2009), eq. (5.3): extra squarings needed so that the truncation term
 /// |c₂ₘ₊₁| ‖|A|^{2m+1}‖₁ / ‖A‖₁ stays below the unit roundoff.
 fn ell(abs_powers: &mut AbsPowers, a_norm1: f64, m: u32) -> u32 {
     if a_norm1 == 0.0 {
         return 0;
     }
-    // |c_{2m+1}| = 1 / (denominator of the Padé error coefficient), from the paper's Table.
-    let c_recip: f64 = match m {
-        3 => 100800.0,
-        5 => 10059033600.0,
-        7 => 4487938430976000.0,
-        9 => 5914384781877411840000.0,
-        _ => 113250775606021113483283660800000000.0,
-    };
+    let c_recip = pade_error_recip(m);
     let power = 2 * m + 1;
     let abs_power_norm = abs_powers.norm1(power);
     let alpha = abs_power_norm / (a_norm1 * c_recip);
@@ -332,7 +364,7 @@ impl AbsPowers {
         }
     }
 
-    /// ‖ |A|ᵖ ‖₁; `p` must not decrease between calls.
+    /// ‖ |A|ᵖ ‖₁ (∞ when it overflows); `p` must not decrease between calls.
     fn norm1(&mut self, p: u32) -> f64 {
         let n = self.row.len();
         if n == 0 {
@@ -358,7 +390,11 @@ impl AbsPowers {
             std::mem::swap(&mut self.row, &mut self.next);
             self.power += 1;
         }
-        self.row.iter().copied().fold(0.0, f64::max)
+        // An overflowed power is ∞ (its products with zeros are NaN, which `max` would skip).
+        self.row
+            .iter()
+            .try_fold(0.0f64, |m, &v| v.is_finite().then(|| m.max(v)))
+            .unwrap_or(f64::INFINITY)
     }
 }
 
@@ -434,6 +470,48 @@ mod tests {
     fn exponential_of_zero_is_identity() {
         let e = expm(Mat::<f64>::zeros(3, 3).as_ref()).unwrap();
         assert_eq!(e, Mat::<f64>::identity(3, 3));
+    }
+
+    #[test]
+    fn the_correction_of_the_scaled_matrix_follows_from_the_unscaled_powers() {
+        // ℓ₁₃(2⁻ˢA) from |A|'s own powers equals the value from the scaled matrix (the scaling
+        // by 2⁻ˢ is exact), and a matrix whose |A|²⁷ overflows asks for the scaled powers.
+        for (k, s_exp) in [(1usize, 0i32), (2, 3), (3, 7), (4, 12)] {
+            let a = Mat::from_fn(5, 5, |i, j| {
+                (((i * 7 + j * 3 + k) % 11) as f64 - 5.0) * 10f64.powi(k as i32 - 1)
+            });
+            let scaled = Mat::from_fn(5, 5, |i, j| a[(i, j)] * 2f64.powi(-s_exp));
+            let direct = ell(
+                &mut AbsPowers::new(scaled.as_ref()),
+                norm1(scaled.as_ref()),
+                13,
+            );
+            let reused = ell_of_scaled(
+                &mut AbsPowers::new(a.as_ref()),
+                norm1(a.as_ref()),
+                s_exp,
+                13,
+            );
+            assert_eq!(reused, Some(direct), "case {k}");
+        }
+        let huge = Mat::from_fn(3, 3, |i, j| if i <= j { 1e13 } else { 0.0 });
+        assert_eq!(
+            ell_of_scaled(
+                &mut AbsPowers::new(huge.as_ref()),
+                norm1(huge.as_ref()),
+                40,
+                13
+            ),
+            None
+        );
+        // …and still gets its exponential: e^{−10¹³}-sized entries are 0.
+        let stiff = Mat::from_fn(2, 2, |i, j| match (i, j) {
+            (0, 0) => -1e13,
+            (0, 1) => 1e13,
+            (1, 1) => -2e13,
+            _ => 0.0,
+        });
+        assert_eq!(expm(stiff.as_ref()).unwrap(), Mat::<f64>::zeros(2, 2));
     }
 
     #[test]
