@@ -354,45 +354,52 @@ fn right_reflect(m: &mut Dense, u: &[f64], tau: f64, first: usize, rows: usize) 
 /// H[..lo, lo..=hi] ← H·U, H[lo..=hi, hi+1..] ← UᵀH, Z[:, lo..=hi] ← Z·U.
 fn apply_outside(h: &mut Dense, z: Option<&mut Dense>, lo: usize, hi: usize, u: &Dense) {
     let n = h.nrows();
-    let w = hi + 1 - lo;
     let u = u.as_mat_ref();
     if lo > 0 {
-        let above = copy_block(h, 0..lo, lo..hi + 1);
-        let mut hm = h.as_mat_mut();
-        matmul(
-            hm.as_mut().submatrix_mut(0, lo, lo, w),
-            Accum::Replace,
-            above.as_mat_ref(),
-            u,
-            1.0,
-            Par::Seq,
-        );
+        multiply_block(h, 0..lo, lo..hi + 1, u, Side::Right);
     }
     if hi + 1 < n {
-        let right = copy_block(h, lo..hi + 1, hi + 1..n);
-        let mut hm = h.as_mat_mut();
-        matmul(
-            hm.as_mut().submatrix_mut(lo, hi + 1, w, n - hi - 1),
-            Accum::Replace,
-            u.transpose(),
-            right.as_mat_ref(),
-            1.0,
-            Par::Seq,
-        );
+        multiply_block(h, lo..hi + 1, hi + 1..n, u, Side::Left);
     }
     if let Some(z) = z {
         let rows = z.nrows();
-        let cols = copy_block(z, 0..rows, lo..hi + 1);
-        let mut zm = z.as_mat_mut();
-        matmul(
-            zm.as_mut().submatrix_mut(0, lo, rows, w),
-            Accum::Replace,
-            cols.as_mat_ref(),
-            u,
-            1.0,
-            Par::Seq,
-        );
+        multiply_block(z, 0..rows, lo..hi + 1, u, Side::Right);
     }
+}
+
+/// Which side of a block its orthogonal factor multiplies.
+#[derive(Clone, Copy)]
+enum Side {
+    /// M ← M·U
+    Right,
+    /// M ← Uᵀ·M
+    Left,
+}
+
+/// `m[rows, cols]` ← `m[rows, cols]`·U or Uᵀ·`m[rows, cols]` (through a copy: the product
+/// overwrites its operand).
+fn multiply_block(
+    m: &mut Dense,
+    rows: std::ops::Range<usize>,
+    cols: std::ops::Range<usize>,
+    u: faer::MatRef<'_, f64>,
+    side: Side,
+) {
+    let block = copy_block(m, rows.clone(), cols.clone());
+    let (lhs, rhs) = match side {
+        Side::Right => (block.as_mat_ref(), u),
+        Side::Left => (u.transpose(), block.as_mat_ref()),
+    };
+    let mut view = m.as_mat_mut();
+    matmul(
+        view.as_mut()
+            .submatrix_mut(rows.start, cols.start, rows.len(), cols.len()),
+        Accum::Replace,
+        lhs,
+        rhs,
+        1.0,
+        Par::Seq,
+    );
 }
 
 /// A copy of `m[rows, cols]` (the operand of a product that overwrites it).
