@@ -146,24 +146,25 @@ fn equilibration(a: MatRef<'_, f64>, e: MatRef<'_, f64>) -> Option<(Vec<f64>, Ve
             0
         }
     };
-    let entry = |m: MatRef<'_, f64>, i: usize, j: usize, re: &[i32], ce: &[i32]| {
-        (m[(i, j)] * pow2(re[i] + ce[j])).abs()
+    // The largest |entry| of row (`by_rows`) or column k of the scaled [A E].
+    let largest = |k: usize, by_rows: bool, re: &[i32], ce: &[i32]| {
+        (0..n)
+            .map(|l| {
+                let (i, j) = if by_rows { (k, l) } else { (l, k) };
+                let scale = pow2(re[i] + ce[j]);
+                (a[(i, j)] * scale).abs().max((e[(i, j)] * scale).abs())
+            })
+            .fold(0.0f64, f64::max)
     };
     for _ in 0..MAX_SWEEPS {
         let mut changed = false;
         for i in 0..n {
-            let largest = (0..n)
-                .map(|j| entry(a, i, j, &row_exp, &col_exp).max(entry(e, i, j, &row_exp, &col_exp)))
-                .fold(0.0f64, f64::max);
-            let k = step(largest, row_exp[i]);
+            let k = step(largest(i, true, &row_exp, &col_exp), row_exp[i]);
             row_exp[i] += k;
             changed |= k != 0;
         }
         for j in 0..n {
-            let largest = (0..n)
-                .map(|i| entry(a, i, j, &row_exp, &col_exp).max(entry(e, i, j, &row_exp, &col_exp)))
-                .fold(0.0f64, f64::max);
-            let k = step(largest, col_exp[j]);
+            let k = step(largest(j, false, &row_exp, &col_exp), col_exp[j]);
             col_exp[j] += k;
             changed |= k != 0;
         }
