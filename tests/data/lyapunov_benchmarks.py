@@ -127,36 +127,11 @@ def to_np(m):
     return np.array([[float(m[i, j]) for j in range(m.cols)] for i in range(m.rows)])
 
 
-def residual_mp(kind, a, q, xm):
-    """lqcontrol's form with a = A': a X + X a' + q (ct), a X a' - X + q (dt), in mpmath."""
-    am, qm = mp.matrix(a.tolist()), mp.matrix(q.tolist())
-    if kind == "ct":
-        r = am * xm + xm * am.T + qm
-    else:
-        r = am * xm * am.T - xm + qm
-    return r
-
-
-def exact_solution(kind, a, q):
-    """X of the rounded data: scipy's solution refined by corrections d solving the equation
-    with the residual (formed in mpmath) as right-hand side, until ||d|| <= 1e-32 ||X||."""
-    solve = sl.solve_continuous_lyapunov if kind == "ct" else sl.solve_discrete_lyapunov
-    # scipy: a X + X a' = c (ct), a X a' - X + c = 0 (dt).
-    correction = (lambda rhs: solve(a, -rhs)) if kind == "ct" else (lambda rhs: solve(a, rhs))
-    xm = mp.matrix(correction(q).tolist())
-    for step in range(40):
-        d = correction(to_np(residual_mp(kind, a, q, xm)))
-        xm = xm + mp.matrix(d.tolist())
-        if np.linalg.norm(d) <= 1e-32 * mp.norm(xm):
-            break
-    else:
-        raise RuntimeError("refinement did not converge")
-    return to_np((xm + xm.T) / 2), step + 1
-
-
-def exact_descriptor_solution(kind, a, e, q):
-    """X of a X e' + e X a' + q = 0 (ct) or a X a' - e X e' + q = 0 (dt) for the rounded data:
-    corrections from the standard equation in e^-1 a (scipy), residuals in mpmath."""
+def exact_solution(kind, a, e, q):
+    """X of a X e' + e X a' + q = 0 (ct) or a X a' - e X e' + q = 0 (dt) for the rounded data
+    (e = I for examples 4.1-4.2): scipy's solution of the standard equation in e^-1 a refined
+    by corrections d solving it with the residual (formed in mpmath) as right-hand side, until
+    ||d|| <= 1e-32 ||X||."""
     ei = np.linalg.inv(e)
     ae = ei @ a
     if kind == "ct":
@@ -240,7 +215,7 @@ for k, (kind, example, n, p1, p2) in enumerate(CASES):
     # lqcontrol's form: the transpose of the collection's A, and Q = B'B of the rounded B.
     a = a_data.T.copy()
     q = to_np(mp.matrix(b_data.T.tolist()) * mp.matrix(b_data.tolist()))
-    x, steps = exact_solution(kind, a, q)
+    x, steps = exact_solution(kind, a, np.eye(a.shape[0]), q)
     xs, xy = incumbents(kind, a, q)
     err = lambda y: np.linalg.norm(y - x) / np.linalg.norm(x)
     es, ey = err(xs), err(xy)
@@ -257,7 +232,7 @@ for k, (kind, example, p1, p2) in enumerate(DESCRIPTOR_CASES):
     am, em, ym = generate_descriptor(kind, example, p1, p2)
     # This crate's form: a = A', e = E', q = -Y (Y of the rounded data: A, E, Y rounded).
     a, e, q = to_np(am).T.copy(), to_np(em).T.copy(), -to_np(ym)
-    x, steps = exact_descriptor_solution(kind, a, e, q)
+    x, steps = exact_solution(kind, a, e, q)
     err = lambda y: np.linalg.norm(y - x) / np.linalg.norm(x)
     pc = control.lyap(a, q, E=e) if kind == "ct" else control.dlyap(a, q, E=e)
     errors = [err(slycot_descriptor(kind, a, e, q, True)),
