@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
-"""The scalable examples 4.1 and 4.2 of the Lyapunov benchmark collections CTLEX and DTLEX
+"""The scalable examples 4.1-4.4 of the Lyapunov benchmark collections CTLEX and DTLEX
 (Kressner, Mehrmann & Penzl, "CTLEX/DTLEX - a collection of benchmark examples for
 continuous-/discrete-time Lyapunov equations", SLICOT Working Notes 1999-6 and 1999-7; the
 generators ship with the SLICOT reference as BB03AD/BB04AD), at their default parameters and
-at harder ones, with E = I:
+at harder ones; 4.1-4.2 with E = I:
 
     CTLEX  A'X + XA = Y,      DTLEX  A'XA - X = Y,      Y = -B'B,
 
