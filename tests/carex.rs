@@ -128,18 +128,7 @@ fn examples() -> Vec<Example> {
         exact: Some(mat(&[&[temp / e, 1.0], &[1.0, temp]])),
     });
     // 2.4 Bai/Qian 1994, ε = 1e-7: ill-conditioned Hamiltonian.
-    let e: f64 = 1e-7;
-    let temp = e + 1.0;
-    let x11 = (2.0 * temp + 2f64.sqrt() * ((temp * temp + 1.0).sqrt() + e)) / 2.0;
-    let x12 = x11 / (x11 - temp);
-    v.push(Example {
-        name: "2.4",
-        a: mat(&[&[temp, 1.0], &[1.0, temp]]),
-        b: eye(2),
-        q: mat(&[&[e * e, 0.0], &[0.0, e * e]]),
-        r: eye(2),
-        exact: Some(mat(&[&[x11, x12], &[x12, x11]])),
-    });
+    v.push(carex_2_4(1e-7));
     // 2.6 Petkov et al. 1987, ε = 1e6: increasingly badly scaled Hamiltonian.
     let e: f64 = 1e6;
     let vv = Mat::from_fn(3, 3, |i, j| if i == j { 1.0 } else { 0.0 } - 2.0 / 3.0);
@@ -302,6 +291,23 @@ fn examples() -> Vec<Example> {
         exact: None,
     });
     v
+}
+
+/// CAREX 2.4 (Bai & Qian 1994): A = [[1 + ε, 1], [1, 1 + ε]], B = R = I, Q = ε²I, with its
+/// closed-form X; the closed loop has a pole at −√2·ε, so the Hamiltonian's eigenvalues ±√2·ε
+/// approach the imaginary axis as ε → 0.
+fn carex_2_4(e: f64) -> Example {
+    let temp = e + 1.0;
+    let x11 = (2.0 * temp + 2f64.sqrt() * ((temp * temp + 1.0).sqrt() + e)) / 2.0;
+    let x12 = x11 / (x11 - temp);
+    Example {
+        name: "2.4",
+        a: mat(&[&[temp, 1.0], &[1.0, temp]]),
+        b: eye(2),
+        q: mat(&[&[e * e, 0.0], &[0.0, e * e]]),
+        r: eye(2),
+        exact: Some(mat(&[&[x11, x12], &[x12, x11]])),
+    }
 }
 
 /// CAREX 2.9 as BB01AD assembles it from BB012091.dat: 2×2 diagonal blocks of A at
@@ -532,6 +538,42 @@ fn every_solvable_carex_example_is_solved_to_working_accuracy() {
                 "CAREX {}: forward error {err:e} > {bound:e}",
                 ex.name
             );
+        }
+    }
+}
+
+#[test]
+fn carex_2_4_is_solved_or_refused_with_its_reason_as_its_pole_nears_the_axis() {
+    // ε = 10⁻ᵏ. The Hamiltonian's eigenvalues ±√2·ε are resolved thanks to the norm scaling
+    // (Q/σ = εI instead of ε²I, which the unscaled Hamiltonian rounds away: scipy and slycot
+    // then find ±ε and a closed-loop pole at −ε instead of −√2·ε). From k = 8 a Newton step
+    // from the subspace solution could leave the stabilising solution (the closed loop's
+    // Lyapunov operator has an eigenvalue −2√2·ε): at k = 8, 10 the refined X had a pole at
+    // +1.4·10⁻⁸ / +1.9·10⁻⁷ and was refused as "not stabilising" although the equation has a
+    // stabilising solution; now refinement is redone accepting only stabilising steps.
+    // Forward errors of this crate for k = 8…12: 1.1e-8, 3.9e-8, 1.9e-10, 8.8e-13, 3.8e-8;
+    // scipy 1.17 and slycot sb02md: about 0.1·ε (1.0e-9 … 1.0e-13), normwise closer with the
+    // wrong pole. At k = 13 the subspace solution's residual (3·10⁻⁶) misses the accuracy bound
+    // and k = 14 is within the boundary test's tolerance: both refused with that reason.
+    for k in 0..=14 {
+        let ex = carex_2_4(10f64.powi(-k));
+        let result = care(ex.a.as_ref(), ex.b.as_ref(), ex.q.as_ref(), ex.r.as_ref());
+        match k {
+            13 => assert!(
+                matches!(result, Err(lqcontrol::Error::AccuracyNotMet { .. })),
+                "k = 13"
+            ),
+            14 => assert!(
+                matches!(result, Err(lqcontrol::Error::EigenvalueOnBoundary { .. })),
+                "k = 14"
+            ),
+            _ => {
+                let sol = result.unwrap_or_else(|e| panic!("k = {k}: {e}"));
+                assert!(sol.poles.iter().all(|p| p.re < 0.0), "k = {k}: unstable");
+                let err = rel_err(&sol.x, ex.exact.as_ref().unwrap());
+                let bound = if k <= 7 { 1e-14 } else { 5e-8 };
+                assert!(err <= bound, "k = {k}: forward error {err:e}");
+            }
         }
     }
 }

@@ -2,8 +2,8 @@
 
 use super::extended::{extended_pencil_solution, two_equation_residual};
 use super::problem::{
-    basis_scaling, newton_step_in_subspace, schur_off_boundary, stable_subspace_solution, verify,
-    Problem, Reduced, StableSubspace,
+    basis_scaling, newton_step_in_subspace, poles_and_scale, schur_off_boundary,
+    stable_subspace_solution, verify, Problem, Reduced, StableSubspace,
 };
 use super::{
     absolute, better_of, refine, rounding_floor, verification_margin, with_balancing_fallback,
@@ -11,7 +11,7 @@ use super::{
     RiccatiSolution,
 };
 use crate::cost::check_positive_definite;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::linalg::sylvester::quasi_triangular_sylvester;
 use crate::linalg::{
     combination, mul, norm_fro, relative_residual, symmetric_combination, transpose,
@@ -205,25 +205,61 @@ fn hamiltonian_solution(
     let subspace_step = |_: &Mat<f64>, res: &Mat<f64>| {
         newton_step_in_subspace(&basis, &basis.t11, res, quasi_triangular_sylvester)
     };
-    let (x, k, residual) = refined_solution(p, &red, basis.y.clone(), Some(&subspace_step))?;
-    verify_care(p, red.e_lu.as_ref(), x, k, (residual, basis.rcond))
+    let (x, k, residual) = refined_solution(p, &red, basis.y.clone(), Some(&subspace_step), None)?;
+    let refined = verify_care(p, red.e_lu.as_ref(), x, k, (residual, basis.rcond));
+    if !matches!(refined, Err(Error::NoStabilizingSolution { .. })) {
+        return refined;
+    }
+    // Newton's steps lower the residual but can leave the stabilising solution when the
+    // closed loop is nearly singular for its Lyapunov operator (a pole near the axis: CAREX 2.4
+    // at ε = 10⁻⁸ has one at −1.4·10⁻⁸, and the step that took its residual from 6·10⁻⁹ to
+    // 8·10⁻¹⁷ moved it to +1.4·10⁻⁸). The subspace solution is stabilising by construction:
+    // refine it again, accepting only steps whose closed loop stays stable.
+    let stable_gain = |gain: &Mat<f64>| stabilising(&red, gain);
+    let guarded = refined_solution(p, &red, basis.y.clone(), None, Some(&stable_gain)).and_then(
+        |(x, k, residual)| verify_care(p, red.e_lu.as_ref(), x, k, (residual, basis.rcond)),
+    );
+    better_of(refined, guarded)
 }
+
+/// Whether the reduced closed loop A_s − B̃K is stable by the margin of [`verify_care`].
+fn stabilising(red: &Reduced, gain: &Mat<f64>) -> bool {
+    let n = red.a.nrows();
+    let acl = &red.a - mul(red.b.as_ref(), gain.as_ref());
+    match poles_and_scale(acl) {
+        Ok((poles, scale)) => poles.iter().all(|l| l.re < -verification_margin(n) * scale),
+        Err(_) => false,
+    }
+}
+
+/// A test of an iterate's gain K = R⁻¹B̃ᵀY (true: accept the iterate).
+type GainTest<'t> = &'t dyn Fn(&Mat<f64>) -> bool;
 
 /// Y refined by Newton's method from `y0` (see [`refine`]), mapped back to X, with the gain and
 /// the original equation's relative residual. Without a descriptor or a cross term the reduced
 /// equation *is* the original one, so the last residual evaluation at the returned Y already
-/// gave both (as in the DARE).
+/// gave both (as in the DARE). With `accept_gain`, an iterate whose gain it refuses ends the
+/// refinement at the last accepted one.
 fn refined_solution(
     p: &Problem,
     red: &Reduced,
     y0: Mat<f64>,
     cheap_first: Option<Correction<'_>>,
+    accept_gain: Option<GainTest<'_>>,
 ) -> Result<(Mat<f64>, Mat<f64>, f64)> {
     let last: RefCell<Option<Evaluation>> = RefCell::new(None);
     let y = refine(
         y0,
         |y, floor| {
             let (evaluated, gain) = reduced_residual(red, y, floor)?;
+            // A refused iterate ends the refinement at the last accepted one.
+            if accept_gain.is_some_and(|accept| !accept(&gain)) {
+                return Err(Error::NoStabilizingSolution {
+                    equation: "care",
+                    reason: "a Newton step left the stabilising solution".into(),
+                    unstable_poles: Vec::new(),
+                });
+            }
             *last.borrow_mut() = Some(Evaluation {
                 y: y.clone(),
                 k: gain,
@@ -264,7 +300,7 @@ fn refined_solution(
 fn input_spread_solution(p: &Problem) -> Result<RiccatiSolution> {
     let sub = extended_pencil_solution(p)?;
     let red = Reduced::new(p, &p.r)?;
-    let (x, k, residual) = refined_solution(p, &red, p.reduced_unknown(&sub.x), None)?;
+    let (x, k, residual) = refined_solution(p, &red, p.reduced_unknown(&sub.x), None, None)?;
     verify_care(p, red.e_lu.as_ref(), x, k, (residual, sub.rcond))
 }
 

@@ -8,7 +8,7 @@ use super::{
     absolute, refine, rounding_floor, verification_margin, with_balancing_fallback, Balancing,
     Correction, Discrete, Evaluated, Evaluation, FloorWanted, Riccati, RiccatiSolution,
 };
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::linalg::sylvester::quasi_triangular_stein;
 use crate::linalg::{
     combination, lu_checked, mul, mul3, norm1, norm_fro, relative_residual, symmetric_part,
@@ -137,15 +137,27 @@ fn solve_problem(
         Some(done) => done,
         None => gain_and_residual(p, &x)?,
     };
-    verify(
-        "dare",
-        p,
-        red.e_lu.as_ref(),
-        x,
-        k,
-        (residual, rcond),
-        |l, _| l.norm() >= 1.0 - verification_margin(n),
-    )
+    let verify_dare = |x: Mat<f64>, k: Mat<f64>, residual: f64| {
+        verify(
+            "dare",
+            p,
+            red.e_lu.as_ref(),
+            x,
+            k,
+            (residual, rcond),
+            |l, _| l.norm() >= 1.0 - verification_margin(n),
+        )
+    };
+    let refined = verify_dare(x, k, residual);
+    if regularised || !matches!(refined, Err(Error::NoStabilizingSolution { .. })) {
+        return refined;
+    }
+    // As for the CARE: Hewer's steps can leave the stabilising solution when a closed-loop pole
+    // is near the unit circle; the subspace solution is stabilising by construction (unless R
+    // was regularised for the pencil: then it solves another equation).
+    let x0 = red.to_original(&basis.y);
+    let subspace = gain_and_residual(p, &x0).and_then(|(k0, res0)| verify_dare(x0, k0, res0));
+    super::better_of(refined, subspace)
 }
 
 /// The stable deflating subspace of the (scaled) symplectic pencil through its Cayley

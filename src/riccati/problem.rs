@@ -378,8 +378,13 @@ fn closed_loop_poles(
         Some(lu) => lu.solve(acl.as_ref()),
         None => acl,
     };
-    // The margin's scale is the balanced norm: ‖A − BK‖₁ itself grows with a change of state
-    // units, and would call well-damped poles of a plant in mixed units unresolved.
+    poles_and_scale(acl)
+}
+
+/// The eigenvalues of a closed-loop matrix and the scale of its stability margin: the balanced
+/// 1-norm, since ‖A − BK‖₁ itself grows with a change of state units and would call well-damped
+/// poles of a plant in mixed units unresolved.
+pub(crate) fn poles_and_scale(acl: Mat<f64>) -> Result<(Vec<Complex64>, f64)> {
     let acl = linalg::balance::balanced(acl.as_ref()).unwrap_or(acl);
     Ok((eigenvalues(acl.as_ref())?, linalg::norm1(acl.as_ref())))
 }
