@@ -579,6 +579,39 @@ fn carex_2_4_is_solved_or_refused_with_its_reason_as_its_pole_nears_the_axis() {
 }
 
 #[test]
+fn carex_2_8_is_solved_or_refused_at_the_boundary_as_its_spectrum_closes_in() {
+    // ε = 10⁻ᵏ: A has eigenvalues ±ε ± i, the closed loop keeps the pair −ε ± i. Down to
+    // ε = 10⁻⁶ the equation is solved; from 10⁻⁷ the Hamiltonian's pair at ≈ ±i is within the
+    // boundary test's tolerance (scipy 1.17 still returns X at 10⁻⁷, with a closed-loop
+    // abscissa of −5·10⁻¹⁵, and refuses from 10⁻⁸). At 10⁻¹⁰ the Schur form had given up
+    // after 300 sweeps (see `blocks_whose_eigenvalues_come_from_off_diagonal_entries_converge`).
+    for k in 0..=12 {
+        let e = 10f64.powi(-k);
+        let a = mat(&[
+            &[-e, 1.0, 0.0, 0.0],
+            &[-1.0, -e, 0.0, 0.0],
+            &[0.0, 0.0, e, 1.0],
+            &[0.0, 0.0, -1.0, e],
+        ]);
+        let b = mat(&[&[1.0], &[1.0], &[1.0], &[1.0]]);
+        let q = ctwc(&mat(&[&[1.0, 1.0, 1.0, 1.0]]), &eye(1));
+        match care(a.as_ref(), b.as_ref(), q.as_ref(), eye(1).as_ref()) {
+            Ok(sol) => {
+                assert!(k <= 6, "k = {k}: solved");
+                assert!(
+                    sol.residual <= 1e-13,
+                    "k = {k}: residual {:e}",
+                    sol.residual
+                );
+                assert!(sol.poles.iter().all(|p| p.re < 0.0), "k = {k}");
+            }
+            Err(lqcontrol::Error::EigenvalueOnBoundary { .. }) => assert!(k >= 7, "k = {k}"),
+            Err(err) => panic!("k = {k}: {err}"),
+        }
+    }
+}
+
+#[test]
 fn carex_4_1_beyond_its_default_size_is_refused_not_returned_inaccurate() {
     // Laub's Ex. 6 (a chain of n integrators, Q = e₁e₁ᵀ): ‖X‖ grows like the binomials, 2·10⁹ at
     // the default n = 21 (solved above to 10⁻¹⁶; scipy 1.17: 9.7e-8, slycot sb02od: 7.4e-8,

@@ -255,6 +255,35 @@ fn close_repeated_and_defective_eigenvalues() {
 }
 
 #[test]
+fn blocks_whose_eigenvalues_come_from_off_diagonal_entries_converge() {
+    // The Hamiltonian of CAREX 2.8 has two pairs at ≈ ±i, each from a 2×2 block with
+    // rounding-level diagonal; at ε = 10⁻¹⁰ the subdiagonal between the blocks stalled at
+    // 2.6·10⁻¹⁷² (not negligible next to diagonal entries of 10⁻¹⁵⁶ by the relative test) and the
+    // iteration gave up after 300 sweeps. Entries below ε²‖H‖ are now deflated.
+    for e in [1e-9f64, 1e-10, 1e-11, 1e-12] {
+        let a = [
+            [-e, 1.0, 0.0, 0.0],
+            [-1.0, -e, 0.0, 0.0],
+            [0.0, 0.0, e, 1.0],
+            [0.0, 0.0, -1.0, e],
+        ];
+        let h = Mat::from_fn(8, 8, |i, j| match (i < 4, j < 4) {
+            (true, true) => a[i][j],
+            (false, false) => -a[j - 4][i - 4],
+            _ => -1.0,
+        });
+        let s = real_schur(h.as_ref()).unwrap_or_else(|err| panic!("ε = {e:e}: {err}"));
+        check_schur(&h, &s.t, &s.z);
+        let near_i = s
+            .eigenvalues()
+            .iter()
+            .filter(|l| (l.im.abs() - 1.0).abs() < 1e-6)
+            .count();
+        assert_eq!(near_i, 4, "ε = {e:e}");
+    }
+}
+
+#[test]
 fn reordering_keeps_the_decomposition_and_the_spectrum() {
     let mut rng = Rng::new(11);
     for n in [6usize, 20, 60] {

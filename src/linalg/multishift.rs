@@ -84,7 +84,8 @@ pub(crate) fn multishift_qr(h: &mut Dense, mut z: Option<&mut Dense>) -> Result<
             return Ok(());
         }
         let bottom = kbot as usize;
-        let top = split_negligible(h, bottom, smlnum, ulp);
+        let negligible = smlnum.max(ulp * ulp * super::schur::negligible_scale(h, 0, bottom));
+        let top = split_negligible(h, bottom, negligible, ulp);
         let nh = bottom + 1 - top;
         if nh < DOUBLE_SHIFT_BELOW {
             super::schur::hessenberg_qr_range(h, z.as_deref_mut(), top, bottom)?;
@@ -130,9 +131,11 @@ pub(crate) fn multishift_qr(h: &mut Dense, mut z: Option<&mut Dense>) -> Result<
     })
 }
 
-/// Sets the negligible subdiagonal entries of the block ending at `bottom` to zero (Ahues &
-/// Tisseur's test, as in `dlahqr`) and returns the first row of the active block.
-fn split_negligible(h: &mut Dense, bottom: usize, smlnum: f64, ulp: f64) -> usize {
+/// Sets the negligible subdiagonal entries of the block ending at `bottom` to zero (below
+/// `negligible`, or by Ahues & Tisseur's test, as in `dlahqr`) and returns the first row of the
+/// active block.
+fn split_negligible(h: &mut Dense, bottom: usize, negligible: f64, ulp: f64) -> usize {
+    let smlnum = negligible;
     let mut k = bottom;
     while k > 0 {
         let sub = h[(k, k - 1)].abs();

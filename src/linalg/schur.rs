@@ -359,6 +359,23 @@ fn hessenberg_qr(h: &mut Dense, z: Option<&mut Dense>) -> Result<()> {
     }
 }
 
+/// The largest entry of the active block `ilo..=ihi` of `h`: a subdiagonal entry below ε² times
+/// it is a perturbation far inside the iteration's backward error ε‖H‖, and is set to zero even
+/// where the relative (Ahues–Tisseur) test would keep it. That test compares it with the two
+/// diagonal entries beside it, which for a block whose eigenvalues come from its off-diagonal
+/// entries (±i from [[0, 1], [−1, 0]]) are themselves at rounding level: a Hamiltonian of CAREX
+/// 2.8 (ε = 10⁻¹⁰) kept a subdiagonal of 2.6·10⁻¹⁷² between two such blocks for 300 sweeps and
+/// was refused as not converging (LAPACK's `dhseqr` retries such a failure with `dlaqr0`).
+pub(crate) fn negligible_scale(h: &Dense, ilo: usize, ihi: usize) -> f64 {
+    let mut largest = 0.0f64;
+    for j in ilo..=ihi {
+        for i in ilo..=(j + 1).min(ihi) {
+            largest = largest.max(h[(i, j)].abs());
+        }
+    }
+    largest
+}
+
 /// [`hessenberg_qr`]'s double-shift iteration (`dlahqr`) on the active block `ilo..=ihi` of an
 /// upper Hessenberg matrix whose subdiagonal entries at `ilo` and `ihi + 1` are zero: the
 /// transformations are applied to all of `h` (the full Schur form) and `z`.
@@ -379,6 +396,7 @@ pub(crate) fn hessenberg_qr_range(
     const KEXSH: usize = 10;
     let ulp = f64::EPSILON;
     let smlnum = f64::MIN_POSITIVE * (n as f64 / ulp);
+    let negligible = smlnum.max(ulp * ulp * negligible_scale(h, ilo, ihi));
     let itmax = 30 * (ihi + 1 - ilo).max(10);
     let mut kdefl = 0usize;
     let mut i = ihi as isize;
@@ -391,7 +409,7 @@ pub(crate) fn hessenberg_qr_range(
             let mut k = iu;
             while k > l {
                 let hkk1 = h[(k, k - 1)].abs();
-                if hkk1 <= smlnum {
+                if hkk1 <= negligible {
                     break;
                 }
                 let mut tst = h[(k - 1, k - 1)].abs() + h[(k, k)].abs();
