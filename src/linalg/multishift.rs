@@ -21,7 +21,9 @@
 
 use super::dense::Dense;
 use super::reorder::swap_blocks;
-use super::schur::{householder, quasi_triangular_eigenvalues, reflect2, reflect3};
+use super::schur::{
+    householder, negligible_by_ahues_tisseur, quasi_triangular_eigenvalues, reflect2, reflect3,
+};
 use crate::error::{Error, Result};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Par};
@@ -158,18 +160,6 @@ fn split_negligible(h: &mut Dense, bottom: usize, negligible: f64, ulp: f64) -> 
         k -= 1;
     }
     0
-}
-
-/// The second half of the Ahues–Tisseur test for H[k, k−1] (`dlahqr`).
-fn negligible_by_ahues_tisseur(h: &Dense, k: usize, sub: f64, smlnum: f64) -> bool {
-    let ulp = f64::EPSILON;
-    let ab = sub.max(h[(k - 1, k)].abs());
-    let ba = sub.min(h[(k - 1, k)].abs());
-    let diff = (h[(k - 1, k - 1)] - h[(k, k)]).abs();
-    let aa = h[(k, k)].abs().max(diff);
-    let bb = h[(k, k)].abs().min(diff);
-    let s = aa + ab;
-    ba * (ab / s) <= smlnum.max(ulp * (bb * (aa / s)))
 }
 
 /// What an aggressive early deflation achieved: how many eigenvalues it deflated at the bottom

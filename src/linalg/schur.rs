@@ -359,6 +359,19 @@ fn hessenberg_qr(h: &mut Dense, z: Option<&mut Dense>) -> Result<()> {
     }
 }
 
+/// The second half of the Ahues–Tisseur deflation test for H[k, k−1] of size `sub` (`dlahqr`),
+/// once `sub` ≤ ε(|H[k−1, k−1]| + |H[k, k]|).
+pub(crate) fn negligible_by_ahues_tisseur(h: &Dense, k: usize, sub: f64, smlnum: f64) -> bool {
+    let ulp = f64::EPSILON;
+    let ab = sub.max(h[(k - 1, k)].abs());
+    let ba = sub.min(h[(k - 1, k)].abs());
+    let diff = (h[(k - 1, k - 1)] - h[(k, k)]).abs();
+    let aa = h[(k, k)].abs().max(diff);
+    let bb = h[(k, k)].abs().min(diff);
+    let s = aa + ab;
+    ba * (ab / s) <= smlnum.max(ulp * (bb * (aa / s)))
+}
+
 /// The largest entry of the active block `ilo..=ihi` of `h`: a subdiagonal entry below ε² times
 /// it is a perturbation far inside the iteration's backward error ε‖H‖, and is set to zero even
 /// where the relative (Ahues–Tisseur) test would keep it. That test compares it with the two
@@ -421,16 +434,8 @@ pub(crate) fn hessenberg_qr_range(
                         tst += h[(k + 1, k)].abs();
                     }
                 }
-                if hkk1 <= ulp * tst {
-                    let ab = hkk1.max(h[(k - 1, k)].abs());
-                    let ba = hkk1.min(h[(k - 1, k)].abs());
-                    let diff = (h[(k - 1, k - 1)] - h[(k, k)]).abs();
-                    let aa = h[(k, k)].abs().max(diff);
-                    let bb = h[(k, k)].abs().min(diff);
-                    let s = aa + ab;
-                    if ba * (ab / s) <= smlnum.max(ulp * (bb * (aa / s))) {
-                        break;
-                    }
+                if hkk1 <= ulp * tst && negligible_by_ahues_tisseur(h, k, hkk1, smlnum) {
+                    break;
                 }
                 k -= 1;
             }
