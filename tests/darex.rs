@@ -453,3 +453,60 @@ fn unstabilisable_unstable_mode_is_refused() {
         "{err}"
     );
 }
+
+/// x₁⁺ = εx₂, x₂⁺ = εx₃, …, xₙ⁺ = u with Q = I, R = 1 (DAREX 2.3 for n = 2): u = 0 is optimal
+/// and X = diag(1, 1 + ε², 1 + ε² + ε⁴, …) in closed form, spanning ε^(2n−2).
+fn shift_chain(n: usize, eps: f64) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
+    let a = Mat::from_fn(n, n, |i, j| if j == i + 1 { eps } else { 0.0 });
+    let b = Mat::from_fn(n, 1, |i, _| if i == n - 1 { 1.0 } else { 0.0 });
+    let mut x = vec![1.0f64; n];
+    for i in 1..n {
+        x[i] = 1.0 + eps * eps * x[i - 1];
+    }
+    (a, b, diag(&x))
+}
+
+fn assert_chain_solved(n: usize, eps: f64) {
+    let (a, b, exact) = shift_chain(n, eps);
+    let sol = Dare::new(a.as_ref(), b.as_ref(), eye(n).as_ref(), eye(1).as_ref())
+        .solve()
+        .unwrap_or_else(|e| panic!("n = {n}, ε = {eps:e}: {e}"));
+    let err = rel_err(&sol.x, &exact);
+    assert!(err <= 1e-14, "n = {n}, ε = {eps:e}: forward error {err:e}");
+    assert!(
+        sol.residual <= 1e-14,
+        "n = {n}, ε = {eps:e}: residual {:e}",
+        sol.residual
+    );
+    assert!(
+        sol.poles.iter().all(|p| p.norm() < 1.0),
+        "n = {n}, ε = {eps:e}"
+    );
+}
+
+#[test]
+fn darex_2_3_is_solved_across_its_parameter_range() {
+    // The collection's default is ε = 10⁶; from 10⁸ the basis of the stable subspace has rows
+    // 1/ε apart, and before the extended pencil's state rescaling the solver refused ε = 10¹¹
+    // and ε ≥ 10¹³ ("U11 singular"). scipy 1.17 on the same data: forward errors up to
+    // 7·10⁻¹² at 10¹¹ and 4·10⁻⁹ at 10¹⁶ (tests/data/shift_chain_scipy.{py,txt}). The
+    // non-powers of ten keep lucky roundings out.
+    for k in -6..=17 {
+        for f in [1.0, 3.7] {
+            assert_chain_solved(2, f * 10f64.powi(k));
+        }
+    }
+}
+
+#[test]
+fn shift_chains_whose_solution_spans_thirty_decades_are_solved() {
+    // X spans ε⁴ (n = 3) and ε⁶ (n = 4). scipy 1.17 refuses n = 3 at ε = 10⁶ and from 10⁷,
+    // n = 4 from ε = 10⁴ ("Failed to find a finite solution"), with forward errors up to
+    // 3·10⁻³ and 1.5·10⁻² before (tests/data/shift_chain_scipy.{py,txt}).
+    for eps in [10.0, 3.7e2, 1e4, 3.7e4, 1e6, 3.7e6, 1e8, 3.7e8] {
+        assert_chain_solved(3, eps);
+    }
+    for eps in [10.0, 3.7e1, 1e3, 3.7e3, 1e5, 3.7e5, 1e6] {
+        assert_chain_solved(4, eps);
+    }
+}

@@ -1,6 +1,6 @@
 //! The continuous algebraic Riccati equation.
 
-use super::extended::{extended_pencil_solution, two_equation_residual};
+use super::extended::{extended_pencil_solution, two_equation_residual, Equation};
 use super::problem::{
     basis_scaling, newton_step_in_subspace, poles_and_scale, schur_off_boundary,
     stable_subspace_solution, verify, Problem, Reduced, StableSubspace,
@@ -123,7 +123,7 @@ impl Care<'_> {
                 Some(e) => Some(crate::linalg::lu_checked("e", e.as_ref())?),
                 None => None,
             };
-            let sub = extended_pencil_solution(p)?;
+            let sub = extended_pencil_solution(p, Equation::Care)?;
             let residual = two_equation_residual(p, &sub.x, &sub.k);
             return verify_care(p, e_lu.as_ref(), sub.x, sub.k, (residual, sub.rcond));
         }
@@ -298,7 +298,7 @@ fn refined_solution(
 /// 4·10⁻¹⁴). R is well conditioned here, so the reported residual is the Riccati equation's
 /// own, as on the Hamiltonian path.
 fn input_spread_solution(p: &Problem) -> Result<RiccatiSolution> {
-    let sub = extended_pencil_solution(p)?;
+    let sub = extended_pencil_solution(p, Equation::Care)?;
     let red = Reduced::new(p, &p.r)?;
     let (x, k, residual) = refined_solution(p, &red, p.reduced_unknown(&sub.x), None, None)?;
     verify_care(p, red.e_lu.as_ref(), x, k, (residual, sub.rcond))

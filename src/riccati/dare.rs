@@ -1,12 +1,14 @@
 //! The discrete algebraic Riccati equation.
 
+use super::extended::{extended_pencil_solution, Equation};
 use super::problem::{
     basis_scaling, newton_step_in_subspace, schur_off_boundary, stable_subspace_solution, verify,
     Problem, Reduced, StableSubspace,
 };
 use super::{
-    absolute, refine, rounding_floor, verification_margin, with_balancing_fallback, Balancing,
-    Correction, Discrete, Evaluated, Evaluation, FloorWanted, Riccati, RiccatiSolution,
+    absolute, better_of, refine, rounding_floor, verification_margin, with_balancing_fallback,
+    Balancing, Correction, Discrete, Evaluated, Evaluation, FloorWanted, Riccati, RiccatiSolution,
+    RETRY_UNBALANCED_ABOVE,
 };
 use crate::error::{Error, Result};
 use crate::linalg::sylvester::quasi_triangular_stein;
@@ -41,6 +43,15 @@ use std::cell::{Cell, RefCell};
 /// regularised to R + δI, δ = √ε·max(‖R‖₁, ‖B‖₁²‖Q‖₁), for the pencil only: its stabilising
 /// solution is a stabilising start for the Newton iteration on the true equation, which needs
 /// (R + BᵀXB)⁻¹ but never R⁻¹.
+///
+/// **Second opinion.** When this route fails, or its basis has rcond(U₁) < √ε, or its residual
+/// exceeds 10⁻¹⁰, the equation is solved once more through the extended pencil
+/// [[A, 0, B], [−Q, Eᵀ, −S], [Sᵀ, 0, R]] − z·[[E, 0, 0], [0, Aᵀ, 0], [0, −Bᵀ, 0]]
+/// (Van Dooren, SIAM J. Sci. Stat. Comput. 2 (1981); scipy's method) with an ordered real QZ
+/// form, which inverts nothing; its states are rescaled by powers of 2 while the basis rows of
+/// U₁ and U₂ are decades apart (X spanning many decades: DAREX 2.3 with A = [[0, ε], [0, 0]],
+/// X = diag(1, 1 + ε²), refused at ε = 10¹¹ and from 10¹³ without it, is solved to ≤ 5·10⁻¹⁵
+/// for ε up to 3.7·10¹⁷). Hewer's steps then refine it and the better outcome is kept.
 ///
 /// # Errors
 /// [`Error::Shape`](crate::Error::Shape), [`Error::NonFinite`](crate::Error::NonFinite), [`Error::NotSymmetric`](crate::Error::NotSymmetric) (Q, R); [`Error::Singular`](crate::Error::Singular)
@@ -81,7 +92,8 @@ impl Dare<'_> {
     }
 }
 
-/// [`Dare::solve_with`] on validated data.
+/// [`Dare::solve_with`] on validated data: the Cayley route, and where it fails or its basis is
+/// ill-conditioned, the extended pencil as a second opinion (the better outcome is kept).
 fn solve_problem(
     p: &Problem,
     balancing: Balancing,
@@ -89,8 +101,33 @@ fn solve_problem(
 ) -> Result<RiccatiSolution> {
     let (r_pencil, regularised) = pencil_weight(p);
     let red = Reduced::new(p, &r_pencil)?;
-    let n = p.n();
-    let (basis, use_plus) = stable_basis(&red, balancing, balanced)?;
+    let first = cayley_solution(p, &red, regularised, balancing, balanced);
+    let settled = matches!(&first, Ok(sol)
+        if sol.rcond >= SECOND_OPINION_BELOW_RCOND && sol.residual <= RETRY_UNBALANCED_ABOVE);
+    if settled || p.n() == 0 {
+        return first;
+    }
+    better_of(first, extended_solution(p, &red))
+}
+
+/// rcond of the stable basis below which the Cayley route's solution is checked against the
+/// extended pencil's: √ε, below which Y = U₂U₁⁻¹ has lost more than half its digits. When X
+/// spans many decades across the states the basis rows of U₁ fall to 1/√X_ii; the Cayley
+/// route, whose balancing equalises the matrix rather than X, then meets a numerically
+/// singular U₁ (DAREX 2.3, A = [[0, ε], [0, 0]], X = diag(1, 1 + ε²): rcond 3·10⁻⁴ at
+/// ε = 10³, 10⁻⁶ at 10⁶, 10⁻¹² at 10¹², singular at 10¹¹ and from 10¹³), while the extended
+/// pencil with its states rescaled ([`extended_pencil_solution`]) is solved there.
+const SECOND_OPINION_BELOW_RCOND: f64 = 1.4901161193847656e-8;
+
+/// The DARE through the Cayley transform of its symplectic pencil (see [`Dare`]).
+fn cayley_solution(
+    p: &Problem,
+    red: &Reduced,
+    regularised: bool,
+    balancing: Balancing,
+    balanced: &Cell<bool>,
+) -> Result<RiccatiSolution> {
+    let (basis, use_plus) = stable_basis(red, balancing, balanced)?;
     let rcond = basis.rcond;
     // First Hewer step: the closed loop at the Schur solution is U₁ZU₁⁻¹ (see
     // `cayley_closed_loop`), so its Stein equation needs no new Schur form.
@@ -98,12 +135,70 @@ fn solve_problem(
         let z = cayley_closed_loop(&basis.t11, use_plus);
         newton_step_in_subspace(&basis, &z, res, quasi_triangular_stein)
     };
+    // The pencil's closed loop is the equation's only when R was not regularised.
+    let cheap_first = (!regularised).then_some(&subspace_step as Correction<'_>);
+    let (x, k, residual) = refined_solution(p, red, basis.y.clone(), cheap_first)?;
+    let refined = verify_dare(p, red, x, k, (residual, rcond));
+    if regularised || !matches!(refined, Err(Error::NoStabilizingSolution { .. })) {
+        return refined;
+    }
+    // As for the CARE: Hewer's steps can leave the stabilising solution when a closed-loop pole
+    // is near the unit circle; the subspace solution is stabilising by construction (unless R
+    // was regularised for the pencil: then it solves another equation).
+    let x0 = red.to_original(&basis.y);
+    let subspace =
+        gain_and_residual(p, &x0).and_then(|(k0, res0)| verify_dare(p, red, x0, k0, (res0, rcond)));
+    better_of(refined, subspace)
+}
+
+/// The DARE through its extended pencil ([`extended_pencil_solution`]), refined by Hewer's
+/// steps on the reduced equation as on the Cayley route; the unrefined solution if the
+/// refined one is not stabilising.
+fn extended_solution(p: &Problem, red: &Reduced) -> Result<RiccatiSolution> {
+    let sub = extended_pencil_solution(p, Equation::Dare)?;
+    let (x, k, residual) = refined_solution(p, red, p.reduced_unknown(&sub.x), None)?;
+    let refined = verify_dare(p, red, x, k, (residual, sub.rcond));
+    if !matches!(refined, Err(Error::NoStabilizingSolution { .. })) {
+        return refined;
+    }
+    let (k0, res0) = gain_and_residual(p, &sub.x)?;
+    better_of(refined, verify_dare(p, red, sub.x, k0, (res0, sub.rcond)))
+}
+
+/// [`verify`] with the DARE's stability test.
+fn verify_dare(
+    p: &Problem,
+    red: &Reduced,
+    x: Mat<f64>,
+    k: Mat<f64>,
+    (residual, rcond): (f64, f64),
+) -> Result<RiccatiSolution> {
+    let n = p.n();
+    verify(
+        "dare",
+        p,
+        red.e_lu.as_ref(),
+        x,
+        k,
+        (residual, rcond),
+        |l, _| l.norm() >= 1.0 - verification_margin(n),
+    )
+}
+
+/// Y refined by Hewer's method from `y0` (see [`refine`]; `cheap_first` is an optional first
+/// correction), mapped back to X, with the gain and the original equation's relative residual.
+fn refined_solution(
+    p: &Problem,
+    red: &Reduced,
+    y0: Mat<f64>,
+    cheap_first: Option<Correction<'_>>,
+) -> Result<(Mat<f64>, Mat<f64>, f64)> {
     // The residual evaluation forms the gain K(Y) the Hewer step needs: keep the last one.
     let last: RefCell<Option<Evaluation>> = RefCell::new(None);
     let y = refine(
-        basis.y.clone(),
+        y0,
         |y, wanted| {
-            let ((res, rel, floor), k) = s_form(p, &red, y, wanted)?;
+            let ((res, rel, floor), k) = s_form(p, red, y, wanted)?;
             *last.borrow_mut() = Some(Evaluation {
                 y: y.clone(),
                 k,
@@ -118,46 +213,23 @@ fn solve_problem(
             };
             let k = match cached {
                 Some(k) => k,
-                None => s_form(p, &red, y, FloorWanted::No)?.1,
+                None => s_form(p, red, y, FloorWanted::No)?.1,
             };
-            hewer_step(&red, &k, res)
+            hewer_step(red, &k, res)
         },
-        // The pencil's closed loop is the equation's only when R was not regularised.
-        (!regularised).then_some(&subspace_step as Correction<'_>),
+        cheap_first,
     )?;
     let x = red.to_original(&y);
     crate::linalg::check_result("dare solution", x.as_ref())?;
     // Without a descriptor the reduced equation *is* the original one (same data, same
     // operations), so the last evaluation at the returned Y already gave K and the residual.
-    let evaluated = match (last.into_inner(), &p.e) {
-        (Some(e), None) if e.y == y => Some((e.k, e.rel)),
-        _ => None,
-    };
-    let (k, residual) = match evaluated {
-        Some(done) => done,
-        None => gain_and_residual(p, &x)?,
-    };
-    let verify_dare = |x: Mat<f64>, k: Mat<f64>, residual: f64| {
-        verify(
-            "dare",
-            p,
-            red.e_lu.as_ref(),
-            x,
-            k,
-            (residual, rcond),
-            |l, _| l.norm() >= 1.0 - verification_margin(n),
-        )
-    };
-    let refined = verify_dare(x, k, residual);
-    if regularised || !matches!(refined, Err(Error::NoStabilizingSolution { .. })) {
-        return refined;
+    match (last.into_inner(), &p.e) {
+        (Some(e), None) if e.y == y => Ok((x, e.k, e.rel)),
+        _ => {
+            let (k, residual) = gain_and_residual(p, &x)?;
+            Ok((x, k, residual))
+        }
     }
-    // As for the CARE: Hewer's steps can leave the stabilising solution when a closed-loop pole
-    // is near the unit circle; the subspace solution is stabilising by construction (unless R
-    // was regularised for the pencil: then it solves another equation).
-    let x0 = red.to_original(&basis.y);
-    let subspace = gain_and_residual(p, &x0).and_then(|(k0, res0)| verify_dare(x0, k0, res0));
-    super::better_of(refined, subspace)
 }
 
 /// The stable deflating subspace of the (scaled) symplectic pencil through its Cayley
@@ -426,6 +498,53 @@ mod tests {
         let (k, residual) = gain_and_residual(&p, &sol.x).unwrap();
         assert_eq!(k, sol.k);
         assert_eq!(residual, sol.residual);
+    }
+
+    #[test]
+    fn extended_pencil_route_agrees_with_the_cayley_route() {
+        // The second opinion must solve the same general equation: a descriptor, a cross term,
+        // a singular A (eigenvalues at 0 and ∞ in the pencil) and a singular R.
+        let a = Mat::from_fn(3, 3, |i, j| {
+            [[1.1, 0.4, 0.0], [-0.6, 0.9, 0.3], [0.0, 0.0, 0.0]][i][j]
+        });
+        let b = Mat::from_fn(3, 2, |i, j| [[0.0, 1.0], [1.0, 0.0], [0.5, 0.3]][i][j]);
+        let q = Mat::from_fn(3, 3, |i, j| if i == j { 1.0 + i as f64 } else { 0.1 });
+        let e = Mat::from_fn(3, 3, |i, j| {
+            [[2.0, 0.1, 0.0], [0.0, 1.5, -0.2], [0.1, 0.0, 1.0]][i][j]
+        });
+        let s = Mat::from_fn(3, 2, |i, j| 0.05 * (i + j) as f64);
+        for r in [
+            Mat::from_fn(2, 2, |i, j| [[2.0, 0.1], [0.1, 1.0]][i][j]),
+            Mat::from_fn(2, 2, |i, j| [[1.0, 0.0], [0.0, 0.0]][i][j]),
+        ] {
+            let p = Problem::new(
+                a.as_ref(),
+                b.as_ref(),
+                q.as_ref(),
+                r.as_ref(),
+                Some(s.as_ref()),
+                Some(e.as_ref()),
+            )
+            .unwrap();
+            let (r_pencil, _) = pencil_weight(&p);
+            let red = Reduced::new(&p, &r_pencil).unwrap();
+            let extended = extended_solution(&p, &red).unwrap();
+            let reference = Dare::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+                .cross(s.as_ref())
+                .descriptor(e.as_ref())
+                .solve()
+                .unwrap();
+            assert!(extended.residual < 1e-14, "{:e}", extended.residual);
+            // The subspace itself, before Hewer's steps (which would repair a wrong start).
+            let sub = extended_pencil_solution(&p, Equation::Dare).unwrap();
+            let (x_err, k_err) = (
+                (&sub.x - &reference.x).norm_max() / reference.x.norm_max(),
+                (&sub.k - &reference.k).norm_max() / reference.k.norm_max(),
+            );
+            assert!(x_err <= 1e-13 && k_err <= 1e-13, "{x_err:e} {k_err:e}");
+            assert!((&extended.x - &reference.x).norm_max() <= 1e-13 * reference.x.norm_max());
+            assert!((&extended.k - &reference.k).norm_max() <= 1e-13 * reference.k.norm_max());
+        }
     }
 
     #[test]

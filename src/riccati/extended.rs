@@ -1,44 +1,207 @@
-//! The CARE through its extended pencil, which never forms R⁻¹: the solver for an
-//! ill-conditioned R.
+//! The CARE and the DARE through their extended pencils, which never form R⁻¹ nor, for the
+//! DARE, invert any part of the pencil: the CARE's solver for an ill-conditioned R, and the
+//! DARE's second opinion where the Cayley transform loses the subspace.
 //!
 //! The stabilising solution spans the stable deflating subspace [I; XE; −K] of
 //!
 //! ```text
-//!         [  A    0    B ]       [ E   0   0 ]
-//!   M  =  [ −Q  −Aᵀ   −S ] , L = [ 0   Eᵀ  0 ]
-//!         [  Sᵀ   Bᵀ   R ]       [ 0   0   0 ]
+//!  CARE:  [  A    0    B ]       [ E   0   0 ]      DARE:  [  A   0   B ]       [ E   0   0 ]
+//!    M =  [ −Q  −Aᵀ   −S ] , L = [ 0   Eᵀ  0 ]        M =  [ −Q   Eᵀ −S ] , L = [ 0   Aᵀ  0 ]
+//!         [  Sᵀ   Bᵀ   R ]       [ 0   0   0 ]             [  Sᵀ  0   R ]       [ 0  −Bᵀ  0 ]
 //! ```
 //!
-//! (Van Dooren, SIAM J. Sci. Stat. Comput. 2 (1981); Arnold & Laub, Proc. IEEE 72 (1984)).
-//! The m infinite eigenvalues are removed by a QR factorisation of the last block column
-//! W = [B; −S; R] (full column rank even when R is singular): Qᵂᵀ(M, L) has m leading rows
-//! [M_top, R̂] and a 2n-order pencil (M̃, L̃) below, with the same finite eigenvalues. Its
-//! stable deflating subspace, from the ordered real QZ form ([`RealQz`]), gives
-//! X = U₂(EU₁)⁻¹; the leading rows give the gain from the subspace too,
-//! U₃ = R̂⁻¹(L_top U Λ − M_top U), K = −U₃U₁⁻¹ with Λ = T₁₁⁻¹S₁₁ — so neither X nor K is
-//! computed from R⁻¹, whose rounding error the Hamiltonian G = BR⁻¹Bᵀ carries into X.
+//! (Van Dooren, SIAM J. Sci. Stat. Comput. 2 (1981); Arnold & Laub, Proc. IEEE 72 (1984)),
+//! stable meaning Re λ < 0 resp. |λ| < 1. The m infinite eigenvalues are removed by a QR
+//! factorisation of the last block column W = [B; −S; R] (full column rank even when R is
+//! singular): Qᵂᵀ(M, L) has m leading rows [M_top, R̂] and a 2n-order pencil (M̃, L̃) below, with
+//! the same finite eigenvalues (L's last block column is zero). Its stable deflating subspace,
+//! from the ordered real QZ form ([`RealQz`]), gives X = U₂(EU₁)⁻¹; the leading rows give the
+//! gain from the subspace too, U₃ = R̂⁻¹(L_top U Λ − M_top U), K = −U₃U₁⁻¹ with Λ = T₁₁⁻¹S₁₁ —
+//! so neither X nor K is computed from R⁻¹, whose rounding error G = BR⁻¹Bᵀ carries into X. A
+//! singular A only adds eigenvalues at 0 and ∞ to the DARE's pencil, which QZ handles as any
+//! other.
 
 use super::problem::{eigenvalue_condition, Problem};
 use crate::error::{Error, Result};
 use crate::linalg::real_qz::RealQz;
 use crate::linalg::{self, mul, norm_fro, relative_residual, symmetric_part};
 use faer::Mat;
+use num_complex::Complex64;
 
-/// X and K of the CARE of `p` (R symmetric positive definite, possibly ill-conditioned) from the
-/// stable deflating subspace of its extended pencil (see the module documentation), and the
-/// reciprocal condition of EU₁; not yet verified.
-pub(crate) fn extended_pencil_solution(p: &Problem) -> Result<SubspaceSolution> {
+/// Which equation's pencil: it decides the blocks, the stable side and the boundary test.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Equation {
+    Care,
+    Dare,
+}
+
+impl Equation {
+    fn name(self) -> &'static str {
+        match self {
+            Self::Care => "care",
+            Self::Dare => "dare",
+        }
+    }
+
+    fn is_stable(self, lambda: Complex64) -> bool {
+        match self {
+            Self::Care => lambda.re < 0.0,
+            Self::Dare => lambda.norm() < 1.0,
+        }
+    }
+
+    /// The distance of λ from the stability boundary: |Re λ| resp. ||λ| − 1|.
+    fn boundary_distance(self, lambda: Complex64) -> f64 {
+        match self {
+            Self::Care => lambda.re.abs(),
+            Self::Dare => (lambda.norm() - 1.0).abs(),
+        }
+    }
+}
+
+/// X and K of the CARE or DARE of `p` (for the CARE: R symmetric positive definite, possibly
+/// ill-conditioned; for the DARE R may be singular) from the stable deflating subspace of its
+/// extended pencil (see the module documentation), and the reciprocal condition of the EU₁ it
+/// was computed from; not yet verified.
+///
+/// The pencil is first balanced as a whole ([`symplectic_balancing`]). That equalises the
+/// pencil, not X: when X spans many decades across the states, the rows of the basis block U₁
+/// fall to about 1/√X_ii and U₁ loses the digits X needs (DAREX 2.3, A = [[0, ε], [0, 0]],
+/// X = diag(1, 1 + ε²): after balancing rcond(Ũ₁) is 7·10⁻⁹ at ε = 10¹¹ with a forward error
+/// of 10⁻³, 6·10⁻¹¹ at 10¹³, singular at 10¹⁵). While the balanced basis has rcond(Ũ₁) < √ε
+/// and its rows call for units spread over at least 2^[`UNIT_SPREAD`], the states are
+/// therefore rescaled (x = Tx', exact powers of 2) by the units that equalise each state's rows
+/// of Ũ₁ and Ũ₂ (cᵢ² = ‖row i of Ũ₁‖/‖row i of Ũ₂‖, as X' = TXT with T = D_xC would), the
+/// rescaled equation's pencil is solved without further balancing, and the solution mapped
+/// back (X = T⁻¹X'T⁻¹, K = K'T⁻¹); a rescaled attempt is kept only if its basis is better
+/// conditioned. DAREX 2.3 is so solved after one or two rescalings to forward errors
+/// ≤ 5·10⁻¹⁵ for ε up to 3.7·10¹⁷.
+pub(crate) fn extended_pencil_solution(
+    p: &Problem,
+    equation: Equation,
+) -> Result<SubspaceSolution> {
+    let mut best = pencil_attempt(p, equation, Balance::Symplectic)?;
+    let mut units = vec![1.0; p.n()];
+    for _ in 0..MAX_STATE_RESCALINGS {
+        if best.basis_rcond >= RESCALE_STATES_BELOW {
+            break;
+        }
+        let Some(more) = best.units.take() else {
+            break;
+        };
+        let next_units: Vec<f64> = units.iter().zip(&more).map(|(t, c)| t * c).collect();
+        let rescaled = p.in_state_units(&next_units);
+        let fixed = Balance::Fixed {
+            sigma: best.sigma,
+            input_scale: best.input_scale.clone(),
+        };
+        match pencil_attempt(&rescaled, equation, fixed) {
+            Ok(next) if next.basis_rcond > best.basis_rcond => {
+                best = next.in_original_states(&next_units);
+                units = next_units;
+            }
+            _ => break,
+        }
+    }
+    best.solution
+}
+
+/// rcond of the balanced basis block Ũ₁ below which the states are rescaled
+/// ([`extended_pencil_solution`]): √ε, below which X = U₂U₁⁻¹ has lost more than half its digits.
+const RESCALE_STATES_BELOW: f64 = super::BOUNDARY_TOLERANCE;
+/// Rescalings at most: each moves a state's units by up to 1/√ε (a row of Ũ₁ at rounding level
+/// reads as ε), so three reach any X representable in double precision.
+const MAX_STATE_RESCALINGS: usize = 3;
+
+/// How the pencil is scaled before its QZ form: input equilibration, norm scaling and
+/// symplectic balancing, or (for the rescaled states) the input units and σ of the attempt the
+/// units came from and no balancing, which would undo the rescaling. σ is kept because the
+/// units equalise the rows of the basis of the equation in X/σ; recomputed from the rescaled
+/// data (Q' = TQT spans the decades X did) it mixed the state and input rows in the compression
+/// (DAREX 2.3 at ε = 3.7·10¹³: forward error 2·10⁻³ instead of 10⁻¹⁶).
+enum Balance {
+    Symplectic,
+    Fixed { sigma: f64, input_scale: Vec<f64> },
+}
+
+/// One solution of the pencil: the solution if U₁ has a graph form, the reciprocal condition of
+/// the basis block Ũ₁ it was computed from (0 if singular), and the state units that would
+/// equalise the basis rows (`None` if they are all 1).
+struct Attempt {
+    solution: Result<SubspaceSolution>,
+    basis_rcond: f64,
+    units: Option<Vec<f64>>,
+    /// The norm scaling and input units the pencil was built with.
+    sigma: f64,
+    input_scale: Vec<f64>,
+}
+
+impl Attempt {
+    /// The attempt on the equation in the states x = Tx' (T = diag(`t`)) read in the original
+    /// states: X = T⁻¹X'T⁻¹, K = K'T⁻¹ (exact: powers of 2).
+    fn in_original_states(self, t: &[f64]) -> Self {
+        let solution = self.solution.map(|sub| {
+            let (n, m) = (sub.x.nrows(), sub.k.nrows());
+            SubspaceSolution {
+                x: Mat::from_fn(n, n, |i, j| sub.x[(i, j)] / (t[i] * t[j])),
+                k: Mat::from_fn(m, n, |i, j| sub.k[(i, j)] / t[j]),
+                rcond: sub.rcond,
+            }
+        });
+        Self { solution, ..self }
+    }
+}
+
+/// cᵢ·dᵢ with cᵢ = 2^round(½·log₂(‖row i of Ũ₁‖/‖row i of Ũ₂‖)) (row norms read as at least
+/// ε) and dᵢ the balancing's state factor; `None` unless the cᵢ spread over at least
+/// [`UNIT_SPREAD`]: an ill-conditioned U₁ whose rows are balanced is not a matter of units, and
+/// another QZ form would be spent for nothing.
+fn units_of_basis(z1: &Mat<f64>, d: &[f64]) -> Option<Vec<f64>> {
+    let n = z1.ncols();
+    let row_norm = |i: usize| z1.as_ref().row(i).norm_l2().max(f64::EPSILON);
+    let exponents: Vec<i32> = (0..n)
+        .map(|i| (0.5 * (row_norm(i) / row_norm(n + i)).log2()).round() as i32)
+        .collect();
+    let spread = exponents.iter().max()? - exponents.iter().min()?;
+    (spread >= UNIT_SPREAD).then(|| {
+        exponents
+            .iter()
+            .zip(d)
+            .map(|(&k, di)| linalg::balance::pow2(k) * di)
+            .collect()
+    })
+}
+
+/// log₂ of the least spread max cᵢ/min cᵢ of the units of [`units_of_basis`] worth a rescaling:
+/// basis rows 2⁸ apart (DAREX 2.3 at ε = 10¹¹: 2⁵²).
+const UNIT_SPREAD: i32 = 10;
+
+/// The pencil of `p` (balanced or not) in its ordered real QZ form, and the solution from its
+/// stable deflating subspace (see [`Attempt`]).
+fn pencil_attempt(p: &Problem, equation: Equation, balance: Balance) -> Result<Attempt> {
     let n = p.n();
     let m = p.b.ncols();
-    let input_scale = input_equilibration(p);
+    let (input_scale, sigma) = match balance {
+        Balance::Symplectic => {
+            let input_scale = input_equilibration(p);
+            let sigma = norm_scaling(&p.in_input_units(&input_scale));
+            (input_scale, sigma)
+        }
+        Balance::Fixed {
+            sigma,
+            ref input_scale,
+        } => (input_scale.clone(), sigma),
+    };
     let equilibrated = p.in_input_units(&input_scale);
-    let sigma = norm_scaling(&equilibrated);
-    let pencil = compressed_pencil(&equilibrated, sigma);
+    let balanced = matches!(balance, Balance::Symplectic);
+    let pencil = compressed_pencil(&equilibrated, sigma, equation, balanced);
     let mut qz = RealQz::new(pencil.m.as_ref(), pencil.l.as_ref())?;
     let l_norm = linalg::norm1(pencil.l.as_ref());
     let m_norm = linalg::norm1(pencil.m.as_ref());
-    check_off_axis(&qz, &pencil, m_norm, l_norm)?;
-    let count = qz.reorder(l_norm, |e| e.is_some_and(|lambda| lambda.re < 0.0))?;
+    check_off_boundary(&qz, &pencil, (m_norm, l_norm), equation)?;
+    let count = qz.reorder(l_norm, |e| {
+        e.is_some_and(|lambda| equation.is_stable(lambda))
+    })?;
     if count != n {
         let infinite: usize = qz
             .blocks()
@@ -46,7 +209,7 @@ pub(crate) fn extended_pencil_solution(p: &Problem) -> Result<SubspaceSolution> 
             .filter(|&b| qz.block_eigenvalue(b, l_norm).is_none())
             .map(|b| b.1)
             .sum();
-        let reason = if infinite > 0 {
+        let reason = if infinite > 0 && equation == Equation::Care {
             format!(
                 "{infinite} eigenvalue(s) of the extended pencil are infinite to working \
                  precision (R is singular at this precision), {count} stable, not {n}"
@@ -55,7 +218,7 @@ pub(crate) fn extended_pencil_solution(p: &Problem) -> Result<SubspaceSolution> 
             format!("the extended pencil has {count} stable eigenvalues, not {n}")
         };
         return Err(Error::NoStabilizingSolution {
-            equation: "care",
+            equation: equation.name(),
             reason,
             unstable_poles: Vec::new(),
         });
@@ -80,7 +243,7 @@ pub(crate) fn extended_pencil_solution(p: &Problem) -> Result<SubspaceSolution> 
     };
     // X = σ·U₂(EU₁)⁻¹ and K = −U₃U₁⁻¹, from (EU₁)ᵀXᵀ = U₂ᵀ and U₁ᵀKᵀ = −U₃ᵀ.
     let singular = |rcond: f64| Error::NoStabilizingSolution {
-        equation: "care",
+        equation: equation.name(),
         reason: format!(
             "the stable deflating subspace's U1 block is numerically singular (rcond {rcond:.2e})"
         ),
@@ -92,16 +255,27 @@ pub(crate) fn extended_pencil_solution(p: &Problem) -> Result<SubspaceSolution> 
             other => other,
         })
     };
-    let eu1_lu = factor("E·U1", &eu1)?;
-    let rcond = eu1_lu.rcond;
-    let u1_lu = factor("U1", &u1)?;
-    let xt = eu1_lu.solve_transpose(u2.transpose());
-    let x = symmetric_part(Mat::from_fn(n, n, |i, j| sigma * xt[(j, i)]).as_ref());
-    let kt = u1_lu.solve_transpose(u3.transpose());
-    // K = DK̃ in the original inputs u = Dũ.
-    let k = Mat::from_fn(m, n, |i, j| -kt[(j, i)] * input_scale[i]);
-    linalg::check_result("care solution", x.as_ref())?;
-    Ok(SubspaceSolution { x, k, rcond })
+    let graph = || {
+        let eu1_lu = factor("E·U1", &eu1)?;
+        let rcond = eu1_lu.rcond;
+        let u1_lu = factor("U1", &u1)?;
+        let xt = eu1_lu.solve_transpose(u2.transpose());
+        let x = symmetric_part(Mat::from_fn(n, n, |i, j| sigma * xt[(j, i)]).as_ref());
+        let kt = u1_lu.solve_transpose(u3.transpose());
+        // K = DK̃ in the original inputs u = Dũ.
+        let k = Mat::from_fn(m, n, |i, j| -kt[(j, i)] * input_scale[i]);
+        linalg::check_result("Riccati solution", x.as_ref())?;
+        Ok(SubspaceSolution { x, k, rcond })
+    };
+    let basis_rcond =
+        linalg::lu_checked("U1", z1.as_ref().subrows(0, n)).map_or(0.0, |lu| lu.rcond);
+    Ok(Attempt {
+        solution: graph(),
+        basis_rcond,
+        units: units_of_basis(&z1, d),
+        sigma,
+        input_scale,
+    })
 }
 
 /// What [`extended_pencil_solution`] gives: X, K and the reciprocal condition of EU₁.
@@ -168,9 +342,18 @@ struct CompressedPencil {
     d: Vec<f64>,
 }
 
-fn compressed_pencil(p: &Problem, sigma: f64) -> CompressedPencil {
+fn compressed_pencil(
+    p: &Problem,
+    sigma: f64,
+    equation: Equation,
+    balanced: bool,
+) -> CompressedPencil {
     let (n, m) = (p.n(), p.b.ncols());
     let dim = 2 * n + m;
+    let e = |i: usize, j: usize| match &p.e {
+        Some(e) => e[(i, j)],
+        None => f64::from(u8::from(i == j)),
+    };
     let full_m = Mat::from_fn(dim, dim, |i, j| {
         let (row, col) = (i / n.max(1), j / n.max(1));
         match (row.min(2), col.min(2)) {
@@ -178,27 +361,32 @@ fn compressed_pencil(p: &Problem, sigma: f64) -> CompressedPencil {
             (0, 1) => 0.0,
             (0, _) => p.b[(i, j - 2 * n)],
             (1, 0) => -p.q[(i - n, j)] / sigma,
-            (1, 1) => -p.a[(j - n, i - n)],
+            (1, 1) => match equation {
+                Equation::Care => -p.a[(j - n, i - n)],
+                Equation::Dare => e(j - n, i - n),
+            },
             (1, _) => -p.s[(i - n, j - 2 * n)] / sigma,
             (_, 0) => p.s[(j, i - 2 * n)] / sigma,
-            (_, 1) => p.b[(j - n, i - 2 * n)],
+            (_, 1) if equation == Equation::Care => p.b[(j - n, i - 2 * n)],
+            (_, 1) => 0.0,
             _ => p.r[(i - 2 * n, j - 2 * n)] / sigma,
         }
     });
-    let e = |i: usize, j: usize| match &p.e {
-        Some(e) => e[(i, j)],
-        None => f64::from(u8::from(i == j)),
-    };
     let full_l = Mat::from_fn(dim, dim, |i, j| {
-        if i < n && j < n {
-            e(i, j)
-        } else if (n..2 * n).contains(&i) && (n..2 * n).contains(&j) {
-            e(j - n, i - n)
-        } else {
-            0.0
+        let (row, col) = (i / n.max(1), j / n.max(1));
+        match (equation, row.min(2), col.min(2)) {
+            (_, 0, 0) => e(i, j),
+            (Equation::Care, 1, 1) => e(j - n, i - n),
+            (Equation::Dare, 1, 1) => p.a[(j - n, i - n)],
+            (Equation::Dare, 2, 1) => -p.b[(j - n, i - 2 * n)],
+            _ => 0.0,
         }
     });
-    let d = symplectic_balancing(&full_m, &full_l, n);
+    let d = if balanced {
+        symplectic_balancing(&full_m, &full_l, n)
+    } else {
+        vec![1.0; dim]
+    };
     let full_m = Mat::from_fn(dim, dim, |i, j| full_m[(i, j)] * d[j] / d[i]);
     let full_l = Mat::from_fn(dim, dim, |i, j| full_l[(i, j)] * d[j] / d[i]);
     let w = full_m.as_ref().subcols(2 * n, m).to_owned();
@@ -240,31 +428,41 @@ fn upper_triangular_solve(u: faer::MatRef<'_, f64>, mut b: Mat<f64>) -> Mat<f64>
     b
 }
 
-/// Refuses an eigenvalue whose real part cannot be told from 0:
-/// |Re λ| ≤ 10·dim·ε·(‖M̃‖₁ + |λ|‖L̃‖₁)·κ(λ), κ(λ) = 1/|yᴴL̃x| for unit right and left
-/// eigenvectors (the first-order bound on |δλ| for perturbations of size ε‖·‖ of the pencil),
-/// as the Hamiltonian solver's boundary test does. κ is computed only for eigenvalues near the
-/// axis relative to their own size, or to the pencil's scale for small ones: a close pair far
-/// from the axis has ill-conditioned members whose real parts are nevertheless resolved.
-/// Infinite eigenvalues are not on the axis.
-fn check_off_axis(qz: &RealQz, pencil: &CompressedPencil, m_norm: f64, l_norm: f64) -> Result<()> {
+/// Refuses an eigenvalue whose side of the stability boundary cannot be told: distance
+/// d(λ) = |Re λ| (CARE) or ||λ| − 1| (DARE) ≤ 10·dim·ε·(‖M̃‖₁ + |λ|‖L̃‖₁)·κ(λ), κ(λ) = 1/|yᴴL̃x|
+/// for unit right and left eigenvectors (the first-order bound on |δλ| for perturbations of
+/// size ε‖·‖ of the pencil), as the Hamiltonian solver's boundary test does. κ is computed only
+/// for eigenvalues with d(λ) ≤ √ε times their own size, or the pencil's scale for small ones
+/// (the CARE), or times 1 (the DARE, whose boundary has radius 1): a close pair far from the
+/// boundary has ill-conditioned members whose side is nevertheless resolved. Infinite
+/// eigenvalues are not on the boundary.
+fn check_off_boundary(
+    qz: &RealQz,
+    pencil: &CompressedPencil,
+    (m_norm, l_norm): (f64, f64),
+    equation: Equation,
+) -> Result<()> {
     let dim = qz.order();
     for block in qz.blocks() {
         let Some(lambda) = qz.block_eigenvalue(block, l_norm) else {
             continue;
         };
-        let screen = super::BOUNDARY_TOLERANCE * lambda.norm().max(m_norm / l_norm);
-        if lambda.re.abs() > screen {
+        let scale = match equation {
+            Equation::Care => lambda.norm().max(m_norm / l_norm),
+            Equation::Dare => 1.0,
+        };
+        let distance = equation.boundary_distance(lambda);
+        if distance > super::BOUNDARY_TOLERANCE * scale {
             continue;
         }
         let kappa = eigenvalue_condition(&pencil.m, Some(&pencil.l), lambda, m_norm);
         let tolerance =
             10.0 * dim as f64 * f64::EPSILON * (m_norm + lambda.norm() * l_norm) * kappa;
-        if !(lambda.re.abs() > tolerance) {
+        if !(distance > tolerance) {
             return Err(Error::EigenvalueOnBoundary {
-                equation: "care",
+                equation: equation.name(),
                 eigenvalue: lambda,
-                distance: lambda.re.abs(),
+                distance,
                 tolerance,
             });
         }

@@ -85,6 +85,21 @@ impl Problem {
         }
     }
 
+    /// The same equation in the states x = Tx', T = diag(`t`) of powers of 2 (exact):
+    /// A' = T⁻¹AT, B' = T⁻¹B, Q' = TQT, S' = TS, E' = T⁻¹ET; X' = TXT and K' = KT.
+    pub fn in_state_units(&self, t: &[f64]) -> Problem {
+        let (n, m) = (self.n(), self.b.ncols());
+        let similar = |a: &Mat<f64>| Mat::from_fn(n, n, |i, j| a[(i, j)] * t[j] / t[i]);
+        Problem {
+            a: similar(&self.a),
+            b: Mat::from_fn(n, m, |i, j| self.b[(i, j)] / t[i]),
+            q: Mat::from_fn(n, n, |i, j| t[i] * self.q[(i, j)] * t[j]),
+            r: self.r.clone(),
+            s: Mat::from_fn(n, m, |i, j| t[i] * self.s[(i, j)]),
+            e: self.e.as_ref().map(similar),
+        }
+    }
+
     /// The equation in the input units that give R a diagonal in [½, 2]
     /// ([`unit_weight_scaling`](crate::cost::unit_weight_scaling)), and those units D
     /// (u = Dũ, so K = DK̃): the solvers see a weight R = diag(1, 10⁻²⁰) — a choice of units —
