@@ -510,3 +510,43 @@ fn shift_chains_whose_solution_spans_thirty_decades_are_solved() {
         assert_chain_solved(4, eps);
     }
 }
+
+#[test]
+fn cheap_control_dares_are_solved_down_to_a_zero_weight() {
+    // x₁⁺ = x₂, x₂⁺ = −2x₁ − 3x₂ + u, Q = I: with R = 0 the control can zero x₂ in one step,
+    // so X = diag(1, 2) exactly, and X = diag(1, 2) + O(R) (scipy 1.17: X₁₂ = 6R, X₂₂ = 2 + 13R
+    // at R = 10⁻⁸). A weight R = 10⁻¹⁰⁰ gave a Cayley factor M + L singular to working
+    // precision (G = BR⁻¹Bᵀ = 10¹⁰⁰) and the extended pencil, scaled with σ ~ √R, read the
+    // stable eigenvalues as infinite; B = 10¹⁰⁰·b with R = 1 is the same equation in other
+    // input units. Where BᵀXB overflows (B = 10²⁰⁰) the equation is refused, not solved.
+    let a = mat(&[&[0.0, 1.0], &[-2.0, -3.0]]);
+    let b = mat(&[&[0.0], &[1.0]]);
+    let limit = diag(&[1.0, 2.0]);
+    let solve = |b: &Mat<f64>, r: f64| {
+        Dare::new(
+            a.as_ref(),
+            b.as_ref(),
+            eye(2).as_ref(),
+            mat(&[&[r]]).as_ref(),
+        )
+        .solve()
+    };
+    let weights = [1e-20, 1e-30, 1e-50, 1e-100, 1e-150, 1e-300, 0.0];
+    let input_scales = [1e50, 1e100, 1e150];
+    let cases = weights
+        .iter()
+        .map(|&r| (1.0, r))
+        .chain(input_scales.iter().map(|&s| (s, 1.0)));
+    for (scale, r) in cases {
+        let sol = solve(&(&b * faer::Scale(scale)), r)
+            .unwrap_or_else(|e| panic!("B = {scale:e}·b, R = {r:e}: {e}"));
+        let err = rel_err(&sol.x, &limit);
+        assert!(
+            err <= 1e-14,
+            "B = {scale:e}·b, R = {r:e}: forward error {err:e}"
+        );
+        assert!(sol.residual <= 1e-15, "residual {:e}", sol.residual);
+        assert!(sol.poles.iter().all(|p| p.norm() < 1.0));
+    }
+    assert!(solve(&(&b * faer::Scale(1e200)), 1.0).is_err());
+}

@@ -183,8 +183,8 @@ fn pencil_attempt(p: &Problem, equation: Equation, balance: Balance) -> Result<A
     let m = p.b.ncols();
     let (input_scale, sigma) = match balance {
         Balance::Symplectic => {
-            let input_scale = input_equilibration(p);
-            let sigma = norm_scaling(&p.in_input_units(&input_scale));
+            let input_scale = input_equilibration(p, equation);
+            let sigma = norm_scaling(&p.in_input_units(&input_scale), equation);
             (input_scale, sigma)
         }
         Balance::Fixed {
@@ -286,23 +286,30 @@ pub(crate) struct SubspaceSolution {
 }
 
 /// D = diag(dⱼ), powers of 2, bringing every nonzero column of B to within a factor √2 of the
-/// largest column norm. The input change u = Dũ (B̃ = BD, R̃ = DRD, S̃ = SD; X unchanged,
-/// K = DK̃) is exact, and without it inputs in very different units leave ‖B‖ — and the norm
-/// scaling σ — to the largest column: when this path was first tried on random CAREs with
-/// R = I and B's columns 10⁴·⁵ apart (without the Newton steps that now follow it there), the
-/// forward error was 1.4·10⁻⁵ without it, 3·10⁻¹² with it; on CAREX 2.2 (κ(R) = 4·10⁸) it is
-/// 1.0·10⁻¹² without, 5.8·10⁻¹⁴ with (80-digit reference; scipy 3.1·10⁻¹³).
-fn input_equilibration(p: &Problem) -> Vec<f64> {
+/// largest column norm (CARE) or of 1 (DARE). The input change u = Dũ (B̃ = BD, R̃ = DRD,
+/// S̃ = SD; X unchanged, K = DK̃) is exact, and without it inputs in very different units leave
+/// ‖B‖ — and the norm scaling σ — to the largest column: when this path was first tried on
+/// random CAREs with R = I and B's columns 10⁴·⁵ apart (without the Newton steps that now
+/// follow it there), the forward error was 1.4·10⁻⁵ without it, 3·10⁻¹² with it; on CAREX 2.2
+/// (κ(R) = 4·10⁸) it is 1.0·10⁻¹² without, 5.8·10⁻¹⁴ with (80-digit reference; scipy
+/// 3.1·10⁻¹³). The DARE's columns go to unit norm because its pencil is not invariant under a
+/// common input scale (the CARE's σ absorbs one): B = 10¹⁰⁰·b with R = 1 is R = 10⁻²⁰⁰ with b,
+/// whose pencil (B ~ 1, σ ~ ‖Q‖) is solved, while with B's own scale both compressions of the
+/// B column lost the x-rows.
+fn input_equilibration(p: &Problem, equation: Equation) -> Vec<f64> {
     let column_norms: Vec<f64> = (0..p.b.ncols())
         .map(|j| p.b.as_ref().col(j).norm_l2())
         .collect();
     let largest = column_norms.iter().copied().fold(0.0f64, f64::max);
-    let limit = linalg::balance::MAX_EXPONENT;
+    let (target, limit) = match equation {
+        Equation::Care => (largest, linalg::balance::MAX_EXPONENT),
+        Equation::Dare => (1.0, 1000),
+    };
     column_norms
         .iter()
         .map(|&c| {
             if c > 0.0 && largest.is_finite() {
-                let k = (largest / c).log2().round() as i32;
+                let k = (target / c).log2().round() as i32;
                 linalg::balance::pow2(k.clamp(-limit, limit))
             } else {
                 1.0
@@ -314,14 +321,22 @@ fn input_equilibration(p: &Problem) -> Vec<f64> {
 /// X = σY with σ² = ‖Q‖₁‖R‖₁/‖B‖₁², a power of 2: the Hamiltonian solver's ‖Q‖/‖G‖ scaling with
 /// ‖G‖ ≈ ‖B‖²/‖R‖, which balances the Q block of the pencil against its R block. (Scaling the
 /// input variable and row as well was tried on the CAREX collection and lost digits on
-/// examples that the symplectic balancing below handles alone.)
-fn norm_scaling(p: &Problem) -> f64 {
+/// examples that the symplectic balancing below handles alone.) For the DARE σ is at least
+/// ‖Q‖₁: its X ≥ Q does not vanish with R as the CARE's does (X → Q-like as R → 0), and with
+/// σ ~ √R the pencil of a cheap-control DARE (R = 10⁻¹⁰⁰, B, Q ~ 1) carried Q/σ = 10⁵⁰ next to
+/// R/σ = 10⁻⁵⁰ and read its stable eigenvalues as infinite.
+fn norm_scaling(p: &Problem, equation: Equation) -> f64 {
     let (b, q, r) = (
         linalg::norm1(p.b.as_ref()),
         linalg::norm1(p.q.as_ref()),
         linalg::norm1(p.r.as_ref()),
     );
-    let sigma = (q * r).sqrt() / b;
+    let balancing_q_and_r = (q * r).sqrt() / b;
+    let sigma = match equation {
+        Equation::Care => balancing_q_and_r,
+        Equation::Dare if balancing_q_and_r.is_finite() => balancing_q_and_r.max(q),
+        Equation::Dare => q,
+    };
     if sigma.is_finite() && sigma > 0.0 {
         linalg::balance::pow2(sigma.log2().round() as i32)
     } else {
