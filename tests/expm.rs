@@ -189,3 +189,22 @@ proptest! {
         prop_assert!((&e2 - &e * &e).norm_max() <= tol * e2.norm_max().max(1.0));
     }
 }
+
+#[test]
+fn huge_stable_modes_decay_to_zero_instead_of_failing() {
+    // ‖A‖ ~ 10¹⁰⁰: A⁴ overflows, which had reached the Padé denominator as ∞ ("V − U
+    // singular") although e^A is representable. Closed forms: e^{diag(−c, −1)} = diag(0, e⁻¹);
+    // for the upper triangular [[−c, c], [0, −1]], the (0, 1) entry is
+    // c·(e⁻¹ − e⁻ᶜ)/(c − 1) → e⁻¹. scipy 1.17 returns NaN for the companion form at 10⁵⁰.
+    let e1 = (-1.0f64).exp();
+    for c in [1e50, 1e100, 1e200, 1e300] {
+        let d = expm(mat(&[&[-c, 0.0], &[0.0, -1.0]]).as_ref()).unwrap();
+        assert_eq!((d[(0, 0)], d[(0, 1)], d[(1, 0)]), (0.0, 0.0, 0.0), "c = {c:e}");
+        assert!((d[(1, 1)] - e1).abs() <= 2e-16, "c = {c:e}: {}", d[(1, 1)]);
+        let t = expm(mat(&[&[-c, c], &[0.0, -1.0]]).as_ref()).unwrap();
+        assert!((t[(0, 1)] - e1).abs() <= 1e-15, "c = {c:e}: {}", t[(0, 1)]);
+        assert!((t[(1, 1)] - e1).abs() <= 2e-16 && t[(0, 0)] == 0.0 && t[(1, 0)] == 0.0);
+        let companion = expm((mat(&[&[0.0, 1.0], &[-2.0, -3.0]]) * faer::Scale(c)).as_ref());
+        assert!(companion.unwrap().norm_max() == 0.0, "c = {c:e}");
+    }
+}

@@ -215,9 +215,21 @@ fn degree_and_scaling_by_powers(
 
 /// r₁₃(2⁻ˢA) squared s times, with the diagonal and first off-diagonal of a triangular A
 /// recomputed exactly at every step.
+///
+/// Powers of A that overflowed (‖A‖ beyond ~10⁷⁷: A = diag(−10¹⁰⁰, −1), whose exponential
+/// diag(0, e⁻¹) is representable) are formed again from 2⁻ˢA, whose norm is below θ₁₃.
 fn pade13_and_square(a: MatRef<'_, f64>, powers: [&Mat<f64>; 3], s: i32) -> Result<Mat<f64>> {
     let f = 2f64.powi(-s);
-    let mut r = pade13(a, powers, f)?;
+    let finite = |m: &Mat<f64>| m.as_ref().col_iter().all(|c| c.iter().all(|x| x.is_finite()));
+    let mut r = if powers.iter().all(|p| finite(p)) {
+        pade13(a, powers, f)?
+    } else {
+        let scaled = Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] * f);
+        let a2 = mul(scaled.as_ref(), scaled.as_ref());
+        let a4 = mul(a2.as_ref(), a2.as_ref());
+        let a6 = mul(a4.as_ref(), a2.as_ref());
+        pade13(scaled.as_ref(), [&a2, &a4, &a6], 1.0)?
+    };
     let triangle = triangular_structure(a);
     fix_triangular(&mut r, a, f, triangle);
     for k in 1..=s {
