@@ -199,7 +199,11 @@ fn huge_stable_modes_decay_to_zero_instead_of_failing() {
     let e1 = (-1.0f64).exp();
     for c in [1e50, 1e100, 1e200, 1e300] {
         let d = expm(mat(&[&[-c, 0.0], &[0.0, -1.0]]).as_ref()).unwrap();
-        assert_eq!((d[(0, 0)], d[(0, 1)], d[(1, 0)]), (0.0, 0.0, 0.0), "c = {c:e}");
+        assert_eq!(
+            (d[(0, 0)], d[(0, 1)], d[(1, 0)]),
+            (0.0, 0.0, 0.0),
+            "c = {c:e}"
+        );
         assert!((d[(1, 1)] - e1).abs() <= 2e-16, "c = {c:e}: {}", d[(1, 1)]);
         let t = expm(mat(&[&[-c, c], &[0.0, -1.0]]).as_ref()).unwrap();
         assert!((t[(0, 1)] - e1).abs() <= 1e-15, "c = {c:e}: {}", t[(0, 1)]);

@@ -220,7 +220,11 @@ fn degree_and_scaling_by_powers(
 /// diag(0, e⁻¹) is representable) are formed again from 2⁻ˢA, whose norm is below θ₁₃.
 fn pade13_and_square(a: MatRef<'_, f64>, powers: [&Mat<f64>; 3], s: i32) -> Result<Mat<f64>> {
     let f = 2f64.powi(-s);
-    let finite = |m: &Mat<f64>| m.as_ref().col_iter().all(|c| c.iter().all(|x| x.is_finite()));
+    let finite = |m: &Mat<f64>| {
+        m.as_ref()
+            .col_iter()
+            .all(|c| c.iter().all(|x| x.is_finite()))
+    };
     let mut r = if powers.iter().all(|p| finite(p)) {
         pade13(a, powers, f)?
     } else {
