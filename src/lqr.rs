@@ -137,7 +137,14 @@ pub struct DigitalLqr {
 ///
 /// # Errors
 /// [`Error::WrongDomain`] for a discrete plant; [`Error::InvalidParameter`] for `ts` not finite
-/// and > 0 or one at which the plant overflows; [`Error::Shape`]; every error of [`Dare::solve`].
+/// and > 0, one at which the plant overflows, or one at which the sampled data no longer
+/// determine the controller: an unstable plant that grows by decades within one sample gives
+/// weights Qd, Nd, Rd so nearly proportional that their rounding moves the closed loop
+/// Ad − BdK by more than √ε (first-order estimate; see `SampledDataRounding` in the source) —
+/// Table 1's printed truck-seat actuator (+3.27·10⁴ rad/s) from Ts ≈ 0.35 ms, where ε-sized
+/// perturbations of the sampled data move the closed loop by 1.6·10⁻⁷ relative (2.3·10⁻³ at
+/// 0.5 ms); [`Error::Shape`]; every error of [`Dare::solve`] (reported as the sample-time
+/// error when the data have lost half their digits).
 ///
 /// # Example
 /// ```
@@ -159,9 +166,19 @@ pub fn lqrd(sys: &StateSpace, cost: &QuadraticCost, ts: f64) -> Result<DigitalLq
         });
     }
     let d = discretize_cost(sys, cost, ts)?;
+    let rounding = SampledDataRounding::of(&d)?;
     let sol = Dare::new(d.ad.as_ref(), d.bd.as_ref(), d.qd.as_ref(), d.rd.as_ref())
         .cross(d.nd.as_ref())
-        .solve()?;
+        .solve()
+        // A DARE refused on data that lost half their digits was refused for that reason.
+        .map_err(|e| {
+            if rounding.lost_half() {
+                rounding.refusal(ts)
+            } else {
+                e
+            }
+        })?;
+    rounding.check_closed_loop(&d, &sol, ts)?;
     Ok(DigitalLqr {
         k: sol.k,
         x: sol.x,
@@ -175,4 +192,154 @@ pub fn lqrd(sys: &StateSpace, cost: &QuadraticCost, ts: f64) -> Result<DigitalLq
         residual: sol.residual,
         rcond: sol.rcond,
     })
+}
+
+/// First-order error of the closed loop Ad − BdK, from the rounding of the sampled data, above
+/// which `lqrd` refuses the sample time: √ε·max(1, ‖Ad − BdK‖_F) (half the digits of a
+/// discrete closed loop, whose poles are O(1)).
+const SAMPLED_DATA_TOLERANCE: f64 = 1.4901161193847656e-8;
+/// Relative rounding of the reduced data below which the error estimate is skipped (it needs a
+/// Stein solve): 10⁻¹², at most four digits lost.
+const CANCELLATION_WORTH_CHECKING: f64 = 1e-12;
+
+/// The rounding of the reduced data the DARE of `lqrd` sees, Sd = Qd − NdRd⁻¹Ndᵀ and
+/// As = Ad − BdRd⁻¹Ndᵀ (normwise bounds for the cheap tests, entry by entry for the estimate,
+/// so that states in mixed units are judged in their own units): what tells a sample time at
+/// which the sampled data no longer determine the controller (see
+/// [`SampledDataRounding::check_closed_loop`]).
+struct SampledDataRounding {
+    /// Rd⁻¹Ndᵀ, the cross term's share of the feedback.
+    r_inv_nt: Mat<f64>,
+    /// ε(‖Qd‖ + ‖Nd‖‖Rd⁻¹Ndᵀ‖) and ε(‖Ad‖ + ‖Bd‖‖Rd⁻¹Ndᵀ‖) (Frobenius norms): bounds on the
+    /// norms of the entrywise roundings, for the cheap tests.
+    bound_s: f64,
+    bound_a: f64,
+    /// ‖Sd‖_F and ‖As‖_F.
+    reduced_s: f64,
+    reduced_a: f64,
+    /// ‖Ad‖_F, the plant's growth within one sample.
+    growth: f64,
+}
+
+impl SampledDataRounding {
+    fn of(d: &crate::discretize::DiscreteCost) -> Result<Self> {
+        use crate::linalg::{combination, lu_checked, mul, norm_fro, transpose};
+        let r_inv_nt = lu_checked("rd", d.rd.as_ref())?.solve(transpose(d.nd.as_ref()).as_ref());
+        let nrn = mul(d.nd.as_ref(), r_inv_nt.as_ref());
+        let brn = mul(d.bd.as_ref(), r_inv_nt.as_ref());
+        let reduced_s = combination(&[(1.0, d.qd.as_ref()), (-1.0, nrn.as_ref())]);
+        let reduced_a = combination(&[(1.0, d.ad.as_ref()), (-1.0, brn.as_ref())]);
+        let cross = norm_fro(r_inv_nt.as_ref());
+        let growth = norm_fro(d.ad.as_ref());
+        Ok(Self {
+            bound_s: f64::EPSILON * (norm_fro(d.qd.as_ref()) + norm_fro(d.nd.as_ref()) * cross),
+            bound_a: f64::EPSILON * (growth + norm_fro(d.bd.as_ref()) * cross),
+            reduced_s: norm_fro(reduced_s.as_ref()),
+            reduced_a: norm_fro(reduced_a.as_ref()),
+            growth,
+            r_inv_nt,
+        })
+    }
+
+    /// ε(|M| + |L||Rd⁻¹Ndᵀ|) entry by entry: the rounding of M − L·Rd⁻¹Ndᵀ in its own units.
+    fn rounding(&self, m: &Mat<f64>, l: &Mat<f64>) -> Mat<f64> {
+        let abs = |x: &Mat<f64>| Mat::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)].abs());
+        let product = crate::linalg::mul(abs(l).as_ref(), abs(&self.r_inv_nt).as_ref());
+        Mat::from_fn(m.nrows(), m.ncols(), |i, j| {
+            f64::EPSILON * (m[(i, j)].abs() + product[(i, j)])
+        })
+    }
+
+    /// Whether either reduced term's relative rounding (bound) exceeds `fraction`.
+    fn exceeds(&self, fraction: f64) -> bool {
+        !(self.bound_s <= fraction * self.reduced_s && self.bound_a <= fraction * self.reduced_a)
+    }
+
+    /// Whether a reduced term lost more than half its digits (relative rounding above √ε).
+    fn lost_half(&self) -> bool {
+        self.exceeds(SAMPLED_DATA_TOLERANCE)
+    }
+
+    /// The error for a sample time whose sampled data do not determine the controller; it names
+    /// the plant's growth within one sample as the cause when ‖Ad‖ exceeds ε^(−1/4) ≈ 8·10³
+    /// (the weights grow like ‖Ad‖², so their cancellation then costs half the digits).
+    fn refusal(&self, ts: f64) -> Error {
+        let requirement = if self.growth >= f64::EPSILON.powf(-0.25) {
+            "must not be so long that the plant grows by many decades within one sample: the \
+             sampled weights Qd, Nd, Rd then cancel below their rounding and no longer determine \
+             the controller"
+        } else {
+            "gives sampled weights Qd, Nd, Rd that cancel below their rounding and no longer \
+             determine the controller"
+        };
+        Error::InvalidParameter {
+            name: "ts",
+            value: ts,
+            requirement,
+        }
+    }
+
+    /// Refuses the sample time when the rounding of the sampled data moves the closed loop by
+    /// more than [`SAMPLED_DATA_TOLERANCE`].
+    ///
+    /// When the plant grows by many decades within one sample, Qd, Nd, Rd are all ~e^{2λTs} and
+    /// nearly proportional (one growing direction dominates the cost, and the optimal input
+    /// nearly cancels it), so Sd is a difference of nearly equal numbers that their rounding
+    /// swamps: for ẋ = x + u, Q = R = 1 at Ts = 20 s, Sd/Qd = 3·10⁻¹⁶, the DARE of the rounded
+    /// data is solved exactly by X = 0 with the closed-loop pole at −1.0, while the exact
+    /// sampled problem (80-digit iteration) has X = 38.49 and the pole at −0.0128.
+    ///
+    /// The data's rounding is taken as the representative perturbation E_S of Sd and E_A of As
+    /// (the entrywise bounds above). Its first-order effect on X is Δ with
+    /// A_clᵀΔA_cl − Δ + E_S + A_clᵀXE_A + E_AᵀXA_cl = 0; the gain K = G⁻¹(BdᵀXAd + Ndᵀ),
+    /// G = Rd + BdᵀXBd, then moves by G⁻¹BdᵀΔA_cl, and the closed loop by Bd times that plus the
+    /// rounding ε(|Ad| + |Bd||K|) of Ad − BdK itself (which alone exposes Ts = 200 s above, where
+    /// the rounded data give A_cl = 0 and X = 0). Only the closed loop is judged: a cost whose
+    /// reduced weight vanishes (Q = NR⁻¹Nᵀ, e.g. (x₁ + x₂ + u)²) has X ~ Ts², whose relative
+    /// accuracy is poor at small Ts, while the gain and the closed loop are accurate. Skipped when
+    /// neither reduced term lost more than four digits (the common case: no Stein solve).
+    fn check_closed_loop(
+        &self,
+        d: &crate::discretize::DiscreteCost,
+        sol: &RiccatiSolution,
+        ts: f64,
+    ) -> Result<()> {
+        use crate::linalg::{combination, lu_checked, mul, mul3, norm_fro, symmetric_part};
+        if !self.exceeds(CANCELLATION_WORTH_CHECKING) {
+            return Ok(());
+        }
+        let bk = mul(d.bd.as_ref(), sol.k.as_ref());
+        let acl = combination(&[(1.0, d.ad.as_ref()), (-1.0, bk.as_ref())]);
+        let n = acl.nrows();
+        let (rounding_s, rounding_a) = (self.rounding(&d.qd, &d.nd), self.rounding(&d.ad, &d.bd));
+        let acl_t_x_ea = mul3(acl.transpose(), sol.x.as_ref(), rounding_a.as_ref());
+        let e = Mat::from_fn(n, n, |i, j| {
+            0.5 * (rounding_s[(i, j)] + rounding_s[(j, i)])
+                + acl_t_x_ea[(i, j)]
+                + acl_t_x_ea[(j, i)]
+        });
+        let acl_t = Mat::from_fn(n, n, |i, j| acl[(j, i)]);
+        let Ok(delta_x) = crate::lyapunov::dlyap(acl_t.as_ref(), e.as_ref()) else {
+            return Err(self.refusal(ts));
+        };
+        let g = &d.rd + mul3(d.bd.transpose(), sol.x.as_ref(), d.bd.as_ref());
+        let Ok(g_lu) = lu_checked("Rd + BdᵀXBd", symmetric_part(g.as_ref()).as_ref()) else {
+            return Err(self.refusal(ts));
+        };
+        let delta_k = g_lu.solve(mul3(d.bd.transpose(), delta_x.as_ref(), acl.as_ref()).as_ref());
+        let abs_bk = {
+            let abs = |m: &Mat<f64>| Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)].abs());
+            mul(abs(&d.bd).as_ref(), abs(&sol.k).as_ref())
+        };
+        let own_rounding = Mat::from_fn(n, n, |i, j| {
+            f64::EPSILON * (d.ad[(i, j)].abs() + abs_bk[(i, j)])
+        });
+        let delta_acl = norm_fro(mul(d.bd.as_ref(), delta_k.as_ref()).as_ref())
+            + norm_fro(own_rounding.as_ref());
+        if delta_acl <= SAMPLED_DATA_TOLERANCE * norm_fro(acl.as_ref()).max(1.0) {
+            Ok(())
+        } else {
+            Err(self.refusal(ts))
+        }
+    }
 }

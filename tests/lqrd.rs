@@ -287,3 +287,113 @@ fn textbook_van_loan_formula_fails_on_the_stiff_plant() {
         errors[2]
     );
 }
+
+/// The largest relative change of the closed loop Ad − BdK over `trials` perturbations of the
+/// sampled data (Ad, Bd, Qd, Rd, Nd) by relative amounts of up to 2ε entry by entry: an
+/// experiment on how far the data's own rounding determines the controller.
+fn closed_loop_spread_under_rounding(sys: &StateSpace, cost: &QuadraticCost, ts: f64) -> f64 {
+    use lqcontrol::Dare;
+    let d = discretize_cost(sys, cost, ts).unwrap();
+    let solve = |ad: &Mat<f64>, bd: &Mat<f64>, qd: &Mat<f64>, rd: &Mat<f64>, nd: &Mat<f64>| {
+        Dare::new(ad.as_ref(), bd.as_ref(), qd.as_ref(), rd.as_ref())
+            .cross(nd.as_ref())
+            .solve()
+            .map(|sol| &d.ad - &d.bd * &sol.k)
+    };
+    let Ok(base) = solve(&d.ad, &d.bd, &d.qd, &d.rd, &d.nd) else {
+        return f64::INFINITY;
+    };
+    let mut rng = Rng::new(2026);
+    let mut spread = 0.0f64;
+    for _ in 0..10 {
+        let mut perturb = |m: &Mat<f64>| {
+            Mat::from_fn(m.nrows(), m.ncols(), |i, j| {
+                m[(i, j)] * (1.0 + 2.0 * f64::EPSILON * rng.normal().clamp(-1.0, 1.0))
+            })
+        };
+        let symmetric =
+            |m: Mat<f64>| Mat::from_fn(m.nrows(), m.ncols(), |i, j| 0.5 * (m[(i, j)] + m[(j, i)]));
+        let (ad, bd, nd) = (perturb(&d.ad), perturb(&d.bd), perturb(&d.nd));
+        let (qd, rd) = (symmetric(perturb(&d.qd)), symmetric(perturb(&d.rd)));
+        spread = match solve(&ad, &bd, &qd, &rd, &nd) {
+            Ok(acl) => spread.max((&acl - &base).norm_l2() / base.norm_l2()),
+            Err(_) => f64::INFINITY,
+        };
+    }
+    spread
+}
+
+#[test]
+fn sample_times_whose_data_do_not_determine_the_controller_are_refused() {
+    // Table 1's printed actuator: the plant has a pole at +3.27e4 rad/s and grows by e^{32.7}
+    // per millisecond; its sampled weights Qd, Nd, Rd become nearly proportional. lqrd must
+    // design where ε-sized perturbations of the sampled data move the closed loop by less than
+    // √ε (relative) and refuse, naming the sample time, where they move it by more — an
+    // experiment independent of lqrd's first-order estimate. Measured: 9·10⁻⁹ at 0.3 ms,
+    // 1.6·10⁻⁷ at 0.35 ms, 2·10⁻³ at 0.5 ms, a refused or unstable DARE at 1 ms.
+    let plant = Seat::table1()
+        .augmented_plant()
+        .unwrap()
+        .select_inputs(&[0])
+        .unwrap();
+    let cost = Weights::paper().cost().unwrap();
+    for ts in [1e-4, 2e-4, 3e-4, 3.5e-4, 5e-4, 1e-3] {
+        let spread = closed_loop_spread_under_rounding(&plant, &cost, ts);
+        match lqrd(&plant, &cost, ts) {
+            Ok(_) => assert!(
+                spread <= 1.5e-8,
+                "Ts = {ts}: designed, but spread {spread:e}"
+            ),
+            Err(Error::InvalidParameter { name: "ts", .. }) => {
+                assert!(spread > 1.5e-8, "Ts = {ts}: refused, but spread {spread:e}")
+            }
+            Err(e) => panic!("Ts = {ts}: {e}"),
+        }
+    }
+    // ẋ = x + u, Q = R = 1: at 10 s the closed loop is determined (X = 18.48865032 by an
+    // 80-digit iteration; lqrd's is within 2·10⁻⁹), at 20 s the rounded data are solved
+    // exactly by X = 0 (the true X is 38.49) and the design is refused.
+    let unstable = StateSpace::continuous(
+        mat(&[&[1.0]]).as_ref(),
+        mat(&[&[1.0]]).as_ref(),
+        mat(&[&[1.0]]).as_ref(),
+        mat(&[&[0.0]]).as_ref(),
+    )
+    .unwrap();
+    let unit = QuadraticCost::new(mat(&[&[1.0]]).as_ref(), mat(&[&[1.0]]).as_ref()).unwrap();
+    let x = lqrd(&unstable, &unit, 10.0).unwrap().x[(0, 0)];
+    assert!((x - 18.4886503203166).abs() <= 2e-9 * 18.49, "X = {x}");
+    for ts in [20.0, 50.0, 200.0] {
+        assert!(
+            matches!(
+                lqrd(&unstable, &unit, ts),
+                Err(Error::InvalidParameter { name: "ts", .. })
+            ),
+            "Ts = {ts}"
+        );
+    }
+    // A cost whose reduced weight vanishes ((x₁ + x₂ + u)² on a double integrator) has X ~ Ts²
+    // with a poor relative accuracy at small Ts, but a determined gain: not refused.
+    let double = StateSpace::continuous(
+        mat(&[&[0.0, 1.0], &[0.0, 0.0]]).as_ref(),
+        mat(&[&[0.0], &[1.0]]).as_ref(),
+        mat(&[&[1.0, 0.0]]).as_ref(),
+        mat(&[&[0.0]]).as_ref(),
+    )
+    .unwrap();
+    let degenerate = QuadraticCost::new(
+        mat(&[&[1.0, 1.0], &[1.0, 1.0]]).as_ref(),
+        mat(&[&[1.0]]).as_ref(),
+    )
+    .unwrap()
+    .with_cross(mat(&[&[1.0], &[1.0]]).as_ref())
+    .unwrap();
+    for ts in [1e-8, 1e-4, 1e-1] {
+        let k = lqrd(&double, &degenerate, ts).unwrap().k;
+        // lqr's gain is (1, 1); the digital one tends to it as Ts → 0.
+        assert!(
+            (k[(0, 0)] - 1.0).abs() < ts && (k[(0, 1)] - 1.0).abs() < ts,
+            "Ts = {ts}: {k:?}"
+        );
+    }
+}

@@ -56,43 +56,33 @@ fn table1_actuator_does_not_reproduce_the_gains() {
         "printed actuator, continuous: {:?}",
         printed.gains()
     );
-    for ts in [1e-4, 2e-4, 5e-4] {
+    for ts in [1e-4, 2e-4] {
         let d = Seat::table1()
             .design(&Weights::paper(), Sampling::Zoh { ts })
             .unwrap();
         assert!(worst(d.gains()) > 0.95, "printed actuator at Ts = {ts}");
     }
-    // At 1 ms the printed (unstable, +3.27e4 rad/s) plant grows by e^{32.7} per sample, and the
-    // symplectic pencil has an eigenvalue pair 0.99987 / 1.000125 that rounding can merge onto
-    // the unit circle: whether it is resolved flips with Ts changed by 1e-12 (relative) or with
-    // the rounding of the discretisation. Either the DARE is refused with that reason, or it
-    // returns a gain — the same one every time, to ~1e-13 — which is still nowhere near F.
-    let mut solved: Vec<[f64; 6]> = Vec::new();
+    // From ~0.35 ms the printed (unstable, +3.27e4 rad/s) plant grows so much within a sample
+    // (e^{16} at 0.5 ms, e^{32.7} at 1 ms) that the sampled weights cancel below their rounding:
+    // ε-sized perturbations of the sampled data move the closed loop by 2·10⁻³ at 0.5 ms and
+    // make the DARE unsolvable at 1 ms (tests/lqrd.rs,
+    // `sample_times_whose_data_do_not_determine_the_controller_are_refused`). lqrd refuses
+    // those sample times rather than return a gain the data do not determine (before, 1 ms gave
+    // a gain reproducible to 10⁻¹³ or an `EigenvalueOnBoundary`, depending on Ts to 10⁻¹²).
     for ts in [
+        5e-4,
         1e-3,
         1e-3 * (1.0 + 1e-12),
         1e-3 * (1.0 - 1e-12),
         1e-3 * (1.0 + 1e-9),
     ] {
-        match Seat::table1().design(&Weights::paper(), Sampling::Zoh { ts }) {
-            Ok(d) => {
-                assert!(d.residual < 1e-14, "Ts = {ts}: residual {:e}", d.residual);
-                assert!(worst(d.gains()) > 0.95, "printed actuator at Ts = {ts}");
-                solved.push(d.gains());
-            }
-            Err(err) => assert!(
-                matches!(err, Error::EigenvalueOnBoundary { .. }),
-                "Ts = {ts}: {err}"
-            ),
-        }
-    }
-    for pair in solved.windows(2) {
-        let spread = pair[0]
-            .iter()
-            .zip(&pair[1])
-            .map(|(x, y)| (x - y).abs() / x.abs().max(1e-3))
-            .fold(0.0, f64::max);
-        assert!(spread < 1e-9, "gains differ by {spread:e}: {pair:?}");
+        let err = Seat::table1()
+            .design(&Weights::paper(), Sampling::Zoh { ts })
+            .unwrap_err();
+        assert!(
+            matches!(err, Error::InvalidParameter { name: "ts", .. }),
+            "Ts = {ts}: {err}"
+        );
     }
     let physical = Seat::table1()
         .with_actuator(Actuator::table1_damping_sign())
