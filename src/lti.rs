@@ -271,7 +271,7 @@ impl StateSpace {
             }
         };
         let lu = linalg::lu_checked(
-            "dcgain: the pole at s = 0 (z = 1) makes (sI − A)",
+            "dcgain: sI − A at s = 0 (zI − A at z = 1 when discrete; a pole there)",
             m_shift.as_ref(),
         )?;
         let x = lu.solve(b);
