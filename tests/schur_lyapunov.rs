@@ -1,7 +1,7 @@
 //! Real Schur form and its reordering; Lyapunov, Stein and Sylvester equations.
 
 mod common;
-use common::{mat, read_reference, rel_err, Rng};
+use common::{eye, mat, read_reference, rel_err, Rng};
 use faer::Mat;
 use lqcontrol::linalg::schur::real_schur;
 use lqcontrol::{dlyap, dlyap_descriptor, lyap, lyap_descriptor, sylvester, Error};
@@ -764,4 +764,28 @@ fn descriptor_lyapunov_errors() {
         lyap_descriptor(a.as_ref(), nan.as_ref(), q.as_ref()),
         Err(Error::NonFinite { argument: "e", .. })
     ));
+}
+
+#[test]
+fn non_normal_stein_equations_with_well_separated_pairs_are_solved() {
+    // A = [[a, c], [0, a]], Q = I: X = Σ AᵏAᵏᵀ in closed form (r = a²):
+    // X₁₁ = 1/(1 − r) + c²(1 + r)/(1 − r)³, X₁₂ = ca/(1 − r)², X₂₂ = 1/(1 − r).
+    // The pairs λμ = a² are 1 − a² from singular; the old test |λμ − 1| ≤ 10nε·max(1, ‖A‖)²
+    // refused c = 10¹² (tolerance 4·10⁹).
+    for (a, c) in [(0.5, 1e12), (0.9, 1e6), (-0.3, 1e13)] {
+        let am = mat(&[&[a, c], &[0.0, a]]);
+        let x = dlyap(am.as_ref(), eye(2).as_ref()).unwrap();
+        let r = a * a;
+        let exact = mat(&[
+            &[
+                1.0 / (1.0 - r) + c * c * (1.0 + r) / (1.0 - r).powi(3),
+                c * a / (1.0 - r).powi(2),
+            ],
+            &[c * a / (1.0 - r).powi(2), 1.0 / (1.0 - r)],
+        ]);
+        for (i, j) in [(0, 0), (0, 1), (1, 1)] {
+            let err = (x[(i, j)] - exact[(i, j)]).abs() / exact[(i, j)].abs();
+            assert!(err <= 1e-13, "a = {a}, c = {c:e}: X[{i}{j}] error {err:e}");
+        }
+    }
 }

@@ -232,7 +232,7 @@ fn solve_equilibrated(
             "dlyap",
             &eigenvalues,
             &eigenvalues,
-            scale * largest.max(1.0).powi(2),
+            |_, _| scale * largest.max(1.0).powi(2),
             |l, mu| (l * mu - 1.0).norm(),
         )?;
     } else {
@@ -240,7 +240,7 @@ fn solve_equilibrated(
             "lyap",
             &eigenvalues,
             &eigenvalues,
-            scale * largest,
+            |_, _| scale * largest,
             |l, mu| (l + mu).norm(),
         )?;
     }

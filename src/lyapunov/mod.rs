@@ -62,7 +62,7 @@ pub fn lyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
 ///
 /// # Errors
 /// As [`lyap`], with [`Error::SingularEquation`] when some
-/// |λᵢλⱼ − 1| ≤ 10·n·ε·max(1, ‖D⁻¹AD‖₁)².
+/// |λᵢλⱼ − 1| ≤ 10·n·ε·‖D⁻¹AD‖₁·(|λᵢ| + |λⱼ|).
 ///
 /// # Example
 /// ```
@@ -111,7 +111,7 @@ pub fn sylvester(a: MatRef<'_, f64>, b: MatRef<'_, f64>, c: MatRef<'_, f64>) -> 
         "sylvester",
         &sa.schur.eigenvalues(),
         &sb.schur.eigenvalues(),
-        tol,
+        |_, _| tol,
         |l, mu| (l + mu).norm(),
     )?;
     let c = Mat::from_fn(m, n, |i, j| c[(i, j)] * sb.d(j) / sa.d(i));
@@ -274,14 +274,21 @@ fn solve_with_schur(
     let ev = quasi_triangular_eigenvalues(schur.t.as_ref());
     let scale = 10.0 * (n.max(1) as f64) * f64::EPSILON;
     match equation {
-        Equation::Continuous => {
-            check_pairs("lyap", &ev, &ev, scale * a_norm, |l, mu| (l + mu).norm())?
-        }
+        Equation::Continuous => check_pairs(
+            "lyap",
+            &ev,
+            &ev,
+            |_, _| scale * a_norm,
+            |l, mu| (l + mu).norm(),
+        )?,
+        // A perturbation of A of size ε‖A‖ moves λμ by about ε‖A‖(|λ| + |μ|): the eigenvalues'
+        // own size, not ‖A‖², which for a non-normal A (‖A‖ = 10¹², eigenvalues 0.5) had
+        // refused equations whose pairs are 0.75 from singular.
         Equation::Discrete => check_pairs(
             "dlyap",
             &ev,
             &ev,
-            scale * a_norm.max(1.0).powi(2),
+            |l, mu| scale * a_norm * (l.norm() + mu.norm()),
             |l, mu| (l * mu - 1.0).norm(),
         )?,
     }
@@ -303,17 +310,18 @@ fn solve_with_schur(
     Ok(x)
 }
 
-/// Refuses a (nearly) singular equation: some pair of eigenvalues with `gap(λ, μ) ≤ tol`.
+/// Refuses a (nearly) singular equation: some pair of eigenvalues with
+/// `gap(λ, μ) ≤ tolerance(λ, μ)`.
 fn check_pairs(
     equation: &'static str,
     lambdas: &[Complex64],
     mus: &[Complex64],
-    tolerance: f64,
+    tolerance: impl Fn(Complex64, Complex64) -> f64,
     gap: impl Fn(Complex64, Complex64) -> f64,
 ) -> Result<()> {
     for &lambda in lambdas {
         for &mu in mus {
-            let g = gap(lambda, mu);
+            let (g, tolerance) = (gap(lambda, mu), tolerance(lambda, mu));
             if !(g > tolerance) {
                 return Err(Error::SingularEquation {
                     equation,
