@@ -891,3 +891,48 @@ fn an_equation_near_the_limit_of_double_precision_is_solved_and_a_tighter_bound_
         other => panic!("expected AccuracyNotMet, got {other:?}"),
     }
 }
+
+#[test]
+fn a_weak_input_with_an_ill_conditioned_r_is_solved_to_working_accuracy() {
+    // Found by a randomised sweep: n = 1, three inputs with B ~ 10⁻⁸ and κ₁(R) = 116 (below the
+    // extended pencil's rcond threshold). The pencil, scaled for its Q and R blocks, resolved X
+    // to 6·10⁻¹¹ and its gain K ~ 10⁻⁷ to 6·10⁻³ (then refused as AccuracyNotMet); G = BR⁻¹Bᵀ
+    // carries R⁻¹'s rounding only into the negligible XGX here, so the Hamiltonian's solution is
+    // taken. Closed form: X = q/(√(a² + gq) − a), g = bR⁻¹bᵀ (no cancellation for a < 0); scipy
+    // 1.17 is off by 7·10⁻¹².
+    use faer::linalg::solvers::Solve;
+    let a = -1.6451202713639876;
+    let b = mat(&[&[
+        -1.063083815194767e-8,
+        -6.856330329077295e-9,
+        7.678647624386225e-9,
+    ]]);
+    let q = 110.40729599706351;
+    let r = mat(&[
+        &[8.966915265173805, -4.841864139856399, -3.6756704583745217],
+        &[-4.841864139856399, 10.036568492821006, 6.99698676869355],
+        &[-3.6756704583745217, 6.99698676869355, 5.217202452225806],
+    ]);
+    for scale in [1.0, 1e2, 1e4] {
+        let b = &b * faer::Scale(scale);
+        let r_inv_bt = r.partial_piv_lu().solve(b.transpose().to_owned());
+        let g = (&b * &r_inv_bt)[(0, 0)];
+        let exact = q / ((a * a + g * q).sqrt() - a);
+        let sol = care(
+            mat(&[&[a]]).as_ref(),
+            b.as_ref(),
+            mat(&[&[q]]).as_ref(),
+            r.as_ref(),
+        )
+        .unwrap_or_else(|e| panic!("B·{scale:e}: {e}"));
+        let err = (sol.x[(0, 0)] - exact).abs() / exact;
+        assert!(err <= 1e-14, "B·{scale:e}: forward error {err:e}");
+        assert!(
+            sol.residual <= 1e-14,
+            "B·{scale:e}: residual {:e}",
+            sol.residual
+        );
+        let k_exact = &r_inv_bt * faer::Scale(exact);
+        assert!(rel_err(&sol.k, &k_exact) <= 1e-12, "B·{scale:e}: K");
+    }
+}

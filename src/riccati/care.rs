@@ -56,7 +56,10 @@ use std::cell::{Cell, RefCell};
 /// X = U₂(EU₁)⁻¹, K = −U₃U₁⁻¹ from the stable deflating subspace — R⁻¹ is never formed. On a
 /// family with R = U diag(1, d) Uᵀ the forward error falls from 1.3·10⁻⁷ (Hamiltonian) to
 /// 1.4·10⁻¹² at d = 10⁻¹⁰ (`tests/data/ill_conditioned_r.py`). See
-/// [`RiccatiSolution::residual`] for what is reported then.
+/// [`RiccatiSolution::residual`] for what is reported then. The gain is the pencil's −U₃U₁⁻¹
+/// or R⁻¹(BᵀXE + Sᵀ), whichever has the smaller residual; and when the pencil's solution is
+/// above 10ε while G's rounding (≈ εκ(R)²‖B‖²‖X‖²/‖R‖) stays below that of the other terms —
+/// a weak input — the Hamiltonian's refined solution is computed too and the better one kept.
 ///
 /// # Errors
 /// [`Error::Shape`](crate::Error::Shape), [`Error::NonFinite`](crate::Error::NonFinite), [`Error::NotSymmetric`](crate::Error::NotSymmetric) (Q, R);
@@ -117,15 +120,31 @@ impl Care<'_> {
         balancing: Balancing,
         balanced: &Cell<bool>,
     ) -> Result<RiccatiSolution> {
-        if p.n() > 0 && crate::linalg::lu_checked("r", p.r.as_ref())?.rcond < EXTENDED_PENCIL_BELOW
-        {
+        let r_rcond = crate::linalg::lu_checked("r", p.r.as_ref())?.rcond;
+        if p.n() > 0 && r_rcond < EXTENDED_PENCIL_BELOW {
             let e_lu = match &p.e {
                 Some(e) => Some(crate::linalg::lu_checked("e", e.as_ref())?),
                 None => None,
             };
-            let sub = extended_pencil_solution(p, Equation::Care)?;
-            let residual = two_equation_residual(p, &sub.x, &sub.k);
-            return verify_care(p, e_lu.as_ref(), sub.x, sub.k, (residual, sub.rcond));
+            let extended = extended_pencil_solution(p, Equation::Care).and_then(|sub| {
+                let (k, residual) = better_gain(p, &sub.x, sub.k)?;
+                verify_care(p, e_lu.as_ref(), sub.x, k, (residual, sub.rcond))
+            });
+            let Ok(sol) = &extended else {
+                return extended;
+            };
+            if sol.residual <= super::REFINE_ABOVE || !g_rounding_is_harmless(p, &sol.x, r_rcond) {
+                return extended;
+            }
+            // R⁻¹'s rounding in G harms X only where XGX matters. Where it does not (a weak
+            // input, B ~ 10⁻⁸ against Q ~ 10²), the pencil, scaled for its Q and R blocks,
+            // resolved X to 6·10⁻¹¹ while the Hamiltonian with Newton's steps reaches ε; both are
+            // judged by the same two-equation residual.
+            let hamiltonian = hamiltonian_solution(p, balancing, balanced).map(|sol| {
+                let residual = two_equation_residual(p, &sol.x, &sol.k);
+                RiccatiSolution { residual, ..sol }
+            });
+            return better_of(extended, hamiltonian);
         }
         let first = hamiltonian_solution(p, balancing, balanced);
         let settled = matches!(&first, Ok(sol) if sol.residual <= self.max_residual);
@@ -133,6 +152,57 @@ impl Care<'_> {
             return first;
         }
         better_of(first, input_spread_solution(p))
+    }
+}
+
+/// Whether the rounding that G = BR⁻¹Bᵀ carries, about εκ(R)²‖B‖²/‖R‖ with κ(R) = 1/`r_rcond`,
+/// stays below the rounding of the other terms of the equation at X:
+/// κ(R)²‖B‖²‖X‖²/‖R‖ ≤ ‖Q‖ + 2‖A‖‖X‖ (1-norms). Then the Hamiltonian's X is as good as the
+/// extended pencil's (a weak input next to an ill-conditioned R); otherwise only the pencil's
+/// is trusted — for R singular at working precision the Hamiltonian returns an X that is off by
+/// 60 % with a two-equation residual at rounding level (it solves the equation for R + δR,
+/// ‖δR‖ ~ ε‖R‖, whose smallest eigenvalue is another).
+fn g_rounding_is_harmless(p: &Problem, x: &Mat<f64>, r_rcond: f64) -> bool {
+    use crate::linalg::norm1;
+    let kappa = 1.0 / r_rcond;
+    let (a, b, q, r, xn) = (
+        norm1(p.a.as_ref()),
+        norm1(p.b.as_ref()),
+        norm1(p.q.as_ref()),
+        norm1(p.r.as_ref()),
+        norm1(x.as_ref()),
+    );
+    let g_rounding = kappa * kappa * b * b * xn * xn / r;
+    g_rounding <= q + 2.0 * a * xn
+}
+
+/// The pencil's gain K = −U₃U₁⁻¹ or R⁻¹(BᵀXE + Sᵀ) from the pencil's X, whichever has the
+/// smaller two-equation residual, with that residual. The pencil's K is accurate relative to
+/// the pencil's scale, so a gain far below it loses its relative digits: R = U diag(…)Uᵀ with
+/// κ(R) = 116 and B ~ 10⁻⁸ gave K with relative error 6·10⁻³ (and that residual) while
+/// R⁻¹BᵀX, whose error is κ(R)·ε relative, met 10⁻¹⁵; for a nearly singular R the pencil's
+/// gain is the better one.
+fn better_gain(p: &Problem, x: &Mat<f64>, pencil_k: Mat<f64>) -> Result<(Mat<f64>, f64)> {
+    let pencil_residual = two_equation_residual(p, x, &pencil_k);
+    let rhs = combination(&[
+        (1.0, mul(p.b.transpose(), p.times_e(x).as_ref()).as_ref()),
+        (1.0, p.s.transpose()),
+    ]);
+    let solved = crate::linalg::lu_checked("r", p.r.as_ref()).map(|lu| lu.solve(rhs.as_ref()));
+    match solved {
+        Ok(k)
+            if k.as_ref()
+                .col_iter()
+                .all(|c| c.iter().all(|v| v.is_finite())) =>
+        {
+            let residual = two_equation_residual(p, x, &k);
+            Ok(if residual < pencil_residual {
+                (k, residual)
+            } else {
+                (pencil_k, pencil_residual)
+            })
+        }
+        _ => Ok((pencil_k, pencil_residual)),
     }
 }
 
