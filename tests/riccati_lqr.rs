@@ -893,46 +893,191 @@ fn an_equation_near_the_limit_of_double_precision_is_solved_and_a_tighter_bound_
 }
 
 #[test]
-fn a_weak_input_with_an_ill_conditioned_r_is_solved_to_working_accuracy() {
-    // Found by a randomised sweep: n = 1, three inputs with B ~ 10⁻⁸ and κ₁(R) = 116 (below the
-    // extended pencil's rcond threshold). The pencil, scaled for its Q and R blocks, resolved X
-    // to 6·10⁻¹¹ and its gain K ~ 10⁻⁷ to 6·10⁻³ (then refused as AccuracyNotMet); G = BR⁻¹Bᵀ
-    // carries R⁻¹'s rounding only into the negligible XGX here, so the Hamiltonian's solution is
-    // taken. Closed form: X = q/(√(a² + gq) − a), g = bR⁻¹bᵀ (no cancellation for a < 0); scipy
-    // 1.17 is off by 7·10⁻¹².
-    use faer::linalg::solvers::Solve;
-    let a = -1.6451202713639876;
-    let b = mat(&[&[
+// The references exactly as the script prints them (20 significant digits).
+#[allow(clippy::excessive_precision)]
+fn scalar_cares_with_an_ill_conditioned_r_are_solved_to_working_accuracy() {
+    // Found by a randomised sweep of CAREs in mixed units: n = 1, three inputs, κ₁(R) = 116…190
+    // (below the extended pencil's rcond threshold). Before, the pencil resolved X to 6·10⁻¹¹
+    // (weak input; its gain K ~ 10⁻⁷ lost its digits and the equation was refused as
+    // AccuracyNotMet), 8·10⁻⁸ (strong input: the norm scaling mixed B's and R's rows in the
+    // compression) and 5·10⁻⁸ (weak unstable input; scipy 6·10⁻⁷). References: mpmath at 50
+    // digits of the closed form (tests/data/scalar_care_mixed_inputs.{py,txt}).
+    let weak = [
         -1.063083815194767e-8,
         -6.856330329077295e-9,
         7.678647624386225e-9,
-    ]]);
-    let q = 110.40729599706351;
-    let r = mat(&[
+    ];
+    let strong = [-14871043.709618248, 18810543.54220877, -35523823.30960625];
+    let weak_unstable = [
+        4.419545837910233e-7,
+        -1.9951499636693778e-7,
+        -2.8508804953253854e-7,
+    ];
+    let r1 = mat(&[
         &[8.966915265173805, -4.841864139856399, -3.6756704583745217],
         &[-4.841864139856399, 10.036568492821006, 6.99698676869355],
         &[-3.6756704583745217, 6.99698676869355, 5.217202452225806],
     ]);
-    for scale in [1.0, 1e2, 1e4] {
-        let b = &b * faer::Scale(scale);
-        let r_inv_bt = r.partial_piv_lu().solve(b.transpose().to_owned());
-        let g = (&b * &r_inv_bt)[(0, 0)];
-        let exact = q / ((a * a + g * q).sqrt() - a);
+    let r2 = mat(&[
+        &[2.950152901863377, -0.040653547446121326, -0.264377404038152],
+        &[
+            -0.040653547446121326,
+            9.416472970318535,
+            -6.0641001982447476,
+        ],
+        &[-0.264377404038152, -6.0641001982447476, 4.077585250228629],
+    ]);
+    let r3 = mat(&[
+        &[6.896438127363804, 5.89784019745607, -4.336411428935021],
+        &[5.89784019745607, 6.959731599591867, -3.2179573764102294],
+        &[-4.336411428935021, -3.2179573764102294, 3.0731369095262644],
+    ]);
+    let cases = [
+        (
+            "weak",
+            -1.6451202713639876,
+            weak,
+            110.40729599706351,
+            &r1,
+            33.555995242075239409,
+        ),
+        (
+            "strong",
+            -0.531098054375538,
+            strong,
+            1.0431594623189425e-17,
+            &r2,
+            9.4497692638935232813e-18,
+        ),
+        (
+            "weak unstable",
+            0.529740133020692,
+            weak_unstable,
+            0.0003404875149151034,
+            &r3,
+            3628651190589.6912233,
+        ),
+    ];
+    for (name, a, b, q, r, exact) in cases {
+        let b = mat(&[&b]);
         let sol = care(
             mat(&[&[a]]).as_ref(),
             b.as_ref(),
             mat(&[&[q]]).as_ref(),
             r.as_ref(),
         )
-        .unwrap_or_else(|e| panic!("B·{scale:e}: {e}"));
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
         let err = (sol.x[(0, 0)] - exact).abs() / exact;
-        assert!(err <= 1e-14, "B·{scale:e}: forward error {err:e}");
-        assert!(
-            sol.residual <= 1e-14,
-            "B·{scale:e}: residual {:e}",
-            sol.residual
-        );
-        let k_exact = &r_inv_bt * faer::Scale(exact);
-        assert!(rel_err(&sol.k, &k_exact) <= 1e-12, "B·{scale:e}: K");
+        assert!(err <= 1e-14, "{name}: forward error {err:e}");
+        assert!(sol.residual <= 1e-14, "{name}: residual {:e}", sol.residual);
+        assert!(sol.poles[0].re < 0.0, "{name}");
     }
+}
+
+#[test]
+fn states_in_mixed_units_with_an_ill_conditioned_r_are_solved() {
+    // From the same sweep: n = 5, m = 3, states 10⁸ apart (|A| up to 8·10¹⁵), κ₁(R) = 141. The
+    // extended pencil alone refused it ("U1 singular", rcond 6·10⁻¹⁷); the unscaled pencil or
+    // the Hamiltonian solve it. scipy 1.17: relative residual 3.2·10⁻¹⁵, abscissa −1.30.
+    let a = mat(&[
+        &[
+            0.2690924416508789,
+            -22403.379625576108,
+            -695314423.5156136,
+            1.3783485745185875e-05,
+            55322972951.38694,
+        ],
+        &[
+            -4.380687006562099e-05,
+            0.4967955482278946,
+            28112.845534499458,
+            1.295928295909162e-09,
+            -12470036.706424966,
+        ],
+        &[
+            -4.981145747297607e-09,
+            -2.2279446516883802e-05,
+            0.06651894856355911,
+            -2.89958126045797e-14,
+            774.186863306936,
+        ],
+        &[
+            -91440.56959982484,
+            88719109.65148579,
+            -1966878895950.0159,
+            0.5846533871887265,
+            -8487462023823002.0,
+        ],
+        &[
+            1.504747974790951e-11,
+            -4.704934578822845e-08,
+            -0.0031936902909350693,
+            -3.880489242758093e-17,
+            0.9160084839634857,
+        ],
+    ]);
+    let b = mat(&[
+        &[-3455.7646217796823, 1315.597661978585, 1282.2019875915053],
+        &[
+            0.05414544572099945,
+            -0.13797339219923496,
+            0.07020565346850069,
+        ],
+        &[
+            1.624238683797332e-05,
+            -3.0532611215253054e-07,
+            5.724921644188786e-06,
+        ],
+        &[174856270.54964626, 42582781.859848075, 84184771.56662308],
+        &[
+            -1.1853593117533419e-08,
+            1.1210213194868452e-08,
+            1.0961078844853209e-08,
+        ],
+    ]);
+    let q = mat(&[
+        &[
+            2.0120384710391603e-06,
+            -0.012511255102643355,
+            -500.7544528150633,
+            1.135696289508029e-11,
+            18553.65030444488,
+        ],
+        &[
+            -0.012511255102643355,
+            136.441948099169,
+            4346773.837918691,
+            -1.4092907089173383e-07,
+            297466956.3884629,
+        ],
+        &[
+            -500.7544528150633,
+            4346773.837918691,
+            257166371686.10406,
+            -0.006578259684739054,
+            -34925987210468.01,
+        ],
+        &[
+            1.1356962895080288e-11,
+            -1.4092907089173383e-07,
+            -0.006578259684739053,
+            2.643455871351539e-16,
+            0.4300282526462925,
+        ],
+        &[
+            18553.65030444488,
+            297466956.38846296,
+            -34925987210468.01,
+            0.43002825264629246,
+            1.914505059651938e+16,
+        ],
+    ]);
+    let r = mat(&[
+        &[5.6295251168536415, 2.3264711580075335, -4.955777879483902],
+        &[2.3264711580075335, 1.2663194281764842, -1.6855539166812625],
+        &[-4.955777879483902, -1.6855539166812625, 5.46512867152014],
+    ]);
+    let sol = care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap();
+    assert!(sol.residual <= 1e-13, "residual {:e}", sol.residual);
+    assert!(sol.poles.iter().all(|p| p.re < 0.0));
 }

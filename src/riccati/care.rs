@@ -122,29 +122,7 @@ impl Care<'_> {
     ) -> Result<RiccatiSolution> {
         let r_rcond = crate::linalg::lu_checked("r", p.r.as_ref())?.rcond;
         if p.n() > 0 && r_rcond < EXTENDED_PENCIL_BELOW {
-            let e_lu = match &p.e {
-                Some(e) => Some(crate::linalg::lu_checked("e", e.as_ref())?),
-                None => None,
-            };
-            let extended = extended_pencil_solution(p, Equation::Care).and_then(|sub| {
-                let (k, residual) = better_gain(p, &sub.x, sub.k)?;
-                verify_care(p, e_lu.as_ref(), sub.x, k, (residual, sub.rcond))
-            });
-            let Ok(sol) = &extended else {
-                return extended;
-            };
-            if sol.residual <= super::REFINE_ABOVE || !g_rounding_is_harmless(p, &sol.x, r_rcond) {
-                return extended;
-            }
-            // R⁻¹'s rounding in G harms X only where XGX matters. Where it does not (a weak
-            // input, B ~ 10⁻⁸ against Q ~ 10²), the pencil, scaled for its Q and R blocks,
-            // resolved X to 6·10⁻¹¹ while the Hamiltonian with Newton's steps reaches ε; both are
-            // judged by the same two-equation residual.
-            let hamiltonian = hamiltonian_solution(p, balancing, balanced).map(|sol| {
-                let residual = two_equation_residual(p, &sol.x, &sol.k);
-                RiccatiSolution { residual, ..sol }
-            });
-            return better_of(extended, hamiltonian);
+            return ill_conditioned_r_solution(p, r_rcond, balancing, balanced);
         }
         let first = hamiltonian_solution(p, balancing, balanced);
         let settled = matches!(&first, Ok(sol) if sol.residual <= self.max_residual);
@@ -155,25 +133,54 @@ impl Care<'_> {
     }
 }
 
-/// Whether the rounding that G = BR⁻¹Bᵀ carries, about εκ(R)²‖B‖²/‖R‖ with κ(R) = 1/`r_rcond`,
-/// stays below the rounding of the other terms of the equation at X:
-/// κ(R)²‖B‖²‖X‖²/‖R‖ ≤ ‖Q‖ + 2‖A‖‖X‖ (1-norms). Then the Hamiltonian's X is as good as the
-/// extended pencil's (a weak input next to an ill-conditioned R); otherwise only the pencil's
-/// is trusted — for R singular at working precision the Hamiltonian returns an X that is off by
-/// 60 % with a two-equation residual at rounding level (it solves the equation for R + δR,
-/// ‖δR‖ ~ ε‖R‖, whose smallest eigenvalue is another).
-fn g_rounding_is_harmless(p: &Problem, x: &Mat<f64>, r_rcond: f64) -> bool {
-    use crate::linalg::norm1;
-    let kappa = 1.0 / r_rcond;
-    let (a, b, q, r, xn) = (
-        norm1(p.a.as_ref()),
-        norm1(p.b.as_ref()),
-        norm1(p.q.as_ref()),
-        norm1(p.r.as_ref()),
-        norm1(x.as_ref()),
-    );
-    let g_rounding = kappa * kappa * b * b * xn * xn / r;
-    g_rounding <= q + 2.0 * a * xn
+/// The CARE with an ill-conditioned R (rcond₁ < [`EXTENDED_PENCIL_BELOW`]): the extended
+/// pencil; when it fails or its solution is above 10ε, the pencil once more without the norm
+/// scaling (σ = 1, scipy's pencil), and then, for rcond₁(R) ≥ √ε, the Hamiltonian's refined
+/// solution as well; the best by the two-equation residual (the first error if all fail).
+///
+/// The norm scaling σ² = ‖Q‖‖R‖/‖B‖² balances the pencil's Q and R blocks and ignores how B
+/// compares with R in the column the QR compression removes: a randomised sweep found n = 1,
+/// B ~ 10⁷, Q ~ 10⁻¹⁷ with X resolved to 8·10⁻⁸ (σ = 1: 8·10⁻¹⁶), and other cases that lose
+/// with σ = 1 instead. For R singular at working precision only the pencil is trusted: at
+/// κ(R) = 10¹⁵ the Hamiltonian returns an X that is off by 60 % with a two-equation residual at
+/// rounding level (a backward-stable answer for R + δR, ‖δR‖ ~ ε‖R‖, whose smallest eigenvalue
+/// is another).
+fn ill_conditioned_r_solution(
+    p: &Problem,
+    r_rcond: f64,
+    balancing: Balancing,
+    balanced: &Cell<bool>,
+) -> Result<RiccatiSolution> {
+    let e_lu = match &p.e {
+        Some(e) => Some(crate::linalg::lu_checked("e", e.as_ref())?),
+        None => None,
+    };
+    let pencil = |sigma: Option<f64>| {
+        extended_pencil_solution(p, Equation::Care, sigma).and_then(|sub| {
+            let (k, residual) = better_gain(p, &sub.x, sub.k)?;
+            verify_care(p, e_lu.as_ref(), sub.x, k, (residual, sub.rcond))
+        })
+    };
+    let at_working_accuracy =
+        |sol: &Result<RiccatiSolution>| matches!(sol, Ok(s) if s.residual <= super::REFINE_ABOVE);
+    let first = pencil(None);
+    if at_working_accuracy(&first) {
+        return first;
+    }
+    let extended = better_of(first, pencil(Some(1.0)));
+    if at_working_accuracy(&extended) || r_rcond < HAMILTONIAN_SECOND_OPINION_FROM {
+        return extended;
+    }
+    // G carries R⁻¹'s rounding, κ(R)ε relative, which for κ(R) ≤ 1/√ε leaves the Hamiltonian's
+    // refined X a backward-stable answer to the given R: a weak input (B ~ 10⁻⁸ against Q ~ 10²)
+    // had the pencil at 6·10⁻¹¹ and the Hamiltonian at ε, an unstable one with B ~ 10⁻⁷ the
+    // pencil at 5·10⁻⁸ (scipy 6·10⁻⁷) and the Hamiltonian at 10⁻¹⁵. Both are judged by the same
+    // two-equation residual.
+    let hamiltonian = hamiltonian_solution(p, balancing, balanced).map(|sol| {
+        let residual = two_equation_residual(p, &sol.x, &sol.k);
+        RiccatiSolution { residual, ..sol }
+    });
+    better_of(extended, hamiltonian)
 }
 
 /// The pencil's gain K = −U₃U₁⁻¹ or R⁻¹(BᵀXE + Sᵀ) from the pencil's X, whichever has the
@@ -205,6 +212,10 @@ fn better_gain(p: &Problem, x: &Mat<f64>, pencil_k: Mat<f64>) -> Result<(Mat<f64
         _ => Ok((pencil_k, pencil_residual)),
     }
 }
+
+/// rcond₁(R) from which an ill-conditioned-R CARE whose pencil solution is above 10ε is also
+/// solved through the Hamiltonian: √ε, where G's rounding κ(R)ε still leaves half the digits.
+const HAMILTONIAN_SECOND_OPINION_FROM: f64 = 1.4901161193847656e-8;
 
 /// Reciprocal condition (1-norm) of R below which the CARE is solved through the extended
 /// pencil ([`extended_pencil_solution`]) rather than the Hamiltonian, whose G = BR⁻¹Bᵀ carries
@@ -368,7 +379,7 @@ fn refined_solution(
 /// 4·10⁻¹⁴). R is well conditioned here, so the reported residual is the Riccati equation's
 /// own, as on the Hamiltonian path.
 fn input_spread_solution(p: &Problem) -> Result<RiccatiSolution> {
-    let sub = extended_pencil_solution(p, Equation::Care)?;
+    let sub = extended_pencil_solution(p, Equation::Care, None)?;
     let red = Reduced::new(p, &p.r)?;
     let (x, k, residual) = refined_solution(p, &red, p.reduced_unknown(&sub.x), None, None)?;
     verify_care(p, red.e_lu.as_ref(), x, k, (residual, sub.rcond))

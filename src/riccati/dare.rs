@@ -155,7 +155,7 @@ fn cayley_solution(
 /// steps on the reduced equation as on the Cayley route; the unrefined solution if the
 /// refined one is not stabilising.
 fn extended_solution(p: &Problem, red: &Reduced) -> Result<RiccatiSolution> {
-    let sub = extended_pencil_solution(p, Equation::Dare)?;
+    let sub = extended_pencil_solution(p, Equation::Dare, None)?;
     let (x, k, residual) = refined_solution(p, red, p.reduced_unknown(&sub.x), None)?;
     let refined = verify_dare(p, red, x, k, (residual, sub.rcond));
     if !matches!(refined, Err(Error::NoStabilizingSolution { .. })) {
@@ -536,7 +536,7 @@ mod tests {
                 .unwrap();
             assert!(extended.residual < 1e-14, "{:e}", extended.residual);
             // The subspace itself, before Hewer's steps (which would repair a wrong start).
-            let sub = extended_pencil_solution(&p, Equation::Dare).unwrap();
+            let sub = extended_pencil_solution(&p, Equation::Dare, None).unwrap();
             let (x_err, k_err) = (
                 (&sub.x - &reference.x).norm_max() / reference.x.norm_max(),
                 (&sub.k - &reference.k).norm_max() / reference.k.norm_max(),

@@ -79,8 +79,9 @@ impl Equation {
 pub(crate) fn extended_pencil_solution(
     p: &Problem,
     equation: Equation,
+    sigma: Option<f64>,
 ) -> Result<SubspaceSolution> {
-    let mut best = pencil_attempt(p, equation, Balance::Symplectic)?;
+    let mut best = pencil_attempt(p, equation, Balance::Symplectic { sigma })?;
     let mut units = vec![1.0; p.n()];
     for _ in 0..MAX_STATE_RESCALINGS {
         if best.basis_rcond >= RESCALE_STATES_BELOW {
@@ -120,8 +121,14 @@ const MAX_STATE_RESCALINGS: usize = 3;
 /// data (Q' = TQT spans the decades X did) it mixed the state and input rows in the compression
 /// (DAREX 2.3 at ε = 3.7·10¹³: forward error 2·10⁻³ instead of 10⁻¹⁶).
 enum Balance {
-    Symplectic,
-    Fixed { sigma: f64, input_scale: Vec<f64> },
+    /// `sigma`: the caller's norm scaling, or `None` for [`norm_scaling`]'s.
+    Symplectic {
+        sigma: Option<f64>,
+    },
+    Fixed {
+        sigma: f64,
+        input_scale: Vec<f64>,
+    },
 }
 
 /// One solution of the pencil: the solution if U₁ has a graph form, the reciprocal condition of
@@ -182,9 +189,10 @@ fn pencil_attempt(p: &Problem, equation: Equation, balance: Balance) -> Result<A
     let n = p.n();
     let m = p.b.ncols();
     let (input_scale, sigma) = match balance {
-        Balance::Symplectic => {
+        Balance::Symplectic { sigma } => {
             let input_scale = input_equilibration(p, equation);
-            let sigma = norm_scaling(&p.in_input_units(&input_scale), equation);
+            let sigma =
+                sigma.unwrap_or_else(|| norm_scaling(&p.in_input_units(&input_scale), equation));
             (input_scale, sigma)
         }
         Balance::Fixed {
@@ -193,7 +201,7 @@ fn pencil_attempt(p: &Problem, equation: Equation, balance: Balance) -> Result<A
         } => (input_scale.clone(), sigma),
     };
     let equilibrated = p.in_input_units(&input_scale);
-    let balanced = matches!(balance, Balance::Symplectic);
+    let balanced = matches!(balance, Balance::Symplectic { .. });
     let pencil = compressed_pencil(&equilibrated, sigma, equation, balanced);
     let mut qz = RealQz::new(pencil.m.as_ref(), pencil.l.as_ref())?;
     let l_norm = linalg::norm1(pencil.l.as_ref());
