@@ -242,10 +242,12 @@ proptest! {
     }
 
     #[test]
-    fn solutions_follow_a_change_of_state_units(seed in any::<u64>(), n in 2usize..8, spread in 10i32..40) {
+    fn solutions_follow_a_change_of_state_units(seed in any::<u64>(), n in 2usize..8, spread in 10i32..40, descriptor in any::<bool>()) {
         // States in units 2^k (|k| ≤ spread): x' = Sx, S = diag(2^kᵢ), so A' = SAS⁻¹, B' = SB,
-        // Q' = S⁻¹QS⁻¹ and X' = S⁻¹XS⁻¹, K' = KS⁻¹ exactly. The balancing must recover the
-        // information an unscaled Hamiltonian (‖H‖ ~ 2^(2·spread)) would lose.
+        // Q' = S⁻¹QS⁻¹, E' = SES⁻¹ and X' = S⁻¹XS⁻¹, K' = KS⁻¹ exactly. The balancing must
+        // recover the information an unscaled Hamiltonian (‖H‖ ~ 2^(2·spread)) would lose, and
+        // E' (1-norm rcond down to 10⁻¹⁹, refused as singular before its equilibration) must be
+        // judged in its own units.
         let mut rng = Rng::new(seed);
         let a = rng.matrix(n, n);
         let b = rng.matrix(n, 1);
@@ -258,12 +260,19 @@ proptest! {
         let b_s = Mat::from_fn(n, 1, |i, j| s[i] * b[(i, j)]);
         let q_s = Mat::from_fn(n, n, |i, j| q[(i, j)] / (s[i] * s[j]));
         let unscale = |x: &Mat<f64>| Mat::from_fn(n, n, |i, j| s[i] * x[(i, j)] * s[j]);
+        let e = Mat::<f64>::identity(n, n) + rng.matrix(n, n) * faer::Scale(0.2);
+        let e_s = Mat::from_fn(n, n, |i, j| s[i] * e[(i, j)] / s[j]);
         for discrete in [false, true] {
-            let (plain, scaled) = if discrete {
-                (dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()), dare(a_s.as_ref(), b_s.as_ref(), q_s.as_ref(), r.as_ref()))
-            } else {
-                (care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()), care(a_s.as_ref(), b_s.as_ref(), q_s.as_ref(), r.as_ref()))
+            let solve = |a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, e: &Mat<f64>| {
+                if discrete {
+                    let d = Dare::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref());
+                    if descriptor { d.descriptor(e.as_ref()).solve() } else { d.solve() }
+                } else {
+                    let c = Care::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref());
+                    if descriptor { c.descriptor(e.as_ref()).solve() } else { c.solve() }
+                }
             };
+            let (plain, scaled) = (solve(&a, &b, &q, &e), solve(&a_s, &b_s, &q_s, &e_s));
             let (plain, scaled) = (plain.unwrap(), scaled.unwrap());
             // The residual bound of `random_stabilisable_systems`, for the scaled data: the
             // rounding floor of the terms is invariant under the change of units.
@@ -272,7 +281,8 @@ proptest! {
             } else {
                 care_rounding_floor(&a_s, &(&b_s * b_s.transpose()), &q_s, &scaled.x)
             };
-            let bound = 1e-13f64.max(100.0 * floor);
+            // (The floors are those of E = I; with a descriptor the bound is the same order.)
+            let bound = if descriptor { 1e-12f64.max(1000.0 * floor) } else { 1e-13f64.max(100.0 * floor) };
             prop_assert!(scaled.residual < bound, "discrete {discrete}: residual {:e} > {bound:e}", scaled.residual);
             // Both are computed, so the bound follows the conditioning of the basis, not the
             // units; below rcond 1e-6 (rare draws) neither answer has digits to compare.

@@ -130,6 +130,60 @@ pub(crate) fn balanced_norm1(a: MatRef<'_, f64>) -> f64 {
     }
 }
 
+/// Row and column factors D_r, D_c (powers of 2) that equilibrate the n×n matrices `mats`
+/// together (D_r M D_c for each): Ruiz's iteration ("A scaling algorithm to equilibrate both
+/// rows and columns norms in matrices", RAL-TR-2001-034) in the max norm on the rows and columns
+/// of [M₁ M₂ …], each factor the power of 2 nearest to 1/√(largest entry), until no factor
+/// changes; `None` when none does (O(1)-scaled data are left as given). Why: a factorisation or
+/// a QZ form is backward stable relative to the matrices' norms, so a plant whose states
+/// (columns) or equations (rows) are in units 2²⁰ apart had E declared singular (rcond 10⁻²³)
+/// or X wrong in all digits; powers of 2 change no digit of the data.
+pub(crate) fn ruiz_equilibration(mats: &[MatRef<'_, f64>]) -> Option<(Vec<f64>, Vec<f64>)> {
+    let n = mats.first().map_or(0, |m| m.nrows());
+    let (mut row_exp, mut col_exp) = (vec![0i32; n], vec![0i32; n]);
+    let step = |largest: f64, current: i32| -> i32 {
+        if largest > 0.0 && largest.is_finite() {
+            let k = -((largest.log2() / 2.0).round() as i32);
+            k.clamp(-MAX_EXPONENT - current, MAX_EXPONENT - current)
+        } else {
+            0
+        }
+    };
+    // The largest |entry| of row (`by_rows`) or column k of the scaled [A E].
+    let largest = |k: usize, by_rows: bool, re: &[i32], ce: &[i32]| {
+        (0..n)
+            .map(|l| {
+                let (i, j) = if by_rows { (k, l) } else { (l, k) };
+                let scale = pow2(re[i] + ce[j]);
+                mats.iter().map(|m| (m[(i, j)] * scale).abs()).fold(0.0f64, f64::max)
+            })
+            .fold(0.0f64, f64::max)
+    };
+    for _ in 0..MAX_SWEEPS {
+        let mut changed = false;
+        for i in 0..n {
+            let k = step(largest(i, true, &row_exp, &col_exp), row_exp[i]);
+            row_exp[i] += k;
+            changed |= k != 0;
+        }
+        for j in 0..n {
+            let k = step(largest(j, false, &row_exp, &col_exp), col_exp[j]);
+            col_exp[j] += k;
+            changed |= k != 0;
+        }
+        if !changed {
+            break;
+        }
+    }
+    let any = row_exp.iter().chain(&col_exp).any(|&k| k != 0);
+    any.then(|| {
+        (
+            row_exp.iter().map(|&k| pow2(k)).collect(),
+            col_exp.iter().map(|&k| pow2(k)).collect(),
+        )
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

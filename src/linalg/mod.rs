@@ -272,6 +272,12 @@ pub(crate) struct CheckedLu {
 enum Factor {
     Scalar(f64),
     Lu(PartialPivLu<f64>),
+    /// The factor of D_r A D_c (powers of 2) with D_r and D_c: A⁻¹ = D_c (D_r A D_c)⁻¹ D_r.
+    Equilibrated {
+        inner: Box<CheckedLu>,
+        rows: Vec<f64>,
+        cols: Vec<f64>,
+    },
 }
 
 impl CheckedLu {
@@ -280,6 +286,11 @@ impl CheckedLu {
         match &self.factor {
             Factor::Scalar(a) => Mat::from_fn(b.nrows(), b.ncols(), |i, j| b[(i, j)] / a),
             Factor::Lu(lu) => lu.solve(b),
+            Factor::Equilibrated { inner, rows, cols } => {
+                let scaled = Mat::from_fn(b.nrows(), b.ncols(), |i, j| rows[i] * b[(i, j)]);
+                let y = inner.solve(scaled.as_ref());
+                Mat::from_fn(y.nrows(), y.ncols(), |i, j| cols[i] * y[(i, j)])
+            }
         }
     }
     /// Solves `Aᵀ X = B`.
@@ -287,6 +298,12 @@ impl CheckedLu {
         match &self.factor {
             Factor::Scalar(_) => self.solve(b),
             Factor::Lu(lu) => lu.solve_transpose(b),
+            // A⁻ᵀ = D_r (D_r A D_c)⁻ᵀ D_c.
+            Factor::Equilibrated { inner, rows, cols } => {
+                let scaled = Mat::from_fn(b.nrows(), b.ncols(), |i, j| cols[i] * b[(i, j)]);
+                let y = inner.solve_transpose(scaled.as_ref());
+                Mat::from_fn(y.nrows(), y.ncols(), |i, j| rows[i] * y[(i, j)])
+            }
         }
     }
 }
@@ -336,6 +353,27 @@ pub(crate) fn lu_checked(what: &'static str, a: MatRef<'_, f64>) -> Result<Check
     Ok(CheckedLu {
         factor: Factor::Lu(lu),
         rcond,
+    })
+}
+
+/// [`lu_checked`] of D_r A D_c, D_r and D_c the powers of 2 that equilibrate A's rows and
+/// columns ([`balance::ruiz_equilibration`]); `rcond` is that of the equilibrated matrix. For a
+/// matrix whose singularity is a question of the data, not of its units: E of a descriptor
+/// plant with states 10⁸ apart, E = T⁻¹E₀T with E₀ = I + small, has a 1-norm rcond of 10⁻¹⁹
+/// and was refused as singular; equilibrated it has E₀'s.
+pub(crate) fn lu_checked_equilibrated(what: &'static str, a: MatRef<'_, f64>) -> Result<CheckedLu> {
+    let Some((rows, cols)) = balance::ruiz_equilibration(&[a]) else {
+        return lu_checked(what, a);
+    };
+    let scaled = Mat::from_fn(a.nrows(), a.ncols(), |i, j| rows[i] * a[(i, j)] * cols[j]);
+    let inner = lu_checked(what, scaled.as_ref())?;
+    Ok(CheckedLu {
+        rcond: inner.rcond,
+        factor: Factor::Equilibrated {
+            inner: Box::new(inner),
+            rows,
+            cols,
+        },
     })
 }
 

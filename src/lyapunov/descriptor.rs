@@ -98,7 +98,7 @@ fn solve(
         return Ok(Mat::zeros(0, 0));
     }
     let symmetric = is_symmetric(q);
-    let Some((rows, cols)) = equilibration(a, e) else {
+    let Some((rows, cols)) = crate::linalg::balance::ruiz_equilibration(&[a, e]) else {
         return solve_equilibrated(a, e, q, discrete, symmetric);
     };
     // D_r(A − λE)D_c has the eigenvalues of A − λE; X = D_c X̃ D_c solves the equation with
@@ -125,60 +125,6 @@ fn solve(
         Ok(plain) if relative_residual(a, e, q, &plain, discrete) < rel => Ok(plain),
         _ => Ok(x),
     }
-}
-
-/// Row and column factors (powers of 2) that equilibrate the pencil: Ruiz's iteration ("A
-/// scaling algorithm to equilibrate both rows and columns norms in matrices", RAL-TR-2001-034)
-/// in the max norm on the rows and columns of [A E], each factor the power of 2 nearest to
-/// 1/√(largest entry), until no factor changes; `None` when none does (an O(1)-scaled pencil is
-/// left as given). Why: the QZ form is backward stable relative to ‖A‖ and ‖E‖, so a plant whose
-/// states (columns) or equations (rows) are in units 2²⁰ apart had E declared singular
-/// (rcond 10⁻²³) or X wrong in all digits; D_r, D_c of powers of 2 change no digit of the data.
-fn equilibration(a: MatRef<'_, f64>, e: MatRef<'_, f64>) -> Option<(Vec<f64>, Vec<f64>)> {
-    use crate::linalg::balance::{pow2, MAX_EXPONENT, MAX_SWEEPS};
-    let n = a.nrows();
-    let (mut row_exp, mut col_exp) = (vec![0i32; n], vec![0i32; n]);
-    let step = |largest: f64, current: i32| -> i32 {
-        if largest > 0.0 && largest.is_finite() {
-            let k = -((largest.log2() / 2.0).round() as i32);
-            k.clamp(-MAX_EXPONENT - current, MAX_EXPONENT - current)
-        } else {
-            0
-        }
-    };
-    // The largest |entry| of row (`by_rows`) or column k of the scaled [A E].
-    let largest = |k: usize, by_rows: bool, re: &[i32], ce: &[i32]| {
-        (0..n)
-            .map(|l| {
-                let (i, j) = if by_rows { (k, l) } else { (l, k) };
-                let scale = pow2(re[i] + ce[j]);
-                (a[(i, j)] * scale).abs().max((e[(i, j)] * scale).abs())
-            })
-            .fold(0.0f64, f64::max)
-    };
-    for _ in 0..MAX_SWEEPS {
-        let mut changed = false;
-        for i in 0..n {
-            let k = step(largest(i, true, &row_exp, &col_exp), row_exp[i]);
-            row_exp[i] += k;
-            changed |= k != 0;
-        }
-        for j in 0..n {
-            let k = step(largest(j, false, &row_exp, &col_exp), col_exp[j]);
-            col_exp[j] += k;
-            changed |= k != 0;
-        }
-        if !changed {
-            break;
-        }
-    }
-    let any = row_exp.iter().chain(&col_exp).any(|&k| k != 0);
-    any.then(|| {
-        (
-            row_exp.iter().map(|&k| pow2(k)).collect(),
-            col_exp.iter().map(|&k| pow2(k)).collect(),
-        )
-    })
 }
 
 /// ‖Res‖_F over the sum of its terms' norms: A X Eᵀ + E X Aᵀ + Q, resp. A X Aᵀ − E X Eᵀ + Q.

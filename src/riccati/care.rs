@@ -152,7 +152,7 @@ fn ill_conditioned_r_solution(
     balanced: &Cell<bool>,
 ) -> Result<RiccatiSolution> {
     let e_lu = match &p.e {
-        Some(e) => Some(crate::linalg::lu_checked("e", e.as_ref())?),
+        Some(e) => Some(crate::linalg::lu_checked_equilibrated("e", e.as_ref())?),
         None => None,
     };
     let pencil = |sigma: Option<f64>| {

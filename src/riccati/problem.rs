@@ -160,7 +160,7 @@ impl Reduced {
     /// DARE whose R is singular).
     pub fn new(p: &Problem, r: &Mat<f64>) -> Result<Self> {
         let e_lu = match &p.e {
-            Some(e) => Some(lu_checked("e", e.as_ref())?),
+            Some(e) => Some(crate::linalg::lu_checked_equilibrated("e", e.as_ref())?),
             None => None,
         };
         let (a, b) = match &e_lu {
