@@ -155,7 +155,9 @@ pub(crate) fn ruiz_equilibration(mats: &[MatRef<'_, f64>]) -> Option<(Vec<f64>, 
             .map(|l| {
                 let (i, j) = if by_rows { (k, l) } else { (l, k) };
                 let scale = pow2(re[i] + ce[j]);
-                mats.iter().map(|m| (m[(i, j)] * scale).abs()).fold(0.0f64, f64::max)
+                mats.iter()
+                    .map(|m| (m[(i, j)] * scale).abs())
+                    .fold(0.0f64, f64::max)
             })
             .fold(0.0f64, f64::max)
     };

@@ -63,7 +63,8 @@ use std::cell::{Cell, RefCell};
 ///
 /// # Errors
 /// [`Error::Shape`](crate::Error::Shape), [`Error::NonFinite`](crate::Error::NonFinite), [`Error::NotSymmetric`](crate::Error::NotSymmetric) (Q, R);
-/// [`Error::NotPositiveDefinite`](crate::Error::NotPositiveDefinite) (R); [`Error::Singular`](crate::Error::Singular) (E);
+/// [`Error::NotPositiveDefinite`](crate::Error::NotPositiveDefinite) (R); [`Error::Singular`](crate::Error::Singular) (E, judged with its rows
+/// and columns equilibrated by powers of 2, so not for its units alone);
 /// [`Error::EigenvalueOnBoundary`](crate::Error::EigenvalueOnBoundary) when the sign of Re λ of a Hamiltonian eigenvalue cannot be
 /// resolved: |Re λ| ≤ 10·2n·ε·‖H‖₁·κ(λ), with κ(λ) the eigenvalue's condition number (computed
 /// only for |Re λ| ≤ √ε‖H‖₁). An axis eigenvalue with a Jordan block is moved off the axis by

@@ -55,7 +55,8 @@ use std::cell::{Cell, RefCell};
 ///
 /// # Errors
 /// [`Error::Shape`](crate::Error::Shape), [`Error::NonFinite`](crate::Error::NonFinite), [`Error::NotSymmetric`](crate::Error::NotSymmetric) (Q, R); [`Error::Singular`](crate::Error::Singular)
-/// for E, R, both Cayley factors, or R + BᵀXB; [`Error::EigenvalueOnBoundary`](crate::Error::EigenvalueOnBoundary) when for some
+/// for E (judged with its rows and columns equilibrated by powers of 2), R, both Cayley
+/// factors, or R + BᵀXB; [`Error::EigenvalueOnBoundary`](crate::Error::EigenvalueOnBoundary) when for some
 /// pencil eigenvalue z the side of the unit circle cannot be resolved (the test of
 /// [`Care`](super::Care) applied to the Cayley transform, whose eigenvalue c has
 /// Re c ≈ (|z|² − 1)/|z + 1|²; the error's distance and tolerance are those of Re c); [`Error::NoStabilizingSolution`](crate::Error::NoStabilizingSolution);
