@@ -243,8 +243,11 @@ impl SampledDataRounding {
 
     /// ε(|M| + |L||Rd⁻¹Ndᵀ|) entry by entry: the rounding of M − L·Rd⁻¹Ndᵀ in its own units.
     fn rounding(&self, m: &Mat<f64>, l: &Mat<f64>) -> Mat<f64> {
-        let abs = |x: &Mat<f64>| Mat::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)].abs());
-        let product = crate::linalg::mul(abs(l).as_ref(), abs(&self.r_inv_nt).as_ref());
+        use crate::linalg::absolute;
+        let product = crate::linalg::mul(
+            absolute(l.as_ref()).as_ref(),
+            absolute(self.r_inv_nt.as_ref()).as_ref(),
+        );
         Mat::from_fn(m.nrows(), m.ncols(), |i, j| {
             f64::EPSILON * (m[(i, j)].abs() + product[(i, j)])
         })
@@ -304,7 +307,9 @@ impl SampledDataRounding {
         sol: &RiccatiSolution,
         ts: f64,
     ) -> Result<()> {
-        use crate::linalg::{combination, lu_checked, mul, mul3, norm_fro, symmetric_part};
+        use crate::linalg::{
+            absolute, combination, lu_checked, mul, mul3, norm_fro, symmetric_part, transpose,
+        };
         if !self.exceeds(CANCELLATION_WORTH_CHECKING) {
             return Ok(());
         }
@@ -318,8 +323,8 @@ impl SampledDataRounding {
                 + acl_t_x_ea[(i, j)]
                 + acl_t_x_ea[(j, i)]
         });
-        let acl_t = Mat::from_fn(n, n, |i, j| acl[(j, i)]);
-        let Ok(delta_x) = crate::lyapunov::dlyap(acl_t.as_ref(), e.as_ref()) else {
+        let Ok(delta_x) = crate::lyapunov::dlyap(transpose(acl.as_ref()).as_ref(), e.as_ref())
+        else {
             return Err(self.refusal(ts));
         };
         let g = &d.rd + mul3(d.bd.transpose(), sol.x.as_ref(), d.bd.as_ref());
@@ -327,10 +332,10 @@ impl SampledDataRounding {
             return Err(self.refusal(ts));
         };
         let delta_k = g_lu.solve(mul3(d.bd.transpose(), delta_x.as_ref(), acl.as_ref()).as_ref());
-        let abs_bk = {
-            let abs = |m: &Mat<f64>| Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)].abs());
-            mul(abs(&d.bd).as_ref(), abs(&sol.k).as_ref())
-        };
+        let abs_bk = mul(
+            absolute(d.bd.as_ref()).as_ref(),
+            absolute(sol.k.as_ref()).as_ref(),
+        );
         let own_rounding = Mat::from_fn(n, n, |i, j| {
             f64::EPSILON * (d.ad[(i, j)].abs() + abs_bk[(i, j)])
         });

@@ -419,6 +419,11 @@ fn inverse_norm1_estimate(lu: &PartialPivLu<f64>, n: usize) -> f64 {
     estimate.max(alt_est)
 }
 
+/// |A| entrywise.
+pub(crate) fn absolute(a: MatRef<'_, f64>) -> Mat<f64> {
+    Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)].abs())
+}
+
 /// Relative size of `r` against the sum of the Frobenius norms of the terms that produced it.
 pub(crate) fn relative_residual(residual: MatRef<'_, f64>, term_norms: &[f64]) -> f64 {
     let scale: f64 = term_norms.iter().sum();

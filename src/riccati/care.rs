@@ -6,12 +6,12 @@ use super::problem::{
     stable_subspace_solution, verify, Problem, Reduced, StableSubspace,
 };
 use super::{
-    absolute, better_of, refine, rounding_floor, verification_margin, with_balancing_fallback,
-    Balancing, Continuous, Correction, Evaluated, Evaluation, FloorWanted, Riccati,
-    RiccatiSolution,
+    better_of, refine, rounding_floor, verification_margin, with_balancing_fallback, Balancing,
+    Continuous, Correction, Evaluated, Evaluation, FloorWanted, Riccati, RiccatiSolution,
 };
 use crate::cost::check_positive_definite;
 use crate::error::{Error, Result};
+use crate::linalg::absolute;
 use crate::linalg::sylvester::quasi_triangular_sylvester;
 use crate::linalg::{
     combination, mul, norm_fro, relative_residual, symmetric_combination, transpose,

@@ -6,11 +6,12 @@ use super::problem::{
     Problem, Reduced, StableSubspace,
 };
 use super::{
-    absolute, better_of, refine, rounding_floor, verification_margin, with_balancing_fallback,
-    Balancing, Correction, Discrete, Evaluated, Evaluation, FloorWanted, Riccati, RiccatiSolution,
+    better_of, refine, rounding_floor, verification_margin, with_balancing_fallback, Balancing,
+    Correction, Discrete, Evaluated, Evaluation, FloorWanted, Riccati, RiccatiSolution,
     RETRY_UNBALANCED_ABOVE,
 };
 use crate::error::{Error, Result};
+use crate::linalg::absolute;
 use crate::linalg::sylvester::quasi_triangular_stein;
 use crate::linalg::{
     combination, lu_checked, mul, mul3, norm1, norm_fro, relative_residual, symmetric_part,

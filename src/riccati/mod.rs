@@ -318,11 +318,6 @@ fn rounding_floor(absolute_terms: &[f64], term_norms: &[f64]) -> f64 {
     }
 }
 
-/// |A| entrywise.
-fn absolute(a: MatRef<'_, f64>) -> Mat<f64> {
-    Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)].abs())
-}
-
 /// Newton refinement shared by both equations: `residual(Y)` returns an [`Evaluated`] and
 /// `correction(Y, Res)` the Newton step Δ. Steps are taken while the relative residual is above
 /// [`REFINE_ABOVE`] and above the rounding floor of the first evaluation (the Schur solution is
