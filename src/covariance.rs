@@ -44,7 +44,9 @@ impl Covariance {
 ///
 /// # Errors
 /// [`Error::Shape`] unless W is m×m; [`Error::NonFinite`]; [`Error::NotSymmetric`];
-/// [`Error::NotPositiveSemidefinite`] for W; [`Error::Unstable`] naming the unstable poles.
+/// [`Error::NotPositiveSemidefinite`] for W; [`Error::Unstable`] naming the unstable poles;
+/// [`Error::AccuracyNotMet`] when the Lyapunov solution leaves a relative residual above √ε
+/// (see [`lyap`](crate::lyap)).
 ///
 /// # Example
 /// ```

@@ -304,10 +304,16 @@ impl fmt::Display for Error {
                 solver,
                 residual,
                 tolerance,
-            } => write!(
-                f,
-                "{solver}: relative residual {residual:.3e} does not meet the bound {tolerance:.3e}; the equation is too ill-conditioned to be solved to that accuracy in double precision (a looser bound can be requested, e.g. `Care::max_residual`)"
-            ),
+            } => {
+                write!(
+                    f,
+                    "{solver}: relative residual {residual:.3e} does not meet the bound {tolerance:.3e}; the equation is too ill-conditioned to be solved to that accuracy in double precision"
+                )?;
+                if matches!(*solver, "care" | "dare") {
+                    write!(f, " (a looser bound can be requested, e.g. `Care::max_residual`)")?;
+                }
+                Ok(())
+            }
         }
     }
 }

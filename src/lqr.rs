@@ -323,7 +323,8 @@ impl SampledDataRounding {
                 + acl_t_x_ea[(i, j)]
                 + acl_t_x_ea[(j, i)]
         });
-        let Ok(delta_x) = crate::lyapunov::dlyap(transpose(acl.as_ref()).as_ref(), e.as_ref())
+        let Ok(delta_x) =
+            crate::lyapunov::dlyap_unverified(transpose(acl.as_ref()).as_ref(), e.as_ref())
         else {
             return Err(self.refusal(ts));
         };

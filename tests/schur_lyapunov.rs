@@ -789,3 +789,49 @@ fn non_normal_stein_equations_with_well_separated_pairs_are_solved() {
         }
     }
 }
+
+#[test]
+fn a_stein_solution_that_misses_its_equation_is_refused_not_returned() {
+    // e^{0.1A} for stable A with couplings 10⁴ above the diagonal: strongly non-normal, with
+    // eigenvalues in (0, 1) that the Schur form can only place to ε‖Ad‖κ. Bartels–Stewart is
+    // backward stable, yet its X can miss AXAᵀ − X + Q = 0 relative to those terms entirely
+    // (a seeded sweep had X returned with relative residual 0.92). Every returned X must meet
+    // √ε by an independent evaluation, and the others must be refused as AccuracyNotMet (or
+    // as nearly singular, when the computed eigenvalues already say so).
+    let mut rng = Rng::new(2026);
+    let (mut returned, mut refused) = (0, 0);
+    for case in 0..120 {
+        let n = 2 + case % 3;
+        let mut a = rng.stable_matrix(n, 0.5);
+        for i in 0..n {
+            for j in i + 1..n {
+                a[(i, j)] *= 1e4;
+            }
+        }
+        let ad = lqcontrol::expm((&a * faer::Scale(0.1)).as_ref()).unwrap();
+        let c = rng.matrix(n, n);
+        let q = &c * c.transpose();
+        match dlyap(ad.as_ref(), q.as_ref()) {
+            Ok(x) => {
+                let axat = &ad * &x * ad.transpose();
+                let res = &axat - &x + &q;
+                let rel = res.norm_l2() / (axat.norm_l2() + x.norm_l2() + q.norm_l2());
+                assert!(
+                    rel <= 1.5e-8,
+                    "case {case}: returned X with residual {rel:e}"
+                );
+                returned += 1;
+            }
+            Err(Error::AccuracyNotMet { residual, .. }) => {
+                assert!(residual > 1.4e-8, "case {case}");
+                refused += 1;
+            }
+            Err(Error::SingularEquation { .. }) => {}
+            Err(e) => panic!("case {case}: {e}"),
+        }
+    }
+    assert!(
+        returned > 0 && refused > 0,
+        "returned {returned}, refused {refused}"
+    );
+}

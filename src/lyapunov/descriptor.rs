@@ -28,7 +28,8 @@ use num_complex::Complex64;
 /// [`Error::Shape`], [`Error::NonFinite`]; [`Error::Singular`] when E is singular to working
 /// precision (rcond₁ ≤ n·ε, or a diagonal entry of the QZ form's T at or below 8ε‖E‖₁);
 /// [`Error::SingularEquation`] when some |λᵢ + λⱼ| ≤ 10·n·ε·max|λ|;
-/// [`Error::NoConvergence`] if the QZ iteration fails; [`Error::Overflow`] if X does not fit.
+/// [`Error::NoConvergence`] if the QZ iteration fails; [`Error::Overflow`] if X does not fit;
+/// [`Error::AccuracyNotMet`] when X leaves a relative residual above √ε (as [`lyap`](crate::lyap)).
 ///
 /// # Example
 /// ```
@@ -98,8 +99,12 @@ fn solve(
         return Ok(Mat::zeros(0, 0));
     }
     let symmetric = is_symmetric(q);
+    let verified = |x: Mat<f64>| {
+        let rel = relative_residual(a, e, q, &x, discrete);
+        super::accurate_enough(if discrete { "dlyap" } else { "lyap" }, x, rel)
+    };
     let Some((rows, cols)) = crate::linalg::balance::ruiz_equilibration(&[a, e]) else {
-        return solve_equilibrated(a, e, q, discrete, symmetric);
+        return verified(solve_equilibrated(a, e, q, discrete, symmetric)?);
     };
     // D_r(A − λE)D_c has the eigenvalues of A − λE; X = D_c X̃ D_c solves the equation with
     // D_r Q D_r (powers of 2: exact).
@@ -122,8 +127,8 @@ fn solve(
     // As for the standard equations: equilibration follows A and E alone, so a solution it
     // produced is checked in the original units and the unequilibrated one kept if better.
     match solve_equilibrated(a, e, q, discrete, symmetric) {
-        Ok(plain) if relative_residual(a, e, q, &plain, discrete) < rel => Ok(plain),
-        _ => Ok(x),
+        Ok(plain) if relative_residual(a, e, q, &plain, discrete) < rel => verified(plain),
+        _ => super::accurate_enough(if discrete { "dlyap" } else { "lyap" }, x, rel),
     }
 }
 

@@ -35,7 +35,10 @@ use num_complex::Complex64;
 /// # Errors
 /// [`Error::Shape`] for non-square A or Q of another size, [`Error::NonFinite`],
 /// [`Error::SingularEquation`] when some |λᵢ + λⱼ| ≤ 10·n·ε·‖D⁻¹AD‖₁ (naming λᵢ, λⱼ);
-/// [`Error::Overflow`] if X does not fit in double precision.
+/// [`Error::Overflow`] if X does not fit in double precision; [`Error::AccuracyNotMet`] when
+/// the computed X leaves a relative residual ‖AX + XAᵀ + Q‖_F/(2‖AX‖_F + ‖Q‖_F) above √ε
+/// (strongly non-normal A: the method is backward stable, but the terms can be far below
+/// ‖A‖‖X‖ — such an X is refused, not returned).
 ///
 /// # Example
 /// ```
@@ -51,6 +54,16 @@ pub fn lyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
     BalancedSchur::new(a)?.lyap(q)
 }
 
+/// [`lyap`] without its accuracy check (validation and every other error kept): for Newton
+/// corrections, which their callers accept only if they lower the outer equation's residual —
+/// CAREX 4.4's Kleinman steps take its residual from 9·10⁻⁹ to 4·10⁻¹⁴ with Lyapunov solutions
+/// whose own relative residuals exceed √ε (‖A‖ = 6.6·10¹¹).
+pub(crate) fn lyap_unverified(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    let n = check_square_finite("a", a)?;
+    check_rhs("q", q, n, n)?;
+    BalancedSchur::new(a)?.solve_unverified(Equation::Continuous, q)
+}
+
 /// Solves the discrete Lyapunov (Stein) equation **A X Aᵀ − X + Q = 0** (MATLAB's `dlyap(A, Q)`).
 ///
 /// A unique solution exists iff λᵢ λⱼ ≠ 1; for |λ(A)| < 1 and Q ≥ 0, X = Σₖ Aᵏ Q (Aᵀ)ᵏ ≥ 0.
@@ -62,7 +75,8 @@ pub fn lyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
 ///
 /// # Errors
 /// As [`lyap`], with [`Error::SingularEquation`] when some
-/// |λᵢλⱼ − 1| ≤ 10·n·ε·‖D⁻¹AD‖₁·(|λᵢ| + |λⱼ|).
+/// |λᵢλⱼ − 1| ≤ 10·n·ε·‖D⁻¹AD‖₁·(|λᵢ| + |λⱼ|), and the residual
+/// ‖AXAᵀ − X + Q‖_F/(‖AXAᵀ‖_F + ‖X‖_F + ‖Q‖_F) of [`Error::AccuracyNotMet`].
 ///
 /// # Example
 /// ```
@@ -76,6 +90,14 @@ pub fn dlyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
     let n = check_square_finite("a", a)?;
     check_rhs("q", q, n, n)?;
     BalancedSchur::new(a)?.dlyap(q)
+}
+
+/// [`dlyap`] without its accuracy check, for Newton (Hewer) corrections (see
+/// [`lyap_unverified`]).
+pub(crate) fn dlyap_unverified(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    let n = check_square_finite("a", a)?;
+    check_rhs("q", q, n, n)?;
+    BalancedSchur::new(a)?.solve_unverified(Equation::Discrete, q)
 }
 
 /// Solves the Sylvester equation **A X + X B = C** (MATLAB's `sylvester(A, B, C)`), A m×m,
@@ -163,8 +185,36 @@ pub(crate) struct BalancedSchur {
     pub schur: RealSchur,
     /// ‖D⁻¹AD‖₁, the scale of the singularity and stability tests.
     pub a_norm: f64,
-    /// D and the original A, when balancing changed A.
-    balancing: Option<(Vec<f64>, Mat<f64>)>,
+    /// The original A (for the residual check).
+    a: Mat<f64>,
+    /// D, when balancing changed A.
+    balancing: Option<Vec<f64>>,
+}
+
+/// Relative residual (in the original units) above which a solution is refused as
+/// [`Error::AccuracyNotMet`]: √ε. Bartels–Stewart is backward stable, ‖Res‖ ≲ cε‖A‖²‖X‖, but
+/// for a strongly non-normal A the terms ‖AXAᵀ‖, ‖X‖ can be far below ‖A‖²‖X‖, and the solution
+/// then does not satisfy its equation to half its digits: a seeded sweep of e^{0.1A} for
+/// stable A with couplings 10⁴ above the diagonal had dlyap return X with relative residuals up
+/// to 0.92 (the eigenvalue test cannot see it: the computed eigenvalues carry ε‖A‖·κ errors).
+const ACCURACY_BOUND: f64 = 1.4901161193847656e-8;
+
+/// `x` if its relative residual `rel` is within [`ACCURACY_BOUND`] (or `x` is not finite: that
+/// is reported as an overflow by the caller), otherwise [`Error::AccuracyNotMet`].
+fn accurate_enough(solver: &'static str, x: Mat<f64>, rel: f64) -> Result<Mat<f64>> {
+    let finite = x
+        .as_ref()
+        .col_iter()
+        .all(|c| c.iter().all(|v| v.is_finite()));
+    if rel <= ACCURACY_BOUND || !finite {
+        Ok(x)
+    } else {
+        Err(Error::AccuracyNotMet {
+            solver,
+            residual: rel,
+            tolerance: ACCURACY_BOUND,
+        })
+    }
 }
 
 /// Relative residual (in the original units) below which a balanced solution is accepted
@@ -210,12 +260,13 @@ impl BalancedSchur {
         Ok(Self {
             schur: real_schur(m)?,
             a_norm: linalg::norm1(m),
-            balancing: balanced.map(|(d, _)| (d, a.to_owned())),
+            a: a.to_owned(),
+            balancing: balanced.map(|(d, _)| d),
         })
     }
 
     fn d(&self, i: usize) -> f64 {
-        self.balancing.as_ref().map_or(1.0, |(d, _)| d[i])
+        self.balancing.as_ref().map_or(1.0, |d| d[i])
     }
 
     /// Solves A X + X Aᵀ + Q = 0.
@@ -228,36 +279,62 @@ impl BalancedSchur {
         self.solve(Equation::Discrete, q)
     }
 
+    /// The solution, refused as [`Error::AccuracyNotMet`] above [`ACCURACY_BOUND`].
     fn solve(&self, equation: Equation, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
+        let (x, rel) = self.solve_with_residual(equation, q)?;
+        let solver = match equation {
+            Equation::Continuous => "lyap",
+            Equation::Discrete => "dlyap",
+        };
+        accurate_enough(solver, x, rel)
+    }
+
+    fn solve_unverified(&self, equation: Equation, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
+        self.solve_with_residual(equation, q).map(|(x, _)| x)
+    }
+
+    /// The solution and its relative residual in the original units.
+    fn solve_with_residual(
+        &self,
+        equation: Equation,
+        q: MatRef<'_, f64>,
+    ) -> Result<(Mat<f64>, f64)> {
         let symmetric = is_symmetric(q);
-        let x = match &self.balancing {
-            None => solve_with_schur(equation, &self.schur, q, self.a_norm)?,
-            Some((d, a)) => {
+        let a = &self.a;
+        // A candidate as returned (symmetrised for a symmetric Q) with its residual: the
+        // residual judged is that of the X the caller gets.
+        let candidate = |x: Mat<f64>| {
+            let x = if symmetric {
+                symmetric_part(x.as_ref())
+            } else {
+                x
+            };
+            let rel = relative_residual(equation, a.as_ref(), q, &x);
+            (x, rel)
+        };
+        let (x, rel) = match &self.balancing {
+            None => candidate(solve_with_schur(equation, &self.schur, q, self.a_norm)?),
+            Some(d) => {
                 let n = q.nrows();
                 let q_balanced = Mat::from_fn(n, n, |i, j| q[(i, j)] / (d[i] * d[j]));
                 // An error here is final: the balanced eigenvalues are the accurate ones.
                 let x = solve_with_schur(equation, &self.schur, q_balanced.as_ref(), self.a_norm)?;
-                let x = Mat::from_fn(n, n, |i, j| x[(i, j)] * d[i] * d[j]);
-                let rel = relative_residual(equation, a.as_ref(), q, &x);
+                let (x, rel) = candidate(Mat::from_fn(n, n, |i, j| x[(i, j)] * d[i] * d[j]));
                 if rel <= residual_accepted(n) {
-                    x
+                    (x, rel)
                 } else {
                     let plain = real_schur(a.as_ref()).and_then(|schur| {
                         solve_with_schur(equation, &schur, q, linalg::norm1(a.as_ref()))
                     });
-                    match plain {
-                        Ok(p) if relative_residual(equation, a.as_ref(), q, &p) < rel => p,
-                        _ => x,
+                    match plain.map(candidate) {
+                        Ok((p, r)) if r < rel => (p, r),
+                        _ => (x, rel),
                     }
                 }
             }
         };
         linalg::check_result("Lyapunov solution", x.as_ref())?;
-        Ok(if symmetric {
-            symmetric_part(x.as_ref())
-        } else {
-            x
-        })
+        Ok((x, rel))
     }
 }
 

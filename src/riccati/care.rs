@@ -16,7 +16,7 @@ use crate::linalg::sylvester::quasi_triangular_sylvester;
 use crate::linalg::{
     combination, mul, norm_fro, relative_residual, symmetric_combination, transpose,
 };
-use crate::lyapunov::lyap;
+use crate::lyapunov::lyap_unverified;
 use faer::Mat;
 use std::cell::{Cell, RefCell};
 
@@ -485,7 +485,7 @@ fn reduced_residual(
 fn newton_step(red: &Reduced, gain: &Mat<f64>, res: &Mat<f64>) -> Result<Mat<f64>> {
     let bk = mul(red.b.as_ref(), gain.as_ref());
     let acl = combination(&[(1.0, red.a.as_ref()), (-1.0, bk.as_ref())]);
-    lyap(transpose(acl.as_ref()).as_ref(), res.as_ref())
+    lyap_unverified(transpose(acl.as_ref()).as_ref(), res.as_ref())
 }
 
 /// K = R⁻¹(BᵀXE + Sᵀ) and the relative residual of the original equation.

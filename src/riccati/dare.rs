@@ -17,7 +17,7 @@ use crate::linalg::{
     combination, lu_checked, mul, mul3, norm1, norm_fro, relative_residual, symmetric_part,
     transpose,
 };
-use crate::lyapunov::dlyap;
+use crate::lyapunov::dlyap_unverified;
 use faer::Mat;
 use num_complex::Complex64;
 use std::cell::{Cell, RefCell};
@@ -437,7 +437,7 @@ fn s_form(
 fn hewer_step(red: &Reduced, k: &Mat<f64>, res: &Mat<f64>) -> Result<Mat<f64>> {
     let bk = mul(red.b.as_ref(), k.as_ref());
     let acl = combination(&[(1.0, red.a_e.as_ref()), (-1.0, bk.as_ref())]);
-    dlyap(transpose(acl.as_ref()).as_ref(), res.as_ref())
+    dlyap_unverified(transpose(acl.as_ref()).as_ref(), res.as_ref())
 }
 
 /// K = (R + BᵀXB)⁻¹(BᵀXA + Sᵀ) and the relative residual of the original equation.
