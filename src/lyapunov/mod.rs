@@ -253,6 +253,72 @@ fn relative_residual(
     }
 }
 
+/// [`relative_residual`] estimated from three fixed pseudo-random probes v: ‖Res v‖ and the
+/// terms' ‖T v‖ (each E‖Mv‖² = ‖M‖_F² for independent unit-variance entries), O(n²) instead of
+/// the O(n³) products; a screen, not a verdict (see its caller).
+fn relative_residual_estimate(
+    equation: Equation,
+    a: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    x: &Mat<f64>,
+) -> f64 {
+    let n = a.nrows();
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut uniform = move || {
+        // xorshift64*: reproducible, no dependency; entries uniform in [−√3, √3] (variance 1).
+        state ^= state >> 12;
+        state ^= state << 25;
+        state ^= state >> 27;
+        let u = (state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64;
+        3f64.sqrt() * (2.0 * u - 1.0)
+    };
+    let matvec = |m: MatRef<'_, f64>, v: &[f64], transpose: bool| -> Vec<f64> {
+        (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| if transpose { m[(j, i)] } else { m[(i, j)] } * v[j])
+                    .sum()
+            })
+            .collect()
+    };
+    let sq = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>();
+    let (mut res, mut t1, mut t2, mut t3) = (0.0, 0.0, 0.0, 0.0);
+    for _ in 0..3 {
+        let v: Vec<f64> = (0..n).map(|_| uniform()).collect();
+        let qv = matvec(q, &v, false);
+        let (first, second) = match equation {
+            // A X v and X Aᵀ v.
+            Equation::Continuous => {
+                let xv = matvec(x.as_ref(), &v, false);
+                let atv = matvec(a, &v, true);
+                (matvec(a, &xv, false), matvec(x.as_ref(), &atv, false))
+            }
+            // A X Aᵀ v and −X v.
+            Equation::Discrete => {
+                let atv = matvec(a, &v, true);
+                let xatv = matvec(x.as_ref(), &atv, false);
+                let xv = matvec(x.as_ref(), &v, false);
+                (matvec(a, &xatv, false), xv.iter().map(|x| -x).collect())
+            }
+        };
+        let r: Vec<f64> = (0..n).map(|i| first[i] + second[i] + qv[i]).collect();
+        res += sq(&r);
+        t1 += sq(&first);
+        t2 += sq(&second);
+        t3 += sq(&qv);
+    }
+    let scale = t1.sqrt() + t2.sqrt() + t3.sqrt();
+    if scale == 0.0 {
+        if res == 0.0 {
+            0.0
+        } else {
+            f64::INFINITY
+        }
+    } else {
+        res.sqrt() / scale
+    }
+}
+
 impl BalancedSchur {
     pub fn new(a: MatRef<'_, f64>) -> Result<Self> {
         let balanced = linalg::balance::balance(a);
@@ -313,7 +379,23 @@ impl BalancedSchur {
             (x, rel)
         };
         let (x, rel) = match &self.balancing {
-            None => candidate(solve_with_schur(equation, &self.schur, q, self.a_norm)?),
+            // Unbalanced (well-scaled) data: the residual is estimated by probes, O(n²), and
+            // evaluated in full only when the estimate comes within 10× of the bound.
+            None => {
+                let x = solve_with_schur(equation, &self.schur, q, self.a_norm)?;
+                let x = if symmetric {
+                    symmetric_part(x.as_ref())
+                } else {
+                    x
+                };
+                let estimate = relative_residual_estimate(equation, a.as_ref(), q, &x);
+                if estimate <= 0.1 * ACCURACY_BOUND {
+                    (x, estimate)
+                } else {
+                    let rel = relative_residual(equation, a.as_ref(), q, &x);
+                    (x, rel)
+                }
+            }
             Some(d) => {
                 let n = q.nrows();
                 let q_balanced = Mat::from_fn(n, n, |i, j| q[(i, j)] / (d[i] * d[j]));
