@@ -49,9 +49,7 @@ use num_complex::Complex64;
 /// assert!((x[(0, 0)] - 1.0).abs() < 1e-15);
 /// ```
 pub fn lyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
-    let n = check_square_finite("a", a)?;
-    check_rhs("q", q, n, n)?;
-    BalancedSchur::new(a)?.lyap(q)
+    validated_schur(a, q)?.lyap(q)
 }
 
 /// [`lyap`] without its accuracy check (validation and every other error kept): for Newton
@@ -59,9 +57,15 @@ pub fn lyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
 /// CAREX 4.4's Kleinman steps take its residual from 9·10⁻⁹ to 4·10⁻¹⁴ with Lyapunov solutions
 /// whose own relative residuals exceed √ε (‖A‖ = 6.6·10¹¹).
 pub(crate) fn lyap_unverified(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    validated_schur(a, q)?.solve_unverified(Equation::Continuous, q)
+}
+
+/// The checks common to `lyap` and `dlyap` (A square and finite, Q of A's size), then the
+/// balanced Schur form of A.
+fn validated_schur(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<BalancedSchur> {
     let n = check_square_finite("a", a)?;
     check_rhs("q", q, n, n)?;
-    BalancedSchur::new(a)?.solve_unverified(Equation::Continuous, q)
+    BalancedSchur::new(a)
 }
 
 /// Solves the discrete Lyapunov (Stein) equation **A X Aᵀ − X + Q = 0** (MATLAB's `dlyap(A, Q)`).
@@ -87,17 +91,13 @@ pub(crate) fn lyap_unverified(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<
 /// assert!((x[(0, 0)] - 1.0 / 0.19).abs() < 1e-13);
 /// ```
 pub fn dlyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
-    let n = check_square_finite("a", a)?;
-    check_rhs("q", q, n, n)?;
-    BalancedSchur::new(a)?.dlyap(q)
+    validated_schur(a, q)?.dlyap(q)
 }
 
 /// [`dlyap`] without its accuracy check, for Newton (Hewer) corrections (see
 /// [`lyap_unverified`]).
 pub(crate) fn dlyap_unverified(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
-    let n = check_square_finite("a", a)?;
-    check_rhs("q", q, n, n)?;
-    BalancedSchur::new(a)?.solve_unverified(Equation::Discrete, q)
+    validated_schur(a, q)?.solve_unverified(Equation::Discrete, q)
 }
 
 /// Solves the Sylvester equation **A X + X B = C** (MATLAB's `sylvester(A, B, C)`), A m×m,
