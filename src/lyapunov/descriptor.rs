@@ -99,9 +99,10 @@ fn solve(
         return Ok(Mat::zeros(0, 0));
     }
     let symmetric = is_symmetric(q);
+    let solver = if discrete { "dlyap" } else { "lyap" };
     let verified = |x: Mat<f64>| {
         let rel = relative_residual(a, e, q, &x, discrete);
-        super::accurate_enough(if discrete { "dlyap" } else { "lyap" }, x, rel)
+        super::accurate_enough(solver, x, rel)
     };
     let Some((rows, cols)) = crate::linalg::balance::ruiz_equilibration(&[a, e]) else {
         return verified(solve_equilibrated(a, e, q, discrete, symmetric)?);
@@ -128,7 +129,7 @@ fn solve(
     // produced is checked in the original units and the unequilibrated one kept if better.
     match solve_equilibrated(a, e, q, discrete, symmetric) {
         Ok(plain) if relative_residual(a, e, q, &plain, discrete) < rel => verified(plain),
-        _ => super::accurate_enough(if discrete { "dlyap" } else { "lyap" }, x, rel),
+        _ => super::accurate_enough(solver, x, rel),
     }
 }
 

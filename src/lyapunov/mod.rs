@@ -202,10 +202,7 @@ const ACCURACY_BOUND: f64 = 1.4901161193847656e-8;
 /// `x` if its relative residual `rel` is within [`ACCURACY_BOUND`] (or `x` is not finite: that
 /// is reported as an overflow by the caller), otherwise [`Error::AccuracyNotMet`].
 fn accurate_enough(solver: &'static str, x: Mat<f64>, rel: f64) -> Result<Mat<f64>> {
-    let finite = x
-        .as_ref()
-        .col_iter()
-        .all(|c| c.iter().all(|v| v.is_finite()));
+    let finite = linalg::check_result("Lyapunov solution", x.as_ref()).is_ok();
     if rel <= ACCURACY_BOUND || !finite {
         Ok(x)
     } else {
@@ -253,70 +250,45 @@ fn relative_residual(
     }
 }
 
-/// [`relative_residual`] estimated from three fixed pseudo-random probes v: ‖Res v‖ and the
-/// terms' ‖T v‖ (each E‖Mv‖² = ‖M‖_F² for independent unit-variance entries), O(n²) instead of
-/// the O(n³) products; a screen, not a verdict (see its caller).
+/// [`relative_residual`] estimated from three fixed pseudo-random probes V (n×3, the crate's
+/// seeded Gaussian stream): ‖Res V‖_F against the terms' ‖T V‖_F (E‖MV‖²_F = 3‖M‖²_F for
+/// independent unit-variance entries), O(n²) instead of the O(n³) products; a screen, not a
+/// verdict (see its caller).
 fn relative_residual_estimate(
     equation: Equation,
     a: MatRef<'_, f64>,
     q: MatRef<'_, f64>,
     x: &Mat<f64>,
 ) -> f64 {
-    let n = a.nrows();
-    let mut state = 0x2545_f491_4f6c_dd1du64;
-    let mut uniform = move || {
-        // xorshift64*: reproducible, no dependency; entries uniform in [−√3, √3] (variance 1).
-        state ^= state >> 12;
-        state ^= state << 25;
-        state ^= state >> 27;
-        let u = (state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64;
-        3f64.sqrt() * (2.0 * u - 1.0)
-    };
-    let matvec = |m: MatRef<'_, f64>, v: &[f64], transpose: bool| -> Vec<f64> {
-        (0..n)
-            .map(|i| {
-                (0..n)
-                    .map(|j| if transpose { m[(j, i)] } else { m[(i, j)] } * v[j])
-                    .sum()
-            })
-            .collect()
-    };
-    let sq = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>();
-    let (mut res, mut t1, mut t2, mut t3) = (0.0, 0.0, 0.0, 0.0);
-    for _ in 0..3 {
-        let v: Vec<f64> = (0..n).map(|_| uniform()).collect();
-        let qv = matvec(q, &v, false);
-        let (first, second) = match equation {
-            // A X v and X Aᵀ v.
-            Equation::Continuous => {
-                let xv = matvec(x.as_ref(), &v, false);
-                let atv = matvec(a, &v, true);
-                (matvec(a, &xv, false), matvec(x.as_ref(), &atv, false))
-            }
-            // A X Aᵀ v and −X v.
-            Equation::Discrete => {
-                let atv = matvec(a, &v, true);
-                let xatv = matvec(x.as_ref(), &atv, false);
-                let xv = matvec(x.as_ref(), &v, false);
-                (matvec(a, &xatv, false), xv.iter().map(|x| -x).collect())
-            }
-        };
-        let r: Vec<f64> = (0..n).map(|i| first[i] + second[i] + qv[i]).collect();
-        res += sq(&r);
-        t1 += sq(&first);
-        t2 += sq(&second);
-        t3 += sq(&qv);
-    }
-    let scale = t1.sqrt() + t2.sqrt() + t3.sqrt();
-    if scale == 0.0 {
-        if res == 0.0 {
-            0.0
-        } else {
-            f64::INFINITY
+    use crate::linalg::{combination, mul, norm_fro};
+    let mut source = crate::simulate::GaussianSource::new(0x2545_f491_4f6c_dd1d);
+    let v = Mat::from_fn(a.nrows(), 3, |_, _| source.normal());
+    let qv = mul(q, v.as_ref());
+    // (first, second, sign of second): A X V + X Aᵀ V, or A X Aᵀ V − X V.
+    let (first, second, sign) = match equation {
+        Equation::Continuous => (
+            mul(a, mul(x.as_ref(), v.as_ref()).as_ref()),
+            mul(x.as_ref(), mul(a.transpose(), v.as_ref()).as_ref()),
+            1.0,
+        ),
+        Equation::Discrete => {
+            let xatv = mul(x.as_ref(), mul(a.transpose(), v.as_ref()).as_ref());
+            (mul(a, xatv.as_ref()), mul(x.as_ref(), v.as_ref()), -1.0)
         }
-    } else {
-        res.sqrt() / scale
-    }
+    };
+    let res = combination(&[
+        (1.0, first.as_ref()),
+        (sign, second.as_ref()),
+        (1.0, qv.as_ref()),
+    ]);
+    linalg::relative_residual(
+        res.as_ref(),
+        &[
+            norm_fro(first.as_ref()),
+            norm_fro(second.as_ref()),
+            norm_fro(qv.as_ref()),
+        ],
+    )
 }
 
 impl BalancedSchur {
