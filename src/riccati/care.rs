@@ -192,17 +192,8 @@ fn ill_conditioned_r_solution(
 /// gain is the better one.
 fn better_gain(p: &Problem, x: &Mat<f64>, pencil_k: Mat<f64>) -> Result<(Mat<f64>, f64)> {
     let pencil_residual = two_equation_residual(p, x, &pencil_k);
-    let rhs = combination(&[
-        (1.0, mul(p.b.transpose(), p.times_e(x).as_ref()).as_ref()),
-        (1.0, p.s.transpose()),
-    ]);
-    let solved = crate::linalg::lu_checked("r", p.r.as_ref()).map(|lu| lu.solve(rhs.as_ref()));
-    match solved {
-        Ok(k)
-            if k.as_ref()
-                .col_iter()
-                .all(|c| c.iter().all(|v| v.is_finite())) =>
-        {
+    match gain_of(p, &p.times_e(x)) {
+        Ok((_, k)) if crate::linalg::check_result("gain", k.as_ref()).is_ok() => {
             let residual = two_equation_residual(p, x, &k);
             Ok(if residual < pencil_residual {
                 (k, residual)
@@ -488,13 +479,18 @@ fn newton_step(red: &Reduced, gain: &Mat<f64>, res: &Mat<f64>) -> Result<Mat<f64
     lyap_unverified(transpose(acl.as_ref()).as_ref(), res.as_ref())
 }
 
-/// K = R⁻¹(BᵀXE + Sᵀ) and the relative residual of the original equation.
-fn gain_and_residual(p: &Problem, x: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
-    let xe = p.times_e(x);
-    // L = EᵀXB + S, K = R⁻¹Lᵀ.
+/// L = EᵀXB + S and the gain K = R⁻¹Lᵀ of the original equation at X (`xe` = XE).
+fn gain_of(p: &Problem, xe: &Mat<f64>) -> Result<(Mat<f64>, Mat<f64>)> {
     let l = &mul(xe.transpose(), p.b.as_ref()) + &p.s;
     let r_lu = crate::linalg::lu_checked("r", p.r.as_ref())?;
     let k = r_lu.solve(transpose(l.as_ref()).as_ref());
+    Ok((l, k))
+}
+
+/// K = R⁻¹(BᵀXE + Sᵀ) and the relative residual of the original equation.
+fn gain_and_residual(p: &Problem, x: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
+    let xe = p.times_e(x);
+    let (l, k) = gain_of(p, &xe)?;
     let atxe = mul(p.a.transpose(), xe.as_ref());
     let lk = mul(l.as_ref(), k.as_ref());
     let res = combination(&[
