@@ -135,6 +135,16 @@ pub struct DigitalLqr {
 /// Unlike MATLAB's Van Loan implementation, the cost integrals stay accurate on stiff plants (see
 /// [`discretize_cost`]); unlike ControlSystems.jl's approximation Rd = R·Ts, nothing is dropped.
 ///
+/// # Accuracy as Ts → 0
+/// The sampled data limit what any solver can return: Ad = e^{ATs} is stored to ε absolute, so
+/// I − Ad, which carries the dynamics, has relative error ~ε/(Ts‖A‖), and the gain inherits
+/// about ε/(Ts|λ|) for the slowest closed-loop pole λ. For ẋ = −x + u, Q = R = 1 the gain's
+/// error against the exact sampled problem (80-digit reference) is 2·10⁻¹³ at Ts = 10⁻⁴,
+/// 4·10⁻⁹ at 10⁻⁸, 1.6·10⁻⁵ at 10⁻¹² and 5.7·10⁻⁴ at 10⁻¹⁴ — within that limit, which the
+/// tests assert. The discrete closed loop Ad − BdK stays accurate to ε (a gain error of δ moves
+/// it by Ts·δ); for a controller meant to approximate the continuous design at such sample
+/// times, [`lqr`] is the accurate route.
+///
 /// # Errors
 /// [`Error::WrongDomain`] for a discrete plant; [`Error::InvalidParameter`] for `ts` not finite
 /// and > 0, one at which the plant overflows, or one at which the sampled data no longer

@@ -397,3 +397,38 @@ fn sample_times_whose_data_do_not_determine_the_controller_are_refused() {
         );
     }
 }
+
+/// Accuracy of `lqrd` as Ts → 0, against the exact sampled gains of ẋ = ±x + u, Q = R = 1
+/// (closed-form data and DARE in 80 digits: `tests/data/lqrd_small_ts.py`). The sampled data
+/// themselves carry the limit: Ad = e^{aTs} is stored to ε absolute, so I − Ad — which with
+/// Bd ~ Ts carries all the dynamics — has relative error ~ε/(|a|Ts), and the gain inherits
+/// about ε/(Ts|λ|), λ = −√2 the closed-loop pole. Measured (a = −1): 2·10⁻¹³ at Ts = 10⁻⁴,
+/// 4·10⁻⁹ at 10⁻⁸, 1.6·10⁻⁵ at 10⁻¹², 5.7·10⁻⁴ at 10⁻¹⁴ — each below that bound, so the
+/// solver adds nothing to the data's own error (against the exact DARE of the rounded data
+/// the errors are 2·10⁻¹³ … 5·10⁻⁷, its conditioning ~1/Ts). The docs of `lqrd` state this.
+#[test]
+fn gains_at_tiny_sample_times_are_accurate_to_the_rounding_of_the_sampled_data() {
+    let reference = read_reference("lqrd_small_ts.txt");
+    let cost = QuadraticCost::new(mat(&[&[1.0]]).as_ref(), mat(&[&[1.0]]).as_ref()).unwrap();
+    let closed_loop_rate = 2f64.sqrt();
+    for a in ["-1", "1"] {
+        let plant = StateSpace::continuous(
+            mat(&[&[a.parse().unwrap()]]).as_ref(),
+            mat(&[&[1.0]]).as_ref(),
+            mat(&[&[1.0]]).as_ref(),
+            mat(&[&[0.0]]).as_ref(),
+        )
+        .unwrap();
+        for ts in ["1e-4", "1e-6", "1e-8", "1e-10", "1e-12", "1e-14"] {
+            let exact = reference[&format!("a_{a}_ts_{ts}")][(0, 0)];
+            let t: f64 = ts.parse().unwrap();
+            let k = lqrd(&plant, &cost, t).unwrap().k[(0, 0)];
+            let error = (k - exact).abs() / exact;
+            let data_limit = f64::EPSILON / (t * closed_loop_rate);
+            assert!(
+                error <= 4.0 * data_limit + 1e-13,
+                "a = {a}, Ts = {ts}: relative error {error:.1e}, data limit {data_limit:.1e}"
+            );
+        }
+    }
+}
