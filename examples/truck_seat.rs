@@ -274,9 +274,9 @@ fn main() -> Result<(), Box<dyn Error>> {
         "hip PSD 2–3 Hz peak removed with actuator",
         "peak disappears".into(),
         format!(
-            "band rms 0–20 Hz {:.3} → {:.3} m/s²",
-            band_rms_from_psd(&freqs, &spectra.hip_passive, 0.0..20.0),
-            band_rms_from_psd(&freqs, &spectra.hip_active, 0.0..20.0)
+            "band rms 0.025–20 Hz {:.3} → {:.3} m/s²",
+            band_rms_from_psd(&freqs, &spectra.hip_passive, freqs[0]..20.0)?,
+            band_rms_from_psd(&freqs, &spectra.hip_active, freqs[0]..20.0)?
         ),
         "reproduced",
     );

@@ -186,7 +186,7 @@ fn continuous_rms_is_consistent_with_the_spectra() {
     let freqs: Vec<f64> = (0..=16000).map(|k| k as f64 * 0.0025).collect();
     let spectra = seat.spectra(&design, &freqs).unwrap();
     let report = seat.rms_report(&design).unwrap();
-    let band = band_rms_from_psd(&freqs, &spectra.hip_passive, 0.0..40.0);
+    let band = band_rms_from_psd(&freqs, &spectra.hip_passive, 0.0..40.0).unwrap();
     assert!(
         (band - report.passive.hip_accel).abs() < 0.01 * report.passive.hip_accel,
         "{band} vs {}",

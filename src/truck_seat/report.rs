@@ -319,15 +319,127 @@ impl Seat {
     }
 }
 
-/// rms over a band of a one-sided PSD sampled on an increasing frequency grid (trapezoid rule);
-/// a convenience for comparing spectra with band-limited measurements.
-pub fn band_rms_from_psd(freq_hz: &[f64], psd: &[f64], band: Range<f64>) -> f64 {
-    let mut total = 0.0;
-    for k in 1..freq_hz.len().min(psd.len()) {
-        let (f0, f1) = (freq_hz[k - 1], freq_hz[k]);
-        if f0 >= band.start && f1 <= band.end {
-            total += 0.5 * (psd[k - 1] + psd[k]) * (f1 - f0);
+/// rms over `band` of a one-sided PSD sampled on a frequency grid: √(∫ psd df over the band),
+/// by the trapezoid rule on the grid, with the PSD interpolated linearly where an end of the
+/// band falls inside a grid interval (so the band is integrated exactly as given, not rounded
+/// to whole intervals). A convenience for comparing spectra with band-limited measurements.
+///
+/// # Errors
+/// [`crate::Error::Shape`] when `psd` and `freq_hz` differ in length;
+/// [`crate::Error::NonFinite`] for a non-finite frequency or PSD value (its index as the row);
+/// [`crate::Error::InvalidParameter`] for a grid that is not strictly increasing (`freq_hz`,
+/// the first value not above its predecessor), a negative PSD value (`psd`), or a band that is
+/// empty, non-finite or not inside the grid (`band`: its start or end) — the PSD outside the
+/// grid is unknown.
+///
+/// # Example
+/// ```
+/// use lqcontrol::truck_seat::band_rms_from_psd;
+/// // A flat PSD of 2 (m/s²)²/Hz over 1…3 Hz: rms = √(2·2) = 2, whatever the grid.
+/// let freq = [0.0, 0.7, 1.9, 2.6, 4.0];
+/// let rms = band_rms_from_psd(&freq, &[2.0; 5], 1.0..3.0).unwrap();
+/// assert!((rms - 2.0).abs() < 1e-15);
+/// ```
+pub fn band_rms_from_psd(freq_hz: &[f64], psd: &[f64], band: Range<f64>) -> Result<f64> {
+    use crate::Error;
+    if psd.len() != freq_hz.len() {
+        return Err(Error::Shape {
+            argument: "psd",
+            expected: format!("{} values (one per frequency)", freq_hz.len()),
+            rows: psd.len(),
+            cols: 1,
+        });
+    }
+    for (argument, values) in [("freq_hz", freq_hz), ("psd", psd)] {
+        if let Some((row, &value)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(Error::NonFinite {
+                argument,
+                row,
+                col: 0,
+                value,
+            });
         }
     }
-    total.sqrt()
+    if let Some(pair) = freq_hz.windows(2).find(|pair| !(pair[1] > pair[0])) {
+        return Err(Error::InvalidParameter {
+            name: "freq_hz",
+            value: pair[1],
+            requirement: "must be strictly increasing",
+        });
+    }
+    if let Some(&value) = psd.iter().find(|&&v| v < 0.0) {
+        return Err(Error::InvalidParameter {
+            name: "psd",
+            value,
+            requirement: "must be ≥ 0 (a power spectral density)",
+        });
+    }
+    let (first, last) = match (freq_hz.first(), freq_hz.last()) {
+        (Some(&first), Some(&last)) => (first, last),
+        _ => (f64::NAN, f64::NAN),
+    };
+    let band_error = |value: f64| Error::InvalidParameter {
+        name: "band",
+        value,
+        requirement: "must be a non-empty finite range inside the frequency grid",
+    };
+    if !(band.start >= first && band.start < band.end) {
+        return Err(band_error(band.start));
+    }
+    if !(band.end <= last) {
+        return Err(band_error(band.end));
+    }
+    // Each grid interval clipped to the band, the PSD linear on it.
+    let mut total = 0.0;
+    for k in 1..freq_hz.len() {
+        let (f0, f1, p0, p1) = (freq_hz[k - 1], freq_hz[k], psd[k - 1], psd[k]);
+        let (lo, hi) = (f0.max(band.start), f1.min(band.end));
+        if lo < hi {
+            let at = |f: f64| p0 + (p1 - p0) * ((f - f0) / (f1 - f0));
+            total += 0.5 * (at(lo) + at(hi)) * (hi - lo);
+        }
+    }
+    Ok(total.sqrt())
+}
+
+#[cfg(test)]
+mod band_rms_tests {
+    use super::band_rms_from_psd;
+    use crate::Error;
+
+    #[test]
+    fn a_linear_psd_is_integrated_exactly_over_a_band_that_cuts_grid_intervals() {
+        // psd = f on a coarse grid: ∫ f df over [1.3, 3.1] = (3.1² − 1.3²)/2 = 3.96.
+        let freq = [0.0, 1.0, 2.0, 3.5, 5.0];
+        let rms = band_rms_from_psd(&freq, &freq, 1.3..3.1).unwrap();
+        assert!((rms * rms - 3.96).abs() < 1e-14, "{}", rms * rms);
+        // The whole grid: ∫₀⁵ f df = 12.5.
+        let all = band_rms_from_psd(&freq, &freq, 0.0..5.0).unwrap();
+        assert!((all * all - 12.5).abs() < 1e-14);
+    }
+
+    #[test]
+    fn bad_grids_spectra_and_bands_are_refused_with_the_argument_named() {
+        let freq = [0.0, 1.0, 2.0];
+        let psd = [1.0, 1.0, 1.0];
+        let name = |e: Error| match e {
+            Error::Shape { argument, .. } | Error::NonFinite { argument, .. } => argument,
+            Error::InvalidParameter { name, .. } => name,
+            other => panic!("unexpected {other}"),
+        };
+        let call = |f: &[f64], p: &[f64], band: std::ops::Range<f64>| {
+            name(band_rms_from_psd(f, p, band).unwrap_err())
+        };
+        assert_eq!(call(&freq, &psd[..2], 0.0..1.0), "psd");
+        assert_eq!(call(&[0.0, f64::NAN, 2.0], &psd, 0.0..1.0), "freq_hz");
+        assert_eq!(call(&freq, &[1.0, f64::INFINITY, 1.0], 0.0..1.0), "psd");
+        assert_eq!(call(&[0.0, 2.0, 1.0], &psd, 0.0..1.0), "freq_hz");
+        assert_eq!(call(&[0.0, 1.0, 1.0], &psd, 0.0..1.0), "freq_hz");
+        assert_eq!(call(&freq, &[1.0, -1e-3, 1.0], 0.0..1.0), "psd");
+        assert_eq!(call(&freq, &psd, 1.0..1.0), "band");
+        assert_eq!(call(&freq, &psd, -0.5..1.0), "band");
+        assert_eq!(call(&freq, &psd, 0.5..2.5), "band");
+        assert_eq!(call(&freq, &psd, 0.5..f64::NAN), "band");
+        assert_eq!(call(&[], &[], 0.0..1.0), "band");
+    }
 }
