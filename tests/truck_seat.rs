@@ -1,6 +1,8 @@
 //! The truck-seat module: the reproduction of the published gains, the model's conventions, the
 //! rms evaluation and the trade-off, and bad parameters.
 
+mod common;
+
 use faer::Mat;
 use lqcontrol::truck_seat::{
     band_rms_from_psd, output, Actuator, FloorFilter, Sampling, Seat, Weights, PUBLISHED_GAINS,
@@ -280,4 +282,31 @@ fn bad_parameters_are_errors() {
         Seat::table1().rms_report(&d),
         Err(Error::Unstable { .. })
     ));
+}
+
+/// The floor filter's band rms against 40-digit quadrature (`tests/data/floor_band_rms.py`)
+/// for damping down to ζ = 10⁻⁵, where the resonance peak (height ~1/(4ζ²), width ~ζω_f)
+/// carries almost all of the variance: rms ≈ √(Φω_f/(4ζ)) = 587.8 for ζ = 10⁻⁵, Φ = 1.
+/// Fixed panels (400 Gauss–Legendre panels over 0–20 Hz, the previous rule) were 2 % off at
+/// ζ = 0.001.
+#[test]
+fn floor_band_rms_is_accurate_for_light_damping() {
+    let reference = common::read_reference("floor_band_rms.txt");
+    for zeta in ["0.15", "0.01", "0.001", "1e-5"] {
+        // Φ = W/2 = 1.
+        let floor = FloorFilter::from_psd_level(13.82, zeta.parse().unwrap(), 2.0);
+        for (lo, hi) in [("0", "20"), ("1", "2.5"), ("2.5", "40")] {
+            let band = lo.parse::<f64>().unwrap()..hi.parse::<f64>().unwrap();
+            let rms = floor.band_rms(band).unwrap();
+            let exact = reference[&format!("zeta_{zeta}_band_{lo}_{hi}")][(0, 0)];
+            let error = (rms - exact).abs() / exact;
+            assert!(
+                error < 1e-13,
+                "ζ = {zeta}, {lo}–{hi} Hz: {rms} vs {exact} ({error:.1e})"
+            );
+        }
+    }
+    // The fields are public: an invalid filter is refused, not integrated.
+    let undamped = FloorFilter::from_psd_level(13.82, 0.0, 2.0);
+    assert!(undamped.band_rms(0.0..20.0).is_err());
 }

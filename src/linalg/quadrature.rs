@@ -53,3 +53,63 @@ pub fn integrate(f: impl Fn(f64) -> f64, lo: f64, hi: f64, panels: usize) -> f64
         })
         .sum()
 }
+
+/// ∫ f over [`breakpoints[0]`, last breakpoint] by adaptive bisection of the 8-point
+/// Gauss–Legendre rule: a panel is accepted when its rule and the sum over its two halves agree
+/// to `rel_tol` times the whole integral's magnitude (estimated from the panels between the
+/// breakpoints), and split otherwise, down to 2⁻⁴⁰ of its width. Breakpoints at an
+/// integrand's narrow features (a resonance) let the first estimate see them. Meant for
+/// smooth, non-negative or mildly oscillating integrands; returns NaN if `f` does.
+pub(crate) fn integrate_adaptive(f: impl Fn(f64) -> f64, breakpoints: &[f64], rel_tol: f64) -> f64 {
+    let rule =
+        |a: f64, b: f64| -> f64 { gauss_legendre_8(a, b).iter().map(|&(x, w)| w * f(x)).sum() };
+    let halves = |a: f64, b: f64| {
+        let m = 0.5 * (a + b);
+        rule(a, m) + rule(m, b)
+    };
+    let panels: Vec<(f64, f64)> = breakpoints
+        .windows(2)
+        .filter(|p| p[1] > p[0])
+        .map(|p| (p[0], p[1]))
+        .collect();
+    let scale: f64 = panels.iter().map(|&(a, b)| halves(a, b).abs()).sum();
+    let mut total = 0.0;
+    let mut stack: Vec<(f64, f64, usize)> = panels.iter().map(|&(a, b)| (a, b, 0)).collect();
+    while let Some((a, b, depth)) = stack.pop() {
+        let (coarse, fine) = (rule(a, b), halves(a, b));
+        if !fine.is_finite() {
+            return f64::NAN;
+        }
+        if (fine - coarse).abs() <= rel_tol * scale || depth >= 40 {
+            total += fine;
+        } else {
+            let m = 0.5 * (a + b);
+            stack.push((a, m, depth + 1));
+            stack.push((m, b, depth + 1));
+        }
+    }
+    total
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn adaptive_rule_resolves_a_narrow_peak_the_composite_rule_misses() {
+        // ∫₋₁¹ d/(x² + d²) dx = 2·atan(1/d), a peak of width d = 10⁻⁶ at 0.
+        let d = 1e-6;
+        let f = |x: f64| d / (x * x + d * d);
+        let exact = 2.0 * (1.0 / d).atan();
+        let adaptive = integrate_adaptive(f, &[-1.0, 0.0, 1.0], 1e-14);
+        assert!(
+            (adaptive / exact - 1.0).abs() < 1e-13,
+            "{adaptive} vs {exact}"
+        );
+        let composite = integrate(f, -1.0, 1.0, 400);
+        assert!(
+            (composite / exact - 1.0).abs() > 1e-3,
+            "the composite rule should miss it"
+        );
+    }
+}

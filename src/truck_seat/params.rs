@@ -1,7 +1,7 @@
 //! Physical parameters: Table 1 of the paper, every value named and with its unit.
 
 use crate::error::{Error, Result};
-use crate::linalg::quadrature::integrate;
+use crate::linalg::quadrature::integrate_adaptive;
 use std::ops::Range;
 
 /// The servomotor/ball-screw actuator, ẏ₁ − ż = a v − b u (eq. 5).
@@ -94,19 +94,28 @@ impl FloorFilter {
     }
 
     /// The rms floor acceleration over a frequency band (Hz), (1/π)∫|G_f(jω)|²Φ dω over
-    /// 2π·band, by composite 8-point Gauss–Legendre on 400 panels (relative error < 10⁻¹²).
+    /// 2π·band, by adaptive 8-point Gauss–Legendre with panels split at the resonance
+    /// ω_f(1 ± ζ_f) and ω_f (relative error ~10⁻¹⁴ for any ζ_f > 0: the resonance peak has
+    /// height ~1/(4ζ²) and width ~ζω_f, which fixed panels miss for light damping — 400 equal
+    /// panels were 2 % off at ζ = 0.001).
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] unless 0 ≤ band.start < band.end < ∞.
+    /// [`Error::InvalidParameter`] unless 0 ≤ band.start < band.end < ∞, and for a filter
+    /// with ω ≤ 0, ζ ≤ 0, Φ < 0 or non-finite values (the fields are public).
     pub fn band_rms(&self, band: Range<f64>) -> Result<f64> {
         check_band(&band)?;
+        self.validate()?;
         let two_pi = 2.0 * std::f64::consts::PI;
-        let integral = integrate(
-            |w| self.gain_squared(w),
-            two_pi * band.start,
-            two_pi * band.end,
-            400,
+        let (lo, hi) = (two_pi * band.start, two_pi * band.end);
+        let (wf, z) = (self.omega, self.zeta);
+        let mut breakpoints = vec![lo, hi];
+        breakpoints.extend(
+            [wf * (1.0 - z), wf, wf * (1.0 + z)]
+                .into_iter()
+                .filter(|&w| w > lo && w < hi),
         );
+        breakpoints.sort_by(f64::total_cmp);
+        let integral = integrate_adaptive(|w| self.gain_squared(w), &breakpoints, 1e-15);
         Ok((self.intensity * integral / std::f64::consts::PI).sqrt())
     }
 
