@@ -1091,3 +1091,39 @@ fn states_in_mixed_units_with_an_ill_conditioned_r_are_solved() {
     assert!(sol.residual <= 1e-13, "residual {:e}", sol.residual);
     assert!(sol.poles.iter().all(|p| p.re < 0.0));
 }
+
+/// Cheap control on the truck seat: as r → 0 the fast closed-loop pole grows like r^(−1/2)
+/// (−2.3·10¹³ at r = 10⁻¹⁶) while the slowest stays at −0.3164, and from r = 10⁻¹¹ the
+/// Hamiltonian's boundary test — 10·2n·ε‖H‖κ(λ), with ‖H‖ set by G = BR⁻¹Bᵀ — can no longer
+/// separate that pole from the axis. The extended pencil, whose data carry R and B instead of
+/// 1/r, resolves it; against 60-digit references (`tests/data/cheap_control_care.py`) scipy's
+/// forward errors are 3·10⁻¹³…4·10⁻¹² where it solves (it refuses r = 10⁻¹²) and slycot's
+/// 3·10⁻⁴ at 10⁻⁸ growing to 100 % (refused at 10⁻¹²). Before this second opinion lqcontrol
+/// solved r ≥ 10⁻¹⁰ and refused the rest with `EigenvalueOnBoundary`.
+#[test]
+fn cheap_control_beyond_the_hamiltonians_reach_is_solved_through_the_extended_pencil() {
+    let reference = read_reference("cheap_control_care.txt");
+    let (a, b, q) = (&reference["a"], &reference["b"], &reference["q"]);
+    for exponent in [8, 10, 11, 12, 14, 16] {
+        let r = Mat::from_fn(1, 1, |_, _| 10f64.powi(-exponent));
+        let sol = care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+            .unwrap_or_else(|e| panic!("r = 1e-{exponent}: {e}"));
+        let x_error = rel_err(&sol.x, &reference[&format!("x_{exponent}")]);
+        let k_error = rel_err(&sol.k, &reference[&format!("k_{exponent}")]);
+        // Measured: X ≤ 1.6·10⁻¹⁶, K ≤ 1.9·10⁻¹⁶ relative at every r.
+        assert!(
+            x_error < 1e-14 && k_error < 1e-14,
+            "r = 1e-{exponent}: X {x_error:.1e}, K {k_error:.1e}"
+        );
+        assert!(
+            sol.residual < 1e-14,
+            "r = 1e-{exponent}: residual {:.1e}",
+            sol.residual
+        );
+        let slowest = sol.poles.iter().map(|p| p.re).fold(f64::MIN, f64::max);
+        assert!(
+            (slowest + 0.3164).abs() < 1e-3,
+            "r = 1e-{exponent}: slowest pole {slowest}"
+        );
+    }
+}

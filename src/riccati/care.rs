@@ -47,6 +47,14 @@ use std::cell::{Cell, RefCell};
 /// (211 inputs), refused by the Hamiltonian's boundary test, is solved so to a residual of
 /// 4·10⁻¹⁴, where scipy returns 3·10⁻⁵ and slycot refuses.
 ///
+/// **Refused at the boundary**: when the Hamiltonian's boundary test refuses an eigenvalue,
+/// the equation is solved once more through the extended pencil, which tests its own
+/// eigenvalues, and the better outcome kept — so an eigenvalue on the axis is refused by both,
+/// while one the Hamiltonian cannot resolve only because G dominates its norm is not. Cheap
+/// control is the case: on the truck seat with r = 10⁻¹¹…10⁻¹⁶ (fast pole ~r^(−1/2), slowest
+/// −0.316) the Hamiltonian refuses, the pencil solves to a forward error of 2·10⁻¹⁶ (60-digit
+/// references); scipy refuses r = 10⁻¹², slycot loses every digit.
+///
 /// **Ill-conditioned R** (1-norm rcond < 10⁻²): G = B̃R⁻¹B̃ᵀ carries R⁻¹'s rounding error into
 /// X, and Newton refinement cannot remove it (the residual it drives to zero is evaluated with
 /// the same G). Such an equation is solved instead through the extended pencil
@@ -127,10 +135,13 @@ impl Care<'_> {
         }
         let first = hamiltonian_solution(p, balancing, balanced);
         let settled = matches!(&first, Ok(sol) if sol.residual <= self.max_residual);
-        if settled || input_spread(p) <= SECOND_OPINION_ABOVE_INPUT_SPREAD {
+        let refused_at_the_boundary = matches!(first, Err(Error::EigenvalueOnBoundary { .. }));
+        if settled
+            || !(refused_at_the_boundary || input_spread(p) > SECOND_OPINION_ABOVE_INPUT_SPREAD)
+        {
             return first;
         }
-        better_of(first, input_spread_solution(p))
+        better_of(first, pencil_second_opinion(p))
     }
 }
 
@@ -219,7 +230,8 @@ const EXTENDED_PENCIL_BELOW: f64 = 1e-2;
 
 /// Spread of the input directions ([`input_spread`]) above which a CARE that the Hamiltonian
 /// refuses, or solves above the accepted residual, is solved once more through the extended
-/// pencil (then Newton-refined) and the better outcome kept. G = BR⁻¹Bᵀ then has eigenvalues
+/// pencil (then Newton-refined) and the better outcome kept (a refusal by the boundary test
+/// takes that second opinion whatever the spread). G = BR⁻¹Bᵀ then has eigenvalues
 /// spanning more than two decades, and the Hamiltonian's backward error ε‖G‖ swamps the small
 /// ones — in its eigenvalues too: CAREX 4.4 (211 inputs) is refused by the Hamiltonian's
 /// boundary test (eigenvalues −1.2·10⁻⁶ ± 0.19i that depend on the balancing) and solved
@@ -369,8 +381,9 @@ fn refined_solution(
 /// The extended pencil's X, Newton-refined on the reduced equation as on the Hamiltonian path
 /// (the subspace solution of CAREX 4.4 has relative residual 9·10⁻⁹, two steps take it to
 /// 4·10⁻¹⁴). R is well conditioned here, so the reported residual is the Riccati equation's
-/// own, as on the Hamiltonian path.
-fn input_spread_solution(p: &Problem) -> Result<RiccatiSolution> {
+/// own, as on the Hamiltonian path. The pencil makes its own boundary test on its own
+/// eigenvalues, so an equation with an eigenvalue on the axis is refused by both.
+fn pencil_second_opinion(p: &Problem) -> Result<RiccatiSolution> {
     let sub = extended_pencil_solution(p, Equation::Care, None)?;
     let red = Reduced::new(p, &p.r)?;
     let (x, k, residual) = refined_solution(p, &red, p.reduced_unknown(&sub.x), None, None)?;
