@@ -321,9 +321,9 @@ fn stabilising(red: &Reduced, gain: &Mat<f64>) -> bool {
 type GainTest<'t> = &'t dyn Fn(&Mat<f64>) -> bool;
 
 /// Y refined by Newton's method from `y0` (see [`refine`]), mapped back to X, with the gain and
-/// the original equation's relative residual. Without a descriptor or a cross term the reduced
-/// equation *is* the original one, so the last residual evaluation at the returned Y already
-/// gave both (as in the DARE). With `accept_gain`, an iterate whose gain it refuses ends the
+/// the relative residual. Without a cross term the reduced equation is the original one written
+/// in Y = EᵀXE, so the last residual evaluation at the returned Y already gave both (as in the
+/// DARE); with a cross term they are formed from X in the original equation. With `accept_gain`, an iterate whose gain it refuses ends the
 /// refinement at the last accepted one.
 fn refined_solution(
     p: &Problem,
@@ -368,9 +368,15 @@ fn refined_solution(
     )?;
     let x = red.to_original(&y);
     crate::linalg::check_result("care solution", x.as_ref())?;
-    let reduced_is_original = p.e.is_none() && p.s.norm_max() == 0.0;
+    let no_cross_term = p.s.norm_max() == 0.0;
     match last.into_inner() {
-        Some(e) if reduced_is_original && e.y == y => Ok((x, e.k, e.rel)),
+        // Without a cross term the reduced equation is the original one in Y = EᵀXE, with
+        // Ã = E⁻¹A and B̃ = E⁻¹B from backward-stable solves; its gain R⁻¹B̃ᵀY is R⁻¹BᵀXE. With
+        // a descriptor this is also the accurate form: BᵀXE formed from the returned X cancels
+        // when X is large against the gain — under cheap control (truck seat, r = 10⁻¹⁶, E
+        // well conditioned) it cost K 1.7·10⁻⁴ and the original form's evaluated residual was
+        // 9.5·10⁻⁵, for a Y with residual 5·10⁻¹⁷ and an X accurate to 7·10⁻¹³.
+        Some(e) if no_cross_term && e.y == y => Ok((x, e.k, e.rel)),
         _ => {
             let (k, residual) = gain_and_residual(p, &x)?;
             Ok((x, k, residual))

@@ -142,6 +142,13 @@ pub struct RiccatiSolution {
     pub poles: Vec<Complex64>,
     /// Relative residual ‖Res(X)‖_F / (sum of the Frobenius norms of the equation's terms).
     ///
+    /// For a CARE with a descriptor E (and no cross term) the equation is evaluated in the
+    /// form the solver works in, Ãᵀ Y + Y Ã − Y B̃ R⁻¹ B̃ᵀ Y + Q with Y = EᵀXE, Ã = E⁻¹A and
+    /// B̃ = E⁻¹B from backward-stable solves with E (the gain likewise, K = R⁻¹B̃ᵀY): the
+    /// terms EᵀXB of the original form cancel when X is large against the gain, so that form's
+    /// evaluation can be far above the solution's accuracy (cheap control on the truck seat,
+    /// r = 10⁻¹⁶: 9.5·10⁻⁵ for an X accurate to 7·10⁻¹³ whose reduced residual is 5·10⁻¹⁷).
+    ///
     /// For a CARE solved through the extended pencil (R with rcond < 10⁻²) the equation is
     /// checked in the two-equation form that needs no R⁻¹ — the closed-loop equation
     /// (A − BK)ᵀXE + EᵀX(A − BK) + Q − SK − KᵀSᵀ + KᵀRK = 0 and the gain equation

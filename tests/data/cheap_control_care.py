@@ -10,6 +10,10 @@ stable eigenvectors of the Hamiltonian in 60-digit mpmath (mp_riccati.care_x) on
 double-precision data. What the incumbents return on the same data is printed as comments
 (scipy's solve_continuous_are and python-control's lqr via slycot, when installed).
 
+The same equations in descriptor form, E A, E B with E below (rows of E·A and E·B rounded to
+double as written here): the 60-digit reference solves the reduced data E^-1(E A), E^-1(E B)
+formed in mpmath from those rounded doubles, and maps back X = E^-T Y E^-1, K = R^-1 (E B)' X E.
+
 Run by hand: python3 cheap_control_care.py > cheap_control_care.txt (numpy, mpmath; scipy and
 control optional).
 """
@@ -68,6 +72,29 @@ print("# cheap-control truck-seat CAREs (tests/data/cheap_control_care.py), 60-d
 block("a", A)
 block("b", B)
 block("q", Q)
+E = np.array([[(2.0 + i) if i == j else 0.3 * ((i * 7 + j * 3) % 5) - 0.5 for j in range(6)]
+              for i in range(6)])
+EA, EB = E @ A, E @ B
+block("e", E)
+block("ea", EA)
+block("eb", EB)
+
+
+def descriptor_reference(r):
+    """X and K of A'XE + E'XA - E'XB R^-1 B'XE + Q = 0 for the data (EA, EB, E) as doubles."""
+    em = mp.matrix(E.tolist())
+    e_inv = mp.inverse(em)
+    a_red = e_inv * mp.matrix(EA.tolist())
+    b_red = e_inv * mp.matrix(EB.tolist())
+    to_obj = lambda m: np.array([[m[i, j] for j in range(m.cols)] for i in range(m.rows)], dtype=object)
+    y = care_x(to_obj(a_red), to_obj(b_red), Q.astype(object), np.array([[mp.mpf(r)]], dtype=object))
+    ym = mp.matrix(y.tolist())
+    x = e_inv.T * ym * e_inv
+    k = mp.matrix(EB.tolist()).T * x * em / mp.mpf(r)
+    as_np = lambda m: np.array([[float(m[i, j]) for j in range(m.cols)] for i in range(m.rows)])
+    return as_np(x), as_np(k)
+
+
 for exponent in (8, 10, 11, 12, 14, 16):
     r = 10.0 ** -exponent
     x = care_x(A, B, Q, np.array([[r]]))
@@ -75,3 +102,6 @@ for exponent in (8, 10, 11, 12, 14, 16):
     print("# r = 1e-%d: forward errors of X: %s" % (exponent, incumbents(r, x)))
     block("x_%d" % exponent, x)
     block("k_%d" % exponent, k)
+    xd, kd = descriptor_reference(r)
+    block("xd_%d" % exponent, xd)
+    block("kd_%d" % exponent, kd)
