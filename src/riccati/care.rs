@@ -74,7 +74,8 @@ use std::cell::{Cell, RefCell};
 /// [`Error::NotPositiveDefinite`](crate::Error::NotPositiveDefinite) (R); [`Error::Singular`](crate::Error::Singular) (E, judged with its rows
 /// and columns equilibrated by powers of 2, so not for its units alone);
 /// [`Error::EigenvalueOnBoundary`](crate::Error::EigenvalueOnBoundary) when the sign of Re λ of a Hamiltonian eigenvalue cannot be
-/// resolved: |Re λ| ≤ 10·2n·ε·‖H‖₁·κ(λ), with κ(λ) the eigenvalue's condition number (computed
+/// resolved (and the extended pencil's second opinion, with its own test below, fails too):
+/// |Re λ| ≤ 10·2n·ε·‖H‖₁·κ(λ), with κ(λ) the eigenvalue's condition number (computed
 /// only for |Re λ| ≤ √ε‖H‖₁). An axis eigenvalue with a Jordan block is moved off the axis by
 /// O(√ε‖H‖) in floating point; without the κ test the solver would return a closed loop that is
 /// only marginally stable (slycot's failure on CAREX 2.5);
