@@ -1129,40 +1129,59 @@ fn cheap_control_beyond_the_hamiltonians_reach_is_solved_through_the_extended_pe
 }
 
 /// The cheap-control CAREs above in descriptor form (E·A, E·B, E with κ(E) ≈ 10, as rounded in
-/// the data file), against 60-digit references for those rounded data. X is large against the
+/// the data file) and with a cross term S = √r·c (the joint weight stays positive
+/// semidefinite), against 60-digit references for those rounded data. X is large against the
 /// gain here, so BᵀXE formed from the returned X cancels: the gain computed that way was
-/// 1.7·10⁻⁴ off at r = 10⁻¹⁶ and the original form's evaluated residual 9.5·10⁻⁵ (refused by
-/// the √ε bound) for an X accurate to 7·10⁻¹³. The gain and residual now come from the reduced
-/// equation in Y = EᵀXE the solver works in (see `RiccatiSolution::residual`).
+/// 1.7·10⁻⁴ off at r = 10⁻¹⁶ (1.3·10⁻⁴ with S) and the original form's evaluated residual
+/// 9.5·10⁻⁵ (refused by the √ε bound) for an X accurate to 7·10⁻¹³. Gain and residual are now
+/// formed from the reduced unknown Y = EᵀXE the solver works in (see `RiccatiSolution::residual`).
 #[test]
-fn cheap_control_in_descriptor_form_keeps_an_accurate_gain() {
+fn cheap_control_in_descriptor_form_and_with_a_cross_term_keeps_an_accurate_gain() {
     let reference = read_reference("cheap_control_care.txt");
-    let (e, ea, eb, q) = (
-        &reference["e"],
-        &reference["ea"],
-        &reference["eb"],
-        &reference["q"],
-    );
+    let (a, b, q) = (&reference["a"], &reference["b"], &reference["q"]);
+    let (e, ea, eb) = (&reference["e"], &reference["ea"], &reference["eb"]);
     for exponent in [8, 10, 12, 16] {
         let r = Mat::from_fn(1, 1, |_, _| 10f64.powi(-exponent));
-        let sol = Care::new(ea.as_ref(), eb.as_ref(), q.as_ref(), r.as_ref())
-            .descriptor(e.as_ref())
-            .solve()
-            .unwrap_or_else(|err| panic!("r = 1e-{exponent}: {err}"));
-        let x_error = rel_err(&sol.x, &reference[&format!("xd_{exponent}")]);
-        let k_error = rel_err(&sol.k, &reference[&format!("kd_{exponent}")]);
-        // Measured: X 7.2·10⁻¹³, K ≤ 2·10⁻¹³ at every r — the reduction's solves with E
-        // perturb Ã, B̃ by ε·κ(E) relative, which the equation's conditioning (~10⁴ here:
-        // residual 5·10⁻¹⁷) amplifies. scipy (`e=E`) refuses all four ("eigenvalues too close
-        // to the imaginary axis").
-        assert!(
-            x_error < 1e-11 && k_error < 1e-11,
-            "r = 1e-{exponent}: X {x_error:.1e}, K {k_error:.1e}"
-        );
-        assert!(
-            sol.residual < 1e-14,
-            "r = 1e-{exponent}: {:.1e}",
-            sol.residual
-        );
+        let s = &reference[&format!("s_{exponent}")];
+        let cases = [
+            (
+                "E",
+                Care::new(ea.as_ref(), eb.as_ref(), q.as_ref(), r.as_ref()).descriptor(e.as_ref()),
+                "d",
+            ),
+            (
+                "S",
+                Care::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).cross(s.as_ref()),
+                "s",
+            ),
+            (
+                "E and S",
+                Care::new(ea.as_ref(), eb.as_ref(), q.as_ref(), r.as_ref())
+                    .descriptor(e.as_ref())
+                    .cross(s.as_ref()),
+                "ds",
+            ),
+        ];
+        for (form, equation, key) in cases {
+            let sol = equation
+                .solve()
+                .unwrap_or_else(|err| panic!("{form}, r = 1e-{exponent}: {err}"));
+            let x_error = rel_err(&sol.x, &reference[&format!("x{key}_{exponent}")]);
+            let k_error = rel_err(&sol.k, &reference[&format!("k{key}_{exponent}")]);
+            // Measured: with E, X 7.2·10⁻¹³ and K 1.7·10⁻¹³ at every r — the reduction's
+            // solves with E perturb Ã, B̃ by ε·κ(E) relative, which the equation's conditioning
+            // (~10⁴ here: residuals ≤ 3·10⁻¹⁶) amplifies; with S alone ≤ 1.7·10⁻¹⁵. scipy
+            // (`e=E`) refuses every descriptor case ("eigenvalues too close to the imaginary
+            // axis").
+            assert!(
+                x_error < 1e-11 && k_error < 1e-11,
+                "{form}, r = 1e-{exponent}: X {x_error:.1e}, K {k_error:.1e}"
+            );
+            assert!(
+                sol.residual < 1e-14,
+                "{form}, r = 1e-{exponent}: {:.1e}",
+                sol.residual
+            );
+        }
     }
 }

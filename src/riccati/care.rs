@@ -324,7 +324,8 @@ type GainTest<'t> = &'t dyn Fn(&Mat<f64>) -> bool;
 /// Y refined by Newton's method from `y0` (see [`refine`]), mapped back to X, with the gain and
 /// the relative residual. Without a cross term the reduced equation is the original one written
 /// in Y = EᵀXE, so the last residual evaluation at the returned Y already gave both (as in the
-/// DARE); with a cross term they are formed from X in the original equation. With `accept_gain`, an iterate whose gain it refuses ends the
+/// DARE); with a cross term they are formed at Y in the original equation
+/// ([`gain_and_residual`]). With `accept_gain`, an iterate whose gain it refuses ends the
 /// refinement at the last accepted one.
 fn refined_solution(
     p: &Problem,
@@ -376,10 +377,11 @@ fn refined_solution(
         // a descriptor this is also the accurate form: BᵀXE formed from the returned X cancels
         // when X is large against the gain — under cheap control (truck seat, r = 10⁻¹⁶, E
         // well conditioned) it cost K 1.7·10⁻⁴ and the original form's evaluated residual was
-        // 9.5·10⁻⁵, for a Y with residual 5·10⁻¹⁷ and an X accurate to 7·10⁻¹³.
+        // 9.5·10⁻⁵, for a Y with residual 5·10⁻¹⁷ and an X accurate to 7·10⁻¹³. With a cross
+        // term the original equation is evaluated at Y too (`gain_and_residual`).
         Some(e) if no_cross_term && e.y == y => Ok((x, e.k, e.rel)),
         _ => {
-            let (k, residual) = gain_and_residual(p, &x)?;
+            let (k, residual) = gain_and_residual(p, red, &y)?;
             Ok((x, k, residual))
         }
     }
@@ -507,27 +509,26 @@ fn gain_of(p: &Problem, xe: &Mat<f64>) -> Result<(Mat<f64>, Mat<f64>)> {
     Ok((l, k))
 }
 
-/// K = R⁻¹(BᵀXE + Sᵀ) and the relative residual of the original equation.
-fn gain_and_residual(p: &Problem, x: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
-    let xe = p.times_e(x);
-    let (l, k) = gain_of(p, &xe)?;
-    let atxe = mul(p.a.transpose(), xe.as_ref());
+/// K = R⁻¹(BᵀXE + Sᵀ) and the relative residual of the original equation at X = E⁻ᵀYE⁻¹,
+/// formed from the reduced unknown Y = EᵀXE with Ã = E⁻¹A and B̃ = E⁻¹B (`red.a_e`, `red.b`):
+/// XE = E⁻ᵀY makes AᵀXE = ÃᵀY and EᵀXB = YB̃ the same matrices, without the products of the
+/// returned X with E, which cancel when X is large against the gain (descriptor cheap control
+/// with a cross term: gains 1.3·10⁻⁴ off at r = 10⁻¹⁶ through X). Without E, Y = X.
+fn gain_and_residual(p: &Problem, red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
+    let l = &mul(y.as_ref(), red.b.as_ref()) + &p.s;
+    let k = red.r_lu.solve(transpose(l.as_ref()).as_ref());
+    let aty = mul(red.a_e.transpose(), y.as_ref());
     let lk = mul(l.as_ref(), k.as_ref());
     let res = combination(&[
-        (1.0, atxe.as_ref()),
-        (1.0, atxe.transpose()),
+        (1.0, aty.as_ref()),
+        (1.0, aty.transpose()),
         (-1.0, lk.as_ref()),
         (1.0, p.q.as_ref()),
     ]);
-    let n_atxe = norm_fro(atxe.as_ref());
+    let n_aty = norm_fro(aty.as_ref());
     let rel = relative_residual(
         res.as_ref(),
-        &[
-            n_atxe,
-            n_atxe,
-            norm_fro(lk.as_ref()),
-            norm_fro(p.q.as_ref()),
-        ],
+        &[n_aty, n_aty, norm_fro(lk.as_ref()), norm_fro(p.q.as_ref())],
     );
     Ok((k, rel))
 }

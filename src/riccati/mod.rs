@@ -142,12 +142,12 @@ pub struct RiccatiSolution {
     pub poles: Vec<Complex64>,
     /// Relative residual ‖Res(X)‖_F / (sum of the Frobenius norms of the equation's terms).
     ///
-    /// For a CARE with a descriptor E (and no cross term) the equation is evaluated in the
-    /// form the solver works in, Ãᵀ Y + Y Ã − Y B̃ R⁻¹ B̃ᵀ Y + Q with Y = EᵀXE, Ã = E⁻¹A and
-    /// B̃ = E⁻¹B from backward-stable solves with E (the gain likewise, K = R⁻¹B̃ᵀY): the
-    /// terms EᵀXB of the original form cancel when X is large against the gain, so that form's
-    /// evaluation can be far above the solution's accuracy (cheap control on the truck seat,
-    /// r = 10⁻¹⁶: 9.5·10⁻⁵ for an X accurate to 7·10⁻¹³ whose reduced residual is 5·10⁻¹⁷).
+    /// For a CARE with a descriptor E this residual, and the gain, are formed from the reduced
+    /// unknown Y = EᵀXE with Ã = E⁻¹A and B̃ = E⁻¹B (backward-stable solves with E): XE = E⁻ᵀY
+    /// makes AᵀXE = ÃᵀY and EᵀXB = YB̃, so it is the same residual, without the products of
+    /// the returned X with E, which cancel when X is large against the gain (cheap control on
+    /// the truck seat, r = 10⁻¹⁶: through X the gain was 1.7·10⁻⁴ off and the residual
+    /// 9.5·10⁻⁵, for an X accurate to 7·10⁻¹³ whose residual is 5·10⁻¹⁷).
     ///
     /// For a CARE solved through the extended pencil (R with rcond < 10⁻²) the equation is
     /// checked in the two-equation form that needs no R⁻¹ — the closed-loop equation

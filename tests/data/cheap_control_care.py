@@ -13,6 +13,9 @@ double-precision data. What the incumbents return on the same data is printed as
 The same equations in descriptor form, E A, E B with E below (rows of E·A and E·B rounded to
 double as written here): the 60-digit reference solves the reduced data E^-1(E A), E^-1(E B)
 formed in mpmath from those rounded doubles, and maps back X = E^-T Y E^-1, K = R^-1 (E B)' X E.
+With a cross term S = sqrt(r) c (c_i = +-sqrt(Q_ii)/2, so the joint weight stays positive
+semidefinite) the reference eliminates S in mpmath (A - B R^-1 S', Q - S R^-1 S') and
+K = R^-1 (B' X + S') (E B)' X E + S' in descriptor form).
 
 Run by hand: python3 cheap_control_care.py > cheap_control_care.txt (numpy, mpmath; scipy and
 control optional).
@@ -80,19 +83,35 @@ block("ea", EA)
 block("eb", EB)
 
 
-def descriptor_reference(r):
-    """X and K of A'XE + E'XA - E'XB R^-1 B'XE + Q = 0 for the data (EA, EB, E) as doubles."""
-    em = mp.matrix(E.tolist())
-    e_inv = mp.inverse(em)
-    a_red = e_inv * mp.matrix(EA.tolist())
-    b_red = e_inv * mp.matrix(EB.tolist())
+def cross_term(r):
+    """S = sqrt(r) c, c_i = +-sqrt(Q_ii)/2 (the sign of the stroke row's partner flipped)."""
+    return np.array([[0.5 * np.sqrt(r) * np.sqrt(Q[i, i]) * (-1.0 if i == 4 else 1.0)]
+                     for i in range(6)])
+
+
+def reference(a, b, r, s=None, e=None):
+    """X and K of A'XE + E'XA - (E'XB + S) R^-1 (B'XE + S') + Q = 0 for double data, in
+    mpmath: E and S eliminated exactly, the stabilising solution from the Hamiltonian."""
     to_obj = lambda m: np.array([[m[i, j] for j in range(m.cols)] for i in range(m.rows)], dtype=object)
-    y = care_x(to_obj(a_red), to_obj(b_red), Q.astype(object), np.array([[mp.mpf(r)]], dtype=object))
+    as_np = lambda m: np.array([[float(m[i, j]) for j in range(m.cols)] for i in range(m.rows)])
+    em = mp.eye(6) if e is None else mp.matrix(e.tolist())
+    e_inv = mp.inverse(em)
+    a_red = e_inv * mp.matrix(a.tolist())
+    b_red = e_inv * mp.matrix(b.tolist())
+    rm = mp.mpf(r)
+    sm = mp.zeros(6, 1) if s is None else mp.matrix(s.tolist())
+    a_s = a_red - b_red * sm.T / rm
+    q_s = mp.matrix(Q.tolist()) - sm * sm.T / rm
+    y = care_x(to_obj(a_s), to_obj(b_red), to_obj(q_s), np.array([[rm]], dtype=object))
     ym = mp.matrix(y.tolist())
     x = e_inv.T * ym * e_inv
-    k = mp.matrix(EB.tolist()).T * x * em / mp.mpf(r)
-    as_np = lambda m: np.array([[float(m[i, j]) for j in range(m.cols)] for i in range(m.rows)])
+    k = (mp.matrix(b.tolist()).T * x * em + sm.T) / rm
     return as_np(x), as_np(k)
+
+
+def descriptor_reference(r):
+    """X and K of A'XE + E'XA - E'XB R^-1 B'XE + Q = 0 for the data (EA, EB, E) as doubles."""
+    return reference(EA, EB, r, e=E)
 
 
 for exponent in (8, 10, 11, 12, 14, 16):
@@ -105,3 +124,11 @@ for exponent in (8, 10, 11, 12, 14, 16):
     xd, kd = descriptor_reference(r)
     block("xd_%d" % exponent, xd)
     block("kd_%d" % exponent, kd)
+    s = cross_term(r)
+    block("s_%d" % exponent, s)
+    xs, ks = reference(A, B, r, s=s)
+    block("xs_%d" % exponent, xs)
+    block("ks_%d" % exponent, ks)
+    xds, kds = reference(EA, EB, r, s=s, e=E)
+    block("xds_%d" % exponent, xds)
+    block("kds_%d" % exponent, kds)
