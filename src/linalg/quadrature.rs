@@ -74,18 +74,21 @@ pub(crate) fn integrate_adaptive(f: impl Fn(f64) -> f64, breakpoints: &[f64], re
         .collect();
     let scale: f64 = panels.iter().map(|&(a, b)| halves(a, b).abs()).sum();
     let mut total = 0.0;
-    let mut stack: Vec<(f64, f64, usize)> = panels.iter().map(|&(a, b)| (a, b, 0)).collect();
-    while let Some((a, b, depth)) = stack.pop() {
-        let (coarse, fine) = (rule(a, b), halves(a, b));
+    // Each panel carries its own rule's value, which its parent computed as one of its halves.
+    let mut stack: Vec<(f64, f64, usize, f64)> =
+        panels.iter().map(|&(a, b)| (a, b, 0, rule(a, b))).collect();
+    while let Some((a, b, depth, coarse)) = stack.pop() {
+        let m = 0.5 * (a + b);
+        let (left, right) = (rule(a, m), rule(m, b));
+        let fine = left + right;
         if !fine.is_finite() {
             return f64::NAN;
         }
         if (fine - coarse).abs() <= rel_tol * scale || depth >= 40 {
             total += fine;
         } else {
-            let m = 0.5 * (a + b);
-            stack.push((a, m, depth + 1));
-            stack.push((m, b, depth + 1));
+            stack.push((a, m, depth + 1, left));
+            stack.push((m, b, depth + 1, right));
         }
     }
     total
