@@ -3,6 +3,7 @@
 //! induced norms, validation that scales with the data.
 
 pub(crate) mod balance;
+pub(crate) mod compensated;
 pub(crate) mod dense;
 pub mod expm;
 pub(crate) mod gramian;
@@ -11,6 +12,7 @@ pub mod quadrature;
 pub(crate) mod real_qz;
 pub(crate) mod reorder;
 pub mod schur;
+pub(crate) mod small;
 pub(crate) mod sylvester;
 
 use crate::error::{Error, Result};

@@ -649,7 +649,12 @@ pub(crate) fn standardize_block(t: &mut Dense, z: Option<&mut Dense>, k: usize) 
 /// LAPACK `dlanv2`: Schur factorisation of a real 2×2 matrix in standard form.
 /// Returns (a, b, c, d, cs, sn) with [a b; c d]_old = [cs −sn; sn cs] [a b; c d]_new [cs sn; −sn cs].
 #[allow(clippy::many_single_char_names)]
-fn lanv2(mut a: f64, mut b: f64, mut c: f64, mut d: f64) -> (f64, f64, f64, f64, f64, f64) {
+pub(crate) fn lanv2(
+    mut a: f64,
+    mut b: f64,
+    mut c: f64,
+    mut d: f64,
+) -> (f64, f64, f64, f64, f64, f64) {
     const MULTPL: f64 = 4.0;
     let eps = f64::EPSILON;
     let (mut cs, mut sn);

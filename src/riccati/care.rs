@@ -130,6 +130,11 @@ impl Care<'_> {
         balancing: Balancing,
         balanced: &Cell<bool>,
     ) -> Result<RiccatiSolution> {
+        if balancing == Balancing::On {
+            if let Some(sol) = super::small::solve(p, self.max_residual) {
+                return Ok(sol);
+            }
+        }
         let r_rcond = crate::linalg::lu_checked("r", p.r.as_ref())?.rcond;
         if p.n() > 0 && r_rcond < EXTENDED_PENCIL_BELOW {
             return ill_conditioned_r_solution(p, r_rcond, balancing, balanced);
@@ -558,5 +563,167 @@ mod tests {
         let cheap =
             newton_step_in_subspace(&basis, &basis.t11, &res, quasi_triangular_sylvester).unwrap();
         assert!((&cheap - &exact).norm_max() <= 1e-12 * exact.norm_max());
+    }
+
+    /// A deterministic pseudo-random number in (−1, 1) (splitmix64 of `state`, advanced).
+    fn uniform(state: &mut u64) -> f64 {
+        *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = *state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    /// A random CARE of order n with m inputs: A with entries in (−1, 1)·2/√n (about half the
+    /// draws unstable), Q = CᵀC + I, R = DᵀD + I and, with `cross`, S = 0.2·CᵀD (so that
+    /// [[Q, S], [Sᵀ, R]] > 0).
+    fn random_care(n: usize, m: usize, cross: bool, state: &mut u64) -> Problem {
+        let scale = 2.0 / (n as f64).sqrt();
+        let mut draw =
+            |r: usize, c: usize, f: f64| Mat::from_fn(r, c, |_, _| f * uniform(&mut *state));
+        let a = draw(n, n, scale);
+        let b = draw(n, m, 1.0);
+        let c = draw(n, n, 1.0);
+        let d = draw(n, m, 1.0);
+        let q = c.transpose() * &c + Mat::<f64>::identity(n, n);
+        let r = d.transpose() * &d + Mat::<f64>::identity(m, m);
+        let s = (c.transpose() * &d) * faer::Scale(0.2);
+        let s = cross.then_some(s.as_ref());
+        Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s, None).unwrap()
+    }
+
+    #[test]
+    fn small_fast_path_agrees_with_the_schur_path_and_takes_well_conditioned_equations() {
+        // Every order the fast path takes, 1–3 inputs, with and without a cross term: X, K
+        // and the poles agree with the Schur path's to that path's accuracy, and the
+        // residual (twofold-evaluated) is at rounding level. (Its accuracy against
+        // high-precision references: tests/riccati_lqr.rs.)
+        let mut state = 7u64;
+        let (mut taken, mut total) = (0, 0);
+        for n in 1..=8 {
+            for m in 1..=3 {
+                for cross in [false, true] {
+                    for _ in 0..3 {
+                        let p = random_care(n, m, cross, &mut state);
+                        let schur = hamiltonian_solution(&p, Balancing::On, &Cell::new(false))
+                            .expect("a stabilisable random CARE");
+                        total += 1;
+                        let Some(fast) = crate::riccati::small::solve(&p, 1e-8) else {
+                            continue;
+                        };
+                        taken += 1;
+                        // To the Schur path's accuracy: its X is off by up to 10⁻¹¹ on draws
+                        // with ‖X‖ ~ 10⁶ (n = 2, m = 1 with S: the fast path's X there equals
+                        // the 50-digit solution rounded, the Schur path's is 9.9·10⁻¹² off).
+                        let close = |a: &Mat<f64>, b: &Mat<f64>| {
+                            (a - b).norm_l2() <= 1e-10 * b.norm_l2().max(1.0)
+                        };
+                        assert!(close(&fast.x, &schur.x), "X, n = {n}, m = {m}");
+                        assert!(close(&fast.k, &schur.k), "K, n = {n}, m = {m}");
+                        // The exact residual of the rounded X (1.2·10⁻¹⁴ for the draw above),
+                        // against a residual evaluated in double (rounding either way).
+                        assert!(
+                            fast.residual <= 2.0 * schur.residual + 1e-15,
+                            "residual {:e} vs {:e}",
+                            fast.residual,
+                            schur.residual
+                        );
+                        let key = |l: &num_complex::Complex64| (l.re, l.im);
+                        // The poles: eigenvalues of A − BK for the fast path's own K, by the
+                        // Schur form (two backward-stable algorithms on the same matrix).
+                        let acl = &p.a - &p.b * &fast.k;
+                        let reference = crate::linalg::schur::eigenvalues(acl.as_ref()).unwrap();
+                        let (mut pf, mut ps) = (fast.poles.clone(), reference);
+                        pf.sort_by(|x, y| key(x).partial_cmp(&key(y)).unwrap());
+                        ps.sort_by(|x, y| key(x).partial_cmp(&key(y)).unwrap());
+                        // Within ε·κ(λ)·‖A − BK‖: eigenvalue condition numbers reach 2·10⁵ in
+                        // these draws (n = 6: both algorithms within 4·10⁻¹⁰ of 50 digits).
+                        let scale = crate::linalg::norm1(acl.as_ref());
+                        for (x, y) in pf.iter().zip(&ps) {
+                            assert!((x - y).norm() <= 1e-8 * scale, "poles {x} vs {y}");
+                        }
+                        // The same subspace's basis condition, here of an orthonormal basis
+                        // of the graph rather than of the Schur vectors (≤ n apart in the
+                        // 1-norm), and without the Schur path's symplectic balancing.
+                        assert!(fast.rcond > 0.0 && fast.rcond <= 1.0);
+                        let ratio = fast.rcond / schur.rcond;
+                        assert!(
+                            (0.01..=100.0).contains(&ratio),
+                            "rcond {} vs {}",
+                            fast.rcond,
+                            schur.rcond
+                        );
+                    }
+                }
+            }
+        }
+        // Well-conditioned equations all take it (declines would only cost time here).
+        assert_eq!(taken, total, "{taken} of {total} took the fast path");
+    }
+
+    #[test]
+    fn small_fast_path_declines_what_it_cannot_verify() {
+        let take = |p: &Problem| crate::riccati::small::solve(p, 1e-8).is_some();
+        let eye = |n: usize| Mat::<f64>::identity(n, n);
+        // A Hamiltonian eigenvalue near the axis: CAREX 2.4 at ε = 10⁻⁸ (pole −√2·10⁻⁸).
+        let near_axis = |e: f64| {
+            let a = Mat::from_fn(2, 2, |i, j| if i == j { 1.0 + e } else { 1.0 });
+            let q = Mat::from_fn(2, 2, |i, j| if i == j { e * e } else { 0.0 });
+            Problem::new(
+                a.as_ref(),
+                eye(2).as_ref(),
+                q.as_ref(),
+                eye(2).as_ref(),
+                None,
+                None,
+            )
+            .unwrap()
+        };
+        assert!(take(&near_axis(0.1)));
+        assert!(!take(&near_axis(1e-8)));
+        // Eigenvalues on the axis (an undamped oscillator without state weight): no sign.
+        let a = Mat::from_fn(2, 2, |i, j| [[0.0, 1.0], [-1.0, 0.0]][i][j]);
+        let b = Mat::from_fn(2, 1, |i, _| [0.0, 1.0][i]);
+        let p = Problem::new(
+            a.as_ref(),
+            b.as_ref(),
+            Mat::zeros(2, 2).as_ref(),
+            eye(1).as_ref(),
+            None,
+            None,
+        )
+        .unwrap();
+        assert!(!take(&p));
+        // Not stabilisable: an unstable mode B does not reach.
+        let a = Mat::from_fn(2, 2, |i, j| [[1.0, 0.0], [0.0, -1.0]][i][j]);
+        let b = Mat::from_fn(2, 1, |i, _| [0.0, 1.0][i]);
+        let p = Problem::new(
+            a.as_ref(),
+            b.as_ref(),
+            eye(2).as_ref(),
+            eye(1).as_ref(),
+            None,
+            None,
+        )
+        .unwrap();
+        assert!(!take(&p));
+        // A descriptor, an ill-conditioned R, more than 8 states, a caller's residual bound
+        // below what the equation reaches: left to the Schur path.
+        let mut state = 11u64;
+        let p = random_care(4, 2, false, &mut state);
+        assert!(take(&p));
+        assert!(!crate::riccati::small::solve(&p, 0.0).is_some_and(|s| s.residual > 0.0));
+        let with_e = Problem {
+            e: Some(eye(4) * faer::Scale(2.0)),
+            ..random_care(4, 2, false, &mut state)
+        };
+        assert!(!take(&with_e));
+        let ill_r = Problem {
+            r: Mat::from_fn(2, 2, |i, j| if i == j { [1.0, 1e-3][i] } else { 0.0 }),
+            ..random_care(4, 2, false, &mut state)
+        };
+        assert!(!take(&ill_r));
+        assert!(!take(&random_care(9, 2, false, &mut state)));
     }
 }

@@ -18,6 +18,7 @@ mod care;
 mod dare;
 mod extended;
 mod problem;
+mod small;
 
 pub use care::Care;
 pub use dare::Dare;

@@ -1,0 +1,474 @@
+//! The fast path of the CARE for small plants (n ≤ [`MAX_ORDER`] states, E = I, R well
+//! conditioned): the whole solve on the stack, with the order a compile-time constant, for the
+//! gain-scheduling use of `lqr` (the 6-state truck seat: see docs/performance.md).
+//!
+//! **Algorithm.** The scaled Hamiltonian H = [[A_s, −σG], [−Q_s/σ, −A_sᵀ]] of the reduced
+//! equation (as on the Schur path: A_s = A − BR⁻¹Sᵀ, Q_s = Q − SR⁻¹Sᵀ, G = BR⁻¹Bᵀ,
+//! σ² = ‖Q_s‖₁/‖G‖₁) goes through the Newton iteration for its matrix sign function
+//! Z ← (cZ + (cZ)⁻¹)/2 with determinant scaling c = |det Z|^(−1/2n) (Byers, "Solving the
+//! algebraic Riccati equation with the matrix sign function", Linear Algebra Appl. 85 (1987);
+//! Higham, *Functions of Matrices*, SIAM 2008, §5.5), each iterate projected back onto the
+//! Hamiltonian matrices. The stable subspace is the kernel of sign(H) + I, the graph of X:
+//! [S₁₂; S₂₂ + I]X = −[S₁₁ + I; S₂₁] (Gardiner & Laub, Int. J. Control 44 (1986)), solved by
+//! Householder least squares. Kleinman's Newton steps (IEEE TAC 13 (1968)) then refine X
+//! with the residual of the original equation, AᵀX + XA − (XB + S)R⁻¹(BᵀX + Sᵀ) + Q, evaluated
+//! in twofold (double-double) arithmetic from the data as given: mixed-precision iterative
+//! refinement (Higham, *Accuracy and Stability of Numerical Algorithms*, 2nd ed., ch. 12), whose
+//! fixed point is the exact solution for those data, to the rounding of X itself, whenever the
+//! step's Lyapunov operator L (closed loop A − BK) has cond(L)·ε well below 1. The steps'
+//! Lyapunov equations are solved in Kronecker form (n(n+1)/2 ≤ 36 unknowns). In double
+//! precision the refinement would stop at X's error ‖L⁻¹‖·ε‖terms‖, worse than the Schur
+//! method's on some ill-conditioned equations (CAREX 2.4 at ε = 10⁻³: 2·10⁻¹³ against 3·10⁻¹⁶).
+//!
+//! **Trust.** The sign function is not backward stable as the Schur method is, so nothing is
+//! returned on its word: X is returned only when the refinement has converged — the last
+//! correction at X's own rounding (‖Δ‖_F ≤ 4ε‖X‖_F), each one at most half the one before —
+//! every closed-loop pole lies farther than √ε‖H‖₁ from the imaginary axis (where the Schur
+//! path's boundary test accepts without a condition estimate), and the closed loop passes the
+//! Schur path's stability test. Anything else — a singular iterate, no convergence of either
+//! iteration, a pole near the axis — returns `None`, and the equation goes to the Schur path,
+//! which has the diagnostics and the second opinions. The gain is formed from X in twofold
+//! arithmetic too, and the reported residual is that of the returned X, evaluated to twofold
+//! precision.
+
+// Index loops over constant bounds are the point of these kernels: the compiler unrolls and
+// vectorises them (iterator chains such as `flatten().zip()` measured slower here).
+#![allow(clippy::needless_range_loop)]
+
+use super::problem::Problem;
+use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE};
+use crate::linalg::compensated::Twofold;
+use crate::linalg::small::{
+    eigenvalues, graph_basis_condition, inverse_and_log_det, invert_in_place, least_squares,
+    lyapunov, norm1, norm_fro, symmetric_part, zeros, Square,
+};
+use faer::{Mat, MatRef};
+
+/// The largest order the fast path takes (its Kronecker Lyapunov systems have n(n+1)/2 ≤ 36
+/// unknowns; beyond that the Schur path's Bartels–Stewart steps are cheaper).
+const MAX_ORDER: usize = 8;
+/// The most inputs the fast path takes.
+const MAX_INPUTS: usize = 8;
+/// Reciprocal 1-norm condition of R below which the fast path declines (the Schur path's
+/// threshold for the extended pencil, there applied to an estimate that is never below the
+/// true value).
+const MIN_R_RCOND: f64 = 1e-2;
+/// Sign-function steps at most (with determinant scaling a dozen suffice for spectra spread
+/// over ten decades; more means eigenvalues near the imaginary axis).
+const MAX_SIGN_STEPS: usize = 30;
+/// Relative change ‖Zₖ₊₁ − Zₖ‖₁/‖Zₖ₊₁‖₁ at which the sign iteration stops: the iteration
+/// converges quadratically, so Zₖ₊₁ is then within ~10⁻¹⁰ of sign(H), and one Kleinman step
+/// (a Lyapunov solve of order n, cheaper than a sign step of order 2n) takes X from there to
+/// rounding level. (Truck seat: changes 1.1·10⁻², 1.4·10⁻⁵, 2·10⁻¹¹ in the last steps.)
+const SIGN_CONVERGED: f64 = 1e-5;
+/// Relative change below which the determinant scaling is switched off (it would slow the
+/// final quadratic steps).
+const SCALING_UNTIL: f64 = 1e-2;
+/// Newton refinement steps at most (from the sign function's X, within ~10⁻¹⁰, two steps
+/// reach X's rounding).
+const MAX_NEWTON_STEPS: usize = 6;
+/// The refinement has converged when its correction is below this multiple of ε‖X‖_F: the
+/// exact correction of a double X is its rounding error, at most ε/2 in each entry.
+const CONVERGED_CORRECTION: f64 = 4.0 * f64::EPSILON;
+
+/// The stabilising solution of the CARE in `p` by the fast path, or `None` when the equation
+/// is outside its reach or its result is not verified (see the module documentation);
+/// `max_residual` is the caller's accepted residual.
+pub(super) fn solve(p: &Problem, max_residual: f64) -> Option<RiccatiSolution> {
+    let (n, m) = (p.n(), p.b.ncols());
+    if p.e.is_some() || n == 0 || n > MAX_ORDER || m == 0 || m > MAX_INPUTS {
+        return None;
+    }
+    let sol = match n {
+        1 => solve_order::<1, 2, 1>(p),
+        2 => solve_order::<2, 4, 3>(p),
+        3 => solve_order::<3, 6, 6>(p),
+        4 => solve_order::<4, 8, 10>(p),
+        5 => solve_order::<5, 10, 15>(p),
+        6 => solve_order::<6, 12, 21>(p),
+        7 => solve_order::<7, 14, 28>(p),
+        8 => solve_order::<8, 16, 36>(p),
+        _ => None,
+    }?;
+    (sol.residual <= max_residual).then_some(sol)
+}
+
+/// An m×n matrix (m ≤ [`MAX_INPUTS`]) as n columns.
+type Wide<const N: usize> = [[f64; MAX_INPUTS]; N];
+/// An n×m matrix as m ≤ [`MAX_INPUTS`] columns.
+type Tall<const N: usize> = [[f64; N]; MAX_INPUTS];
+
+/// The equation's data on the stack, reduced as on the Schur path.
+struct Data<const N: usize> {
+    m: usize,
+    a: Square<N>,
+    q: Square<N>,
+    b: Tall<N>,
+    s: Option<Tall<N>>,
+    r_inv: [[f64; MAX_INPUTS]; MAX_INPUTS],
+    /// A_s = A − BR⁻¹Sᵀ.
+    a_s: Square<N>,
+    /// Q_s = Q − SR⁻¹Sᵀ.
+    q_s: Square<N>,
+}
+
+/// The entries of an n×n faer matrix as columns.
+fn square<const N: usize>(a: MatRef<'_, f64>) -> Square<N> {
+    std::array::from_fn(|j| std::array::from_fn(|i| a[(i, j)]))
+}
+
+/// The m columns of an n×m faer matrix.
+fn tall<const N: usize>(a: MatRef<'_, f64>) -> Tall<N> {
+    std::array::from_fn(|l| std::array::from_fn(|i| if l < a.ncols() { a[(i, l)] } else { 0.0 }))
+}
+
+impl<const N: usize> Data<N> {
+    /// The data of `p`; `None` when R's reciprocal condition is below [`MIN_R_RCOND`].
+    fn new(p: &Problem) -> Option<Self> {
+        let m = p.b.ncols();
+        // R⁻¹ from the inverse of diag(R, I), whose trailing block is the identity's.
+        let padded: [[f64; MAX_INPUTS]; MAX_INPUTS] = std::array::from_fn(|j| {
+            std::array::from_fn(|i| match (i < m && j < m, i == j) {
+                (true, _) => p.r[(i, j)],
+                (false, true) => 1.0,
+                (false, false) => 0.0,
+            })
+        });
+        let (r_inv, _) = inverse_and_log_det(&padded)?;
+        let r_inv = symmetric_part(&r_inv);
+        let norm1_m = |x: &[[f64; MAX_INPUTS]; MAX_INPUTS]| {
+            (0..m)
+                .map(|j| (0..m).map(|i| x[j][i].abs()).sum::<f64>())
+                .fold(0.0, f64::max)
+        };
+        if !(1.0 / (norm1_m(&padded) * norm1_m(&r_inv)) >= MIN_R_RCOND) {
+            return None;
+        }
+        let mut data = Self {
+            m,
+            a: square(p.a.as_ref()),
+            q: square(p.q.as_ref()),
+            b: tall(p.b.as_ref()),
+            s: (p.s.norm_max() != 0.0).then(|| tall(p.s.as_ref())),
+            r_inv,
+            a_s: square(p.a.as_ref()),
+            q_s: square(p.q.as_ref()),
+        };
+        if let Some(s) = data.s {
+            // R⁻¹Sᵀ (m×n), then A_s = A − B(R⁻¹Sᵀ) and Q_s = Q − S(R⁻¹Sᵀ).
+            let r_inv_st = data.r_inv_times_transpose(&s);
+            let b_part = data.times(&data.b, &r_inv_st);
+            let s_part = data.times(&s, &r_inv_st);
+            for j in 0..N {
+                for i in 0..N {
+                    data.a_s[j][i] -= b_part[j][i];
+                    data.q_s[j][i] -= s_part[j][i];
+                }
+            }
+            data.q_s = symmetric_part(&data.q_s);
+        }
+        Some(data)
+    }
+
+    /// R⁻¹Vᵀ (m×n) for an n×m V.
+    fn r_inv_times_transpose(&self, v: &Tall<N>) -> Wide<N> {
+        let mut out = [[0.0; MAX_INPUTS]; N];
+        for (j, out_j) in out.iter_mut().enumerate() {
+            for l in 0..self.m {
+                out_j[l] = (0..self.m).map(|k| self.r_inv[k][l] * v[k][j]).sum();
+            }
+        }
+        out
+    }
+
+    /// V·K (n×n) for an n×m V and an m×n K.
+    fn times(&self, v: &Tall<N>, k: &Wide<N>) -> Square<N> {
+        let mut out = zeros::<N>();
+        for (out_j, k_j) in out.iter_mut().zip(k) {
+            for (v_l, &k_lj) in v.iter().zip(k_j).take(self.m) {
+                for (o, &x) in out_j.iter_mut().zip(v_l) {
+                    *o += x * k_lj;
+                }
+            }
+        }
+        out
+    }
+
+    /// The scaled Hamiltonian [[A_s, −σG], [−Q_s/σ, −A_sᵀ]] and σ.
+    fn hamiltonian<const H: usize>(&self) -> Option<(Square<H>, f64)> {
+        let r_inv_bt = self.r_inv_times_transpose(&self.b);
+        let g = symmetric_part(&self.times(&self.b, &r_inv_bt));
+        let (qn, gn) = (norm1(&self.q_s), norm1(&g));
+        if !(gn > 0.0) {
+            return None;
+        }
+        let sigma = if qn > 0.0 { (qn / gn).sqrt() } else { 1.0 };
+        let mut h = zeros::<H>();
+        for j in 0..N {
+            for i in 0..N {
+                h[j][i] = self.a_s[j][i];
+                h[j + N][i] = -sigma * g[j][i];
+                h[j][i + N] = -self.q_s[j][i] / sigma;
+                h[j + N][i + N] = -self.a_s[i][j];
+            }
+        }
+        Some((h, sigma))
+    }
+
+    /// The residual of the original equation at Y, in twofold arithmetic (see [`Evaluation`]).
+    fn evaluate(&self, y: Square<N>) -> Evaluation<N> {
+        let m = self.m;
+        // AᵀY: column j, row i is (column i of A)·(column j of Y).
+        let mut aty = [[Twofold::ZERO; N]; N];
+        for (aty_j, y_j) in aty.iter_mut().zip(&y) {
+            for (t, a_i) in aty_j.iter_mut().zip(&self.a) {
+                *t = a_i
+                    .iter()
+                    .zip(y_j)
+                    .fold(Twofold::ZERO, |acc, (&a, &y)| acc.add_product(a, y));
+            }
+        }
+        // L = YB + S (n×m; Y symmetric, so row i of Y is column i).
+        let mut l = [[Twofold::ZERO; N]; MAX_INPUTS];
+        for (c, l_c) in l.iter_mut().enumerate().take(m) {
+            for (i, l_ic) in l_c.iter_mut().enumerate() {
+                let start = Twofold::from(self.s.map_or(0.0, |s| s[c][i]));
+                *l_ic = y[i]
+                    .iter()
+                    .zip(&self.b[c])
+                    .fold(start, |acc, (&y, &b)| acc.add_product(y, b));
+            }
+        }
+        // K = R⁻¹Lᵀ (m×n), R⁻¹ as computed (its rounding is a backward error in R).
+        let mut k = [[Twofold::ZERO; MAX_INPUTS]; N];
+        for (j, k_j) in k.iter_mut().enumerate() {
+            for (c, k_cj) in k_j.iter_mut().enumerate().take(m) {
+                *k_cj = (0..m).fold(Twofold::ZERO, |acc, p| {
+                    acc + l[p][j] * Twofold::from(self.r_inv[p][c])
+                });
+            }
+        }
+        // Res = AᵀY + YA − LK + Q.
+        let mut res = zeros::<N>();
+        let (mut n_aty, mut n_lk) = (0.0, 0.0);
+        for j in 0..N {
+            for i in 0..N {
+                let lk = (0..m).fold(Twofold::ZERO, |acc, c| acc + l[c][i] * k[j][c]);
+                let r = aty[j][i] + aty[i][j] - lk + Twofold::from(self.q[j][i]);
+                res[j][i] = r.value();
+                n_aty += aty[j][i].hi * aty[j][i].hi;
+                n_lk += lk.hi * lk.hi;
+            }
+        }
+        let scale = 2.0 * n_aty.sqrt() + n_lk.sqrt() + norm_fro(&self.q);
+        let res = symmetric_part(&res);
+        Evaluation {
+            rel: relative(norm_fro(&res), scale),
+            k: k.map(|col| col.map(Twofold::value)),
+            y,
+            res,
+        }
+    }
+
+    /// Kleinman's correction at `e`: (A − BK)ᵀΔ + Δ(A − BK) + Res = 0.
+    fn newton_correction<const K: usize>(&self, e: &Evaluation<N>) -> Option<Square<N>> {
+        lyapunov::<N, K>(&self.closed_loop(&e.k), &e.res)
+    }
+
+    /// A − BK (for K = R⁻¹(BᵀY + Sᵀ) also A_s − BR⁻¹BᵀY).
+    fn closed_loop(&self, k: &Wide<N>) -> Square<N> {
+        let bk = self.times(&self.b, k);
+        let mut acl = self.a;
+        for (a, b) in acl.iter_mut().flatten().zip(bk.iter().flatten()) {
+            *a -= b;
+        }
+        acl
+    }
+}
+
+/// ‖Res‖ over the sum of the terms' norms (0/0 = 0; a residual with zero terms is infinite).
+fn relative(residual: f64, scale: f64) -> f64 {
+    if scale > 0.0 {
+        residual / scale
+    } else if residual == 0.0 {
+        0.0
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// One evaluation of the residual Res(Y) = AᵀY + YA − LR⁻¹Lᵀ + Q, L = YB + S, each entry
+/// to twofold precision before it is rounded.
+struct Evaluation<const N: usize> {
+    y: Square<N>,
+    /// K = R⁻¹Lᵀ, rounded from twofold.
+    k: Wide<N>,
+    res: Square<N>,
+    /// ‖Res‖_F over the sum of the terms' norms.
+    rel: f64,
+}
+
+/// The fast path at order N (H = 2N, K = N(N + 1)/2 the unknowns of its Lyapunov equations).
+fn solve_order<const N: usize, const H: usize, const K: usize>(
+    p: &Problem,
+) -> Option<RiccatiSolution> {
+    let data = Data::<N>::new(p)?;
+    let (h, sigma) = data.hamiltonian::<H>()?;
+    let sign = matrix_sign(h)?;
+    let y0 = stable_graph::<N, H>(&sign)?.map(|col| col.map(|v| sigma * v));
+    let accepted = refined::<N, K>(&data, symmetric_part(&y0))?;
+    let (k, residual) = (accepted.k, accepted.rel);
+    let poles = verified_poles(&data, &k, norm1(&h))?;
+    let rcond = (1.0 / graph_basis_condition(&accepted.y.map(|c| c.map(|v| v / sigma)))).min(1.0);
+    let x = Mat::from_fn(N, N, |i, j| accepted.y[j][i]);
+    let k = Mat::from_fn(data.m, N, |l, j| k[j][l]);
+    Some(RiccatiSolution {
+        x,
+        k,
+        poles,
+        residual,
+        rcond,
+    })
+}
+
+/// sign(H) by the scaled Newton iteration, each iterate projected onto the Hamiltonian
+/// matrices (JZ symmetric); `None` on a singular iterate or without convergence.
+fn matrix_sign<const H: usize>(mut z: Square<H>) -> Option<Square<H>> {
+    let mut scaling = true;
+    let mut z_norm = norm1(&z);
+    for _ in 0..MAX_SIGN_STEPS {
+        let mut next = z;
+        let log_det = invert_in_place(&mut next, z_norm)?;
+        let c = if scaling {
+            (-log_det / H as f64).exp()
+        } else {
+            1.0
+        };
+        let (half_c, half_inv_c) = (0.5 * c, 0.5 / c);
+        for j in 0..H {
+            for i in 0..H {
+                next[j][i] = half_c * z[j][i] + half_inv_c * next[j][i];
+            }
+        }
+        project_on_hamiltonians(&mut next);
+        // ‖next − z‖₁ and ‖next‖₁ in one pass (NaN-propagating, as `norm1`).
+        let (mut change_norm, mut next_norm) = (0.0f64, 0.0f64);
+        for j in 0..H {
+            let (mut d, mut s) = (0.0, 0.0);
+            for i in 0..H {
+                d += (next[j][i] - z[j][i]).abs();
+                s += next[j][i].abs();
+            }
+            change_norm = if d.is_nan() || d > change_norm {
+                d
+            } else {
+                change_norm
+            };
+            next_norm = if s.is_nan() || s > next_norm {
+                s
+            } else {
+                next_norm
+            };
+        }
+        let change = change_norm / next_norm;
+        if !change.is_finite() {
+            return None;
+        }
+        z = next;
+        z_norm = next_norm;
+        if change <= SIGN_CONVERGED {
+            return Some(z);
+        }
+        scaling &= change > SCALING_UNTIL;
+    }
+    None
+}
+
+/// The nearest Hamiltonian matrix to `z` in the Frobenius norm: [[Z₁₁, Z₁₂], [Z₂₁, Z₂₂]] with
+/// Z₁₂, Z₂₁ symmetrised and Z₂₂ = −Z₁₁ᵀ (the mean of Z₁₁ and −Z₂₂ᵀ).
+fn project_on_hamiltonians<const H: usize>(z: &mut Square<H>) {
+    let n = H / 2;
+    for j in 0..n {
+        for i in 0..n {
+            let z11 = 0.5 * (z[j][i] - z[i + n][j + n]);
+            z[j][i] = z11;
+            z[i + n][j + n] = -z11;
+        }
+        for i in 0..j {
+            let z12 = 0.5 * (z[j + n][i] + z[i + n][j]);
+            z[j + n][i] = z12;
+            z[i + n][j] = z12;
+            let z21 = 0.5 * (z[j][i + n] + z[i][j + n]);
+            z[j][i + n] = z21;
+            z[i][j + n] = z21;
+        }
+    }
+}
+
+/// X with [I; X] spanning the kernel of S + I, S = sign(H): the least-squares solution of
+/// [S₁₂; S₂₂ + I]X = −[S₁₁ + I; S₂₁].
+fn stable_graph<const N: usize, const H: usize>(sign: &Square<H>) -> Option<Square<N>> {
+    let mut m = [[0.0; H]; N];
+    let mut c = [[0.0; H]; N];
+    for j in 0..N {
+        m[j] = sign[j + N];
+        m[j][j + N] += 1.0;
+        c[j] = sign[j].map(|v| -v);
+        c[j][j] -= 1.0;
+    }
+    least_squares(&m, &c)
+}
+
+/// Kleinman's iteration from `y0` with twofold residuals until the correction is at Y's
+/// rounding ([`CONVERGED_CORRECTION`]): the evaluation at the final Y, or `None` when a step
+/// fails, a correction is not below half the one before, or [`MAX_NEWTON_STEPS`] do not
+/// suffice.
+fn refined<const N: usize, const K: usize>(data: &Data<N>, y0: Square<N>) -> Option<Evaluation<N>> {
+    let mut e = data.evaluate(y0);
+    let mut last_correction = f64::INFINITY;
+    for _ in 0..MAX_NEWTON_STEPS {
+        let delta = data.newton_correction::<K>(&e)?;
+        let correction = norm_fro(&delta);
+        let mut y = e.y;
+        for (y, d) in y.iter_mut().flatten().zip(delta.iter().flatten()) {
+            *y += d;
+        }
+        let converged = correction <= CONVERGED_CORRECTION * norm_fro(&e.y);
+        e = data.evaluate(symmetric_part(&y));
+        if converged {
+            return Some(e);
+        }
+        if !(correction < 0.5 * last_correction) {
+            return None;
+        }
+        last_correction = correction;
+    }
+    None
+}
+
+/// The eigenvalues of A − BK if all lie to the left of −max(√ε‖H‖₁, 10nε‖D⁻¹(A − BK)D‖₁)
+/// (D the closed loop's balancing), else `None`.
+fn verified_poles<const N: usize>(
+    data: &Data<N>,
+    k: &Wide<N>,
+    h_norm: f64,
+) -> Option<Vec<num_complex::Complex64>> {
+    let bk = data.times(&data.b, k);
+    let mut acl = data.a;
+    for j in 0..N {
+        for i in 0..N {
+            acl[j][i] -= bk[j][i];
+        }
+    }
+    let view = MatRef::from_column_major_slice(acl.as_flattened(), N, N);
+    if let Some(d) = crate::linalg::balance::diagonal_balance(view) {
+        for (j, col) in acl.iter_mut().enumerate() {
+            for (i, v) in col.iter_mut().enumerate() {
+                *v *= d[j] / d[i];
+            }
+        }
+    }
+    let poles = eigenvalues(&acl)?;
+    let margin = (BOUNDARY_TOLERANCE * h_norm).max(verification_margin(N) * norm1(&acl));
+    poles.iter().all(|l| l.re < -margin).then(|| poles.to_vec())
+}
