@@ -40,6 +40,15 @@ use std::cell::{Cell, RefCell};
 /// is small (large X with a moderate gain, inputs in different units). Finally the closed loop
 /// is checked to be stable.
 ///
+/// **Small plants** (n ≤ 8, m ≤ 8, E = I, rcond₁(R) ≥ 10⁻²) are tried first on a fast path
+/// on the stack: the matrix sign function of the same scaled Hamiltonian (Byers, Linear Algebra
+/// Appl. 85 (1987)), then Kleinman steps whose residual of the original equation is evaluated
+/// in twofold (double-double) arithmetic — mixed-precision iterative refinement, so X is the
+/// exact solution for the data to X's own rounding (the truck seat's within one ulp of a
+/// 60-digit reference in every entry). It returns only a converged refinement with every
+/// closed-loop pole farther than √ε‖H‖₁ from the axis; anything else goes to the Schur method
+/// below, so no error comes from it. See docs/algorithms.md.
+///
 /// **Inputs in very different units** (the singular values of B̃L⁻ᵀ, R = LLᵀ, spread over more
 /// than a decade): the Hamiltonian's eigenvalues carry G's rounding, so when it refuses such an
 /// equation or solves it above the accepted residual, the equation is solved once more through

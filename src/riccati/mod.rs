@@ -11,7 +11,10 @@
 //! the symplectic pencil (DARE), with norm scaling, followed by Newton refinement (Kleinman 1968,
 //! Hewer 1971) whenever the residual is above working accuracy; a CARE whose R is
 //! ill-conditioned (rcond < 10⁻²) is solved through the extended pencil with an ordered real
-//! QZ instead (Van Dooren 1981, Arnold & Laub 1984), which never forms R⁻¹.
+//! QZ instead (Van Dooren 1981, Arnold & Laub 1984), which never forms R⁻¹. A CARE with at most
+//! 8 states (E = I, R well conditioned) is tried first on a fast path on the stack: the matrix
+//! sign function, then Newton steps with residuals in twofold arithmetic, verified before it
+//! is returned (`small.rs`).
 
 mod balance;
 mod care;
@@ -159,9 +162,16 @@ pub struct RiccatiSolution {
     /// ε‖R‖‖K‖²: CAREX 2.2 (κ(R) = 4·10⁸) has forward error 6·10⁻¹⁴ and an exactly evaluated
     /// Riccati residual of 5·10⁻¹¹. (A CARE with well-conditioned R that takes the extended
     /// pencil as a second opinion — see [`Care`] — reports the Riccati residual.)
+    ///
+    /// On the CARE's fast path for small plants (see [`Care`]) the residual is evaluated in
+    /// twofold arithmetic: the residual of the returned X itself, not of its evaluation in
+    /// double, so it can lie below ε (the truck seat: 2.6·10⁻¹⁷).
     pub residual: f64,
     /// Reciprocal condition number (1-norm estimate) of U₁₁, the upper half of the basis of the
-    /// stable subspace; small values signal a nearly unbounded X.
+    /// stable subspace; small values signal a nearly unbounded X. (The Schur vectors' basis,
+    /// after balancing; on the CARE's fast path for n ≤ 8 the exact value for the orthonormal
+    /// basis [I; X/σ]T⁻¹ of the same subspace — the two differ by less than a factor n in
+    /// exact arithmetic, more with balancing, and are meant as an order of magnitude.)
     pub rcond: f64,
 }
 
