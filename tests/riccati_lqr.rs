@@ -1192,10 +1192,15 @@ fn cheap_control_in_descriptor_form_and_with_a_cross_term_keeps_an_accurate_gain
 /// of the 60-digit references (the bound leaves one ulp for a different libm's exp/log2 in the
 /// sign iteration's scaling) — the truck seat at the paper's weights
 /// (tests/data/truck_seat_care.py) and the 96 random CAREs (n = 6, m = 3, inputs 1…10⁵ apart)
-/// of tests/data/input_spread.py. Measured here: the truck seat's X has one entry and K two
-/// entries 1 ulp off; all 96 random X equal their references rounded. The Schur method's X
-/// (the path for larger n) is 7.2·10⁻¹⁶ off entrywise on the truck seat and up to 3.8·10⁻¹¹
-/// on the random set (see above).
+/// of tests/data/input_spread.py, and a lightly damped, nearly uncontrollable plant with
+/// ‖X‖ ~ 10⁶ (tests/data/lightly_damped_care.py). Measured here: the truck seat's X has one
+/// entry and K two entries 1 ulp off; the other X equal their references rounded. The Schur
+/// method's X (the path for larger n) is 7.2·10⁻¹⁶ off entrywise on the truck seat, up to
+/// 3.8·10⁻¹¹ on the random set (see above) and 1.2·10⁻⁹ on the damped plant. (A randomised
+/// probe of 12 000 CAREs with n ≤ 8 in 14 families — mixed units, cheap and expensive control,
+/// weak inputs, indefinite Q, light damping, nearly unstabilisable pairs, data near 10^±100 —
+/// found the two paths 10⁻⁹…10⁻⁸ apart in 12 cases; in each the fast path's X equalled the
+/// 60-digit solution rounded.)
 #[test]
 fn small_cares_are_solved_to_the_rounding_of_x() {
     let within_ulps = |x: &Mat<f64>, reference: &Mat<f64>, ulps: f64| {
@@ -1222,6 +1227,30 @@ fn small_cares_are_solved_to_the_rounding_of_x() {
         "truck seat residual {:e}",
         sol.residual
     );
+
+    // Lightly damped and nearly uncontrollable (tests/data/lightly_damped_care.py): ‖X‖ ~ 10⁶.
+    let damped = read_reference("lightly_damped_care.txt");
+    let sol = care(
+        damped["a"].as_ref(),
+        damped["b"].as_ref(),
+        damped["q"].as_ref(),
+        Mat::<f64>::identity(1, 1).as_ref(),
+    )
+    .unwrap();
+    assert!(within_ulps(&sol.x, &damped["x"], 2.0), "lightly damped X");
+    // The same equation through the Schur method (a descriptor E = I takes it there): to
+    // about κ·ε, as before the fast path — measured 1.2·10⁻⁹.
+    let eye = Mat::<f64>::identity(4, 4);
+    let schur = Care::new(
+        damped["a"].as_ref(),
+        damped["b"].as_ref(),
+        damped["q"].as_ref(),
+        Mat::<f64>::identity(1, 1).as_ref(),
+    )
+    .descriptor(eye.as_ref())
+    .solve()
+    .unwrap();
+    assert!(rel_err(&schur.x, &damped["x"]) < 1e-8);
 
     let spread = read_reference("input_spread.txt");
     for s in [

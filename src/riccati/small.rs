@@ -22,7 +22,9 @@
 //!
 //! **Trust.** The sign function is not backward stable as the Schur method is, so nothing is
 //! returned on its word: X is returned only when the refinement has converged — the last
-//! correction at X's own rounding (‖Δ‖_F ≤ 4ε‖X‖_F), each one at most half the one before —
+//! correction at X's own rounding (‖Δ‖_F ≤ 4ε‖X‖_F), each one at most half the one before, and
+//! the residual no larger than X's rounding alone can cause (4ε‖|A − BK|ᵀ|X|‖_F over the
+//! terms' norms, or 10ε) —
 //! every closed-loop pole lies farther than √ε‖H‖₁ from the imaginary axis (where the Schur
 //! path's boundary test accepts without a condition estimate), and the closed loop passes the
 //! Schur path's stability test. Anything else — a singular iterate, no convergence of either
@@ -36,7 +38,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::problem::Problem;
-use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE};
+use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE, REFINE_ABOVE};
 use crate::linalg::compensated::Twofold;
 use crate::linalg::small::{
     eigenvalues, graph_basis_condition, inverse_and_log_det, invert_in_place, least_squares,
@@ -264,10 +266,24 @@ impl<const N: usize> Data<N> {
         let res = symmetric_part(&res);
         Evaluation {
             rel: relative(norm_fro(&res), scale),
+            scale,
             k: k.map(|col| col.map(Twofold::value)),
             y,
             res,
         }
+    }
+
+    /// The relative residual that rounding Y to double can cause by itself: with |E| ≤ ε/2|Y|
+    /// entrywise, Res(Y + E) − Res(Y) ≈ (A − BK)ᵀE + E(A − BK), at most ε‖|A − BK|ᵀ|Y|‖_F.
+    fn rounding_residual(&self, e: &Evaluation<N>) -> f64 {
+        let acl = self.closed_loop(&e.k);
+        let mut t = zeros::<N>();
+        for j in 0..N {
+            for i in 0..N {
+                t[j][i] = (0..N).map(|k| acl[i][k].abs() * e.y[j][k].abs()).sum();
+            }
+        }
+        relative(f64::EPSILON * norm_fro(&t), e.scale)
     }
 
     /// Kleinman's correction at `e`: (A − BK)ᵀΔ + Δ(A − BK) + Res = 0.
@@ -306,6 +322,8 @@ struct Evaluation<const N: usize> {
     res: Square<N>,
     /// ‖Res‖_F over the sum of the terms' norms.
     rel: f64,
+    /// The sum of the terms' norms.
+    scale: f64,
 }
 
 /// The fast path at order N (H = 2N, K = N(N + 1)/2 the unknowns of its Lyapunov equations).
@@ -436,7 +454,11 @@ fn refined<const N: usize, const K: usize>(data: &Data<N>, y0: Square<N>) -> Opt
         let converged = correction <= CONVERGED_CORRECTION * norm_fro(&e.y);
         e = data.evaluate(symmetric_part(&y));
         if converged {
-            return Some(e);
+            // A correction at X's rounding in norm can leave X's small components wrong when
+            // X spans decades (cheap control with rcond ~ 10⁻⁹: relative residuals 3·10⁻¹⁰
+            // after such a step); their residual shows it.
+            let level = REFINE_ABOVE.max(4.0 * data.rounding_residual(&e));
+            return (e.rel <= level).then_some(e);
         }
         if !(correction < 0.5 * last_correction) {
             return None;
