@@ -1272,3 +1272,31 @@ fn small_cares_are_solved_to_the_rounding_of_x() {
         }
     }
 }
+
+/// Scalar CAREs with cheap control (r = 10⁻¹⁰) and a large cross term: the eliminated weight
+/// q − s²/r is ~ −10⁸ and the terms of the equation cancel by eight orders, but the equation is
+/// well conditioned (closed-loop pole ~ −10⁴). The Schur method missed the √ε residual bound on
+/// these five draws of the fast path's randomised probe (relative residuals 1.5·10⁻⁸ … 4.9·10⁻⁸:
+/// `AccuracyNotMet`); the fast path's twofold residual of the original equation resolves them.
+/// References: the stabilising root in 60-digit mpmath (tests/data/scalar_cross_term_care.py).
+#[test]
+fn cheap_control_with_a_large_cross_term_is_solved_to_rounding() {
+    let data = read_reference("scalar_cross_term_care.txt");
+    for k in 0..5 {
+        let get = |name: &str| &data[&format!("{name}{k}")];
+        let sol = Care::new(
+            get("a").as_ref(),
+            get("b").as_ref(),
+            get("q").as_ref(),
+            get("r").as_ref(),
+        )
+        .cross(get("s").as_ref())
+        .solve()
+        .unwrap_or_else(|e| panic!("case {k}: {e}"));
+        let exact = get("x")[(0, 0)];
+        let error = (sol.x[(0, 0)] - exact).abs() / exact.abs();
+        // Measured: ≤ 8.7·10⁻¹⁷ (the rounding of x).
+        assert!(error <= f64::EPSILON, "case {k}: relative error {error:e}");
+        assert!(sol.poles[0].re < -1e3, "case {k}: pole {}", sol.poles[0]);
+    }
+}
