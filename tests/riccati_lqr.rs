@@ -1300,3 +1300,43 @@ fn cheap_control_with_a_large_cross_term_is_solved_to_rounding() {
         assert!(sol.poles[0].re < -1e3, "case {k}: pole {}", sol.poles[0]);
     }
 }
+
+/// Small DAREs (n ≤ 8, R well conditioned) go through the DARE's fast path
+/// (`riccati::small_dare`: structure-preserving doubling, then Hewer steps with residuals in
+/// twofold arithmetic), whose X is the exact solution for the data to X's own rounding: a
+/// slowly sampled plant with five poles within 10⁻⁶ of the unit circle and ‖X‖ ~ 10⁶
+/// (tests/data/slow_sampled_dare.py), every entry within two ulps of the 60-digit reference
+/// (measured: all equal it rounded), where the Cayley/Schur path — reached here through a
+/// descriptor E = I — is 1.7·10⁻⁹ off. (The probe that found it, 4000 DAREs with n ≤ 8 in 8
+/// families, found only this family apart, the fast path exact in each case checked.)
+#[test]
+fn small_dares_are_solved_to_the_rounding_of_x() {
+    let data = read_reference("slow_sampled_dare.txt");
+    let r = Mat::<f64>::identity(1, 1);
+    let sol = dare(
+        data["a"].as_ref(),
+        data["b"].as_ref(),
+        data["q"].as_ref(),
+        r.as_ref(),
+    )
+    .unwrap();
+    let exact = &data["x"];
+    let within_two_ulps = (0..6).all(|i| {
+        (0..6).all(|j| {
+            (sol.x[(i, j)] - exact[(i, j)]).abs() <= 2.0 * f64::EPSILON * exact[(i, j)].abs()
+        })
+    });
+    assert!(within_two_ulps, "X: {:e}", rel_err(&sol.x, exact));
+    assert!(sol.poles.iter().all(|p| p.norm() < 1.0));
+    let eye = Mat::<f64>::identity(6, 6);
+    let schur = Dare::new(
+        data["a"].as_ref(),
+        data["b"].as_ref(),
+        data["q"].as_ref(),
+        r.as_ref(),
+    )
+    .descriptor(eye.as_ref())
+    .solve()
+    .unwrap();
+    assert!(rel_err(&schur.x, exact) < 1e-8);
+}

@@ -35,6 +35,48 @@ pub(crate) fn identity<const N: usize>() -> Square<N> {
     a
 }
 
+/// a·b.
+#[inline(always)]
+pub(crate) fn mul<const N: usize>(a: &Square<N>, b: &Square<N>) -> Square<N> {
+    let mut out = zeros::<N>();
+    for j in 0..N {
+        for k in 0..N {
+            let b_kj = b[j][k];
+            for i in 0..N {
+                out[j][i] += a[k][i] * b_kj;
+            }
+        }
+    }
+    out
+}
+
+/// aᵀ·b.
+#[inline(always)]
+pub(crate) fn tmul<const N: usize>(a: &Square<N>, b: &Square<N>) -> Square<N> {
+    let mut out = zeros::<N>();
+    for j in 0..N {
+        for i in 0..N {
+            out[j][i] = dot(&a[i], &b[j]);
+        }
+    }
+    out
+}
+
+/// a·bᵀ.
+#[inline(always)]
+pub(crate) fn mul_t<const N: usize>(a: &Square<N>, b: &Square<N>) -> Square<N> {
+    let mut out = zeros::<N>();
+    for k in 0..N {
+        for j in 0..N {
+            let b_jk = b[k][j];
+            for i in 0..N {
+                out[j][i] += a[k][i] * b_jk;
+            }
+        }
+    }
+    out
+}
+
 /// (a + aᵀ)/2.
 #[inline(always)]
 pub(crate) fn symmetric_part<const N: usize>(a: &Square<N>) -> Square<N> {
@@ -319,6 +361,39 @@ pub(crate) fn lyapunov<const N: usize, const K: usize>(
     }
     let lu = KroneckerLu::new(m)?;
     let x = lu.solve(rhs);
+    let mut out = zeros::<N>();
+    for j in 0..N {
+        for i in 0..N {
+            out[j][i] = x[unknown(i, j)];
+        }
+    }
+    is_finite(&out).then_some(out)
+}
+
+/// The symmetric solution X of AᵀXA − X + C = 0 (C symmetric) from its K = N(N+1)/2
+/// independent entries, as [`lyapunov`] does for the continuous equation (the Stein equation
+/// of a Hewer step). `None` when the system is numerically singular (eigenvalues λᵢλⱼ = 1).
+pub(crate) fn stein<const N: usize, const K: usize>(
+    a: &Square<N>,
+    c: &Square<N>,
+) -> Option<Square<N>> {
+    debug_assert_eq!(K, N * (N + 1) / 2);
+    let mut m = [[0.0f64; K]; K];
+    let mut rhs = [0.0f64; K];
+    for j in 0..N {
+        for i in 0..=j {
+            let row = unknown(i, j);
+            // (AᵀXA)ᵢⱼ = Σₖₗ aₖᵢ xₖₗ aₗⱼ.
+            for l in 0..N {
+                for k in 0..N {
+                    m[row][unknown(k, l)] += a[i][k] * a[j][l];
+                }
+            }
+            m[row][row] -= 1.0;
+            rhs[row] = -c[j][i];
+        }
+    }
+    let x = KroneckerLu::new(m)?.solve(rhs);
     let mut out = zeros::<N>();
     for j in 0..N {
         for i in 0..N {
@@ -639,6 +714,9 @@ mod tests {
         let b = square::<N>(|i, j| noise(i, j, 2));
         let (am, bm) = (to_mat(&a), to_mat(&b));
         assert!((dot(&a[1], &b[2]) - (am.col(1).transpose() * bm.col(2))).abs() < 1e-15);
+        assert!((to_mat(&mul(&a, &b)) - &am * &bm).norm_max() < 1e-15);
+        assert!((to_mat(&tmul(&a, &b)) - am.transpose() * &bm).norm_max() < 1e-15);
+        assert!((to_mat(&mul_t(&a, &b)) - &am * bm.transpose()).norm_max() < 1e-15);
         assert_eq!(
             to_mat(&symmetric_part(&a)),
             (&am + am.transpose()) * faer::Scale(0.5)
@@ -737,6 +815,20 @@ mod tests {
         assert!(
             lyapunov::<2, 3>(&sing, &symmetric_part(&square::<2>(|i, j| noise(i, j, 9)))).is_none()
         );
+    }
+
+    #[test]
+    fn kronecker_stein_solves_the_equation() {
+        const N: usize = 4;
+        let a = square::<N>(|i, j| 0.4 * noise(i, j, 12));
+        let c = symmetric_part(&square::<N>(|i, j| noise(i, j, 13)));
+        let x = stein::<N, 10>(&a, &c).unwrap();
+        let (am, xm, cm) = (to_mat(&a), to_mat(&x), to_mat(&c));
+        let res = am.transpose() * &xm * &am - &xm + &cm;
+        assert!(res.norm_max() < 1e-14 * (xm.norm_max() + cm.norm_max()));
+        // Eigenvalues 2 and 1/2 of A: λᵢλⱼ = 1 makes the operator singular.
+        let sing = square::<2>(|i, j| [[2.0, 0.0], [0.0, 0.5]][i][j]);
+        assert!(stein::<2, 3>(&sing, &identity::<2>()).is_none());
     }
 
     #[test]

@@ -17,6 +17,11 @@ use crate::linalg::balance::{best_exponent, pow2, sweep};
 use faer::Mat;
 
 /// T = diag(D, D⁻¹) (powers of 2), kept with its inverse.
+/// Entry (i, j) of a matrix.
+pub(crate) type Entry<'m> = &'m dyn Fn(usize, usize) -> f64;
+/// The entries of (A, G, Q).
+pub(crate) type Entries<'m> = (Entry<'m>, Entry<'m>, Entry<'m>);
+
 pub(crate) struct SymplecticScaling {
     /// The diagonal of T = diag(D, D⁻¹) (length 2n) and of T⁻¹.
     t: Vec<f64>,
@@ -27,10 +32,20 @@ impl SymplecticScaling {
     /// The balancing of H = [[A, −σG], [−Q/σ, −Aᵀ]] (G, Q symmetric); `None` when no pair of
     /// indices gains (well-scaled data, the common case: one sweep of O(n²) work).
     pub fn balance(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>, sigma: f64) -> Option<Self> {
+        Self::balance_entries(
+            a.nrows(),
+            (&|i, j| a[(i, j)], &|i, j| g[(i, j)], &|i, j| q[(i, j)]),
+            sigma,
+        )
+    }
+
+    /// [`SymplecticScaling::balance`] for (A, G, Q) given entry by entry (the stack arrays of
+    /// the small-plant fast paths).
+    pub fn balance_entries(n: usize, (a, g, q): Entries<'_>, sigma: f64) -> Option<Self> {
         let step = |i, current, d: &[f64], inv: &[f64]| {
-            RowColumn::of(i, (a, g, q, sigma), d, inv).best_exponent(current)
+            RowColumn::of(i, n, (a, g, q, sigma), d, inv).best_exponent(current)
         };
-        sweep(a.nrows(), step).map(|(d, inv)| Self {
+        sweep(n, step).map(|(d, inv)| Self {
             t: d.iter().chain(&inv).copied().collect(),
             t_inv: inv.iter().chain(&d).copied().collect(),
         })
@@ -61,22 +76,22 @@ struct RowColumn {
 impl RowColumn {
     fn of(
         i: usize,
-        (a, g, q, sigma): (&Mat<f64>, &Mat<f64>, &Mat<f64>, f64),
+        n: usize,
+        (a, g, q, sigma): (Entry<'_>, Entry<'_>, Entry<'_>, f64),
         d: &[f64],
         inv: &[f64],
     ) -> Self {
-        let n = a.nrows();
         // Column i: aⱼᵢdᵢ/dⱼ and (qⱼᵢ/σ)dᵢdⱼ; row i: aᵢⱼdⱼ/dᵢ and σgᵢⱼ/(dᵢdⱼ) — dᵢ factored out.
         let (mut column, mut row) = (0.0, 0.0);
         for j in (0..n).filter(|&j| j != i) {
-            column += (a[(j, i)] * inv[j]).powi(2) + (q[(j, i)] / sigma * d[j]).powi(2);
-            row += (a[(i, j)] * d[j]).powi(2) + (sigma * g[(i, j)] * inv[j]).powi(2);
+            column += (a(j, i) * inv[j]).powi(2) + (q(j, i) / sigma * d[j]).powi(2);
+            row += (a(i, j) * d[j]).powi(2) + (sigma * g(i, j) * inv[j]).powi(2);
         }
         Self {
             column: column * d[i] * d[i],
-            column_diagonal: (q[(i, i)] / sigma * d[i] * d[i]).abs(),
+            column_diagonal: (q(i, i) / sigma * d[i] * d[i]).abs(),
             row: row * inv[i] * inv[i],
-            row_diagonal: (sigma * g[(i, i)] * inv[i] * inv[i]).abs(),
+            row_diagonal: (sigma * g(i, i) * inv[i] * inv[i]).abs(),
         }
     }
 

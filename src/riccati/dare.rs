@@ -32,6 +32,13 @@ use std::cell::{Cell, RefCell};
 /// no eigenvalue of the symplectic pencil on the unit circle). A may be singular.
 ///
 /// # Algorithm
+/// **Small plants** (n ≤ 8, m ≤ 8, E = I, rcond₁(R) ≥ 10⁻²) are tried first on a fast path on
+/// the stack: the structure-preserving doubling algorithm (Chu, Fan, Lin & Wang, Int. J.
+/// Control 77 (2004)) for X = Q_s + A_sᵀX(I + GX)⁻¹A_s, then Hewer steps whose residual of the
+/// original equation is evaluated in twofold arithmetic, so X is the exact solution for the data
+/// to X's own rounding. It returns only a converged refinement with every closed-loop pole
+/// inside |z| < 1 − √ε; anything else goes to the method below, so no error comes from it.
+///
 /// E and S are eliminated as for [`Care`](super::Care), then the scaling X = σY is applied.
 /// The stable deflating subspace of the symplectic pencil M − zL, M = [[A_s, 0], [−Q_s/σ, I]],
 /// L = [[I, σG], [0, A_sᵀ]], is that of the Cayley transform C = (M ± L)⁻¹(M ∓ L) (the sign with
@@ -90,7 +97,14 @@ impl Dare<'_> {
     /// [`Dare::solve`] with or without symplectic balancing; `balanced` is set when balancing
     /// changed the pencil.
     fn solve_with(&self, balancing: Balancing, balanced: &Cell<bool>) -> Result<RiccatiSolution> {
-        self.in_unit_input_weights(|p| solve_problem(p, balancing, balanced))
+        self.in_unit_input_weights(|p| {
+            if balancing == Balancing::On {
+                if let Some(sol) = super::small_dare::solve(p, self.max_residual) {
+                    return Ok(sol);
+                }
+            }
+            solve_problem(p, balancing, balanced)
+        })
     }
 }
 
@@ -475,8 +489,9 @@ mod tests {
 
     #[test]
     fn reused_last_evaluation_is_exactly_the_final_check() {
-        // Without E the solver reports K and the residual from refine's last evaluation; they
-        // must be bit for bit what the original equation's check computes at the returned X.
+        // Without E the Cayley path reports K and the residual from refine's last evaluation;
+        // they must be bit for bit what the original equation's check computes at the
+        // returned X. (The fast path for small plants forms them in twofold arithmetic.)
         let a = Mat::from_fn(3, 3, |i, j| {
             [[1.1, 0.4, 0.0], [-0.6, 0.9, 0.3], [0.2, 0.0, 0.5]][i][j]
         });
@@ -484,10 +499,6 @@ mod tests {
         let q = Mat::<f64>::identity(3, 3);
         let r = Mat::from_fn(2, 2, |i, j| [[2.0, 0.1], [0.1, 1.0]][i][j]);
         let s = Mat::from_fn(3, 2, |i, j| 0.05 * (i + j) as f64);
-        let sol = Dare::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
-            .cross(s.as_ref())
-            .solve()
-            .unwrap();
         let p = Problem::new(
             a.as_ref(),
             b.as_ref(),
@@ -497,6 +508,7 @@ mod tests {
             None,
         )
         .unwrap();
+        let sol = solve_problem(&p, Balancing::On, &Cell::new(false)).unwrap();
         let (k, residual) = gain_and_residual(&p, &sol.x).unwrap();
         assert_eq!(k, sol.k);
         assert_eq!(residual, sol.residual);
@@ -613,5 +625,135 @@ mod tests {
             cayley_transform(&singular, &singular),
             Err(Error::Singular { .. })
         ));
+    }
+
+    /// A deterministic pseudo-random number in (−1, 1) (splitmix64 of `state`, advanced).
+    fn uniform(state: &mut u64) -> f64 {
+        *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = *state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    /// A random DARE of order n with m inputs: A with entries in (−1, 1)·1.5/√n (about half
+    /// the draws unstable), Q = CᵀC + I, R = DᵀD + I and, with `cross`, S = 0.2·CᵀD.
+    fn random_dare(n: usize, m: usize, cross: bool, state: &mut u64) -> Problem {
+        let scale = 1.5 / (n as f64).sqrt();
+        let mut draw =
+            |r: usize, c: usize, f: f64| Mat::from_fn(r, c, |_, _| f * uniform(&mut *state));
+        let a = draw(n, n, scale);
+        let b = draw(n, m, 1.0);
+        let c = draw(n, n, 1.0);
+        let d = draw(n, m, 1.0);
+        let q = c.transpose() * &c + Mat::<f64>::identity(n, n);
+        let r = d.transpose() * &d + Mat::<f64>::identity(m, m);
+        let s = (c.transpose() * &d) * faer::Scale(0.2);
+        let s = cross.then_some(s.as_ref());
+        Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s, None).unwrap()
+    }
+
+    #[test]
+    fn small_fast_path_agrees_with_the_cayley_path_and_takes_well_conditioned_equations() {
+        // Every order the fast path takes, 1–3 inputs, with and without a cross term: X, K
+        // and the poles agree with the Cayley/Schur path's to that path's accuracy; the
+        // residual (twofold-evaluated) is at rounding level. (Against high-precision
+        // references: tests/riccati_lqr.rs.)
+        let mut state = 5u64;
+        let (mut taken, mut total) = (0, 0);
+        for n in 1..=8 {
+            for m in 1..=3 {
+                for cross in [false, true] {
+                    for _ in 0..3 {
+                        let p = random_dare(n, m, cross, &mut state);
+                        let schur = solve_problem(&p, Balancing::On, &Cell::new(false))
+                            .expect("a stabilisable random DARE");
+                        total += 1;
+                        let Some(fast) = crate::riccati::small_dare::solve(&p, 1e-8) else {
+                            continue;
+                        };
+                        taken += 1;
+                        let close = |a: &Mat<f64>, b: &Mat<f64>| {
+                            (a - b).norm_l2() <= 1e-10 * b.norm_l2().max(1.0)
+                        };
+                        assert!(close(&fast.x, &schur.x), "X, n = {n}, m = {m}");
+                        assert!(close(&fast.k, &schur.k), "K, n = {n}, m = {m}");
+                        assert!(
+                            fast.residual <= 2.0 * schur.residual + 1e-15,
+                            "residual {:e} vs {:e}",
+                            fast.residual,
+                            schur.residual
+                        );
+                        let acl = &p.a - &p.b * &fast.k;
+                        let mut reference =
+                            crate::linalg::schur::eigenvalues(acl.as_ref()).unwrap();
+                        let mut poles = fast.poles.clone();
+                        let key = |l: &num_complex::Complex64| (l.re, l.im);
+                        poles.sort_by(|x, y| key(x).partial_cmp(&key(y)).unwrap());
+                        reference.sort_by(|x, y| key(x).partial_cmp(&key(y)).unwrap());
+                        let scale = crate::linalg::norm1(acl.as_ref());
+                        for (x, y) in poles.iter().zip(&reference) {
+                            assert!((x - y).norm() <= 1e-8 * scale, "poles {x} vs {y}");
+                            assert!(x.norm() < 1.0);
+                        }
+                        assert!(fast.rcond > 0.0 && fast.rcond <= 1.0);
+                    }
+                }
+            }
+        }
+        assert_eq!(taken, total, "{taken} of {total} took the fast path");
+    }
+
+    #[test]
+    fn small_fast_path_declines_what_it_cannot_verify() {
+        let take = |p: &Problem| crate::riccati::small_dare::solve(p, 1e-8).is_some();
+        let eye = |n: usize| Mat::<f64>::identity(n, n);
+        // A pole near the unit circle: a slowly sampled integrator-like plant without weight
+        // on the slow mode.
+        let slow = |d: f64| {
+            let a = Mat::from_fn(2, 2, |i, j| [[1.0 - d, 0.0], [0.0, 0.5]][i][j]);
+            let b = Mat::from_fn(2, 1, |i, _| [0.0, 1.0][i]);
+            let q = Mat::from_fn(2, 2, |i, j| if (i, j) == (1, 1) { 1.0 } else { 0.0 });
+            Problem::new(
+                a.as_ref(),
+                b.as_ref(),
+                q.as_ref(),
+                eye(1).as_ref(),
+                None,
+                None,
+            )
+            .unwrap()
+        };
+        assert!(take(&slow(1e-3)));
+        assert!(!take(&slow(1e-12)));
+        // Not stabilisable: an unstable mode B does not reach.
+        let a = Mat::from_fn(2, 2, |i, j| [[1.5, 0.0], [0.0, 0.5]][i][j]);
+        let b = Mat::from_fn(2, 1, |i, _| [0.0, 1.0][i]);
+        let p = Problem::new(
+            a.as_ref(),
+            b.as_ref(),
+            eye(2).as_ref(),
+            eye(1).as_ref(),
+            None,
+            None,
+        )
+        .unwrap();
+        assert!(!take(&p));
+        // A singular R (allowed by the DARE, not by the fast path), a descriptor, more than 8
+        // states: left to the Cayley path.
+        let mut state = 3u64;
+        assert!(take(&random_dare(4, 2, false, &mut state)));
+        let singular_r = Problem {
+            r: Mat::zeros(2, 2),
+            ..random_dare(4, 2, false, &mut state)
+        };
+        assert!(!take(&singular_r));
+        let with_e = Problem {
+            e: Some(eye(4) * faer::Scale(2.0)),
+            ..random_dare(4, 2, false, &mut state)
+        };
+        assert!(!take(&with_e));
+        assert!(!take(&random_dare(9, 2, false, &mut state)));
     }
 }

@@ -13,8 +13,9 @@
 //! ill-conditioned (rcond < 10⁻²) is solved through the extended pencil with an ordered real
 //! QZ instead (Van Dooren 1981, Arnold & Laub 1984), which never forms R⁻¹. A CARE with at most
 //! 8 states (E = I, R well conditioned) is tried first on a fast path on the stack: the matrix
-//! sign function, then Newton steps with residuals in twofold arithmetic, verified before it
-//! is returned (`small.rs`).
+//! sign function (CARE) or structure-preserving doubling (DARE), then Newton steps with
+//! residuals in twofold arithmetic, verified before it is returned (`small.rs`,
+//! `small_dare.rs`).
 
 mod balance;
 mod care;
@@ -22,6 +23,7 @@ mod dare;
 mod extended;
 mod problem;
 mod small;
+mod small_dare;
 
 pub use care::Care;
 pub use dare::Dare;
@@ -163,15 +165,16 @@ pub struct RiccatiSolution {
     /// Riccati residual of 5·10⁻¹¹. (A CARE with well-conditioned R that takes the extended
     /// pencil as a second opinion — see [`Care`] — reports the Riccati residual.)
     ///
-    /// On the CARE's fast path for small plants (see [`Care`]) the residual is evaluated in
-    /// twofold arithmetic: the residual of the returned X itself, not of its evaluation in
-    /// double, so it can lie below ε (the truck seat: 2.6·10⁻¹⁷).
+    /// On the fast paths for small plants (see [`Care`], [`Dare`]) the residual is evaluated
+    /// in twofold arithmetic: the residual of the returned X itself, not of its evaluation in
+    /// double, so it can lie below ε (the truck seat's CARE: 2.6·10⁻¹⁷).
     pub residual: f64,
     /// Reciprocal condition number (1-norm estimate) of U₁₁, the upper half of the basis of the
-    /// stable subspace; small values signal a nearly unbounded X. (The Schur vectors' basis,
-    /// after balancing; on the CARE's fast path for n ≤ 8 the exact value for the orthonormal
-    /// basis [I; X/σ]T⁻¹ of the same subspace — the two differ by less than a factor n in
-    /// exact arithmetic, more with balancing, and are meant as an order of magnitude.)
+    /// stable subspace, in the symplectically balanced, norm-scaled coordinates the solvers
+    /// work in; small values signal a nearly unbounded X. (The Schur vectors' basis; on the
+    /// fast paths for n ≤ 8 the exact value for an orthonormal basis of the same balanced
+    /// subspace — the two differ by a factor of a few, e.g. 0.25 against 0.16 for the truck
+    /// seat's CARE, and are meant as an order of magnitude.)
     pub rcond: f64,
 }
 

@@ -48,9 +48,9 @@ use faer::{Mat, MatRef};
 
 /// The largest order the fast path takes (its Kronecker Lyapunov systems have n(n+1)/2 ≤ 36
 /// unknowns; beyond that the Schur path's Bartels–Stewart steps are cheaper).
-const MAX_ORDER: usize = 8;
+pub(super) const MAX_ORDER: usize = 8;
 /// The most inputs the fast path takes.
-const MAX_INPUTS: usize = 8;
+pub(super) const MAX_INPUTS: usize = 8;
 /// Reciprocal 1-norm condition of R below which the fast path declines (the Schur path's
 /// threshold for the extended pencil, there applied to an estimate that is never below the
 /// true value).
@@ -72,6 +72,10 @@ const MAX_NEWTON_STEPS: usize = 6;
 /// The refinement has converged when its correction is below this multiple of ε‖X‖_F: the
 /// exact correction of a double X is its rounding error, at most ε/2 in each entry.
 const CONVERGED_CORRECTION: f64 = 4.0 * f64::EPSILON;
+/// A correction below this fraction of ‖X‖_F is taken as the last one when the residual at the
+/// corrected X is then at its rounding level: Newton's error after a step of relative size δ
+/// is of order δ² (10⁻¹⁶ here).
+const QUADRATIC_REGIME: f64 = 1e-8;
 
 /// The stabilising solution of the CARE in `p` by the fast path, or `None` when the equation
 /// is outside its reach or its result is not verified (see the module documentation);
@@ -96,22 +100,24 @@ pub(super) fn solve(p: &Problem, max_residual: f64) -> Option<RiccatiSolution> {
 }
 
 /// An m×n matrix (m ≤ [`MAX_INPUTS`]) as n columns.
-type Wide<const N: usize> = [[f64; MAX_INPUTS]; N];
+pub(super) type Wide<const N: usize> = [[f64; MAX_INPUTS]; N];
 /// An n×m matrix as m ≤ [`MAX_INPUTS`] columns.
-type Tall<const N: usize> = [[f64; N]; MAX_INPUTS];
+pub(super) type Tall<const N: usize> = [[f64; N]; MAX_INPUTS];
 
 /// The equation's data on the stack, reduced as on the Schur path.
-struct Data<const N: usize> {
-    m: usize,
-    a: Square<N>,
-    q: Square<N>,
-    b: Tall<N>,
-    s: Option<Tall<N>>,
-    r_inv: [[f64; MAX_INPUTS]; MAX_INPUTS],
+pub(super) struct Data<const N: usize> {
+    pub m: usize,
+    pub a: Square<N>,
+    pub q: Square<N>,
+    pub b: Tall<N>,
+    pub s: Option<Tall<N>>,
+    /// R in its leading m×m block (the identity below and to the right).
+    pub r: [[f64; MAX_INPUTS]; MAX_INPUTS],
+    pub r_inv: [[f64; MAX_INPUTS]; MAX_INPUTS],
     /// A_s = A − BR⁻¹Sᵀ.
-    a_s: Square<N>,
+    pub a_s: Square<N>,
     /// Q_s = Q − SR⁻¹Sᵀ.
-    q_s: Square<N>,
+    pub q_s: Square<N>,
 }
 
 /// The entries of an n×n faer matrix as columns.
@@ -126,7 +132,7 @@ fn tall<const N: usize>(a: MatRef<'_, f64>) -> Tall<N> {
 
 impl<const N: usize> Data<N> {
     /// The data of `p`; `None` when R's reciprocal condition is below [`MIN_R_RCOND`].
-    fn new(p: &Problem) -> Option<Self> {
+    pub fn new(p: &Problem) -> Option<Self> {
         let m = p.b.ncols();
         // R⁻¹ from the inverse of diag(R, I), whose trailing block is the identity's.
         let padded: [[f64; MAX_INPUTS]; MAX_INPUTS] = std::array::from_fn(|j| {
@@ -152,6 +158,7 @@ impl<const N: usize> Data<N> {
             q: square(p.q.as_ref()),
             b: tall(p.b.as_ref()),
             s: (p.s.norm_max() != 0.0).then(|| tall(p.s.as_ref())),
+            r: padded,
             r_inv,
             a_s: square(p.a.as_ref()),
             q_s: square(p.q.as_ref()),
@@ -173,7 +180,7 @@ impl<const N: usize> Data<N> {
     }
 
     /// R⁻¹Vᵀ (m×n) for an n×m V.
-    fn r_inv_times_transpose(&self, v: &Tall<N>) -> Wide<N> {
+    pub fn r_inv_times_transpose(&self, v: &Tall<N>) -> Wide<N> {
         let mut out = [[0.0; MAX_INPUTS]; N];
         for (j, out_j) in out.iter_mut().enumerate() {
             for l in 0..self.m {
@@ -184,7 +191,7 @@ impl<const N: usize> Data<N> {
     }
 
     /// V·K (n×n) for an n×m V and an m×n K.
-    fn times(&self, v: &Tall<N>, k: &Wide<N>) -> Square<N> {
+    pub fn times(&self, v: &Tall<N>, k: &Wide<N>) -> Square<N> {
         let mut out = zeros::<N>();
         for (out_j, k_j) in out.iter_mut().zip(k) {
             for (v_l, &k_lj) in v.iter().zip(k_j).take(self.m) {
@@ -196,15 +203,48 @@ impl<const N: usize> Data<N> {
         out
     }
 
+    /// G = BR⁻¹Bᵀ.
+    pub fn g(&self) -> Square<N> {
+        let r_inv_bt = self.r_inv_times_transpose(&self.b);
+        symmetric_part(&self.times(&self.b, &r_inv_bt))
+    }
+
+    /// The norm scaling σ = (‖Q_s‖₁/‖G‖₁)^½ of the Schur paths (1 when either vanishes).
+    pub fn sigma(&self, g: &Square<N>) -> f64 {
+        let (qn, gn) = (norm1(&self.q_s), norm1(g));
+        if qn > 0.0 && gn > 0.0 {
+            (qn / gn).sqrt()
+        } else {
+            1.0
+        }
+    }
+
+    /// rcond of U₁ as the Schur paths report it for the solution Y: the upper block of an
+    /// orthonormal basis of the graph of D(Y/σ)D, D the symplectic balancing those paths apply
+    /// to (A_s, σG, Q_s/σ) (`riccati::balance`), here exact in the 1-norm
+    /// ([`graph_basis_condition`]) where they estimate it for their Schur vectors.
+    pub fn subspace_rcond(&self, g: &Square<N>, y: &Square<N>) -> f64 {
+        let sigma = self.sigma(g);
+        let scaling = super::balance::SymplecticScaling::balance_entries(
+            N,
+            (&|i, j| self.a_s[j][i], &|i, j| g[j][i], &|i, j| {
+                self.q_s[j][i]
+            }),
+            sigma,
+        );
+        let d = |i: usize| scaling.as_ref().map_or(1.0, |s| s.d(i));
+        let balanced: Square<N> =
+            std::array::from_fn(|j| std::array::from_fn(|i| d(i) * y[j][i] * d(j) / sigma));
+        (1.0 / graph_basis_condition(&balanced)).min(1.0)
+    }
+
     /// The scaled Hamiltonian [[A_s, −σG], [−Q_s/σ, −A_sᵀ]] and σ.
     fn hamiltonian<const H: usize>(&self) -> Option<(Square<H>, f64)> {
-        let r_inv_bt = self.r_inv_times_transpose(&self.b);
-        let g = symmetric_part(&self.times(&self.b, &r_inv_bt));
-        let (qn, gn) = (norm1(&self.q_s), norm1(&g));
-        if !(gn > 0.0) {
+        let g = self.g();
+        if !(norm1(&g) > 0.0) {
             return None;
         }
-        let sigma = if qn > 0.0 { (qn / gn).sqrt() } else { 1.0 };
+        let sigma = self.sigma(&g);
         let mut h = zeros::<H>();
         for j in 0..N {
             for i in 0..N {
@@ -292,7 +332,7 @@ impl<const N: usize> Data<N> {
     }
 
     /// A − BK (for K = R⁻¹(BᵀY + Sᵀ) also A_s − BR⁻¹BᵀY).
-    fn closed_loop(&self, k: &Wide<N>) -> Square<N> {
+    pub fn closed_loop(&self, k: &Wide<N>) -> Square<N> {
         let bk = self.times(&self.b, k);
         let mut acl = self.a;
         for (a, b) in acl.iter_mut().flatten().zip(bk.iter().flatten()) {
@@ -303,7 +343,7 @@ impl<const N: usize> Data<N> {
 }
 
 /// ‖Res‖ over the sum of the terms' norms (0/0 = 0; a residual with zero terms is infinite).
-fn relative(residual: f64, scale: f64) -> f64 {
+pub(super) fn relative(residual: f64, scale: f64) -> f64 {
     if scale > 0.0 {
         residual / scale
     } else if residual == 0.0 {
@@ -334,10 +374,15 @@ fn solve_order<const N: usize, const H: usize, const K: usize>(
     let (h, sigma) = data.hamiltonian::<H>()?;
     let sign = matrix_sign(h)?;
     let y0 = stable_graph::<N, H>(&sign)?.map(|col| col.map(|v| sigma * v));
-    let accepted = refined::<N, K>(&data, symmetric_part(&y0))?;
+    let accepted = refine_to_rounding(
+        symmetric_part(&y0),
+        |y| data.evaluate(y),
+        |e| data.newton_correction::<K>(e),
+        |e| data.rounding_residual(e),
+    )?;
     let (k, residual) = (accepted.k, accepted.rel);
     let poles = verified_poles(&data, &k, norm1(&h))?;
-    let rcond = (1.0 / graph_basis_condition(&accepted.y.map(|c| c.map(|v| v / sigma)))).min(1.0);
+    let rcond = data.subspace_rcond(&data.g(), &accepted.y);
     let x = Mat::from_fn(N, N, |i, j| accepted.y[j][i]);
     let k = Mat::from_fn(data.m, N, |l, j| k[j][l]);
     Some(RiccatiSolution {
@@ -437,35 +482,78 @@ fn stable_graph<const N: usize, const H: usize>(sign: &Square<H>) -> Option<Squa
     least_squares(&m, &c)
 }
 
-/// Kleinman's iteration from `y0` with twofold residuals until the correction is at Y's
-/// rounding ([`CONVERGED_CORRECTION`]): the evaluation at the final Y, or `None` when a step
-/// fails, a correction is not below half the one before, or [`MAX_NEWTON_STEPS`] do not
-/// suffice.
-fn refined<const N: usize, const K: usize>(data: &Data<N>, y0: Square<N>) -> Option<Evaluation<N>> {
-    let mut e = data.evaluate(y0);
+/// An iterate of a fast path's Newton refinement: Y with its twofold-evaluated residual.
+pub(super) trait Iterate<const N: usize> {
+    fn y(&self) -> &Square<N>;
+    /// The relative residual.
+    fn rel(&self) -> f64;
+}
+
+impl<const N: usize> Iterate<N> for Evaluation<N> {
+    fn y(&self) -> &Square<N> {
+        &self.y
+    }
+    fn rel(&self) -> f64 {
+        self.rel
+    }
+}
+
+/// Newton's iteration from `y0` — `evaluate` a Y, `correction` Δ at an iterate — until the
+/// correction is at Y's rounding ([`CONVERGED_CORRECTION`]): the iterate at the final Y, if
+/// its residual is no larger than X's rounding can cause (`rounding_residual`, or 10ε);
+/// `None` when a correction fails, is not below half the one before, or [`MAX_NEWTON_STEPS`]
+/// do not suffice. Shared by the CARE's and the DARE's fast paths.
+pub(super) fn refine_to_rounding<const N: usize, E: Iterate<N>>(
+    y0: Square<N>,
+    evaluate: impl Fn(Square<N>) -> E,
+    correction: impl Fn(&E) -> Option<Square<N>>,
+    rounding_residual: impl Fn(&E) -> f64,
+) -> Option<E> {
+    let mut e = evaluate(y0);
     let mut last_correction = f64::INFINITY;
     for _ in 0..MAX_NEWTON_STEPS {
-        let delta = data.newton_correction::<K>(&e)?;
-        let correction = norm_fro(&delta);
-        let mut y = e.y;
+        let delta = correction(&e)?;
+        let size = norm_fro(&delta);
+        let mut y = *e.y();
         for (y, d) in y.iter_mut().flatten().zip(delta.iter().flatten()) {
             *y += d;
         }
-        let converged = correction <= CONVERGED_CORRECTION * norm_fro(&e.y);
-        e = data.evaluate(symmetric_part(&y));
+        // At X's rounding; or in Newton's quadratic regime, where the step just taken leaves
+        // an error of the order of the square of its size — which the residual test below
+        // then confirms (it saves the Lyapunov/Stein solve that would only show a correction
+        // at rounding level).
+        let converged = size <= CONVERGED_CORRECTION * norm_fro(e.y())
+            || size <= QUADRATIC_REGIME * norm_fro(e.y());
+        e = evaluate(symmetric_part(&y));
         if converged {
             // A correction at X's rounding in norm can leave X's small components wrong when
             // X spans decades (cheap control with rcond ~ 10⁻⁹: relative residuals 3·10⁻¹⁰
             // after such a step); their residual shows it.
-            let level = REFINE_ABOVE.max(4.0 * data.rounding_residual(&e));
-            return (e.rel <= level).then_some(e);
+            let level = REFINE_ABOVE.max(4.0 * rounding_residual(&e));
+            return (e.rel() <= level).then_some(e);
         }
-        if !(correction < 0.5 * last_correction) {
+        if !(size < 0.5 * last_correction) {
             return None;
         }
-        last_correction = correction;
+        last_correction = size;
     }
     None
+}
+
+/// The eigenvalues of a closed loop after balancing (stack kernels) and the balanced 1-norm,
+/// the scale of its stability margin; `None` when the QR iteration does not converge.
+pub(super) fn balanced_poles<const N: usize>(
+    mut acl: Square<N>,
+) -> Option<(Vec<num_complex::Complex64>, f64)> {
+    let view = MatRef::from_column_major_slice(acl.as_flattened(), N, N);
+    if let Some(d) = crate::linalg::balance::diagonal_balance(view) {
+        for (j, col) in acl.iter_mut().enumerate() {
+            for (i, v) in col.iter_mut().enumerate() {
+                *v *= d[j] / d[i];
+            }
+        }
+    }
+    Some((eigenvalues(&acl)?.to_vec(), norm1(&acl)))
 }
 
 /// The eigenvalues of A − BK if all lie to the left of −max(√ε‖H‖₁, 10nε‖D⁻¹(A − BK)D‖₁)
@@ -475,22 +563,7 @@ fn verified_poles<const N: usize>(
     k: &Wide<N>,
     h_norm: f64,
 ) -> Option<Vec<num_complex::Complex64>> {
-    let bk = data.times(&data.b, k);
-    let mut acl = data.a;
-    for j in 0..N {
-        for i in 0..N {
-            acl[j][i] -= bk[j][i];
-        }
-    }
-    let view = MatRef::from_column_major_slice(acl.as_flattened(), N, N);
-    if let Some(d) = crate::linalg::balance::diagonal_balance(view) {
-        for (j, col) in acl.iter_mut().enumerate() {
-            for (i, v) in col.iter_mut().enumerate() {
-                *v *= d[j] / d[i];
-            }
-        }
-    }
-    let poles = eigenvalues(&acl)?;
-    let margin = (BOUNDARY_TOLERANCE * h_norm).max(verification_margin(N) * norm1(&acl));
-    poles.iter().all(|l| l.re < -margin).then(|| poles.to_vec())
+    let (poles, scale) = balanced_poles(data.closed_loop(k))?;
+    let margin = (BOUNDARY_TOLERANCE * h_norm).max(verification_margin(N) * scale);
+    poles.iter().all(|l| l.re < -margin).then_some(poles)
 }

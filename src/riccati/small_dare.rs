@@ -1,0 +1,271 @@
+//! The fast path of the DARE for small plants (n ≤ 8 states, E = I, R well conditioned), the
+//! discrete counterpart of the CARE's (`small.rs`, whose data, refinement loop and stack
+//! kernels it shares): `dlqr`, `lqrd` and `dlqe` of the truck seat solve a 6-state DARE.
+//!
+//! **Algorithm.** With A_s = A − BR⁻¹Sᵀ, G = BR⁻¹Bᵀ, Q_s = Q − SR⁻¹Sᵀ the DARE is
+//! X = Q_s + A_sᵀX(I + GX)⁻¹A_s, and the structure-preserving doubling algorithm (Chu, Fan,
+//! Lin & Wang, Int. J. Control 77 (2004); convergence: Lin & Xu, SIAM J. Matrix Anal. Appl.
+//! 28 (2006)) iterates
+//! Aₖ₊₁ = Aₖ(I + GₖHₖ)⁻¹Aₖ, Gₖ₊₁ = Gₖ + Aₖ(I + GₖHₖ)⁻¹GₖAₖᵀ, Hₖ₊₁ = Hₖ + AₖᵀHₖ(I + GₖHₖ)⁻¹Aₖ
+//! from (A_s, G, Q_s); Hₖ → X with error O(ρ^(2ᵏ)), ρ the closed loop's spectral radius, and
+//! A may be singular. It stops when the increment of H is 10⁻⁵ of H (the next would be at
+//! ~10⁻¹⁰). Hewer's Newton steps (IEEE TAC 16 (1971)) then refine X with the residual of the
+//! original equation AᵀXA − X − (AᵀXB + S)(R + BᵀXB)⁻¹(BᵀXA + Sᵀ) + Q evaluated in twofold
+//! arithmetic — the solve with R + BᵀXB refined once with a twofold residual, so that its
+//! conditioning does not limit the gain — and their Stein equations solved in Kronecker form.
+//!
+//! **Trust.** As for the CARE: returned only when the refinement converged to X's rounding
+//! with a residual no larger than that rounding causes, and every closed-loop pole lies inside
+//! the circle of radius 1 − √ε (the Schur path's boundary test judges the rest); anything else
+//! — a singular I + GₖHₖ or R + BᵀXB, no convergence, a pole near the circle — returns `None`
+//! and the Cayley/Schur path runs.
+
+// Index loops over constant bounds are the point of these kernels (see `small.rs`).
+#![allow(clippy::needless_range_loop)]
+
+use super::problem::Problem;
+use super::small::{
+    balanced_poles, refine_to_rounding, relative, Data, Iterate, Wide, MAX_INPUTS, MAX_ORDER,
+};
+use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE};
+use crate::linalg::compensated::Twofold;
+use crate::linalg::small::{
+    inverse_and_log_det, mul, mul_t, norm1, norm_fro, stein, symmetric_part, tmul, zeros, Square,
+};
+use faer::Mat;
+
+/// Doubling steps at most (ρ = 1 − 10⁻⁸ needs ~31; the pole test declines anything closer).
+const MAX_DOUBLINGS: usize = 36;
+/// Relative increment ‖Hₖ₊₁ − Hₖ‖₁/‖Hₖ₊₁‖₁ at which the doubling stops: the convergence is
+/// quadratic, so Hₖ₊₁ is then within ~10⁻⁸, and Hewer steps (order n, each cheaper than a
+/// doubling) take it to rounding (truck seat, Ts = 1 ms: increments 8.5·10⁻³, 4.8·10⁻⁵,
+/// 1.5·10⁻⁹ in the last doublings).
+const DOUBLING_CONVERGED: f64 = 1e-4;
+
+/// The stabilising solution of the DARE in `p` by the fast path, or `None` when the equation
+/// is outside its reach or its result is not verified (see the module documentation).
+pub(super) fn solve(p: &Problem, max_residual: f64) -> Option<RiccatiSolution> {
+    let (n, m) = (p.n(), p.b.ncols());
+    if p.e.is_some() || n == 0 || n > MAX_ORDER || m == 0 || m > MAX_INPUTS {
+        return None;
+    }
+    let sol = match n {
+        1 => solve_order::<1, 1>(p),
+        2 => solve_order::<2, 3>(p),
+        3 => solve_order::<3, 6>(p),
+        4 => solve_order::<4, 10>(p),
+        5 => solve_order::<5, 15>(p),
+        6 => solve_order::<6, 21>(p),
+        7 => solve_order::<7, 28>(p),
+        8 => solve_order::<8, 36>(p),
+        _ => None,
+    }?;
+    (sol.residual <= max_residual).then_some(sol)
+}
+
+/// One evaluation of the DARE's residual at Y, each entry to twofold precision before it is
+/// rounded.
+struct Evaluation<const N: usize> {
+    y: Square<N>,
+    /// K = (R + BᵀYB)⁻¹(BᵀYA + Sᵀ), rounded from twofold.
+    k: Wide<N>,
+    res: Square<N>,
+    rel: f64,
+    /// The sum of the terms' norms.
+    scale: f64,
+}
+
+impl<const N: usize> Iterate<N> for Evaluation<N> {
+    fn y(&self) -> &Square<N> {
+        &self.y
+    }
+    fn rel(&self) -> f64 {
+        self.rel
+    }
+}
+
+/// The fast path at order N (K = N(N + 1)/2 the unknowns of its Stein equations).
+fn solve_order<const N: usize, const K: usize>(p: &Problem) -> Option<RiccatiSolution> {
+    let data = Data::<N>::new(p)?;
+    let g = data.g();
+    let y0 = doubling(data.a_s, g, data.q_s)?;
+    let accepted = refine_to_rounding(
+        y0,
+        |y| evaluate(&data, y),
+        |e| stein::<N, K>(&data.closed_loop(&e.k), &e.res),
+        |e| rounding_residual(&data, e),
+    )?;
+    let (poles, _) = balanced_poles(data.closed_loop(&accepted.k))?;
+    let radius = 1.0 - BOUNDARY_TOLERANCE.max(verification_margin(N));
+    if !poles.iter().all(|l| l.norm() < radius) {
+        return None;
+    }
+    let rcond = data.subspace_rcond(&g, &accepted.y);
+    Some(RiccatiSolution {
+        x: Mat::from_fn(N, N, |i, j| accepted.y[j][i]),
+        k: Mat::from_fn(data.m, N, |c, j| accepted.k[j][c]),
+        poles,
+        residual: accepted.rel,
+        rcond,
+    })
+}
+
+/// Hₖ of the doubling iteration once its increment is [`DOUBLING_CONVERGED`]; `None` on a
+/// singular I + GₖHₖ or without convergence.
+fn doubling<const N: usize>(
+    mut a: Square<N>,
+    mut g: Square<N>,
+    mut h: Square<N>,
+) -> Option<Square<N>> {
+    for _ in 0..MAX_DOUBLINGS {
+        let mut w = mul(&g, &h);
+        for i in 0..N {
+            w[i][i] += 1.0;
+        }
+        let (w_inv, _) = inverse_and_log_det(&w)?;
+        let wa = mul(&w_inv, &a);
+        let wg = mul(&w_inv, &g);
+        let increment = tmul(&a, &mul(&h, &wa));
+        g = symmetric_part(&{
+            let mut next = mul_t(&mul(&a, &wg), &a);
+            for (x, y) in next.iter_mut().flatten().zip(g.iter().flatten()) {
+                *x += y;
+            }
+            next
+        });
+        a = mul(&a, &wa);
+        for (x, y) in h.iter_mut().flatten().zip(increment.iter().flatten()) {
+            *x += y;
+        }
+        h = symmetric_part(&h);
+        let (step, size) = (norm1(&increment), norm1(&h));
+        if !(step.is_finite() && size.is_finite()) {
+            return None;
+        }
+        if step <= DOUBLING_CONVERGED * size {
+            return Some(h);
+        }
+    }
+    None
+}
+
+/// The residual of the original DARE at Y in twofold arithmetic.
+fn evaluate<const N: usize>(data: &Data<N>, y: Square<N>) -> Evaluation<N> {
+    let m = data.m;
+    let zero_wide = || [[Twofold::ZERO; MAX_INPUTS]; N];
+    let zero_tall = || [[Twofold::ZERO; N]; MAX_INPUTS];
+    // YA (column j, row i: (row i of Y)·(column j of A); Y symmetric).
+    let mut ya = [[Twofold::ZERO; N]; N];
+    for j in 0..N {
+        for i in 0..N {
+            ya[j][i] = (0..N).fold(Twofold::ZERO, |acc, k| {
+                acc.add_product(y[i][k], data.a[j][k])
+            });
+        }
+    }
+    // AᵀYA.
+    let mut atya = [[Twofold::ZERO; N]; N];
+    for j in 0..N {
+        for i in 0..N {
+            atya[j][i] = (0..N).fold(Twofold::ZERO, |acc, k| {
+                acc + Twofold::from(data.a[i][k]) * ya[j][k]
+            });
+        }
+    }
+    // YB, L = AᵀYB + S, M = R + BᵀYB.
+    let mut yb = zero_tall();
+    for c in 0..m {
+        for i in 0..N {
+            yb[c][i] = (0..N).fold(Twofold::ZERO, |acc, k| {
+                acc.add_product(y[i][k], data.b[c][k])
+            });
+        }
+    }
+    let mut l = zero_tall();
+    for c in 0..m {
+        for i in 0..N {
+            let start = Twofold::from(data.s.map_or(0.0, |s| s[c][i]));
+            l[c][i] = (0..N).fold(start, |acc, k| acc + Twofold::from(data.a[i][k]) * yb[c][k]);
+        }
+    }
+    let mut gram = [[Twofold::ZERO; MAX_INPUTS]; MAX_INPUTS];
+    for d in 0..m {
+        for c in 0..m {
+            gram[d][c] = (0..N).fold(Twofold::from(data.r[d][c]), |acc, k| {
+                acc + Twofold::from(data.b[c][k]) * yb[d][k]
+            });
+        }
+    }
+    // K = M⁻¹Lᵀ: a solve in double, refined once with the twofold residual Lᵀ − MK₀.
+    let padded: [[f64; MAX_INPUTS]; MAX_INPUTS] = std::array::from_fn(|d| {
+        std::array::from_fn(|c| match (c < m && d < m, c == d) {
+            (true, _) => gram[d][c].value(),
+            (false, true) => 1.0,
+            (false, false) => 0.0,
+        })
+    });
+    let singular = Evaluation {
+        y,
+        k: [[0.0; MAX_INPUTS]; N],
+        res: zeros::<N>(),
+        rel: f64::NAN,
+        scale: f64::NAN,
+    };
+    let Some((m_inv, _)) = inverse_and_log_det(&padded) else {
+        return singular;
+    };
+    let apply_inverse =
+        |v: &dyn Fn(usize) -> f64, c: usize| -> f64 { (0..m).map(|d| m_inv[d][c] * v(d)).sum() };
+    let mut k = zero_wide();
+    for j in 0..N {
+        let k0: [f64; MAX_INPUTS] = std::array::from_fn(|c| {
+            if c < m {
+                apply_inverse(&|d| l[d][j].value(), c)
+            } else {
+                0.0
+            }
+        });
+        let defect: [f64; MAX_INPUTS] = std::array::from_fn(|c| {
+            if c >= m {
+                return 0.0;
+            }
+            (0..m)
+                .fold(l[c][j], |acc, d| acc - gram[d][c] * Twofold::from(k0[d]))
+                .value()
+        });
+        for c in 0..m {
+            let correction = apply_inverse(&|d| defect[d], c);
+            k[j][c] = Twofold::from(k0[c]) + Twofold::from(correction);
+        }
+    }
+    // Res = AᵀYA − Y − LK + Q.
+    let mut res = zeros::<N>();
+    let (mut n_atya, mut n_lk) = (0.0, 0.0);
+    for j in 0..N {
+        for i in 0..N {
+            let lk = (0..m).fold(Twofold::ZERO, |acc, c| acc + l[c][i] * k[j][c]);
+            let r = atya[j][i] - Twofold::from(y[j][i]) - lk + Twofold::from(data.q[j][i]);
+            res[j][i] = r.value();
+            n_atya += atya[j][i].hi * atya[j][i].hi;
+            n_lk += lk.hi * lk.hi;
+        }
+    }
+    let scale = n_atya.sqrt() + norm_fro(&y) + n_lk.sqrt() + norm_fro(&data.q);
+    let res = symmetric_part(&res);
+    Evaluation {
+        rel: relative(norm_fro(&res), scale),
+        scale,
+        k: k.map(|col| col.map(Twofold::value)),
+        y,
+        res,
+    }
+}
+
+/// The relative residual that rounding Y to double can cause by itself: with |E| ≤ ε/2|Y|,
+/// Res(Y + E) − Res(Y) ≈ A_clᵀEA_cl − E, at most ε(‖|A_cl|ᵀ|Y||A_cl|‖_F + ‖Y‖_F)/2.
+fn rounding_residual<const N: usize>(data: &Data<N>, e: &Evaluation<N>) -> f64 {
+    let acl = data.closed_loop(&e.k).map(|c| c.map(f64::abs));
+    let abs_y = e.y.map(|c| c.map(f64::abs));
+    let t = tmul(&acl, &mul(&abs_y, &acl));
+    relative(f64::EPSILON * (norm_fro(&t) + norm_fro(&e.y)), e.scale)
+}
