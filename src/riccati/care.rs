@@ -550,6 +550,7 @@ fn gain_and_residual(p: &Problem, red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f6
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::riccati::fast_path_checks::random_problem;
 
     #[test]
     fn subspace_kleinman_step_equals_the_exact_one() {
@@ -574,101 +575,16 @@ mod tests {
         assert!((&cheap - &exact).norm_max() <= 1e-12 * exact.norm_max());
     }
 
-    /// A deterministic pseudo-random number in (−1, 1) (splitmix64 of `state`, advanced).
-    fn uniform(state: &mut u64) -> f64 {
-        *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-
-    /// A random CARE of order n with m inputs: A with entries in (−1, 1)·2/√n (about half the
-    /// draws unstable), Q = CᵀC + I, R = DᵀD + I and, with `cross`, S = 0.2·CᵀD (so that
-    /// [[Q, S], [Sᵀ, R]] > 0).
-    fn random_care(n: usize, m: usize, cross: bool, state: &mut u64) -> Problem {
-        let scale = 2.0 / (n as f64).sqrt();
-        let mut draw =
-            |r: usize, c: usize, f: f64| Mat::from_fn(r, c, |_, _| f * uniform(&mut *state));
-        let a = draw(n, n, scale);
-        let b = draw(n, m, 1.0);
-        let c = draw(n, n, 1.0);
-        let d = draw(n, m, 1.0);
-        let q = c.transpose() * &c + Mat::<f64>::identity(n, n);
-        let r = d.transpose() * &d + Mat::<f64>::identity(m, m);
-        let s = (c.transpose() * &d) * faer::Scale(0.2);
-        let s = cross.then_some(s.as_ref());
-        Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s, None).unwrap()
-    }
-
     #[test]
     fn small_fast_path_agrees_with_the_schur_path_and_takes_well_conditioned_equations() {
-        // Every order the fast path takes, 1–3 inputs, with and without a cross term: X, K
-        // and the poles agree with the Schur path's to that path's accuracy, and the
-        // residual (twofold-evaluated) is at rounding level. (Its accuracy against
-        // high-precision references: tests/riccati_lqr.rs.)
-        let mut state = 7u64;
-        let (mut taken, mut total) = (0, 0);
-        for n in 1..=8 {
-            for m in 1..=3 {
-                for cross in [false, true] {
-                    for _ in 0..3 {
-                        let p = random_care(n, m, cross, &mut state);
-                        let schur = hamiltonian_solution(&p, Balancing::On, &Cell::new(false))
-                            .expect("a stabilisable random CARE");
-                        total += 1;
-                        let Some(fast) = crate::riccati::small::solve(&p, 1e-8) else {
-                            continue;
-                        };
-                        taken += 1;
-                        // To the Schur path's accuracy: its X is off by up to 10⁻¹¹ on draws
-                        // with ‖X‖ ~ 10⁶ (n = 2, m = 1 with S: the fast path's X there equals
-                        // the 50-digit solution rounded, the Schur path's is 9.9·10⁻¹² off).
-                        let close = |a: &Mat<f64>, b: &Mat<f64>| {
-                            (a - b).norm_l2() <= 1e-10 * b.norm_l2().max(1.0)
-                        };
-                        assert!(close(&fast.x, &schur.x), "X, n = {n}, m = {m}");
-                        assert!(close(&fast.k, &schur.k), "K, n = {n}, m = {m}");
-                        // The exact residual of the rounded X (1.2·10⁻¹⁴ for the draw above),
-                        // against a residual evaluated in double (rounding either way).
-                        assert!(
-                            fast.residual <= 2.0 * schur.residual + 1e-15,
-                            "residual {:e} vs {:e}",
-                            fast.residual,
-                            schur.residual
-                        );
-                        let key = |l: &num_complex::Complex64| (l.re, l.im);
-                        // The poles: eigenvalues of A − BK for the fast path's own K, by the
-                        // Schur form (two backward-stable algorithms on the same matrix).
-                        let acl = &p.a - &p.b * &fast.k;
-                        let reference = crate::linalg::schur::eigenvalues(acl.as_ref()).unwrap();
-                        let (mut pf, mut ps) = (fast.poles.clone(), reference);
-                        pf.sort_by(|x, y| key(x).partial_cmp(&key(y)).unwrap());
-                        ps.sort_by(|x, y| key(x).partial_cmp(&key(y)).unwrap());
-                        // Within ε·κ(λ)·‖A − BK‖: eigenvalue condition numbers reach 2·10⁵ in
-                        // these draws (n = 6: both algorithms within 4·10⁻¹⁰ of 50 digits).
-                        let scale = crate::linalg::norm1(acl.as_ref());
-                        for (x, y) in pf.iter().zip(&ps) {
-                            assert!((x - y).norm() <= 1e-8 * scale, "poles {x} vs {y}");
-                        }
-                        // The same subspace's basis condition, here of an orthonormal basis
-                        // of the graph rather than of the Schur vectors (≤ n apart in the
-                        // 1-norm), and without the Schur path's symplectic balancing.
-                        assert!(fast.rcond > 0.0 && fast.rcond <= 1.0);
-                        let ratio = fast.rcond / schur.rcond;
-                        assert!(
-                            (0.01..=100.0).contains(&ratio),
-                            "rcond {} vs {}",
-                            fast.rcond,
-                            schur.rcond
-                        );
-                    }
-                }
-            }
-        }
-        // Well-conditioned equations all take it (declines would only cost time here).
-        assert_eq!(taken, total, "{taken} of {total} took the fast path");
+        // (Its accuracy against high-precision references: tests/riccati_lqr.rs.)
+        crate::riccati::fast_path_checks::assert_fast_path_agrees(
+            2.0,
+            7,
+            |p| hamiltonian_solution(p, Balancing::On, &Cell::new(false)),
+            |p| crate::riccati::small::solve(p, 1e-8),
+            |l| l.re < 0.0,
+        );
     }
 
     #[test]
@@ -720,19 +636,19 @@ mod tests {
         // A descriptor, an ill-conditioned R, more than 8 states, a caller's residual bound
         // below what the equation reaches: left to the Schur path.
         let mut state = 11u64;
-        let p = random_care(4, 2, false, &mut state);
+        let p = random_problem(4, 2, false, 2.0, &mut state);
         assert!(take(&p));
         assert!(!crate::riccati::small::solve(&p, 0.0).is_some_and(|s| s.residual > 0.0));
         let with_e = Problem {
             e: Some(eye(4) * faer::Scale(2.0)),
-            ..random_care(4, 2, false, &mut state)
+            ..random_problem(4, 2, false, 2.0, &mut state)
         };
         assert!(!take(&with_e));
         let ill_r = Problem {
             r: Mat::from_fn(2, 2, |i, j| if i == j { [1.0, 1e-3][i] } else { 0.0 }),
-            ..random_care(4, 2, false, &mut state)
+            ..random_problem(4, 2, false, 2.0, &mut state)
         };
         assert!(!take(&ill_r));
-        assert!(!take(&random_care(9, 2, false, &mut state)));
+        assert!(!take(&random_problem(9, 2, false, 2.0, &mut state)));
     }
 }

@@ -486,6 +486,7 @@ fn gain_and_residual(p: &Problem, x: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
 mod tests {
     use super::*;
     use crate::error::Error;
+    use crate::riccati::fast_path_checks::random_problem;
 
     #[test]
     fn reused_last_evaluation_is_exactly_the_final_check() {
@@ -627,82 +628,16 @@ mod tests {
         ));
     }
 
-    /// A deterministic pseudo-random number in (−1, 1) (splitmix64 of `state`, advanced).
-    fn uniform(state: &mut u64) -> f64 {
-        *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-
-    /// A random DARE of order n with m inputs: A with entries in (−1, 1)·1.5/√n (about half
-    /// the draws unstable), Q = CᵀC + I, R = DᵀD + I and, with `cross`, S = 0.2·CᵀD.
-    fn random_dare(n: usize, m: usize, cross: bool, state: &mut u64) -> Problem {
-        let scale = 1.5 / (n as f64).sqrt();
-        let mut draw =
-            |r: usize, c: usize, f: f64| Mat::from_fn(r, c, |_, _| f * uniform(&mut *state));
-        let a = draw(n, n, scale);
-        let b = draw(n, m, 1.0);
-        let c = draw(n, n, 1.0);
-        let d = draw(n, m, 1.0);
-        let q = c.transpose() * &c + Mat::<f64>::identity(n, n);
-        let r = d.transpose() * &d + Mat::<f64>::identity(m, m);
-        let s = (c.transpose() * &d) * faer::Scale(0.2);
-        let s = cross.then_some(s.as_ref());
-        Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s, None).unwrap()
-    }
-
     #[test]
     fn small_fast_path_agrees_with_the_cayley_path_and_takes_well_conditioned_equations() {
-        // Every order the fast path takes, 1–3 inputs, with and without a cross term: X, K
-        // and the poles agree with the Cayley/Schur path's to that path's accuracy; the
-        // residual (twofold-evaluated) is at rounding level. (Against high-precision
-        // references: tests/riccati_lqr.rs.)
-        let mut state = 5u64;
-        let (mut taken, mut total) = (0, 0);
-        for n in 1..=8 {
-            for m in 1..=3 {
-                for cross in [false, true] {
-                    for _ in 0..3 {
-                        let p = random_dare(n, m, cross, &mut state);
-                        let schur = solve_problem(&p, Balancing::On, &Cell::new(false))
-                            .expect("a stabilisable random DARE");
-                        total += 1;
-                        let Some(fast) = crate::riccati::small_dare::solve(&p, 1e-8) else {
-                            continue;
-                        };
-                        taken += 1;
-                        let close = |a: &Mat<f64>, b: &Mat<f64>| {
-                            (a - b).norm_l2() <= 1e-10 * b.norm_l2().max(1.0)
-                        };
-                        assert!(close(&fast.x, &schur.x), "X, n = {n}, m = {m}");
-                        assert!(close(&fast.k, &schur.k), "K, n = {n}, m = {m}");
-                        assert!(
-                            fast.residual <= 2.0 * schur.residual + 1e-15,
-                            "residual {:e} vs {:e}",
-                            fast.residual,
-                            schur.residual
-                        );
-                        let acl = &p.a - &p.b * &fast.k;
-                        let mut reference =
-                            crate::linalg::schur::eigenvalues(acl.as_ref()).unwrap();
-                        let mut poles = fast.poles.clone();
-                        let key = |l: &num_complex::Complex64| (l.re, l.im);
-                        poles.sort_by(|x, y| key(x).partial_cmp(&key(y)).unwrap());
-                        reference.sort_by(|x, y| key(x).partial_cmp(&key(y)).unwrap());
-                        let scale = crate::linalg::norm1(acl.as_ref());
-                        for (x, y) in poles.iter().zip(&reference) {
-                            assert!((x - y).norm() <= 1e-8 * scale, "poles {x} vs {y}");
-                            assert!(x.norm() < 1.0);
-                        }
-                        assert!(fast.rcond > 0.0 && fast.rcond <= 1.0);
-                    }
-                }
-            }
-        }
-        assert_eq!(taken, total, "{taken} of {total} took the fast path");
+        // (Its accuracy against high-precision references: tests/riccati_lqr.rs.)
+        crate::riccati::fast_path_checks::assert_fast_path_agrees(
+            1.5,
+            5,
+            |p| solve_problem(p, Balancing::On, &Cell::new(false)),
+            |p| crate::riccati::small_dare::solve(p, 1e-8),
+            |l| l.norm() < 1.0,
+        );
     }
 
     #[test]
@@ -743,17 +678,17 @@ mod tests {
         // A singular R (allowed by the DARE, not by the fast path), a descriptor, more than 8
         // states: left to the Cayley path.
         let mut state = 3u64;
-        assert!(take(&random_dare(4, 2, false, &mut state)));
+        assert!(take(&random_problem(4, 2, false, 1.5, &mut state)));
         let singular_r = Problem {
             r: Mat::zeros(2, 2),
-            ..random_dare(4, 2, false, &mut state)
+            ..random_problem(4, 2, false, 1.5, &mut state)
         };
         assert!(!take(&singular_r));
         let with_e = Problem {
             e: Some(eye(4) * faer::Scale(2.0)),
-            ..random_dare(4, 2, false, &mut state)
+            ..random_problem(4, 2, false, 1.5, &mut state)
         };
         assert!(!take(&with_e));
-        assert!(!take(&random_dare(9, 2, false, &mut state)));
+        assert!(!take(&random_problem(9, 2, false, 1.5, &mut state)));
     }
 }

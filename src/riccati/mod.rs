@@ -21,6 +21,8 @@ mod balance;
 mod care;
 mod dare;
 mod extended;
+#[cfg(test)]
+mod fast_path_checks;
 mod problem;
 mod small;
 mod small_dare;

@@ -81,21 +81,41 @@ const QUADRATIC_REGIME: f64 = 1e-8;
 /// is outside its reach or its result is not verified (see the module documentation);
 /// `max_residual` is the caller's accepted residual.
 pub(super) fn solve(p: &Problem, max_residual: f64) -> Option<RiccatiSolution> {
+    within_reach(p, max_residual, |n| at_order!(n, solve_order, p))
+}
+
+/// `$solve::<N, 2N, N(N+1)/2>($p)` for the order N = `$n` when the fast paths take it (the
+/// CARE's uses 2N for its Hamiltonian, both N(N+1)/2 for their Kronecker systems), `None`
+/// otherwise: the order becomes a compile-time constant, one instance per order.
+macro_rules! at_order {
+    ($n:expr, $solve:ident, $p:expr) => {
+        match $n {
+            1 => $solve::<1, 2, 1>($p),
+            2 => $solve::<2, 4, 3>($p),
+            3 => $solve::<3, 6, 6>($p),
+            4 => $solve::<4, 8, 10>($p),
+            5 => $solve::<5, 10, 15>($p),
+            6 => $solve::<6, 12, 21>($p),
+            7 => $solve::<7, 14, 28>($p),
+            8 => $solve::<8, 16, 36>($p),
+            _ => None,
+        }
+    };
+}
+pub(super) use at_order;
+
+/// `solve(n)` when the data in `p` are within the fast paths' reach (E = I, 1 ≤ n ≤
+/// [`MAX_ORDER`], 1 ≤ m ≤ [`MAX_INPUTS`]) and its residual is within `max_residual`.
+pub(super) fn within_reach(
+    p: &Problem,
+    max_residual: f64,
+    solve: impl FnOnce(usize) -> Option<RiccatiSolution>,
+) -> Option<RiccatiSolution> {
     let (n, m) = (p.n(), p.b.ncols());
     if p.e.is_some() || n == 0 || n > MAX_ORDER || m == 0 || m > MAX_INPUTS {
         return None;
     }
-    let sol = match n {
-        1 => solve_order::<1, 2, 1>(p),
-        2 => solve_order::<2, 4, 3>(p),
-        3 => solve_order::<3, 6, 6>(p),
-        4 => solve_order::<4, 8, 10>(p),
-        5 => solve_order::<5, 10, 15>(p),
-        6 => solve_order::<6, 12, 21>(p),
-        7 => solve_order::<7, 14, 28>(p),
-        8 => solve_order::<8, 16, 36>(p),
-        _ => None,
-    }?;
+    let sol = solve(n)?;
     (sol.residual <= max_residual).then_some(sol)
 }
 

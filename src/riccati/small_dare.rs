@@ -25,7 +25,8 @@
 
 use super::problem::Problem;
 use super::small::{
-    balanced_poles, refine_to_rounding, relative, Data, Iterate, Wide, MAX_INPUTS, MAX_ORDER,
+    at_order, balanced_poles, refine_to_rounding, relative, within_reach, Data, Iterate, Wide,
+    MAX_INPUTS,
 };
 use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE};
 use crate::linalg::compensated::Twofold;
@@ -45,22 +46,7 @@ const DOUBLING_CONVERGED: f64 = 1e-4;
 /// The stabilising solution of the DARE in `p` by the fast path, or `None` when the equation
 /// is outside its reach or its result is not verified (see the module documentation).
 pub(super) fn solve(p: &Problem, max_residual: f64) -> Option<RiccatiSolution> {
-    let (n, m) = (p.n(), p.b.ncols());
-    if p.e.is_some() || n == 0 || n > MAX_ORDER || m == 0 || m > MAX_INPUTS {
-        return None;
-    }
-    let sol = match n {
-        1 => solve_order::<1, 1>(p),
-        2 => solve_order::<2, 3>(p),
-        3 => solve_order::<3, 6>(p),
-        4 => solve_order::<4, 10>(p),
-        5 => solve_order::<5, 15>(p),
-        6 => solve_order::<6, 21>(p),
-        7 => solve_order::<7, 28>(p),
-        8 => solve_order::<8, 36>(p),
-        _ => None,
-    }?;
-    (sol.residual <= max_residual).then_some(sol)
+    within_reach(p, max_residual, |n| at_order!(n, solve_order, p))
 }
 
 /// One evaluation of the DARE's residual at Y, each entry to twofold precision before it is
@@ -84,8 +70,11 @@ impl<const N: usize> Iterate<N> for Evaluation<N> {
     }
 }
 
-/// The fast path at order N (K = N(N + 1)/2 the unknowns of its Stein equations).
-fn solve_order<const N: usize, const K: usize>(p: &Problem) -> Option<RiccatiSolution> {
+/// The fast path at order N (K = N(N + 1)/2 the unknowns of its Stein equations; H = 2N is
+/// not used, see [`at_order`]).
+fn solve_order<const N: usize, const H: usize, const K: usize>(
+    p: &Problem,
+) -> Option<RiccatiSolution> {
     let data = Data::<N>::new(p)?;
     let g = data.g();
     let y0 = doubling(data.a_s, g, data.q_s)?;

@@ -12,7 +12,7 @@ Run by hand: python3 lightly_damped_care.py > lightly_damped_care.txt (numpy, mp
 import mpmath as mp
 import numpy as np
 
-from mp_riccati import care_x
+from mp_riccati import care_x, print_block
 
 mp.mp.dps = 60
 d = 1e-6
@@ -28,15 +28,9 @@ Q = np.array([
 R = np.array([[1.0]])
 
 
-def block(name, m):
-    print("%s %d %d" % (name, m.shape[0], m.shape[1]))
-    for row in m:
-        print(" ".join("%.17e" % v for v in row))
-
-
 x = care_x(A, B, Q, R)
 print("# lightly damped CARE (tests/data/lightly_damped_care.py), 60-digit X rounded to double")
-block("a", A)
-block("b", B)
-block("q", Q)
-block("x", np.array([[float(v) for v in row] for row in x.tolist()]))
+print_block("a", A)
+print_block("b", B)
+print_block("q", Q)
+print_block("x", np.array([[float(v) for v in row] for row in x.tolist()]))

@@ -59,3 +59,10 @@ def read_blocks(text):
         blocks[name] = np.array([[float(v) for v in lines[i + 1 + k].split()] for k in range(r)])
         i += 1 + r
     return blocks
+
+
+def print_block(name, m):
+    """Prints a block ("name rows cols", then the rows to 17 digits) as read_blocks reads it."""
+    print("%s %d %d" % (name, m.shape[0], m.shape[1]))
+    for row in m:
+        print(" ".join("%.17e" % v for v in row))

@@ -11,7 +11,7 @@ Run by hand: python3 slow_sampled_dare.py > slow_sampled_dare.txt (numpy, mpmath
 import mpmath as mp
 import numpy as np
 
-from mp_riccati import dare_x
+from mp_riccati import dare_x, print_block
 
 mp.mp.dps = 60
 A = 0.999999 * np.eye(6)
@@ -28,15 +28,9 @@ Q = np.array([
 R = np.array([[1.0]])
 
 
-def block(name, m):
-    print("%s %d %d" % (name, m.shape[0], m.shape[1]))
-    for row in m:
-        print(" ".join("%.17e" % v for v in row))
-
-
 x = dare_x(A, B, Q, R)
 print("# slowly sampled DARE (tests/data/slow_sampled_dare.py), 60-digit X rounded to double")
-block("a", A)
-block("b", B)
-block("q", Q)
-block("x", np.array([[float(v) for v in row] for row in x.tolist()]))
+print_block("a", A)
+print_block("b", B)
+print_block("q", Q)
+print_block("x", np.array([[float(v) for v in row] for row in x.tolist()]))

@@ -14,7 +14,7 @@ import os
 import mpmath as mp
 import numpy as np
 
-from mp_riccati import care_x, read_blocks
+from mp_riccati import care_x, print_block, read_blocks
 
 mp.mp.dps = 60
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -24,16 +24,10 @@ R = np.array([[31.622776601683793]])
 assert R[0, 0] == 10 ** 1.5
 
 
-def block(name, m):
-    print("%s %d %d" % (name, m.shape[0], m.shape[1]))
-    for row in m:
-        print(" ".join("%.17e" % v for v in row))
-
-
 x = care_x(A, B, Q, R)
 xm = mp.matrix(x.tolist()) if not isinstance(x, mp.matrix) else x
 km = mp.matrix(B.T.tolist()) * xm / mp.mpf(R[0, 0])
 print("# truck-seat CARE at the paper's weights (tests/data/truck_seat_care.py), 60 digits")
-block("r", R)
-block("x", np.array([[float(xm[i, j]) for j in range(6)] for i in range(6)]))
-block("k", np.array([[float(km[0, j]) for j in range(6)]]))
+print_block("r", R)
+print_block("x", np.array([[float(xm[i, j]) for j in range(6)] for i in range(6)]))
+print_block("k", np.array([[float(km[0, j]) for j in range(6)]]))

@@ -1,0 +1,99 @@
+//! Test support shared by the CARE's and the DARE's fast-path tests: seeded random equations
+//! and the comparison of a fast path with its Schur path.
+
+use super::problem::Problem;
+use super::RiccatiSolution;
+use crate::error::Result;
+use faer::Mat;
+use num_complex::Complex64;
+
+/// A deterministic pseudo-random number in (−1, 1) (splitmix64 of `state`, advanced).
+pub(crate) fn uniform(state: &mut u64) -> f64 {
+    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+}
+
+/// A random Riccati equation of order n with m inputs: A with entries in (−1, 1)·`a_scale`/√n,
+/// Q = CᵀC + I, R = DᵀD + I and, with `cross`, S = 0.2·CᵀD (so that [[Q, S], [Sᵀ, R]] > 0).
+pub(crate) fn random_problem(
+    n: usize,
+    m: usize,
+    cross: bool,
+    a_scale: f64,
+    state: &mut u64,
+) -> Problem {
+    let scale = a_scale / (n as f64).sqrt();
+    let mut draw = |r: usize, c: usize, f: f64| Mat::from_fn(r, c, |_, _| f * uniform(state));
+    let a = draw(n, n, scale);
+    let b = draw(n, m, 1.0);
+    let c = draw(n, n, 1.0);
+    let d = draw(n, m, 1.0);
+    let q = c.transpose() * &c + Mat::<f64>::identity(n, n);
+    let r = d.transpose() * &d + Mat::<f64>::identity(m, m);
+    let s = (c.transpose() * &d) * faer::Scale(0.2);
+    let s = cross.then_some(s.as_ref());
+    Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s, None).unwrap()
+}
+
+/// On random equations of every order the fast paths take (1–8), 1–3 inputs, with and without
+/// a cross term (three draws each, `a_scale` as in [`random_problem`]): `fast` takes every one,
+/// and X, K and the poles agree with `schur`'s to that path's accuracy — its X is off by up to
+/// 10⁻¹¹ on draws with ‖X‖ ~ 10⁶, where the fast path's equals the 50-digit solution rounded —
+/// the residual (twofold-evaluated) is at the rounding level of the Schur path's (evaluated
+/// in double), the poles are the Schur form's eigenvalues of A − BK for the fast path's own K
+/// (within ε·κ(λ)·‖A − BK‖: condition numbers reach 2·10⁵ in these draws) and satisfy
+/// `stable`, and rcond is within a factor 100 of the Schur path's.
+pub(crate) fn assert_fast_path_agrees(
+    a_scale: f64,
+    seed: u64,
+    schur: impl Fn(&Problem) -> Result<RiccatiSolution>,
+    fast: impl Fn(&Problem) -> Option<RiccatiSolution>,
+    stable: impl Fn(Complex64) -> bool,
+) {
+    let mut state = seed;
+    for n in 1..=8 {
+        for m in 1..=3 {
+            for cross in [false, true] {
+                for _ in 0..3 {
+                    let p = random_problem(n, m, cross, a_scale, &mut state);
+                    let reference = schur(&p).expect("a stabilisable random equation");
+                    let sol = fast(&p).unwrap_or_else(|| panic!("declined: n = {n}, m = {m}"));
+                    let close = |a: &Mat<f64>, b: &Mat<f64>| {
+                        (a - b).norm_l2() <= 1e-10 * b.norm_l2().max(1.0)
+                    };
+                    assert!(close(&sol.x, &reference.x), "X, n = {n}, m = {m}");
+                    assert!(close(&sol.k, &reference.k), "K, n = {n}, m = {m}");
+                    assert!(
+                        sol.residual <= 2.0 * reference.residual + 1e-15,
+                        "residual {:e} vs {:e}",
+                        sol.residual,
+                        reference.residual
+                    );
+                    let acl = &p.a - &p.b * &sol.k;
+                    let mut eigenvalues = crate::linalg::schur::eigenvalues(acl.as_ref()).unwrap();
+                    let mut poles = sol.poles.clone();
+                    let key = |l: &Complex64| (l.re, l.im);
+                    poles.sort_by(|x, y| key(x).partial_cmp(&key(y)).unwrap());
+                    eigenvalues.sort_by(|x, y| key(x).partial_cmp(&key(y)).unwrap());
+                    let scale = crate::linalg::norm1(acl.as_ref());
+                    for (x, y) in poles.iter().zip(&eigenvalues) {
+                        assert!((x - y).norm() <= 1e-8 * scale, "poles {x} vs {y}");
+                        assert!(stable(*x), "pole {x}");
+                    }
+                    assert!(sol.rcond > 0.0 && sol.rcond <= 1.0);
+                    let ratio = sol.rcond / reference.rcond;
+                    assert!(
+                        (0.01..=100.0).contains(&ratio),
+                        "rcond {} vs {}",
+                        sol.rcond,
+                        reference.rcond
+                    );
+                }
+            }
+        }
+    }
+}
