@@ -234,6 +234,35 @@ impl LogAbsProduct {
     }
 }
 
+/// Householder QR of the R×N matrix `m` in place (LAPACK `dgeqr2`: the triangle above the
+/// diagonal, the reflectors' vectors below it), each reflector applied to the columns of `also`
+/// as well; returns the triangle's diagonal.
+#[inline(always)]
+fn householder_qr<const R: usize, const N: usize, const C: usize>(
+    m: &mut [[f64; R]; N],
+    also: &mut [[f64; R]; C],
+) -> [f64; N] {
+    let mut diagonal = [0.0; N];
+    for j in 0..N {
+        let (head, tail) = m.split_at_mut(j + 1);
+        let col = &mut head[j];
+        let (beta, tau) = super::schur::householder(col[j], &mut col[j + 1..]);
+        diagonal[j] = beta;
+        if tau == 0.0 {
+            continue;
+        }
+        col[j] = 1.0;
+        let v = &*col;
+        for other in tail.iter_mut().chain(also.iter_mut()) {
+            let s = tau * (j..R).map(|i| v[i] * other[i]).sum::<f64>();
+            for i in j..R {
+                other[i] -= s * v[i];
+            }
+        }
+    }
+    diagonal
+}
+
 /// The least-squares solution X (N×N) of M X = C for M, C with R rows (R ≥ N), given as N
 /// columns each, by Householder QR; `None` when M's triangular factor has a diagonal entry
 /// below R·ε·‖M‖_F (rank deficient at working precision).
@@ -244,25 +273,11 @@ pub(crate) fn least_squares<const R: usize, const N: usize>(
 ) -> Option<Square<N>> {
     let (mut m, mut c) = (*m, *c);
     let tiny = R as f64 * f64::EPSILON * m.iter().flatten().map(|v| v * v).sum::<f64>().sqrt();
-    let mut diagonal = [0.0; N];
-    for j in 0..N {
-        let (head, tail) = m.split_at_mut(j + 1);
-        let col = &mut head[j];
-        let (beta, tau) = super::schur::householder(col[j], &mut col[j + 1..]);
-        if !(beta.abs() > tiny) {
-            return None;
-        }
-        diagonal[j] = beta;
-        col[j] = 1.0;
-        let v = &*col;
-        for other in tail.iter_mut().chain(c.iter_mut()) {
-            let s = tau * (j..R).map(|i| v[i] * other[i]).sum::<f64>();
-            for i in j..R {
-                other[i] -= s * v[i];
-            }
-        }
+    let diagonal = householder_qr(&mut m, &mut c);
+    if !diagonal.iter().all(|d| d.abs() > tiny) {
+        return None;
     }
-    // Back-substitution with the triangle R (diagonal kept apart; above it in m).
+    // Back-substitution with the triangle (diagonal kept apart; above it in m).
     let mut x = zeros::<N>();
     for (x_col, c_col) in x.iter_mut().zip(&c) {
         for i in (0..N).rev() {
@@ -277,50 +292,23 @@ pub(crate) fn least_squares<const R: usize, const N: usize>(
 }
 
 /// ‖T‖₁·‖T⁻¹‖₁ for the triangular factor T of the QR factorisation of [I; Z] (Z symmetric,
-/// N×N): the 1-norm condition number of U₁ = T⁻¹, the upper block of the orthonormal basis
-/// [I; Z]T⁻¹ of the subspace the graph of Z spans. T is the Cholesky factor of I + Z², formed
-/// here by Householder QR of the 2N×N matrix, which does not square the condition.
+/// N×N; H = 2N): the 1-norm condition number of U₁ = T⁻¹, the upper block of the orthonormal
+/// basis [I; Z]T⁻¹ of the subspace the graph of Z spans. T is the Cholesky factor of I + Z²,
+/// formed here by Householder QR of the 2N×N matrix, which does not square the condition.
 #[inline(always)]
-pub(crate) fn graph_basis_condition<const N: usize>(z: &Square<N>) -> f64 {
-    // Householder QR of [I; Z] column by column, the triangle kept in `t` (upper part).
-    let mut top = identity::<N>();
-    let mut bottom = *z;
-    let mut t = zeros::<N>();
-    for j in 0..N {
-        // The reflector's vector: rows j.. of the top block, all of the bottom block.
-        let norm_below = ((j + 1..N).map(|i| top[j][i].powi(2)).sum::<f64>()
-            + bottom[j].iter().map(|v| v * v).sum::<f64>())
-        .sqrt();
-        let alpha = top[j][j];
-        if norm_below == 0.0 {
-            // Nothing to annihilate: row j of the triangle is row j of the top block.
-            for (k, t_k) in t.iter_mut().enumerate().skip(j) {
-                t_k[j] = top[k][j];
-            }
-            continue;
-        }
-        let beta = -alpha.signum() * super::dense::hypot(alpha, norm_below);
-        t[j][j] = beta;
-        let tau = (beta - alpha) / beta;
-        let scale = 1.0 / (alpha - beta);
-        let mut v_top = [0.0; N];
-        v_top[j] = 1.0;
-        for i in j + 1..N {
-            v_top[i] = top[j][i] * scale;
-        }
-        let v_bottom = bottom[j].map(|v| v * scale);
-        for k in j + 1..N {
-            let s = tau
-                * ((j..N).map(|i| v_top[i] * top[k][i]).sum::<f64>() + dot(&v_bottom, &bottom[k]));
-            for i in j..N {
-                top[k][i] -= s * v_top[i];
-            }
-            for (b, v) in bottom[k].iter_mut().zip(&v_bottom) {
-                *b -= s * v;
-            }
-            t[k][j] = top[k][j];
-        }
-    }
+pub(crate) fn graph_basis_condition<const N: usize, const H: usize>(z: &Square<N>) -> f64 {
+    let eye = identity::<N>();
+    let mut graph: [[f64; H]; N] = std::array::from_fn(|j| {
+        std::array::from_fn(|i| if i < N { eye[j][i] } else { z[j][i - N] })
+    });
+    let diagonal = householder_qr(&mut graph, &mut [[0.0; H]; 0]);
+    let t: Square<N> = std::array::from_fn(|j| {
+        std::array::from_fn(|i| match i.cmp(&j) {
+            std::cmp::Ordering::Less => graph[j][i],
+            std::cmp::Ordering::Equal => diagonal[j],
+            std::cmp::Ordering::Greater => 0.0,
+        })
+    });
     // T⁻¹ by back-substitution, column by column.
     let mut t_inv = zeros::<N>();
     for j in 0..N {
@@ -760,7 +748,7 @@ mod tests {
     fn graph_basis_condition_is_that_of_the_cholesky_factor_of_i_plus_z_squared() {
         // Z = diag(0, 3): I + Z² = diag(1, 10), T = diag(1, √10), κ₁ = √10.
         let z = square::<2>(|i, j| if i == 1 && j == 1 { 3.0 } else { 0.0 });
-        assert!((graph_basis_condition(&z) - 10f64.sqrt()).abs() < 1e-14);
+        assert!((graph_basis_condition::<2, 4>(&z) - 10f64.sqrt()).abs() < 1e-14);
         // A full Z against faer: T from the Cholesky factor of I + Z², κ₁ = ‖T‖₁‖T⁻¹‖₁.
         const N: usize = 4;
         let z = symmetric_part(&square::<N>(|i, j| 3.0 * noise(i, j, 6)));
@@ -773,7 +761,7 @@ mod tests {
             t.partial_piv_lu().inverse()
         };
         let expected = crate::linalg::norm1(t.as_ref()) * crate::linalg::norm1(t_inv.as_ref());
-        assert!((graph_basis_condition(&z) - expected).abs() < 1e-12 * expected);
+        assert!((graph_basis_condition::<N, 8>(&z) - expected).abs() < 1e-12 * expected);
     }
 
     #[test]

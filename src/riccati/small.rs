@@ -243,7 +243,7 @@ impl<const N: usize> Data<N> {
     /// orthonormal basis of the graph of D(Y/σ)D, D the symplectic balancing those paths apply
     /// to (A_s, σG, Q_s/σ) (`riccati::balance`), here exact in the 1-norm
     /// ([`graph_basis_condition`]) where they estimate it for their Schur vectors.
-    pub fn subspace_rcond(&self, g: &Square<N>, y: &Square<N>) -> f64 {
+    pub fn subspace_rcond<const H: usize>(&self, g: &Square<N>, y: &Square<N>) -> f64 {
         let sigma = self.sigma(g);
         let scaling = super::balance::SymplecticScaling::balance_entries(
             N,
@@ -255,16 +255,15 @@ impl<const N: usize> Data<N> {
         let d = |i: usize| scaling.as_ref().map_or(1.0, |s| s.d(i));
         let balanced: Square<N> =
             std::array::from_fn(|j| std::array::from_fn(|i| d(i) * y[j][i] * d(j) / sigma));
-        (1.0 / graph_basis_condition(&balanced)).min(1.0)
+        (1.0 / graph_basis_condition::<N, H>(&balanced)).min(1.0)
     }
 
     /// The scaled Hamiltonian [[A_s, −σG], [−Q_s/σ, −A_sᵀ]] and σ.
-    fn hamiltonian<const H: usize>(&self) -> Option<(Square<H>, f64)> {
-        let g = self.g();
-        if !(norm1(&g) > 0.0) {
+    fn hamiltonian<const H: usize>(&self, g: &Square<N>) -> Option<(Square<H>, f64)> {
+        if !(norm1(g) > 0.0) {
             return None;
         }
-        let sigma = self.sigma(&g);
+        let sigma = self.sigma(g);
         let mut h = zeros::<H>();
         for j in 0..N {
             for i in 0..N {
@@ -391,7 +390,8 @@ fn solve_order<const N: usize, const H: usize, const K: usize>(
     p: &Problem,
 ) -> Option<RiccatiSolution> {
     let data = Data::<N>::new(p)?;
-    let (h, sigma) = data.hamiltonian::<H>()?;
+    let g = data.g();
+    let (h, sigma) = data.hamiltonian::<H>(&g)?;
     let sign = matrix_sign(h)?;
     let y0 = stable_graph::<N, H>(&sign)?.map(|col| col.map(|v| sigma * v));
     let accepted = refine_to_rounding(
@@ -402,7 +402,7 @@ fn solve_order<const N: usize, const H: usize, const K: usize>(
     )?;
     let (k, residual) = (accepted.k, accepted.rel);
     let poles = verified_poles(&data, &k, norm1(&h))?;
-    let rcond = data.subspace_rcond(&data.g(), &accepted.y);
+    let rcond = data.subspace_rcond::<H>(&g, &accepted.y);
     let x = Mat::from_fn(N, N, |i, j| accepted.y[j][i]);
     let k = Mat::from_fn(data.m, N, |l, j| k[j][l]);
     Some(RiccatiSolution {

@@ -70,8 +70,8 @@ impl<const N: usize> Iterate<N> for Evaluation<N> {
     }
 }
 
-/// The fast path at order N (K = N(N + 1)/2 the unknowns of its Stein equations; H = 2N is
-/// not used, see [`at_order`]).
+/// The fast path at order N (K = N(N + 1)/2 the unknowns of its Stein equations, H = 2N the
+/// rows of the basis whose condition is reported).
 fn solve_order<const N: usize, const H: usize, const K: usize>(
     p: &Problem,
 ) -> Option<RiccatiSolution> {
@@ -89,7 +89,7 @@ fn solve_order<const N: usize, const H: usize, const K: usize>(
     if !poles.iter().all(|l| l.norm() < radius) {
         return None;
     }
-    let rcond = data.subspace_rcond(&g, &accepted.y);
+    let rcond = data.subspace_rcond::<H>(&g, &accepted.y);
     Some(RiccatiSolution {
         x: Mat::from_fn(N, N, |i, j| accepted.y[j][i]),
         k: Mat::from_fn(data.m, N, |c, j| accepted.k[j][c]),
@@ -193,15 +193,15 @@ fn evaluate<const N: usize>(data: &Data<N>, y: Square<N>) -> Evaluation<N> {
             (false, false) => 0.0,
         })
     });
-    let singular = Evaluation {
-        y,
-        k: [[0.0; MAX_INPUTS]; N],
-        res: zeros::<N>(),
-        rel: f64::NAN,
-        scale: f64::NAN,
-    };
     let Some((m_inv, _)) = inverse_and_log_det(&padded) else {
-        return singular;
+        // R + BᵀYB singular: an iterate the refinement rejects (its residual is NaN).
+        return Evaluation {
+            y,
+            k: [[0.0; MAX_INPUTS]; N],
+            res: zeros::<N>(),
+            rel: f64::NAN,
+            scale: f64::NAN,
+        };
     };
     let apply_inverse =
         |v: &dyn Fn(usize) -> f64, c: usize| -> f64 { (0..m).map(|d| m_inv[d][c] * v(d)).sum() };
