@@ -372,17 +372,17 @@ pub(super) fn relative(residual: f64, scale: f64) -> f64 {
     }
 }
 
-/// One evaluation of the residual Res(Y) = AᵀY + YA − LR⁻¹Lᵀ + Q, L = YB + S, each entry
-/// to twofold precision before it is rounded.
-struct Evaluation<const N: usize> {
-    y: Square<N>,
-    /// K = R⁻¹Lᵀ, rounded from twofold.
-    k: Wide<N>,
-    res: Square<N>,
+/// One evaluation of a fast path's residual at Y — the CARE's AᵀY + YA − LR⁻¹Lᵀ + Q with
+/// L = YB + S, or the DARE's — each entry to twofold precision before it is rounded.
+pub(super) struct Evaluation<const N: usize> {
+    pub y: Square<N>,
+    /// The gain at Y (R⁻¹Lᵀ, or (R + BᵀYB)⁻¹(BᵀYA + Sᵀ)), rounded from twofold.
+    pub k: Wide<N>,
+    pub res: Square<N>,
     /// ‖Res‖_F over the sum of the terms' norms.
-    rel: f64,
+    pub rel: f64,
     /// The sum of the terms' norms.
-    scale: f64,
+    pub scale: f64,
 }
 
 /// The fast path at order N (H = 2N, K = N(N + 1)/2 the unknowns of its Lyapunov equations).
@@ -502,39 +502,23 @@ fn stable_graph<const N: usize, const H: usize>(sign: &Square<H>) -> Option<Squa
     least_squares(&m, &c)
 }
 
-/// An iterate of a fast path's Newton refinement: Y with its twofold-evaluated residual.
-pub(super) trait Iterate<const N: usize> {
-    fn y(&self) -> &Square<N>;
-    /// The relative residual.
-    fn rel(&self) -> f64;
-}
-
-impl<const N: usize> Iterate<N> for Evaluation<N> {
-    fn y(&self) -> &Square<N> {
-        &self.y
-    }
-    fn rel(&self) -> f64 {
-        self.rel
-    }
-}
-
 /// Newton's iteration from `y0` — `evaluate` a Y, `correction` Δ at an iterate — until the
 /// correction is at Y's rounding ([`CONVERGED_CORRECTION`]): the iterate at the final Y, if
 /// its residual is no larger than X's rounding can cause (`rounding_residual`, or 10ε);
 /// `None` when a correction fails, is not below half the one before, or [`MAX_NEWTON_STEPS`]
 /// do not suffice. Shared by the CARE's and the DARE's fast paths.
-pub(super) fn refine_to_rounding<const N: usize, E: Iterate<N>>(
+pub(super) fn refine_to_rounding<const N: usize>(
     y0: Square<N>,
-    evaluate: impl Fn(Square<N>) -> E,
-    correction: impl Fn(&E) -> Option<Square<N>>,
-    rounding_residual: impl Fn(&E) -> f64,
-) -> Option<E> {
+    evaluate: impl Fn(Square<N>) -> Evaluation<N>,
+    correction: impl Fn(&Evaluation<N>) -> Option<Square<N>>,
+    rounding_residual: impl Fn(&Evaluation<N>) -> f64,
+) -> Option<Evaluation<N>> {
     let mut e = evaluate(y0);
     let mut last_correction = f64::INFINITY;
     for _ in 0..MAX_NEWTON_STEPS {
         let delta = correction(&e)?;
         let size = norm_fro(&delta);
-        let mut y = *e.y();
+        let mut y = e.y;
         for (y, d) in y.iter_mut().flatten().zip(delta.iter().flatten()) {
             *y += d;
         }
@@ -542,15 +526,15 @@ pub(super) fn refine_to_rounding<const N: usize, E: Iterate<N>>(
         // an error of the order of the square of its size — which the residual test below
         // then confirms (it saves the Lyapunov/Stein solve that would only show a correction
         // at rounding level).
-        let converged = size <= CONVERGED_CORRECTION * norm_fro(e.y())
-            || size <= QUADRATIC_REGIME * norm_fro(e.y());
+        let converged = size <= CONVERGED_CORRECTION * norm_fro(&e.y)
+            || size <= QUADRATIC_REGIME * norm_fro(&e.y);
         e = evaluate(symmetric_part(&y));
         if converged {
             // A correction at X's rounding in norm can leave X's small components wrong when
             // X spans decades (cheap control with rcond ~ 10⁻⁹: relative residuals 3·10⁻¹⁰
             // after such a step); their residual shows it.
             let level = REFINE_ABOVE.max(4.0 * rounding_residual(&e));
-            return (e.rel() <= level).then_some(e);
+            return (e.rel <= level).then_some(e);
         }
         if !(size < 0.5 * last_correction) {
             return None;

@@ -25,7 +25,7 @@
 
 use super::problem::Problem;
 use super::small::{
-    at_order, balanced_poles, refine_to_rounding, relative, within_reach, Data, Iterate, Wide,
+    at_order, balanced_poles, refine_to_rounding, relative, within_reach, Data, Evaluation,
     MAX_INPUTS,
 };
 use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE};
@@ -47,27 +47,6 @@ const DOUBLING_CONVERGED: f64 = 1e-4;
 /// is outside its reach or its result is not verified (see the module documentation).
 pub(super) fn solve(p: &Problem, max_residual: f64) -> Option<RiccatiSolution> {
     within_reach(p, max_residual, |n| at_order!(n, solve_order, p))
-}
-
-/// One evaluation of the DARE's residual at Y, each entry to twofold precision before it is
-/// rounded.
-struct Evaluation<const N: usize> {
-    y: Square<N>,
-    /// K = (R + BᵀYB)⁻¹(BᵀYA + Sᵀ), rounded from twofold.
-    k: Wide<N>,
-    res: Square<N>,
-    rel: f64,
-    /// The sum of the terms' norms.
-    scale: f64,
-}
-
-impl<const N: usize> Iterate<N> for Evaluation<N> {
-    fn y(&self) -> &Square<N> {
-        &self.y
-    }
-    fn rel(&self) -> f64 {
-        self.rel
-    }
 }
 
 /// The fast path at order N (K = N(N + 1)/2 the unknowns of its Stein equations, H = 2N the
