@@ -17,11 +17,6 @@ use crate::linalg::balance::{best_exponent, pow2, sweep};
 use faer::Mat;
 
 /// T = diag(D, D⁻¹) (powers of 2), kept with its inverse.
-/// Entry (i, j) of a matrix.
-pub(crate) type Entry<'m> = &'m dyn Fn(usize, usize) -> f64;
-/// The entries of (A, G, Q).
-pub(crate) type Entries<'m> = (Entry<'m>, Entry<'m>, Entry<'m>);
-
 pub(crate) struct SymplecticScaling {
     /// The diagonal of T = diag(D, D⁻¹) (length 2n) and of T⁻¹.
     t: Vec<f64>,
@@ -34,16 +29,21 @@ impl SymplecticScaling {
     pub fn balance(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>, sigma: f64) -> Option<Self> {
         Self::balance_entries(
             a.nrows(),
-            (&|i, j| a[(i, j)], &|i, j| g[(i, j)], &|i, j| q[(i, j)]),
+            (|i, j| a[(i, j)], |i, j| g[(i, j)], |i, j| q[(i, j)]),
             sigma,
         )
     }
 
     /// [`SymplecticScaling::balance`] for (A, G, Q) given entry by entry (the stack arrays of
     /// the small-plant fast paths).
-    pub fn balance_entries(n: usize, (a, g, q): Entries<'_>, sigma: f64) -> Option<Self> {
+    pub fn balance_entries<A, G, Q>(n: usize, (a, g, q): (A, G, Q), sigma: f64) -> Option<Self>
+    where
+        A: Fn(usize, usize) -> f64,
+        G: Fn(usize, usize) -> f64,
+        Q: Fn(usize, usize) -> f64,
+    {
         let step = |i, current, d: &[f64], inv: &[f64]| {
-            RowColumn::of(i, n, (a, g, q, sigma), d, inv).best_exponent(current)
+            RowColumn::of(i, n, (&a, &g, &q, sigma), d, inv).best_exponent(current)
         };
         sweep(n, step).map(|(d, inv)| Self {
             t: d.iter().chain(&inv).copied().collect(),
@@ -77,7 +77,12 @@ impl RowColumn {
     fn of(
         i: usize,
         n: usize,
-        (a, g, q, sigma): (Entry<'_>, Entry<'_>, Entry<'_>, f64),
+        (a, g, q, sigma): (
+            &impl Fn(usize, usize) -> f64,
+            &impl Fn(usize, usize) -> f64,
+            &impl Fn(usize, usize) -> f64,
+            f64,
+        ),
         d: &[f64],
         inv: &[f64],
     ) -> Self {

@@ -247,9 +247,11 @@ impl<const N: usize> Data<N> {
         let sigma = self.sigma(g);
         let scaling = super::balance::SymplecticScaling::balance_entries(
             N,
-            (&|i, j| self.a_s[j][i], &|i, j| g[j][i], &|i, j| {
-                self.q_s[j][i]
-            }),
+            (
+                |i: usize, j: usize| self.a_s[j][i],
+                |i: usize, j: usize| g[j][i],
+                |i: usize, j: usize| self.q_s[j][i],
+            ),
             sigma,
         );
         let d = |i: usize| scaling.as_ref().map_or(1.0, |s| s.d(i));
