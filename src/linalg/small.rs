@@ -347,15 +347,7 @@ pub(crate) fn lyapunov<const N: usize, const K: usize>(
             rhs[row] = -c[j][i];
         }
     }
-    let lu = KroneckerLu::new(m)?;
-    let x = lu.solve(rhs);
-    let mut out = zeros::<N>();
-    for j in 0..N {
-        for i in 0..N {
-            out[j][i] = x[unknown(i, j)];
-        }
-    }
-    is_finite(&out).then_some(out)
+    symmetric_from_unknowns(&KroneckerLu::new(m)?.solve(rhs))
 }
 
 /// The symmetric solution X of AᵀXA − X + C = 0 (C symmetric) from its K = N(N+1)/2
@@ -381,7 +373,12 @@ pub(crate) fn stein<const N: usize, const K: usize>(
             rhs[row] = -c[j][i];
         }
     }
-    let x = KroneckerLu::new(m)?.solve(rhs);
+    symmetric_from_unknowns(&KroneckerLu::new(m)?.solve(rhs))
+}
+
+/// The symmetric N×N matrix whose independent entries are `x` ([`unknown`]'s order); `None`
+/// when an entry is not finite.
+fn symmetric_from_unknowns<const N: usize, const K: usize>(x: &[f64; K]) -> Option<Square<N>> {
     let mut out = zeros::<N>();
     for j in 0..N {
         for i in 0..N {

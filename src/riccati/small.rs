@@ -124,6 +124,21 @@ pub(super) type Wide<const N: usize> = [[f64; MAX_INPUTS]; N];
 /// An n×m matrix as m ≤ [`MAX_INPUTS`] columns.
 pub(super) type Tall<const N: usize> = [[f64; N]; MAX_INPUTS];
 
+/// An m×m matrix (`entry(i, j)`, m ≤ [`MAX_INPUTS`]) in the leading block of the
+/// [`MAX_INPUTS`]-order identity: diag(M, I), whose inverse is diag(M⁻¹, I).
+pub(super) fn padded_inputs(
+    m: usize,
+    entry: impl Fn(usize, usize) -> f64,
+) -> [[f64; MAX_INPUTS]; MAX_INPUTS] {
+    std::array::from_fn(|j| {
+        std::array::from_fn(|i| match (i < m && j < m, i == j) {
+            (true, _) => entry(i, j),
+            (false, true) => 1.0,
+            (false, false) => 0.0,
+        })
+    })
+}
+
 /// The equation's data on the stack, reduced as on the Schur path.
 pub(super) struct Data<const N: usize> {
     pub m: usize,
@@ -155,13 +170,7 @@ impl<const N: usize> Data<N> {
     pub fn new(p: &Problem) -> Option<Self> {
         let m = p.b.ncols();
         // R⁻¹ from the inverse of diag(R, I), whose trailing block is the identity's.
-        let padded: [[f64; MAX_INPUTS]; MAX_INPUTS] = std::array::from_fn(|j| {
-            std::array::from_fn(|i| match (i < m && j < m, i == j) {
-                (true, _) => p.r[(i, j)],
-                (false, true) => 1.0,
-                (false, false) => 0.0,
-            })
-        });
+        let padded = padded_inputs(m, |i, j| p.r[(i, j)]);
         let (r_inv, _) = inverse_and_log_det(&padded)?;
         let r_inv = symmetric_part(&r_inv);
         let norm1_m = |x: &[[f64; MAX_INPUTS]; MAX_INPUTS]| {
@@ -311,19 +320,36 @@ impl<const N: usize> Data<N> {
                 });
             }
         }
-        // Res = AᵀY + YA − LK + Q.
+        // Res = (AᵀY + YA) − LK + Q.
+        let n_aty = aty.iter().flatten().map(|t| t.hi * t.hi).sum::<f64>();
+        self.evaluation(
+            y,
+            (|i, j| aty[j][i] + aty[i][j], 2.0 * n_aty.sqrt()),
+            &l,
+            &k,
+        )
+    }
+
+    /// The evaluation at Y of a residual `linear` − LK + Q, `linear` (entry by entry, with the
+    /// norm it contributes to the terms' sum) the equation's terms linear in Y, L (n×m) and
+    /// K (m×n) in twofold: the CARE's AᵀY + YA − LR⁻¹Lᵀ + Q and the DARE's.
+    pub fn evaluation(
+        &self,
+        y: Square<N>,
+        (linear, linear_norm): (impl Fn(usize, usize) -> Twofold, f64),
+        l: &[[Twofold; N]; MAX_INPUTS],
+        k: &[[Twofold; MAX_INPUTS]; N],
+    ) -> Evaluation<N> {
         let mut res = zeros::<N>();
-        let (mut n_aty, mut n_lk) = (0.0, 0.0);
+        let mut n_lk = 0.0;
         for j in 0..N {
             for i in 0..N {
-                let lk = (0..m).fold(Twofold::ZERO, |acc, c| acc + l[c][i] * k[j][c]);
-                let r = aty[j][i] + aty[i][j] - lk + Twofold::from(self.q[j][i]);
-                res[j][i] = r.value();
-                n_aty += aty[j][i].hi * aty[j][i].hi;
+                let lk = (0..self.m).fold(Twofold::ZERO, |acc, c| acc + l[c][i] * k[j][c]);
+                res[j][i] = (linear(i, j) - lk + Twofold::from(self.q[j][i])).value();
                 n_lk += lk.hi * lk.hi;
             }
         }
-        let scale = 2.0 * n_aty.sqrt() + n_lk.sqrt() + norm_fro(&self.q);
+        let scale = linear_norm + n_lk.sqrt() + norm_fro(&self.q);
         let res = symmetric_part(&res);
         Evaluation {
             rel: relative(norm_fro(&res), scale),

@@ -25,8 +25,8 @@
 
 use super::problem::Problem;
 use super::small::{
-    at_order, balanced_poles, refine_to_rounding, relative, within_reach, Data, Evaluation,
-    MAX_INPUTS,
+    at_order, balanced_poles, padded_inputs, refine_to_rounding, relative, within_reach, Data,
+    Evaluation, MAX_INPUTS,
 };
 use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE};
 use crate::linalg::compensated::Twofold;
@@ -165,13 +165,7 @@ fn evaluate<const N: usize>(data: &Data<N>, y: Square<N>) -> Evaluation<N> {
         }
     }
     // K = M⁻¹Lᵀ: a solve in double, refined once with the twofold residual Lᵀ − MK₀.
-    let padded: [[f64; MAX_INPUTS]; MAX_INPUTS] = std::array::from_fn(|d| {
-        std::array::from_fn(|c| match (c < m && d < m, c == d) {
-            (true, _) => gram[d][c].value(),
-            (false, true) => 1.0,
-            (false, false) => 0.0,
-        })
-    });
+    let padded = padded_inputs(m, |c, d| gram[d][c].value());
     let Some((m_inv, _)) = inverse_and_log_det(&padded) else {
         // R + BᵀYB singular: an iterate the refinement rejects (its residual is NaN).
         return Evaluation {
@@ -206,27 +200,17 @@ fn evaluate<const N: usize>(data: &Data<N>, y: Square<N>) -> Evaluation<N> {
             k[j][c] = Twofold::from(k0[c]) + Twofold::from(correction);
         }
     }
-    // Res = AᵀYA − Y − LK + Q.
-    let mut res = zeros::<N>();
-    let (mut n_atya, mut n_lk) = (0.0, 0.0);
-    for j in 0..N {
-        for i in 0..N {
-            let lk = (0..m).fold(Twofold::ZERO, |acc, c| acc + l[c][i] * k[j][c]);
-            let r = atya[j][i] - Twofold::from(y[j][i]) - lk + Twofold::from(data.q[j][i]);
-            res[j][i] = r.value();
-            n_atya += atya[j][i].hi * atya[j][i].hi;
-            n_lk += lk.hi * lk.hi;
-        }
-    }
-    let scale = n_atya.sqrt() + norm_fro(&y) + n_lk.sqrt() + norm_fro(&data.q);
-    let res = symmetric_part(&res);
-    Evaluation {
-        rel: relative(norm_fro(&res), scale),
-        scale,
-        k: k.map(|col| col.map(Twofold::value)),
+    // Res = (AᵀYA − Y) − LK + Q.
+    let n_atya = atya.iter().flatten().map(|t| t.hi * t.hi).sum::<f64>();
+    data.evaluation(
         y,
-        res,
-    }
+        (
+            |i, j| atya[j][i] - Twofold::from(y[j][i]),
+            n_atya.sqrt() + norm_fro(&y),
+        ),
+        &l,
+        &k,
+    )
 }
 
 /// The relative residual that rounding Y to double can cause by itself: with |E| ≤ ε/2|Y|,
