@@ -1301,6 +1301,40 @@ fn cheap_control_with_a_large_cross_term_is_solved_to_rounding() {
     }
 }
 
+/// DAREs above the stack fast path's orders (n > 8, R well conditioned, no descriptor) go
+/// through the doubling route (`riccati::doubling`: structure-preserving doubling, then Hewer
+/// steps on the original equation, verified as the Cayley route's solutions): on a 12-state,
+/// 3-input DARE with an unstable plant (tests/data/medium_dare.py) its X is as close to the
+/// 60-digit reference as the Cayley/Schur route's (reached through a descriptor E = I), with a
+/// residual at the same level.
+#[test]
+fn medium_dares_are_solved_to_working_accuracy() {
+    let data = read_reference("medium_dare.txt");
+    let (a, b, q, r) = (&data["a"], &data["b"], &data["q"], &data["r"]);
+    let exact = &data["x"];
+    let sol = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap();
+    let eye = Mat::<f64>::identity(12, 12);
+    let schur = Dare::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+        .descriptor(eye.as_ref())
+        .solve()
+        .unwrap();
+    let (error, schur_error) = (rel_err(&sol.x, exact), rel_err(&schur.x, exact));
+    // Measured: 1.2·10⁻¹⁵ (residual 1.6·10⁻¹⁶) against the Cayley route's 1.1·10⁻¹⁵ (1.3·10⁻¹⁶);
+    // rcond 2.8·10⁻³ against 2.2·10⁻³.
+    assert!(error <= 1e-14, "X: {error:e}");
+    assert!(
+        error <= 4.0 * schur_error.max(f64::EPSILON),
+        "{error:e} vs {schur_error:e}"
+    );
+    assert!(
+        sol.residual <= 4.0 * f64::EPSILON,
+        "residual {:e}",
+        sol.residual
+    );
+    assert!(sol.poles.iter().all(|p| p.norm() < 1.0));
+    assert!((0.1..=10.0).contains(&(sol.rcond / schur.rcond)));
+}
+
 /// Small DAREs (n ≤ 8, R well conditioned) go through the DARE's fast path
 /// (`riccati::small_dare`: structure-preserving doubling, then Hewer steps with residuals in
 /// twofold arithmetic), whose X is the exact solution for the data to X's own rounding: a

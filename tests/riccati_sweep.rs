@@ -6,9 +6,9 @@
 //! residual below 10⁻¹¹ (10⁻¹⁰ where the basis has rcond < 10⁻⁶, 10⁻⁸ below 10⁻⁸; the worst
 //! such cases are equations scipy refuses). Seeds 1–55 with 4000 equations per test pass.
 //!
-//! CI runs a few hundred equations; `SWEEP_CASES=4000 SWEEP_SEED=… cargo test --release --test
-//! riccati_sweep -- --nocapture` runs more (the sweeps behind CHANGELOG's *Fixed* entries ran
-//! 4000 per seed and configuration).
+//! CI runs a few hundred equations of orders 1–6; `SWEEP_CASES=4000 SWEEP_SEED=… cargo test
+//! --release --test riccati_sweep -- --nocapture` runs more (the sweeps behind CHANGELOG's
+//! *Fixed* entries ran 4000 per seed and configuration), and `SWEEP_ORDERS=9-16` other orders.
 
 mod common;
 use common::Rng;
@@ -176,10 +176,11 @@ fn check(sol: &RiccatiSolution, drawn: &Drawn, discrete: bool, what: &str) {
 
 fn sweep(seed: u64, cases: usize, cross: bool, descriptor: bool) {
     let mut rng = Rng::new(seed);
+    let orders = orders();
     for case in 0..cases {
-        let (n, m) = (1 + case % 6, 1 + (case / 6) % 3);
+        let (n, m) = (orders.0 + case % orders.1, 1 + (case / orders.1) % 3);
         let discrete = case % 2 == 1;
-        let difficulty = DIFFICULTIES[(case / 18) % DIFFICULTIES.len()];
+        let difficulty = DIFFICULTIES[(case / (3 * orders.1)) % DIFFICULTIES.len()];
         let d = draw(&mut rng, n, m, discrete, difficulty);
         let what = format!(
             "seed {seed}, case {case}: n = {n}, m = {m}, {} {difficulty:?}, cross {cross}, \
@@ -215,6 +216,19 @@ fn cases() -> usize {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(288)
+}
+
+/// The orders drawn: (smallest, how many), 1–6 unless `SWEEP_ORDERS=lo-hi` asks for others
+/// (e.g. 9-16 for the DARE's doubling route, which starts above the stack fast paths' 8).
+fn orders() -> (usize, usize) {
+    std::env::var("SWEEP_ORDERS")
+        .ok()
+        .and_then(|s| {
+            let (lo, hi) = s.split_once('-')?;
+            let (lo, hi): (usize, usize) = (lo.parse().ok()?, hi.parse().ok()?);
+            (1 <= lo && lo <= hi).then_some((lo, hi - lo + 1))
+        })
+        .unwrap_or((1, 6))
 }
 
 fn seed(default: u64) -> u64 {

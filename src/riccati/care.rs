@@ -351,6 +351,7 @@ fn refined_solution(
     let last: RefCell<Option<Evaluation>> = RefCell::new(None);
     let y = refine(
         y0,
+        super::REFINE_ABOVE,
         |y, floor| {
             let (evaluated, gain) = reduced_residual(red, y, floor)?;
             // A refused iterate ends the refinement at the last accepted one.
@@ -579,6 +580,7 @@ mod tests {
     fn small_fast_path_agrees_with_the_schur_path_and_takes_well_conditioned_equations() {
         // (Its accuracy against high-precision references: tests/riccati_lqr.rs.)
         crate::riccati::fast_path_checks::assert_fast_path_agrees(
+            1..=8,
             2.0,
             7,
             |p| hamiltonian_solution(p, Balancing::On, &Cell::new(false)),

@@ -8,7 +8,7 @@ use super::problem::{
 use super::{
     better_of, refine, rounding_floor, verification_margin, with_balancing_fallback, Balancing,
     Correction, Discrete, Evaluated, Evaluation, FloorWanted, Riccati, RiccatiSolution,
-    RETRY_UNBALANCED_ABOVE,
+    REFINE_ABOVE, RETRY_UNBALANCED_ABOVE,
 };
 use crate::error::{Error, Result};
 use crate::linalg::absolute;
@@ -38,6 +38,14 @@ use std::cell::{Cell, RefCell};
 /// original equation is evaluated in twofold arithmetic, so X is the exact solution for the data
 /// to X's own rounding. It returns only a converged refinement with every closed-loop pole
 /// inside |z| < 1 − √ε; anything else goes to the method below, so no error comes from it.
+///
+/// **Larger plants** (n > 8, E = I, rcond₁(R) ≥ 10⁻²) are tried next by the same doubling in
+/// faer's blocked kernels (an LU and six products of order n per doubling, against the real
+/// Schur form of order 2n below: 2–2.5× faster at n = 20–400), then Hewer steps on the
+/// original equation until its relative residual is 2ε or stops decreasing, and the
+/// verification of the method below. It returns only a relative residual ≤ 10ε with every
+/// closed-loop pole inside |z| < 1 − √ε and rcond(U₁) ≥ √ε (of the graph basis of the balanced
+/// solution, the quantity the method below estimates); anything else goes to that method.
 ///
 /// E and S are eliminated as for [`Care`](super::Care), then the scaling X = σY is applied.
 /// The stable deflating subspace of the symplectic pencil M − zL, M = [[A_s, 0], [−Q_s/σ, I]],
@@ -102,6 +110,9 @@ impl Dare<'_> {
                 if let Some(sol) = super::small_dare::solve(p, self.max_residual) {
                     return Ok(sol);
                 }
+                if let Some(sol) = super::doubling::solve(p, self.max_residual) {
+                    return Ok(sol);
+                }
             }
             solve_problem(p, balancing, balanced)
         })
@@ -110,7 +121,7 @@ impl Dare<'_> {
 
 /// [`Dare::solve_with`] on validated data: the Cayley route, and where it fails or its basis is
 /// ill-conditioned, the extended pencil as a second opinion (the better outcome is kept).
-fn solve_problem(
+pub(super) fn solve_problem(
     p: &Problem,
     balancing: Balancing,
     balanced: &Cell<bool>,
@@ -133,7 +144,7 @@ fn solve_problem(
 /// singular U₁ (DAREX 2.3, A = [[0, ε], [0, 0]], X = diag(1, 1 + ε²): rcond 3·10⁻⁴ at
 /// ε = 10³, 10⁻⁶ at 10⁶, 10⁻¹² at 10¹², singular at 10¹¹ and from 10¹³), while the extended
 /// pencil with its states rescaled ([`extended_pencil_solution`]) is solved there.
-const SECOND_OPINION_BELOW_RCOND: f64 = 1.4901161193847656e-8;
+pub(super) const SECOND_OPINION_BELOW_RCOND: f64 = 1.4901161193847656e-8;
 
 /// The DARE through the Cayley transform of its symplectic pencil (see [`Dare`]).
 fn cayley_solution(
@@ -153,7 +164,7 @@ fn cayley_solution(
     };
     // The pencil's closed loop is the equation's only when R was not regularised.
     let cheap_first = (!regularised).then_some(&subspace_step as Correction<'_>);
-    let (x, k, residual) = refined_solution(p, red, basis.y.clone(), cheap_first)?;
+    let (x, k, residual) = refined_solution(p, red, basis.y.clone(), REFINE_ABOVE, cheap_first)?;
     let refined = verify_dare(p, red, x, k, (residual, rcond));
     if regularised || !matches!(refined, Err(Error::NoStabilizingSolution { .. })) {
         return refined;
@@ -172,7 +183,7 @@ fn cayley_solution(
 /// refined one is not stabilising.
 fn extended_solution(p: &Problem, red: &Reduced) -> Result<RiccatiSolution> {
     let sub = extended_pencil_solution(p, Equation::Dare, None)?;
-    let (x, k, residual) = refined_solution(p, red, p.reduced_unknown(&sub.x), None)?;
+    let (x, k, residual) = refined_solution(p, red, p.reduced_unknown(&sub.x), REFINE_ABOVE, None)?;
     let refined = verify_dare(p, red, x, k, (residual, sub.rcond));
     if !matches!(refined, Err(Error::NoStabilizingSolution { .. })) {
         return refined;
@@ -182,7 +193,7 @@ fn extended_solution(p: &Problem, red: &Reduced) -> Result<RiccatiSolution> {
 }
 
 /// [`verify`] with the DARE's stability test.
-fn verify_dare(
+pub(super) fn verify_dare(
     p: &Problem,
     red: &Reduced,
     x: Mat<f64>,
@@ -201,18 +212,21 @@ fn verify_dare(
     )
 }
 
-/// Y refined by Hewer's method from `y0` (see [`refine`]; `cheap_first` is an optional first
-/// correction), mapped back to X, with the gain and the original equation's relative residual.
-fn refined_solution(
+/// Y refined by Hewer's method from `y0` towards the relative residual `target` (see
+/// [`refine`]; `cheap_first` is an optional first correction), mapped back to X, with the gain
+/// and the original equation's relative residual.
+pub(super) fn refined_solution(
     p: &Problem,
     red: &Reduced,
     y0: Mat<f64>,
+    target: f64,
     cheap_first: Option<Correction<'_>>,
 ) -> Result<(Mat<f64>, Mat<f64>, f64)> {
     // The residual evaluation forms the gain K(Y) the Hewer step needs: keep the last one.
     let last: RefCell<Option<Evaluation>> = RefCell::new(None);
     let y = refine(
         y0,
+        target,
         |y, wanted| {
             let ((res, rel, floor), k) = s_form(p, red, y, wanted)?;
             *last.borrow_mut() = Some(Evaluation {
@@ -381,7 +395,7 @@ fn terms(a: &Mat<f64>, b: &Mat<f64>, r: &Mat<f64>, y: &Mat<f64>) -> Result<DareT
 /// the same (A, B), from which Hewer's Newton iteration on the *true* equation — which needs only
 /// (R + BᵀXB)⁻¹, never R⁻¹ — converges to the true solution (DAREX 1.1, 1.2, 1.4).
 /// The flag says whether R was regularised.
-fn pencil_weight(p: &Problem) -> (Mat<f64>, bool) {
+pub(super) fn pencil_weight(p: &Problem) -> (Mat<f64>, bool) {
     match lu_checked("r", p.r.as_ref()) {
         Ok(lu) if lu.rcond >= 1e-8 => (p.r.clone(), false),
         _ => {
@@ -632,6 +646,7 @@ mod tests {
     fn small_fast_path_agrees_with_the_cayley_path_and_takes_well_conditioned_equations() {
         // (Its accuracy against high-precision references: tests/riccati_lqr.rs.)
         crate::riccati::fast_path_checks::assert_fast_path_agrees(
+            1..=8,
             1.5,
             5,
             |p| solve_problem(p, Balancing::On, &Cell::new(false)),

@@ -39,15 +39,17 @@ pub(crate) fn random_problem(
     Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s, None).unwrap()
 }
 
-/// On random equations of every order the fast paths take (1–8), 1–3 inputs, with and without
-/// a cross term (three draws each, `a_scale` as in [`random_problem`]): `fast` takes every one,
+/// On random equations of the given `orders` (the stack fast paths: 1–8), 1–3 inputs, with and
+/// without a cross term (three draws each, `a_scale` as in [`random_problem`]): `fast` takes
+/// every one,
 /// and X, K and the poles agree with `schur`'s to that path's accuracy — its X is off by up to
 /// 10⁻¹¹ on draws with ‖X‖ ~ 10⁶, where the fast path's equals the 50-digit solution rounded —
-/// the residual (twofold-evaluated) is at the rounding level of the Schur path's (evaluated
-/// in double), the poles are the Schur form's eigenvalues of A − BK for the fast path's own K
+/// the residual (twofold-evaluated on the stack paths) is at the rounding level of the Schur
+/// path's (evaluated in double), the poles are the Schur form's eigenvalues of A − BK for the fast path's own K
 /// (within ε·κ(λ)·‖A − BK‖: condition numbers reach 2·10⁵ in these draws) and satisfy
 /// `stable`, and rcond is within a factor 100 of the Schur path's.
 pub(crate) fn assert_fast_path_agrees(
+    orders: impl IntoIterator<Item = usize>,
     a_scale: f64,
     seed: u64,
     schur: impl Fn(&Problem) -> Result<RiccatiSolution>,
@@ -55,7 +57,7 @@ pub(crate) fn assert_fast_path_agrees(
     stable: impl Fn(Complex64) -> bool,
 ) {
     let mut state = seed;
-    for n in 1..=8 {
+    for n in orders {
         for m in 1..=3 {
             for cross in [false, true] {
                 for _ in 0..3 {

@@ -20,6 +20,7 @@
 mod balance;
 mod care;
 mod dare;
+mod doubling;
 mod extended;
 #[cfg(test)]
 mod fast_path_checks;
@@ -313,21 +314,22 @@ type Correction<'c> = &'c dyn Fn(&Mat<f64>, &Mat<f64>) -> Result<Mat<f64>>;
 /// for WᵀR⁻¹W, W = B̃ᵀY) over the sum of the terms' norms (Higham, *Accuracy and Stability of
 /// Numerical Algorithms*, 2nd ed., §3.5); Newton steps below it are driven by rounding.
 /// Only the first evaluation's floor is used, and only when refinement is due, so the floor
-/// (three extra products) is computed only when asked for ([`FloorWanted::Yes`]) and the
-/// relative residual exceeds [`REFINE_ABOVE`]; otherwise it is reported as 0.
+/// (three extra products) is computed only when asked for ([`FloorWanted::Above`]) and the
+/// relative residual exceeds the refinement's target; otherwise it is reported as 0.
 type Evaluated = (Mat<f64>, f64, f64);
 
-/// Whether a residual evaluation for [`refine`] should compute the rounding floor.
-#[derive(Clone, Copy, PartialEq, Eq)]
+/// Whether a residual evaluation for [`refine`] should compute the rounding floor: for a
+/// relative residual above the given target (the one refinement aims at), or not at all.
+#[derive(Clone, Copy, PartialEq)]
 enum FloorWanted {
-    Yes,
+    Above(f64),
     No,
 }
 
 impl FloorWanted {
     /// True when the floor is needed for a residual of relative size `rel`.
     fn at(self, rel: f64) -> bool {
-        self == FloorWanted::Yes && rel > REFINE_ABOVE
+        matches!(self, FloorWanted::Above(target) if rel > target)
     }
 }
 
@@ -343,7 +345,8 @@ fn rounding_floor(absolute_terms: &[f64], term_norms: &[f64]) -> f64 {
 
 /// Newton refinement shared by both equations: `residual(Y)` returns an [`Evaluated`] and
 /// `correction(Y, Res)` the Newton step Δ. Steps are taken while the relative residual is above
-/// [`REFINE_ABOVE`] and above the rounding floor of the first evaluation (the Schur solution is
+/// `target` ([`REFINE_ABOVE`] after a backward-stable Schur solution) and above the rounding
+/// floor of the first evaluation (the Schur solution is
 /// backward stable; below the floor a step lowers the computed residual by moving Y along
 /// rounding noise — on random CAREs with ‖X‖ ~ 10⁹ such steps took the forward error from
 /// 7·10⁻⁹ to 1.5·10⁻⁵ while the residual fell from 3.8·10⁻⁹ to 2.6·10⁻⁹), each step lowers it
@@ -354,13 +357,14 @@ fn rounding_floor(absolute_terms: &[f64], term_norms: &[f64]) -> f64 {
 /// residual, the full `correction` is taken from the same iterate instead.
 fn refine(
     mut y: Mat<f64>,
+    target: f64,
     residual: impl Fn(&Mat<f64>, FloorWanted) -> Result<Evaluated>,
     correction: Correction<'_>,
     mut cheap_first: Option<Correction<'_>>,
 ) -> Result<Mat<f64>> {
-    let (mut res, mut rel, floor) = residual(&y, FloorWanted::Yes)?;
+    let (mut res, mut rel, floor) = residual(&y, FloorWanted::Above(target))?;
     for _ in 0..MAX_NEWTON_STEPS {
-        if !(rel > REFINE_ABOVE && rel > floor) {
+        if !(rel > target && rel > floor) {
             break;
         }
         // The step's outcome if it lowers the residual: (Y + Δ, Res, relative residual).

@@ -1,0 +1,251 @@
+//! The DARE by structure-preserving doubling for plants above the stack fast path (n > 8):
+//! the first route `dare`, `dlqr`, `lqrd` and `dlqe` try there, before the Cayley/Schur route.
+//!
+//! **Algorithm.** With A_s = E⁻¹A − E⁻¹BR⁻¹Sᵀ, G = E⁻¹BR⁻¹BᵀE⁻ᵀ and Q_s = Q − SR⁻¹Sᵀ (the
+//! reduced equation of the Schur route, [`Reduced`]) the DARE reads Y = Q_s + A_sᵀY(I + GY)⁻¹A_s
+//! for Y = EᵀXE, and the structure-preserving doubling algorithm (Chu, Fan, Lin & Wang,
+//! Int. J. Control 77 (2004); convergence: Lin & Xu, SIAM J. Matrix Anal. Appl. 28 (2006))
+//! iterates, from (A_s, G, Q_s),
+//! Aₖ₊₁ = Aₖ(I + GₖHₖ)⁻¹Aₖ, Gₖ₊₁ = Gₖ + Aₖ(I + GₖHₖ)⁻¹GₖAₖᵀ, Hₖ₊₁ = Hₖ + AₖᵀHₖ(I + GₖHₖ)⁻¹Aₖ.
+//! Hₖ → Y with error O(ρ^(2ᵏ)), ρ the closed loop's spectral radius; A may be singular. Each
+//! doubling is an LU and six products of order n — about 17n³ flops in faer's blocked kernels,
+//! against ~200n³ for the real Schur form of the 2n×2n Cayley transform in scalar QR sweeps —
+//! so at n = 20–400 the iteration costs a fraction of the Schur route. It stops when the
+//! increment of H is 10⁻⁵ of H ([`DOUBLING_CONVERGED`]). The result is then refined and
+//! verified as the Cayley route's: Hewer steps while the residual of the original equation is
+//! above 2ε ([`REFINED_TO`]) and above its rounding floor, each required to lower it
+//! (`refined_solution`), and the closed loop's poles from A − BK (`verify_dare`).
+//!
+//! **Trust.** Doubling has no backward-stability guarantee, so the result is returned only
+//! when it is as good as the Cayley route's would be: a relative residual at most 10ε, every
+//! closed-loop pole inside the circle of radius 1 − √ε, and the condition of the solution's
+//! basis (`graph_rcond`, the rcond the Schur route reports) at least √ε. Anything else — R
+//! singular or ill-conditioned, a singular I + GₖHₖ, no convergence within
+//! [`MAX_DOUBLINGS`] (ρ closer to 1 than ~3·10⁻⁵), a residual the refinement cannot bring
+//! down — returns `None`, and the Cayley route (with its boundary test, typed errors and
+//! second opinions) decides.
+
+use super::dare::{pencil_weight, refined_solution, verify_dare, SECOND_OPINION_BELOW_RCOND};
+use super::problem::{basis_scaling, Problem, Reduced};
+use super::small::MAX_ORDER;
+use super::{verification_margin, Balancing, RiccatiSolution, BOUNDARY_TOLERANCE, REFINE_ABOVE};
+use crate::linalg::{lu_checked, norm1};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatRef, Par};
+use std::cell::Cell;
+
+/// Doublings at most: ρ^(2²⁰) ≤ ε for ρ ≤ 1 − 3.5·10⁻⁵. Slower equations go to the Cayley
+/// route, whose cost does not depend on ρ, rather than spend up to that route's time here.
+const MAX_DOUBLINGS: usize = 20;
+/// Relative increment ‖Hₖ₊₁ − Hₖ‖₁/‖Hₖ₊₁‖₁ at which the doubling stops. The convergence is
+/// quadratic, so the next increment would be ~10⁻¹⁰ or less (random DAREs at n = 20–400:
+/// 0.5–1.6·10⁻², 2–7·10⁻⁶, 10⁻¹²–10⁻¹¹ in the last three doublings), but the doubling's own
+/// rounding leaves residuals of 10⁻¹⁴…10⁻¹¹ either way: one Hewer step is needed after it, and
+/// takes Y from here to rounding as well as from one doubling later.
+const DOUBLING_CONVERGED: f64 = 1e-5;
+/// The relative residual Hewer's steps aim at from the doubling's Y: 2ε, where the Schur
+/// route's solution is taken from [`REFINE_ABOVE`] = 10ε on. That solution is backward stable,
+/// so above 10ε a step only removes the error of its basis; the doubling's Y comes with
+/// ~10⁻¹⁵…10⁻¹¹ of accumulated rounding (random DAREs, n = 20–400), and the steps are taken
+/// until the residual is at the level the refined Schur solutions reach (0.4–3ε on the same
+/// equations), each required to lower it.
+const REFINED_TO: f64 = 2.0 * f64::EPSILON;
+/// R's reciprocal condition below which G = BR⁻¹Bᵀ is left to the Schur route (as on the stack
+/// fast path).
+const MIN_R_RCOND: f64 = 1e-2;
+
+/// The stabilising solution of the DARE in `p` by doubling, or `None` when the equation is
+/// outside its reach or the result is not verified (see the module documentation).
+pub(super) fn solve(p: &Problem, max_residual: f64) -> Option<RiccatiSolution> {
+    let n = p.n();
+    if n <= MAX_ORDER || p.b.ncols() == 0 || p.e.is_some() {
+        return None;
+    }
+    let (r, regularised) = pencil_weight(p);
+    if regularised {
+        return None;
+    }
+    let red = Reduced::new(p, &r).ok()?;
+    if !(red.r_lu.rcond >= MIN_R_RCOND) {
+        return None;
+    }
+    let y0 = doubling(&red)?;
+    let (x, k, residual) = refined_solution(p, &red, y0, REFINED_TO, None).ok()?;
+    if !(residual <= REFINE_ABOVE && residual <= max_residual) {
+        return None;
+    }
+    let rcond = graph_rcond(&red, &p.reduced_unknown(&x))?;
+    if !(rcond >= SECOND_OPINION_BELOW_RCOND) {
+        return None;
+    }
+    let sol = verify_dare(p, &red, x, k, (residual, rcond)).ok()?;
+    let radius = 1.0 - BOUNDARY_TOLERANCE.max(verification_margin(n));
+    sol.poles.iter().all(|l| l.norm() < radius).then_some(sol)
+}
+
+/// Hₖ of the doubling iteration on the reduced data once its increment is
+/// [`DOUBLING_CONVERGED`]; `None` on a singular I + GₖHₖ, a non-finite iterate or without
+/// convergence.
+fn doubling(red: &Reduced) -> Option<Mat<f64>> {
+    let n = red.a.nrows();
+    let (mut a, mut g, mut h) = (red.a.clone(), red.g.clone(), red.q.clone());
+    let mut w = Mat::<f64>::zeros(n, n);
+    let mut scratch = Mat::<f64>::zeros(n, n);
+    let mut next_a = Mat::<f64>::zeros(n, n);
+    let mut increment = Mat::<f64>::zeros(n, n);
+    for _ in 0..MAX_DOUBLINGS {
+        product(&mut w, Accum::Replace, g.as_ref(), h.as_ref());
+        for i in 0..n {
+            w[(i, i)] += 1.0;
+        }
+        let lu = lu_checked("I + GH", w.as_ref()).ok()?;
+        let wa = lu.solve(a.as_ref());
+        let wg = lu.solve(g.as_ref());
+        // H += Aᵀ(H(W⁻¹A)).
+        product(&mut scratch, Accum::Replace, h.as_ref(), wa.as_ref());
+        product(
+            &mut increment,
+            Accum::Replace,
+            a.transpose(),
+            scratch.as_ref(),
+        );
+        // G += (A(W⁻¹G))Aᵀ.
+        product(&mut scratch, Accum::Replace, a.as_ref(), wg.as_ref());
+        product(&mut g, Accum::Add, scratch.as_ref(), a.transpose());
+        // A ← A(W⁻¹A).
+        product(&mut next_a, Accum::Replace, a.as_ref(), wa.as_ref());
+        std::mem::swap(&mut a, &mut next_a);
+        for j in 0..n {
+            for i in 0..j {
+                let (hij, hji) = (h[(i, j)] + increment[(i, j)], h[(j, i)] + increment[(j, i)]);
+                let mean = 0.5 * (hij + hji);
+                h[(i, j)] = mean;
+                h[(j, i)] = mean;
+                let mean = 0.5 * (g[(i, j)] + g[(j, i)]);
+                g[(i, j)] = mean;
+                g[(j, i)] = mean;
+            }
+            h[(j, j)] += increment[(j, j)];
+        }
+        let (step, size) = (norm1(increment.as_ref()), norm1(h.as_ref()));
+        if !(step.is_finite() && size.is_finite() && norm1(a.as_ref()).is_finite()) {
+            return None;
+        }
+        if step <= DOUBLING_CONVERGED * size {
+            return Some(h);
+        }
+    }
+    None
+}
+
+/// out ← lhs·rhs (`Accum::Replace`) or out + lhs·rhs (`Accum::Add`), in place.
+fn product(out: &mut Mat<f64>, accum: Accum, lhs: MatRef<'_, f64>, rhs: MatRef<'_, f64>) {
+    matmul(out.as_mut(), accum, lhs, rhs, 1.0, Par::Seq);
+}
+
+/// rcond of U₁ as the Schur route reports it for the solution Y of the reduced equation: the
+/// upper block of an orthonormal basis of the graph of D(Y/σ)D, with σ and D the norm scaling
+/// and symplectic balancing that route applies to (A_s, σG, Q_s/σ) (`basis_scaling`). For Z
+/// symmetric the basis is [I; Z]T⁻¹ with T the triangular factor of the QR factorisation of
+/// [I; Z], so U₁ = T⁻¹ and rcond₁(U₁) = 1/(‖T‖₁‖T⁻¹‖₁), here exact where the Schur route
+/// estimates it (as `small::Data::subspace_rcond` on the stack).
+fn graph_rcond(red: &Reduced, y: &Mat<f64>) -> Option<f64> {
+    let n = y.nrows();
+    let (sigma, scaling) = basis_scaling(red, Balancing::On, &Cell::new(false));
+    let d = |i: usize| scaling.as_ref().map_or(1.0, |s| s.d(i));
+    let graph = Mat::from_fn(2 * n, n, |i, j| {
+        if i < n {
+            f64::from(u8::from(i == j))
+        } else {
+            d(i - n) * y[(i - n, j)] * d(j) / sigma
+        }
+    });
+    let qr = graph.qr();
+    let t = qr.thin_R().to_owned();
+    let mut t_inv = Mat::<f64>::identity(n, n);
+    faer::linalg::triangular_solve::solve_upper_triangular_in_place(
+        t.as_ref(),
+        t_inv.as_mut(),
+        Par::Seq,
+    );
+    let condition = norm1(t.as_ref()) * norm1(t_inv.as_ref());
+    condition.is_finite().then(|| (1.0 / condition).min(1.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::riccati::fast_path_checks::{assert_fast_path_agrees, random_problem};
+
+    fn cayley(p: &Problem) -> crate::error::Result<RiccatiSolution> {
+        super::super::dare::solve_problem(p, Balancing::On, &Cell::new(false))
+    }
+
+    #[test]
+    fn doubling_agrees_with_the_cayley_route_above_the_stack_orders() {
+        assert_fast_path_agrees(
+            [9, 12, 17],
+            1.5,
+            11,
+            cayley,
+            |p| solve(p, 1e-8),
+            |l| l.norm() < 1.0,
+        );
+    }
+
+    #[test]
+    fn doubling_declines_what_it_cannot_verify() {
+        let take = |p: &Problem| solve(p, 1e-8).is_some();
+        let eye = |n: usize| Mat::<f64>::identity(n, n);
+        let mut state = 5u64;
+        assert!(take(&random_problem(10, 2, true, 1.5, &mut state)));
+        // The stack fast path's orders are not this route's.
+        assert!(!take(&random_problem(8, 2, false, 1.5, &mut state)));
+        // A closed-loop pole at 1 − 10⁻⁹ (a slow mode without weight): no convergence within
+        // the doublings allowed; at 1 − 10⁻³ it converges.
+        let slow = |d: f64| {
+            let n = 10;
+            let a = Mat::from_fn(n, n, |i, j| match (i == j, i) {
+                (true, 0) => 1.0 - d,
+                (true, _) => 0.5,
+                _ => 0.0,
+            });
+            let b = Mat::from_fn(n, 1, |i, _| if i == 0 { 0.0 } else { 1.0 });
+            let q = Mat::from_fn(n, n, |i, j| if i == j && i > 0 { 1.0 } else { 0.0 });
+            Problem::new(
+                a.as_ref(),
+                b.as_ref(),
+                q.as_ref(),
+                eye(1).as_ref(),
+                None,
+                None,
+            )
+            .unwrap()
+        };
+        assert!(take(&slow(1e-3)));
+        assert!(!take(&slow(1e-9)));
+        // Not stabilisable: an unstable mode B does not reach.
+        let unstabilisable = {
+            let p = random_problem(10, 1, false, 1.5, &mut state);
+            let mut a = p.a.clone();
+            let mut b = p.b.clone();
+            for j in 0..10 {
+                a[(0, j)] = if j == 0 { 1.5 } else { 0.0 };
+            }
+            b[(0, 0)] = 0.0;
+            Problem { a, b, ..p }
+        };
+        assert!(!take(&unstabilisable));
+        // A singular R (a DARE may have one; G = BR⁻¹Bᵀ does not exist), a descriptor.
+        let singular_r = Problem {
+            r: Mat::zeros(2, 2),
+            ..random_problem(10, 2, false, 1.5, &mut state)
+        };
+        assert!(!take(&singular_r));
+        let with_e = Problem {
+            e: Some(eye(10) * faer::Scale(2.0)),
+            ..random_problem(10, 2, false, 1.5, &mut state)
+        };
+        assert!(!take(&with_e));
+    }
+}
