@@ -220,19 +220,28 @@ fn degree_and_scaling_by_powers(
 /// diag(0, e⁻¹) is representable) are formed again from 2⁻ˢA, whose norm is below θ₁₃.
 fn pade13_and_square(a: MatRef<'_, f64>, powers: [&Mat<f64>; 3], s: i32) -> Result<Mat<f64>> {
     let f = 2f64.powi(-s);
+    // ‖2⁻ˢA‖₁ ≤ θ₁₃ bounds κ₁(q₁₃(2⁻ˢA)) by a small constant (Higham 2005, §2; *Functions of
+    // Matrices*, §10.3): the denominator's condition need not be estimated then (one solve
+    // with n right-hand sides less). A scaling chosen from ‖Aᵏ‖^(1/k) below that bound keeps
+    // the check, which is what catches a nonnormal A (see `scaling_and_squaring`).
+    let denominator = if norm1(a) * f <= THETA13 {
+        Denominator::WellConditioned
+    } else {
+        Denominator::Checked
+    };
     let finite = |m: &Mat<f64>| {
         m.as_ref()
             .col_iter()
             .all(|c| c.iter().all(|x| x.is_finite()))
     };
     let mut r = if powers.iter().all(|p| finite(p)) {
-        pade13(a, powers, f)?
+        pade13(a, powers, f, denominator)?
     } else {
         let scaled = Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] * f);
         let a2 = mul(scaled.as_ref(), scaled.as_ref());
         let a4 = mul(a2.as_ref(), a2.as_ref());
         let a6 = mul(a4.as_ref(), a2.as_ref());
-        pade13(scaled.as_ref(), [&a2, &a4, &a6], 1.0)?
+        pade13(scaled.as_ref(), [&a2, &a4, &a6], 1.0, denominator)?
     };
     let triangle = triangular_structure(a);
     fix_triangular(&mut r, a, f, triangle);
@@ -419,7 +428,11 @@ fn pade_ratio(a: MatRef<'_, f64>, even_powers: &[&Mat<f64>], b: &[f64]) -> Resul
     let odd: Vec<f64> = (0..even_powers.len()).map(|k| b[2 * k + 3]).collect();
     let even: Vec<f64> = (0..even_powers.len()).map(|k| b[2 * k + 2]).collect();
     let u = mul(a, power_combination(even_powers, &odd, b[1]).as_ref());
-    solve_pade(&u, &power_combination(even_powers, &even, b[0]))
+    solve_pade(
+        &u,
+        &power_combination(even_powers, &even, b[0]),
+        Denominator::Checked,
+    )
 }
 
 /// Σₖ cₖPₖ + c₀I, one pass per column, each entry summed from the last power to the first and
@@ -445,7 +458,12 @@ fn power_combination(powers: &[&Mat<f64>], coefficients: &[f64], identity: f64) 
 /// are folded into the coefficients and into the last product's left factor (exact, as f is
 /// a power of 2, so the result is the one from scaled powers bit for bit, without forming
 /// them).
-fn pade13(a: MatRef<'_, f64>, powers: [&Mat<f64>; 3], f: f64) -> Result<Mat<f64>> {
+fn pade13(
+    a: MatRef<'_, f64>,
+    powers: [&Mat<f64>; 3],
+    f: f64,
+    denominator: Denominator,
+) -> Result<Mat<f64>> {
     let b = &PADE13;
     let scale = [f * f, f.powi(4), f.powi(6)];
     // (Σ cₖ(f^{2k}A^{2k}) + c₀I)·`outer` over k = 1, 2, 3 (f and `outer` powers of 2: exact).
@@ -467,14 +485,31 @@ fn pade13(a: MatRef<'_, f64>, powers: [&Mat<f64>; 3], f: f64) -> Result<Mat<f64>
         comb([b[8], b[10], b[12]], 0.0, f6).as_ref(),
     );
     v += &comb([b[2], b[4], b[6]], b[0], 1.0);
-    solve_pade(&u, &v)
+    solve_pade(&u, &v, denominator)
 }
 
-fn solve_pade(u: &Mat<f64>, v: &Mat<f64>) -> Result<Mat<f64>> {
+/// Whether the Padé denominator's conditioning is known (by a norm bound) or must be checked.
+#[derive(Clone, Copy)]
+enum Denominator {
+    WellConditioned,
+    Checked,
+}
+
+/// (V − U)⁻¹(V + U); with [`Denominator::Checked`], [`Error::Singular`] when V − U is
+/// numerically singular.
+fn solve_pade(u: &Mat<f64>, v: &Mat<f64>, denominator: Denominator) -> Result<Mat<f64>> {
     let p = v - u;
     let q = v + u;
-    let lu = super::lu_checked("Padé denominator V − U", p.as_ref())?;
-    Ok(lu.solve(q.as_ref()))
+    match denominator {
+        Denominator::WellConditioned => {
+            use faer::linalg::solvers::Solve;
+            Ok(p.partial_piv_lu().solve(q.as_ref()))
+        }
+        Denominator::Checked => {
+            let lu = super::lu_checked("Padé denominator V − U", p.as_ref())?;
+            Ok(lu.solve(q.as_ref()))
+        }
+    }
 }
 
 #[cfg(test)]
