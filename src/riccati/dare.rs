@@ -41,7 +41,7 @@ use std::cell::{Cell, RefCell};
 ///
 /// **Larger plants** (n > 8, E = I, rcond₁(R) ≥ 10⁻²) are tried next by the same doubling in
 /// faer's blocked kernels (an LU and six products of order n per doubling, against the real
-/// Schur form of order 2n below: 2–2.5× faster at n = 20–400), then Hewer steps on the
+/// Schur form of order 2n below: 1.3–2.4× faster at n = 20–400), then Hewer steps on the
 /// original equation until its relative residual is 2ε or stops decreasing, and the
 /// verification of the method below. It returns only a relative residual ≤ 10ε with every
 /// closed-loop pole inside |z| < 1 − √ε and rcond(U₁) ≥ √ε (of the graph basis of the balanced
