@@ -159,6 +159,35 @@ proptest! {
     }
 
     #[test]
+    fn dares_above_the_stack_orders_agree_with_the_cayley_route(seed in any::<u64>(), n in 9usize..17, m in 1usize..4) {
+        // The doubling route (n > 8) against the Cayley/Schur route (forced by E = I), on
+        // unstable plants (A Gaussian·1.5/√n, spectral radius ~1.5). With A unscaled and one
+        // input (n = 12: |λ| up to 3.6) X reaches 10¹⁵ with rcond 10⁻¹⁵ and both routes end
+        // in AccuracyNotMet (scipy: residual 4·10⁻³), which is why A is scaled here.
+        let mut rng = Rng::new(seed);
+        let a = rng.matrix(n, n) * faer::Scale(1.5 / (n as f64).sqrt());
+        let b = rng.matrix(n, m);
+        let c = rng.matrix(n, n);
+        let q = &c * c.transpose() + Mat::<f64>::identity(n, n);
+        let rr = rng.matrix(m, m);
+        let r = &rr * rr.transpose() + Mat::<f64>::identity(m, m);
+        let sol = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap();
+        let eye = Mat::<f64>::identity(n, n);
+        let cayley = Dare::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+            .descriptor(eye.as_ref())
+            .solve()
+            .unwrap();
+        let bound = 1e-13f64.max(100.0 * dare_rounding_floor(&a, &b, &q, &r, &sol.x));
+        prop_assert!(sol.residual < bound, "dare residual {:e} > {:e} (rcond {:e})", sol.residual, bound, sol.rcond);
+        prop_assert!(sol.poles.iter().all(|p| p.norm() < 1.0));
+        prop_assert_eq!((&sol.x - sol.x.transpose()).norm_max(), 0.0);
+        let min_eig = sol.x.as_ref().self_adjoint_eigenvalues(faer::Side::Lower).unwrap()[0];
+        prop_assert!(min_eig > -1e-12 * sol.x.norm_l2());
+        let err = rel_err(&sol.x, &cayley.x);
+        prop_assert!(err < 1e-13 / cayley.rcond, "X differs by {:e} (rcond {:e})", err, cayley.rcond);
+    }
+
+    #[test]
     fn inputs_in_other_units_give_the_same_solution(seed in any::<u64>(), n in 1usize..8, m in 2usize..4, decades in 2u32..7) {
         // The input change u = Tũ, T = VΛ^(-1/2) (V orthogonal, Λ spanning 10^(-2·decades)),
         // turns (B, R = VΛVᵀ) into (BT, I) with the same X (and K = TK̃). The first form has
