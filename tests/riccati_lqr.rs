@@ -130,18 +130,30 @@ fn dare_rounding_floor(
     floor / (atxa.norm_l2() + x.norm_l2() + quad.norm_l2() + q.norm_l2())
 }
 
+/// A seeded random Riccati equation: A Gaussian·`a_scale`, B Gaussian, Q = CCᵀ + I and
+/// R = DDᵀ + I with C, D Gaussian (stabilisable and detectable with probability 1).
+fn random_equation(
+    seed: u64,
+    n: usize,
+    m: usize,
+    a_scale: f64,
+) -> (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>) {
+    let mut rng = Rng::new(seed);
+    let a = rng.matrix(n, n) * faer::Scale(a_scale);
+    let b = rng.matrix(n, m);
+    let c = rng.matrix(n, n);
+    let q = &c * c.transpose() + Mat::<f64>::identity(n, n);
+    let d = rng.matrix(m, m);
+    let r = &d * d.transpose() + Mat::<f64>::identity(m, m);
+    (a, b, q, r)
+}
+
 proptest! {
     #![proptest_config(common::proptest_config(32))]
 
     #[test]
     fn random_stabilisable_systems(seed in any::<u64>(), n in 1usize..9, m in 1usize..4) {
-        let mut rng = Rng::new(seed);
-        let a = rng.matrix(n, n);
-        let b = rng.matrix(n, m);
-        let c = rng.matrix(n, n);
-        let q = &c * c.transpose() + Mat::<f64>::identity(n, n);
-        let rr = rng.matrix(m, m);
-        let r = &rr * rr.transpose() + Mat::<f64>::identity(m, m);
+        let (a, b, q, r) = random_equation(seed, n, m, 1.0);
         let sol = care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap();
         let g = &b * faer::linalg::solvers::Solve::solve(&r.partial_piv_lu(), b.transpose());
         let bound = 1e-13f64.max(100.0 * care_rounding_floor(&a, &g, &q, &sol.x));
@@ -164,13 +176,7 @@ proptest! {
         // unstable plants (A Gaussian·1.5/√n, spectral radius ~1.5). With A unscaled and one
         // input (n = 12: |λ| up to 3.6) X reaches 10¹⁵ with rcond 10⁻¹⁵ and both routes end
         // in AccuracyNotMet (scipy: residual 4·10⁻³), which is why A is scaled here.
-        let mut rng = Rng::new(seed);
-        let a = rng.matrix(n, n) * faer::Scale(1.5 / (n as f64).sqrt());
-        let b = rng.matrix(n, m);
-        let c = rng.matrix(n, n);
-        let q = &c * c.transpose() + Mat::<f64>::identity(n, n);
-        let rr = rng.matrix(m, m);
-        let r = &rr * rr.transpose() + Mat::<f64>::identity(m, m);
+        let (a, b, q, r) = random_equation(seed, n, m, 1.5 / (n as f64).sqrt());
         let sol = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap();
         let eye = Mat::<f64>::identity(n, n);
         let cayley = Dare::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())

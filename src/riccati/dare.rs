@@ -658,52 +658,9 @@ mod tests {
     #[test]
     fn small_fast_path_declines_what_it_cannot_verify() {
         let take = |p: &Problem| crate::riccati::small_dare::solve(p, 1e-8).is_some();
-        let eye = |n: usize| Mat::<f64>::identity(n, n);
-        // A pole near the unit circle: a slowly sampled integrator-like plant without weight
-        // on the slow mode.
-        let slow = |d: f64| {
-            let a = Mat::from_fn(2, 2, |i, j| [[1.0 - d, 0.0], [0.0, 0.5]][i][j]);
-            let b = Mat::from_fn(2, 1, |i, _| [0.0, 1.0][i]);
-            let q = Mat::from_fn(2, 2, |i, j| if (i, j) == (1, 1) { 1.0 } else { 0.0 });
-            Problem::new(
-                a.as_ref(),
-                b.as_ref(),
-                q.as_ref(),
-                eye(1).as_ref(),
-                None,
-                None,
-            )
-            .unwrap()
-        };
-        assert!(take(&slow(1e-3)));
-        assert!(!take(&slow(1e-12)));
-        // Not stabilisable: an unstable mode B does not reach.
-        let a = Mat::from_fn(2, 2, |i, j| [[1.5, 0.0], [0.0, 0.5]][i][j]);
-        let b = Mat::from_fn(2, 1, |i, _| [0.0, 1.0][i]);
-        let p = Problem::new(
-            a.as_ref(),
-            b.as_ref(),
-            eye(2).as_ref(),
-            eye(1).as_ref(),
-            None,
-            None,
-        )
-        .unwrap();
-        assert!(!take(&p));
-        // A singular R (allowed by the DARE, not by the fast path), a descriptor, more than 8
-        // states: left to the Cayley path.
+        crate::riccati::fast_path_checks::assert_dare_route_declines(4, take);
+        // More than 8 states: left to the doubling and Cayley routes.
         let mut state = 3u64;
-        assert!(take(&random_problem(4, 2, false, 1.5, &mut state)));
-        let singular_r = Problem {
-            r: Mat::zeros(2, 2),
-            ..random_problem(4, 2, false, 1.5, &mut state)
-        };
-        assert!(!take(&singular_r));
-        let with_e = Problem {
-            e: Some(eye(4) * faer::Scale(2.0)),
-            ..random_problem(4, 2, false, 1.5, &mut state)
-        };
-        assert!(!take(&with_e));
         assert!(!take(&random_problem(9, 2, false, 1.5, &mut state)));
     }
 }

@@ -175,7 +175,9 @@ fn graph_rcond(red: &Reduced, y: &Mat<f64>) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::riccati::fast_path_checks::{assert_fast_path_agrees, random_problem};
+    use crate::riccati::fast_path_checks::{
+        assert_dare_route_declines, assert_fast_path_agrees, random_problem,
+    };
 
     fn cayley(p: &Problem) -> crate::error::Result<RiccatiSolution> {
         super::super::dare::solve_problem(p, Balancing::On, &Cell::new(false))
@@ -196,56 +198,10 @@ mod tests {
     #[test]
     fn doubling_declines_what_it_cannot_verify() {
         let take = |p: &Problem| solve(p, 1e-8).is_some();
-        let eye = |n: usize| Mat::<f64>::identity(n, n);
+        assert_dare_route_declines(10, take);
+        // The stack fast path's orders are not this route's.
         let mut state = 5u64;
         assert!(take(&random_problem(10, 2, true, 1.5, &mut state)));
-        // The stack fast path's orders are not this route's.
         assert!(!take(&random_problem(8, 2, false, 1.5, &mut state)));
-        // A closed-loop pole at 1 − 10⁻⁹ (a slow mode without weight): no convergence within
-        // the doublings allowed; at 1 − 10⁻³ it converges.
-        let slow = |d: f64| {
-            let n = 10;
-            let a = Mat::from_fn(n, n, |i, j| match (i == j, i) {
-                (true, 0) => 1.0 - d,
-                (true, _) => 0.5,
-                _ => 0.0,
-            });
-            let b = Mat::from_fn(n, 1, |i, _| if i == 0 { 0.0 } else { 1.0 });
-            let q = Mat::from_fn(n, n, |i, j| if i == j && i > 0 { 1.0 } else { 0.0 });
-            Problem::new(
-                a.as_ref(),
-                b.as_ref(),
-                q.as_ref(),
-                eye(1).as_ref(),
-                None,
-                None,
-            )
-            .unwrap()
-        };
-        assert!(take(&slow(1e-3)));
-        assert!(!take(&slow(1e-9)));
-        // Not stabilisable: an unstable mode B does not reach.
-        let unstabilisable = {
-            let p = random_problem(10, 1, false, 1.5, &mut state);
-            let mut a = p.a.clone();
-            let mut b = p.b.clone();
-            for j in 0..10 {
-                a[(0, j)] = if j == 0 { 1.5 } else { 0.0 };
-            }
-            b[(0, 0)] = 0.0;
-            Problem { a, b, ..p }
-        };
-        assert!(!take(&unstabilisable));
-        // A singular R (a DARE may have one; G = BR⁻¹Bᵀ does not exist), a descriptor.
-        let singular_r = Problem {
-            r: Mat::zeros(2, 2),
-            ..random_problem(10, 2, false, 1.5, &mut state)
-        };
-        assert!(!take(&singular_r));
-        let with_e = Problem {
-            e: Some(eye(10) * faer::Scale(2.0)),
-            ..random_problem(10, 2, false, 1.5, &mut state)
-        };
-        assert!(!take(&with_e));
     }
 }

@@ -99,3 +99,45 @@ pub(crate) fn assert_fast_path_agrees(
         }
     }
 }
+
+/// A DARE of order n with a mode the input does not reach: state 0 at `pole`, the others at
+/// 0.5 and driven by one input; Q weighs the other states, and state 0 too if `weigh_first`.
+fn unreached_mode_dare(n: usize, pole: f64, weigh_first: bool) -> Problem {
+    let a = Mat::from_fn(n, n, |i, j| match (i == j, i) {
+        (true, 0) => pole,
+        (true, _) => 0.5,
+        _ => 0.0,
+    });
+    let b = Mat::from_fn(n, 1, |i, _| if i == 0 { 0.0 } else { 1.0 });
+    let q = Mat::from_fn(n, n, |i, j| {
+        if i == j && (i > 0 || weigh_first) {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    let r = Mat::<f64>::identity(1, 1);
+    Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, None).unwrap()
+}
+
+/// What a DARE route other than the Cayley route must leave to it, at order n: a closed-loop
+/// pole at 1 − 10⁻⁹ (a slow mode without weight; taken at 1 − 10⁻³), an unstable mode the
+/// input does not reach, a singular R (a DARE may have one; G = BR⁻¹Bᵀ does not exist) and a
+/// descriptor; `take` tells whether the route returned a solution.
+pub(crate) fn assert_dare_route_declines(n: usize, take: impl Fn(&Problem) -> bool) {
+    assert!(take(&unreached_mode_dare(n, 1.0 - 1e-3, false)));
+    assert!(!take(&unreached_mode_dare(n, 1.0 - 1e-9, false)));
+    assert!(!take(&unreached_mode_dare(n, 1.5, true)));
+    let mut state = 3u64;
+    assert!(take(&random_problem(n, 2, false, 1.5, &mut state)));
+    let singular_r = Problem {
+        r: Mat::zeros(2, 2),
+        ..random_problem(n, 2, false, 1.5, &mut state)
+    };
+    assert!(!take(&singular_r));
+    let with_e = Problem {
+        e: Some(Mat::<f64>::identity(n, n) * faer::Scale(2.0)),
+        ..random_problem(n, 2, false, 1.5, &mut state)
+    };
+    assert!(!take(&with_e));
+}
