@@ -1354,7 +1354,7 @@ fn medium_dares_are_solved_to_working_accuracy() {
         .solve()
         .unwrap();
     let (error, schur_error) = (rel_err(&sol.x, exact), rel_err(&schur.x, exact));
-    // Measured: 1.2·10⁻¹⁵ (residual 1.6·10⁻¹⁶) against the Cayley route's 1.1·10⁻¹⁵ (1.3·10⁻¹⁶);
+    // Measured: 1.9·10⁻¹⁵ (residual 1.7·10⁻¹⁶) against the Cayley route's 1.1·10⁻¹⁵ (1.3·10⁻¹⁶);
     // rcond 2.8·10⁻³ against 2.2·10⁻³.
     assert!(error <= 1e-14, "X: {error:e}");
     assert!(

@@ -41,9 +41,9 @@ use std::cell::{Cell, RefCell};
 ///
 /// **Larger plants** (n > 8, E = I, rcond₁(R) ≥ 10⁻²) are tried next by the same doubling in
 /// faer's blocked kernels (an LU and six products of order n per doubling, against the real
-/// Schur form of order 2n below: 1.3–2.4× faster at n = 20–400), then Hewer steps on the
-/// original equation until its relative residual is 2ε or stops decreasing, and the
-/// verification of the method below. It returns only a relative residual ≤ 10ε with every
+/// Schur form of order 2n below), then Hewer steps on the original equation until its
+/// relative residual is 2ε or stops decreasing (the first with its Stein equation summed by
+/// Smith's doubling), and the verification of the method below. It returns only a relative residual ≤ 10ε with every
 /// closed-loop pole inside |z| < 1 − √ε and rcond(U₁) ≥ √ε (of the graph basis of the balanced
 /// solution, the quantity the method below estimates); anything else goes to that method.
 ///

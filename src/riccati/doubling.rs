@@ -5,7 +5,8 @@
 //! reduced equation of the Schur route, [`Reduced`]) the DARE reads Y = Q_s + A_sᵀY(I + GY)⁻¹A_s
 //! for Y = EᵀXE, and the structure-preserving doubling algorithm (Chu, Fan, Lin & Wang,
 //! Int. J. Control 77 (2004); convergence: Lin & Xu, SIAM J. Matrix Anal. Appl. 28 (2006))
-//! iterates, from (A_s, G, Q_s),
+//! iterates, from (A_s, G, Q_s) under the Cayley route's norm scaling and symplectic
+//! balancing ([`Balance`]),
 //! Aₖ₊₁ = Aₖ(I + GₖHₖ)⁻¹Aₖ, Gₖ₊₁ = Gₖ + Aₖ(I + GₖHₖ)⁻¹GₖAₖᵀ, Hₖ₊₁ = Hₖ + AₖᵀHₖ(I + GₖHₖ)⁻¹Aₖ.
 //! Hₖ → Y with error O(ρ^(2ᵏ)), ρ the closed loop's spectral radius; A may be singular. Each
 //! doubling is an LU and six products of order n — about 17n³ flops in faer's blocked kernels,
@@ -14,14 +15,17 @@
 //! increment of H is 10⁻⁵ of H ([`DOUBLING_CONVERGED`]). The result is then refined and
 //! verified as the Cayley route's: Hewer steps while the residual of the original equation is
 //! above 2ε ([`REFINED_TO`]) and above its rounding floor, each required to lower it
-//! (`refined_solution`), and the closed loop's poles from A − BK (`verify_dare`).
+//! (`refined_solution`) — the first one's Stein equation summed by Smith's doubling
+//! ([`smith_correction`], products only), the Schur-based step where that does not lower the
+//! residual — and the closed loop's poles from A − BK (`verify_dare`).
 //!
 //! **Trust.** Doubling has no backward-stability guarantee, so the result is returned only
 //! when it is as good as the Cayley route's would be: a relative residual at most 10ε, every
 //! closed-loop pole inside the circle of radius 1 − √ε, and the condition of the solution's
-//! basis (`graph_rcond`, the rcond the Schur route reports) at least √ε. Anything else — R
+//! basis ([`Balance::graph_rcond`], the rcond the Schur route reports) at least √ε. Anything
+//! else — R
 //! singular or ill-conditioned, a singular I + GₖHₖ, no convergence within
-//! [`MAX_DOUBLINGS`] (ρ closer to 1 than ~3·10⁻⁵), a residual the refinement cannot bring
+//! [`MAX_DOUBLINGS`] (ρ closer to 1 than ~3·10⁻⁸), a residual the refinement cannot bring
 //! down — returns `None`, and the Cayley route (with its boundary test, typed errors and
 //! second opinions) decides.
 
@@ -34,9 +38,11 @@ use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
 use std::cell::Cell;
 
-/// Doublings at most: ρ^(2²⁰) ≤ ε for ρ ≤ 1 − 3.5·10⁻⁵. Slower equations go to the Cayley
-/// route, whose cost does not depend on ρ, rather than spend up to that route's time here.
-const MAX_DOUBLINGS: usize = 20;
+/// Doublings at most (of the DARE, and of the Smith sum of a Hewer correction): ρ^(2³⁰) ≤ ε
+/// for ρ ≤ 1 − 3.4·10⁻⁸, about where the pole test declines (1 − √ε). A slowly sampled plant
+/// whose uncontrollable modes sit at 0.999999 needs 26; 30 doublings at n = 20 cost about
+/// what the Cayley route does, so an equation declined after them costs twice its time.
+const MAX_DOUBLINGS: usize = 30;
 /// Relative increment ‖Hₖ₊₁ − Hₖ‖₁/‖Hₖ₊₁‖₁ at which the doubling stops. The convergence is
 /// quadratic, so the next increment would be ~10⁻¹⁰ or less (random DAREs at n = 20–400:
 /// 0.5–1.6·10⁻², 2–7·10⁻⁶, 10⁻¹²–10⁻¹¹ in the last three doublings), but the doubling's own
@@ -69,12 +75,14 @@ pub(super) fn solve(p: &Problem, max_residual: f64) -> Option<RiccatiSolution> {
     if !(red.r_lu.rcond >= MIN_R_RCOND) {
         return None;
     }
-    let y0 = doubling(&red)?;
-    let (x, k, residual) = refined_solution(p, &red, y0, REFINED_TO, None).ok()?;
+    let balance = Balance::of(&red);
+    let y0 = balance.unbalanced(&doubling(balance.data(&red))?);
+    let smith = |y: &Mat<f64>, res: &Mat<f64>| smith_correction(&red, y, res);
+    let (x, k, residual) = refined_solution(p, &red, y0, REFINED_TO, Some(&smith)).ok()?;
     if !(residual <= REFINE_ABOVE && residual <= max_residual) {
         return None;
     }
-    let rcond = graph_rcond(&red, &p.reduced_unknown(&x))?;
+    let rcond = balance.graph_rcond(&p.reduced_unknown(&x))?;
     if !(rcond >= SECOND_OPINION_BELOW_RCOND) {
         return None;
     }
@@ -83,12 +91,73 @@ pub(super) fn solve(p: &Problem, max_residual: f64) -> Option<RiccatiSolution> {
     sol.poles.iter().all(|l| l.norm() < radius).then_some(sol)
 }
 
-/// Hₖ of the doubling iteration on the reduced data once its increment is
-/// [`DOUBLING_CONVERGED`]; `None` on a singular I + GₖHₖ, a non-finite iterate or without
-/// convergence.
-fn doubling(red: &Reduced) -> Option<Mat<f64>> {
-    let n = red.a.nrows();
-    let (mut a, mut g, mut h) = (red.a.clone(), red.g.clone(), red.q.clone());
+/// The norm scaling σ and symplectic balancing D the Cayley route applies to (A_s, σG, Q_s/σ)
+/// (`basis_scaling`): the doubling runs on the balanced data, whose solution is
+/// Y' = D(Y/σ)D, and the basis condition is reported for it.
+struct Balance {
+    sigma: f64,
+    /// D, the identity where balancing changed nothing.
+    d: Vec<f64>,
+}
+
+impl Balance {
+    fn of(red: &Reduced) -> Self {
+        let n = red.a.nrows();
+        let (sigma, scaling) = basis_scaling(red, Balancing::On, &Cell::new(false));
+        let d = (0..n)
+            .map(|i| scaling.as_ref().map_or(1.0, |s| s.d(i)))
+            .collect();
+        Self { sigma, d }
+    }
+
+    /// (D⁻¹A_sD, σD⁻¹GD⁻¹, DQ_sD/σ): a symplectic similarity of the pencil (exact: D holds
+    /// powers of 2), so the doubling's intermediate I + GₖHₖ are those of the balanced
+    /// problem — with states in units 2²⁰ apart the unbalanced one was refused as singular.
+    fn data(&self, red: &Reduced) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
+        let (d, n) = (&self.d, self.d.len());
+        (
+            Mat::from_fn(n, n, |i, j| red.a[(i, j)] * d[j] / d[i]),
+            Mat::from_fn(n, n, |i, j| self.sigma * red.g[(i, j)] / (d[i] * d[j])),
+            Mat::from_fn(n, n, |i, j| d[i] * red.q[(i, j)] * d[j] / self.sigma),
+        )
+    }
+
+    /// Y = σD⁻¹Y'D⁻¹ from the balanced problem's solution Y'.
+    fn unbalanced(&self, balanced: &Mat<f64>) -> Mat<f64> {
+        let (d, n) = (&self.d, self.d.len());
+        Mat::from_fn(n, n, |i, j| self.sigma * balanced[(i, j)] / (d[i] * d[j]))
+    }
+
+    /// rcond of U₁ as the Schur route reports it for the solution Y of the reduced equation:
+    /// the upper block of an orthonormal basis of the graph of Z = D(Y/σ)D. For Z symmetric
+    /// the basis is [I; Z]T⁻¹ with T the triangular factor of the QR factorisation of [I; Z],
+    /// so U₁ = T⁻¹ and rcond₁(U₁) = 1/(‖T‖₁‖T⁻¹‖₁), here exact where the Schur route estimates
+    /// it (as `small::Data::subspace_rcond` on the stack).
+    fn graph_rcond(&self, y: &Mat<f64>) -> Option<f64> {
+        let (d, n) = (&self.d, self.d.len());
+        let graph = Mat::from_fn(2 * n, n, |i, j| {
+            if i < n {
+                f64::from(u8::from(i == j))
+            } else {
+                d[i - n] * y[(i - n, j)] * d[j] / self.sigma
+            }
+        });
+        let t = graph.qr().thin_R().to_owned();
+        let mut t_inv = Mat::<f64>::identity(n, n);
+        faer::linalg::triangular_solve::solve_upper_triangular_in_place(
+            t.as_ref(),
+            t_inv.as_mut(),
+            Par::Seq,
+        );
+        let condition = norm1(t.as_ref()) * norm1(t_inv.as_ref());
+        condition.is_finite().then(|| (1.0 / condition).min(1.0))
+    }
+}
+
+/// Hₖ of the doubling iteration from (A, G, H) once its increment is [`DOUBLING_CONVERGED`];
+/// `None` on a singular I + GₖHₖ, a non-finite iterate or without convergence.
+fn doubling((mut a, mut g, mut h): (Mat<f64>, Mat<f64>, Mat<f64>)) -> Option<Mat<f64>> {
+    let n = a.nrows();
     let mut w = Mat::<f64>::zeros(n, n);
     let mut scratch = Mat::<f64>::zeros(n, n);
     let mut next_a = Mat::<f64>::zeros(n, n);
@@ -138,38 +207,49 @@ fn doubling(red: &Reduced) -> Option<Mat<f64>> {
     None
 }
 
+/// Hewer's correction Δ at Y — the solution of A_clᵀΔA_cl − Δ + Res = 0 — by Smith's doubling
+/// Δ = Σₖ (A_clᵀ)ᵏ Res A_clᵏ: Sⱼ₊₁ = Sⱼ + FⱼᵀSⱼFⱼ, Fⱼ₊₁ = Fⱼ² from S₀ = Res, F₀ = A_cl, until the
+/// increment is ε of S. The closed loop at Y is A_cl = (I + GY)⁻¹A_s (E = I, the cross term
+/// eliminated). Three products of order n per doubling and as many doublings as the DARE's
+/// own (both converge as ρ(A_cl)^(2ʲ)): at n = 20 about a third of the Schur form and
+/// Bartels–Stewart solve of `hewer_step`, and more at large n, where the products run at
+/// faer's blocked speed. Its accuracy needs no more than a Newton correction's (refinement
+/// takes it only if it lowers the residual, and otherwise the Schur-based step); an error
+/// when I + GY is singular or the sum does not converge within [`MAX_DOUBLINGS`].
+fn smith_correction(red: &Reduced, y: &Mat<f64>, res: &Mat<f64>) -> crate::error::Result<Mat<f64>> {
+    let n = y.nrows();
+    let mut w = Mat::<f64>::identity(n, n);
+    product(&mut w, Accum::Add, red.g.as_ref(), y.as_ref());
+    let mut f = lu_checked("I + GY", w.as_ref())?.solve(red.a.as_ref());
+    let mut sum = res.clone();
+    let (mut sf, mut increment, mut square) = (w, Mat::zeros(n, n), Mat::zeros(n, n));
+    for _ in 0..MAX_DOUBLINGS {
+        product(&mut sf, Accum::Replace, sum.as_ref(), f.as_ref());
+        product(&mut increment, Accum::Replace, f.transpose(), sf.as_ref());
+        for j in 0..n {
+            for i in 0..n {
+                sum[(i, j)] += 0.5 * (increment[(i, j)] + increment[(j, i)]);
+            }
+        }
+        let (step, size) = (norm1(increment.as_ref()), norm1(sum.as_ref()));
+        if !(step.is_finite() && size.is_finite()) {
+            break;
+        }
+        if step <= f64::EPSILON * size {
+            return Ok(sum);
+        }
+        product(&mut square, Accum::Replace, f.as_ref(), f.as_ref());
+        std::mem::swap(&mut f, &mut square);
+    }
+    Err(crate::error::Error::NoConvergence {
+        algorithm: "Smith's doubling for the Hewer correction",
+        iterations: MAX_DOUBLINGS,
+    })
+}
+
 /// out ← lhs·rhs (`Accum::Replace`) or out + lhs·rhs (`Accum::Add`), in place.
 fn product(out: &mut Mat<f64>, accum: Accum, lhs: MatRef<'_, f64>, rhs: MatRef<'_, f64>) {
     matmul(out.as_mut(), accum, lhs, rhs, 1.0, Par::Seq);
-}
-
-/// rcond of U₁ as the Schur route reports it for the solution Y of the reduced equation: the
-/// upper block of an orthonormal basis of the graph of D(Y/σ)D, with σ and D the norm scaling
-/// and symplectic balancing that route applies to (A_s, σG, Q_s/σ) (`basis_scaling`). For Z
-/// symmetric the basis is [I; Z]T⁻¹ with T the triangular factor of the QR factorisation of
-/// [I; Z], so U₁ = T⁻¹ and rcond₁(U₁) = 1/(‖T‖₁‖T⁻¹‖₁), here exact where the Schur route
-/// estimates it (as `small::Data::subspace_rcond` on the stack).
-fn graph_rcond(red: &Reduced, y: &Mat<f64>) -> Option<f64> {
-    let n = y.nrows();
-    let (sigma, scaling) = basis_scaling(red, Balancing::On, &Cell::new(false));
-    let d = |i: usize| scaling.as_ref().map_or(1.0, |s| s.d(i));
-    let graph = Mat::from_fn(2 * n, n, |i, j| {
-        if i < n {
-            f64::from(u8::from(i == j))
-        } else {
-            d(i - n) * y[(i - n, j)] * d(j) / sigma
-        }
-    });
-    let qr = graph.qr();
-    let t = qr.thin_R().to_owned();
-    let mut t_inv = Mat::<f64>::identity(n, n);
-    faer::linalg::triangular_solve::solve_upper_triangular_in_place(
-        t.as_ref(),
-        t_inv.as_mut(),
-        Par::Seq,
-    );
-    let condition = norm1(t.as_ref()) * norm1(t_inv.as_ref());
-    condition.is_finite().then(|| (1.0 / condition).min(1.0))
 }
 
 #[cfg(test)]
