@@ -350,7 +350,8 @@ proptest! {
     }
 
     #[test]
-    fn lyapunov_residuals_on_random_stable_systems(seed in any::<u64>(), n in 1usize..10) {
+    // From n = 9 `dlyap` is Smith's doubling (Bartels–Stewart below, and for `lyap`).
+    fn lyapunov_residuals_on_random_stable_systems(seed in any::<u64>(), n in 1usize..21) {
         let mut rng = Rng::new(seed);
         let a = rng.stable_matrix(n, 0.3);
         let g = rng.matrix(n, n);
@@ -372,7 +373,7 @@ proptest! {
     }
 
     #[test]
-    fn lyapunov_and_sylvester_follow_a_change_of_state_units(seed in any::<u64>(), n in 2usize..8, spread in 10i32..40) {
+    fn lyapunov_and_sylvester_follow_a_change_of_state_units(seed in any::<u64>(), n in 2usize..13, spread in 10i32..40) {
         // States in units 2^k apart (|k| ≤ spread): A' = SAS⁻¹, Q' = SQS, so X' = SXS exactly.
         // Without balancing, 33 of 300 such draws were refused as singular and the worst relative
         // error was 1.1e9 (the QR backward error ε‖A'‖ swamps O(1) eigenvalues).

@@ -7,6 +7,7 @@
 //! governed additionally by the separation of the spectra.
 
 mod descriptor;
+pub(crate) mod smith;
 
 pub use descriptor::{dlyap_descriptor, lyap_descriptor};
 
@@ -73,9 +74,14 @@ fn validated_schur(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<BalancedSch
 /// A unique solution exists iff λᵢ λⱼ ≠ 1; for |λ(A)| < 1 and Q ≥ 0, X = Σₖ Aᵏ Q (Aᵀ)ᵏ ≥ 0.
 ///
 /// # Algorithm
-/// The discrete Bartels–Stewart method (Barraud, "A numerical algorithm to solve AᵀXA − X = Q",
-/// IEEE TAC 22 (1977)): A = U T Uᵀ, T Y Tᵀ − Y = −UᵀQU by block back-substitution, on the
-/// balanced A as for [`lyap`].
+/// From n = 9, Smith's doubling first (Smith, SIAM J. Appl. Math. 16 (1968), in its squared
+/// form): X = Σₖ Aᵏ Q (Aᵀ)ᵏ summed by Xⱼ₊₁ = Xⱼ + AⱼXⱼAⱼᵀ, Aⱼ₊₁ = Aⱼ², three matrix products per
+/// doubling (3–4× faster than the Schur form at n = 20–200), returned when the sum converges
+/// within 30 doublings (ρ(A) ≤ 1 − 3.4·10⁻⁸) with a relative residual ≤ 10ε. Otherwise, and
+/// below n = 9: the discrete Bartels–Stewart method (Barraud, "A numerical algorithm to solve
+/// AᵀXA − X = Q", IEEE TAC 22 (1977)): A = U T Uᵀ, T Y Tᵀ − Y = −UᵀQU by block
+/// back-substitution, on the balanced A as for [`lyap`]; this one also serves unstable A
+/// (any A with λᵢλⱼ ≠ 1).
 ///
 /// # Errors
 /// As [`lyap`], with [`Error::SingularEquation`] when some
@@ -91,8 +97,30 @@ fn validated_schur(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<BalancedSch
 /// assert!((x[(0, 0)] - 1.0 / 0.19).abs() < 1e-13);
 /// ```
 pub fn dlyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
-    validated_schur(a, q)?.dlyap(q)
+    let n = check_square_finite("a", a)?;
+    check_rhs("q", q, n, n)?;
+    if n >= SMITH_FROM {
+        let symmetric = is_symmetric(q);
+        if let Some(x) = smith::stein_by_doubling(a, q, symmetric) {
+            let rel = relative_residual(Equation::Discrete, a, q, &x);
+            if rel <= SMITH_ACCEPTED && linalg::check_result("dlyap solution", x.as_ref()).is_ok() {
+                return Ok(x);
+            }
+        }
+    }
+    BalancedSchur::new(a)?.dlyap(q)
 }
+
+/// Order from which [`dlyap`] tries Smith's doubling ([`smith`]) before Bartels–Stewart: three
+/// products per doubling beat the Schur form from about here (n = 20: 31 against 91 µs;
+/// n = 200: 7.5 against 21.8 ms, on the comparison systems with ρ = 0.91).
+const SMITH_FROM: usize = 9;
+
+/// Relative residual up to which Smith's sum is returned: 10ε, the level of a backward-stable
+/// solution (Bartels–Stewart's on the comparison systems: 2.5·10⁻¹⁵…5.4·10⁻¹⁵ at n = 20–200;
+/// the sum's 1.6·10⁻¹⁶…4.4·10⁻¹⁶). Above it — a slowly convergent sum, a strongly non-normal
+/// A — Bartels–Stewart decides, with its eigenvalue test and errors.
+const SMITH_ACCEPTED: f64 = 10.0 * f64::EPSILON;
 
 /// [`dlyap`] without its accuracy check, for Newton (Hewer) corrections (see
 /// [`lyap_unverified`]).

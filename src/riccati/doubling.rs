@@ -34,11 +34,12 @@ use super::problem::{basis_scaling, Problem, Reduced};
 use super::small::MAX_ORDER;
 use super::{verification_margin, Balancing, RiccatiSolution, BOUNDARY_TOLERANCE, REFINE_ABOVE};
 use crate::linalg::{lu_checked, norm1};
+use crate::lyapunov::smith::stein_by_doubling;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
 use std::cell::Cell;
 
-/// Doublings at most (of the DARE, and of the Smith sum of a Hewer correction): ρ^(2³⁰) ≤ ε
+/// Doublings at most (as for the Smith sum of a Hewer correction): ρ^(2³⁰) ≤ ε
 /// for ρ ≤ 1 − 3.4·10⁻⁸, about where the pole test declines (1 − √ε). A slowly sampled plant
 /// whose uncontrollable modes sit at 0.999999 needs 26; 30 doublings at n = 20 cost about
 /// what the Cayley route does, so an equation declined after them costs twice its time.
@@ -208,43 +209,24 @@ fn doubling((mut a, mut g, mut h): (Mat<f64>, Mat<f64>, Mat<f64>)) -> Option<Mat
 }
 
 /// Hewer's correction Δ at Y — the solution of A_clᵀΔA_cl − Δ + Res = 0 — by Smith's doubling
-/// Δ = Σₖ (A_clᵀ)ᵏ Res A_clᵏ: Sⱼ₊₁ = Sⱼ + FⱼᵀSⱼFⱼ, Fⱼ₊₁ = Fⱼ² from S₀ = Res, F₀ = A_cl, until the
-/// increment is ε of S. The closed loop at Y is A_cl = (I + GY)⁻¹A_s (E = I, the cross term
-/// eliminated). Three products of order n per doubling and as many doublings as the DARE's
+/// Δ = Σₖ (A_clᵀ)ᵏ Res A_clᵏ ([`stein_by_doubling`] with F = A_clᵀ). The closed loop at Y is
+/// A_cl = (I + GY)⁻¹A_s (E = I, the cross term eliminated). Three products of order n per doubling and as many doublings as the DARE's
 /// own (both converge as ρ(A_cl)^(2ʲ)): at n = 20 about a third of the Schur form and
 /// Bartels–Stewart solve of `hewer_step`, and more at large n, where the products run at
 /// faer's blocked speed. Its accuracy needs no more than a Newton correction's (refinement
 /// takes it only if it lowers the residual, and otherwise the Schur-based step); an error
-/// when I + GY is singular or the sum does not converge within [`MAX_DOUBLINGS`].
+/// when I + GY is singular or the sum does not converge.
 fn smith_correction(red: &Reduced, y: &Mat<f64>, res: &Mat<f64>) -> crate::error::Result<Mat<f64>> {
     let n = y.nrows();
     let mut w = Mat::<f64>::identity(n, n);
     product(&mut w, Accum::Add, red.g.as_ref(), y.as_ref());
-    let mut f = lu_checked("I + GY", w.as_ref())?.solve(red.a.as_ref());
-    let mut sum = res.clone();
-    let (mut sf, mut increment, mut square) = (w, Mat::zeros(n, n), Mat::zeros(n, n));
-    for _ in 0..MAX_DOUBLINGS {
-        product(&mut sf, Accum::Replace, sum.as_ref(), f.as_ref());
-        product(&mut increment, Accum::Replace, f.transpose(), sf.as_ref());
-        for j in 0..n {
-            for i in 0..n {
-                sum[(i, j)] += 0.5 * (increment[(i, j)] + increment[(j, i)]);
-            }
-        }
-        let (step, size) = (norm1(increment.as_ref()), norm1(sum.as_ref()));
-        if !(step.is_finite() && size.is_finite()) {
-            break;
-        }
-        if step <= f64::EPSILON * size {
-            return Ok(sum);
-        }
-        product(&mut square, Accum::Replace, f.as_ref(), f.as_ref());
-        std::mem::swap(&mut f, &mut square);
-    }
-    Err(crate::error::Error::NoConvergence {
-        algorithm: "Smith's doubling for the Hewer correction",
-        iterations: MAX_DOUBLINGS,
-    })
+    let acl = lu_checked("I + GY", w.as_ref())?.solve(red.a.as_ref());
+    stein_by_doubling(acl.transpose(), res.as_ref(), true).ok_or(
+        crate::error::Error::NoConvergence {
+            algorithm: "Smith's doubling for the Hewer correction",
+            iterations: crate::lyapunov::smith::MAX_DOUBLINGS,
+        },
+    )
 }
 
 /// out ← lhs·rhs (`Accum::Replace`) or out + lhs·rhs (`Accum::Add`), in place.
