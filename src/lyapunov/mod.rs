@@ -27,11 +27,17 @@ use num_complex::Complex64;
 /// X is returned exactly symmetric when Q is symmetric (to rounding of its own size).
 ///
 /// # Algorithm
-/// Bartels & Stewart, "Solution of the matrix equation AX + XB = C", CACM 15 (1972): A = U T Uᵀ,
-/// then T Y + Y Tᵀ = −UᵀQU by block back-substitution, X = U Y Uᵀ — applied to the diagonally
-/// balanced D⁻¹AD (powers of 2; X = DX̃D exactly), with the balanced solution checked by its
-/// residual in the original units (see `docs/algorithms.md`, "Balancing"): states in very
-/// different units cost no accuracy.
+/// From n = 9, Smith's doubling first: with p = ‖A‖_F/√n, X solves the Stein equation
+/// FXFᵀ − X + C = 0 of the Cayley transform F = (pI − A)⁻¹(pI + A), C = 2p(pI − A)⁻¹Q(pI − A)⁻ᵀ,
+/// and X = Σₖ FᵏC(Fᵀ)ᵏ is summed by squaring (three matrix products per doubling, at most 30);
+/// returned when the sum converges with a relative residual ≤ 10ε in the original equation
+/// (1.7–2.6× faster than the method below at n = 20–200 on the comparison systems, with
+/// residuals 10× smaller). Otherwise, and below n = 9: Bartels & Stewart, "Solution of the
+/// matrix equation AX + XB = C", CACM 15 (1972): A = U T Uᵀ, then T Y + Y Tᵀ = −UᵀQU by block
+/// back-substitution, X = U Y Uᵀ — applied to the diagonally balanced D⁻¹AD (powers of 2;
+/// X = DX̃D exactly), with the balanced solution checked by its residual in the original units
+/// (see `docs/algorithms.md`, "Balancing"): states in very different units cost no accuracy.
+/// This one also serves unstable A (any A with λᵢ + λⱼ ≠ 0).
 ///
 /// # Errors
 /// [`Error::Shape`] for non-square A or Q of another size, [`Error::NonFinite`],
@@ -50,7 +56,29 @@ use num_complex::Complex64;
 /// assert!((x[(0, 0)] - 1.0).abs() < 1e-15);
 /// ```
 pub fn lyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
-    validated_schur(a, q)?.lyap(q)
+    let n = check_square_finite("a", a)?;
+    check_rhs("q", q, n, n)?;
+    if n >= SMITH_FROM {
+        let sum = smith::lyapunov_by_doubling(a, q, is_symmetric(q));
+        if let Some(x) = verified_sum(Equation::Continuous, a, q, sum) {
+            return Ok(x);
+        }
+    }
+    BalancedSchur::new(a)?.lyap(q)
+}
+
+/// Smith's sum for [`lyap`] or [`dlyap`] if it is finite and its relative residual in the
+/// original units is at most [`SMITH_ACCEPTED`].
+fn verified_sum(
+    equation: Equation,
+    a: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    sum: Option<Mat<f64>>,
+) -> Option<Mat<f64>> {
+    let x = sum?;
+    let rel = relative_residual(equation, a, q, &x);
+    (rel <= SMITH_ACCEPTED && linalg::check_result("Lyapunov solution", x.as_ref()).is_ok())
+        .then_some(x)
 }
 
 /// [`lyap`] without its accuracy check (validation and every other error kept): for Newton
@@ -100,18 +128,17 @@ pub fn dlyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
     let n = check_square_finite("a", a)?;
     check_rhs("q", q, n, n)?;
     if n >= SMITH_FROM {
-        let symmetric = is_symmetric(q);
-        if let Some(x) = smith::stein_by_doubling(a, q, symmetric) {
-            let rel = relative_residual(Equation::Discrete, a, q, &x);
-            if rel <= SMITH_ACCEPTED && linalg::check_result("dlyap solution", x.as_ref()).is_ok() {
-                return Ok(x);
-            }
+        let sum = smith::stein_by_doubling(a, q, is_symmetric(q));
+        if let Some(x) = verified_sum(Equation::Discrete, a, q, sum) {
+            return Ok(x);
         }
     }
     BalancedSchur::new(a)?.dlyap(q)
 }
 
-/// Order from which [`dlyap`] tries Smith's doubling ([`smith`]) before Bartels–Stewart: three
+/// Order from which [`lyap`] and [`dlyap`] try Smith's doubling ([`smith`]) before
+/// Bartels–Stewart (`dlyap`'s figures; `lyap` adds an LU and two solves for its Cayley
+/// transform: n = 20, 50 against 88 µs in one timing run): three
 /// products per doubling beat the Schur form from about here (n = 20: 31 against 91 µs;
 /// n = 200: 7.5 against 21.8 ms, on the comparison systems with ρ = 0.91).
 const SMITH_FROM: usize = 9;

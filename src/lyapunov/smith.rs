@@ -1,4 +1,5 @@
-//! Smith's doubling for the Stein equation **F X Fᵀ − X + C = 0** with ρ(F) < 1, whose
+//! Smith's doubling for the Stein equation **F X Fᵀ − X + C = 0** with ρ(F) < 1 (and, through
+//! a Cayley transform, for the continuous Lyapunov equation), whose
 //! solution is the convergent sum X = Σₖ Fᵏ C (Fᵀ)ᵏ (Smith, "Matrix equation XA + BX = C",
 //! SIAM J. Appl. Math. 16 (1968); the squared form: Penzl, SIAM J. Sci. Comput. 21 (2000)):
 //! Xⱼ₊₁ = Xⱼ + FⱼXⱼFⱼᵀ, Fⱼ₊₁ = Fⱼ², from X₀ = C, F₀ = F, so that after j doublings Xⱼ holds
@@ -20,8 +21,8 @@ use faer::{Accum, Mat, MatRef, Par};
 /// Doublings at most: ρ^(2³⁰) ≤ ε for ρ ≤ 1 − 3.4·10⁻⁸.
 pub(crate) const MAX_DOUBLINGS: usize = 30;
 
-/// X = Σₖ Fᵏ C (Fᵀ)ᵏ once a doubling's increment is ε of the sum (1-norm); symmetrised at
-/// every step when `symmetric` (C symmetric). `None` without convergence within
+/// X = Σₖ Fᵏ C (Fᵀ)ᵏ once a doubling's increment is ε of the sum (1-norm); with `symmetric`
+/// (C symmetric to rounding) C and every increment are symmetrised, so X is exactly symmetric. `None` without convergence within
 /// [`MAX_DOUBLINGS`] or on a non-finite iterate (ρ(F) ≥ 1 among them).
 pub(crate) fn stein_by_doubling(
     f: MatRef<'_, f64>,
@@ -32,7 +33,12 @@ pub(crate) fn stein_by_doubling(
     let product = |out: &mut Mat<f64>, lhs: MatRef<'_, f64>, rhs: MatRef<'_, f64>| {
         matmul(out.as_mut(), Accum::Replace, lhs, rhs, 1.0, Par::Seq);
     };
-    let (mut power, mut sum) = (f.to_owned(), c.to_owned());
+    let mut sum = if symmetric {
+        crate::linalg::symmetric_part(c)
+    } else {
+        c.to_owned()
+    };
+    let mut power = f.to_owned();
     let (mut sf, mut increment, mut square) =
         (Mat::zeros(n, n), Mat::zeros(n, n), Mat::zeros(n, n));
     for _ in 0..MAX_DOUBLINGS {
@@ -58,6 +64,37 @@ pub(crate) fn stein_by_doubling(
         std::mem::swap(&mut power, &mut square);
     }
     None
+}
+
+/// The continuous equation A X + X Aᵀ + Q = 0 (A stable) through its Cayley transform: with
+/// p > 0, F = (pI − A)⁻¹(pI + A) has ρ(F) < 1 and X solves F X Fᵀ − X + C = 0 with
+/// C = 2p(pI − A)⁻¹Q(pI − A)⁻ᵀ (the single-shift ADI / Smith iteration; Smith 1968), summed by
+/// [`stein_by_doubling`]. The shift is p = ‖A‖_F/√n, the root mean square of the eigenvalues'
+/// moduli for a normal A: a stiff or lightly damped A converges as 1 − 2|λ|/p or 1 −
+/// 4p·|Re λ|/(p² + |λ|²) per term, within the doublings allowed down to about 10⁻⁷ of p.
+/// `None` when pI − A is singular or the sum does not converge (A not stable among them).
+pub(crate) fn lyapunov_by_doubling(
+    a: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    symmetric: bool,
+) -> Option<Mat<f64>> {
+    let n = a.nrows();
+    let p = a.norm_l2() / (n as f64).sqrt();
+    if !(p > 0.0 && p.is_finite()) {
+        return None;
+    }
+    let shifted = |sign: f64| {
+        Mat::from_fn(n, n, |i, j| {
+            f64::from(u8::from(i == j)) * p + sign * a[(i, j)]
+        })
+    };
+    let lu = crate::linalg::lu_checked("pI − A", shifted(-1.0).as_ref()).ok()?;
+    let f = lu.solve(shifted(1.0).as_ref());
+    // C = 2p·M⁻¹QM⁻ᵀ = 2p·M⁻¹(M⁻¹Qᵀ)ᵀ.
+    let w = lu.solve(q.transpose());
+    let c = lu.solve(w.transpose());
+    let c = Mat::from_fn(n, n, |i, j| 2.0 * p * c[(i, j)]);
+    stein_by_doubling(f.as_ref(), c.as_ref(), symmetric)
 }
 
 #[cfg(test)]
