@@ -1,4 +1,6 @@
-//! Lyapunov, Stein and Sylvester equations by the Bartels–Stewart method.
+//! Lyapunov, Stein and Sylvester equations by the Bartels–Stewart method, with Smith's doubling
+//! ([`smith`]) tried first by `lyap` and `dlyap` from n = 9 and kept only when its residual is
+//! at rounding level.
 //!
 //! Each coefficient matrix is reduced once to real Schur form (O(n³)), the transformed equation is
 //! solved by block back-substitution on the quasi-triangular factors, and the solution is
@@ -27,14 +29,15 @@ use num_complex::Complex64;
 /// X is returned exactly symmetric when Q is symmetric (to rounding of its own size).
 ///
 /// # Algorithm
-/// From n = 9, Smith's doubling first: with p = ‖A‖_F/√n, X solves the Stein equation
+/// For 9 ≤ n ≤ 256, Smith's doubling first: with p = ‖A‖_F/√n, X solves the Stein equation
 /// FXFᵀ − X + C = 0 of the Cayley transform F = (pI − A)⁻¹(pI + A), C = 2p(pI − A)⁻¹Q(pI − A)⁻ᵀ,
 /// and X = Σₖ FᵏC(Fᵀ)ᵏ is summed by squaring (three matrix products per doubling, at most 30);
-/// returned when the sum converges with a relative residual ≤ 10ε in the original equation
+/// returned when the sum converges with a relative residual ≤ 10√n·ε in the original equation
 /// (1.7–2.6× faster than the method below at n = 20–200 on the comparison systems, with
-/// residuals 10× smaller). Otherwise, and below n = 9: Bartels & Stewart, "Solution of the
-/// matrix equation AX + XB = C", CACM 15 (1972): A = U T Uᵀ, then T Y + Y Tᵀ = −UᵀQU by block
-/// back-substitution, X = U Y Uᵀ — applied to the diagonally balanced D⁻¹AD (powers of 2;
+/// residuals 10× smaller; above n = 256 the method below is the faster). Otherwise: Bartels &
+/// Stewart, "Solution of the matrix equation AX + XB = C", CACM 15 (1972): A = U T Uᵀ, then
+/// T Y + Y Tᵀ = −UᵀQU by block back-substitution, X = U Y Uᵀ — applied to the diagonally
+/// balanced D⁻¹AD (powers of 2;
 /// X = DX̃D exactly), with the balanced solution checked by its residual in the original units
 /// (see `docs/algorithms.md`, "Balancing"): states in very different units cost no accuracy.
 /// This one also serves unstable A (any A with λᵢ + λⱼ ≠ 0).
@@ -58,7 +61,7 @@ use num_complex::Complex64;
 pub fn lyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
     let n = check_square_finite("a", a)?;
     check_rhs("q", q, n, n)?;
-    if n >= SMITH_FROM {
+    if (SMITH_FROM..=LYAP_SMITH_UP_TO).contains(&n) {
         let sum = smith::lyapunov_by_doubling(a, q, is_symmetric(q));
         if let Some(x) = verified_sum(Equation::Continuous, a, q, sum) {
             return Ok(x);
@@ -68,7 +71,7 @@ pub fn lyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
 }
 
 /// Smith's sum for [`lyap`] or [`dlyap`] if it is finite and its relative residual in the
-/// original units is at most [`SMITH_ACCEPTED`].
+/// original units is at most [`smith_accepted`].
 fn verified_sum(
     equation: Equation,
     a: MatRef<'_, f64>,
@@ -77,8 +80,9 @@ fn verified_sum(
 ) -> Option<Mat<f64>> {
     let x = sum?;
     let rel = relative_residual(equation, a, q, &x);
-    (rel <= SMITH_ACCEPTED && linalg::check_result("Lyapunov solution", x.as_ref()).is_ok())
-        .then_some(x)
+    (rel <= smith_accepted(a.nrows())
+        && linalg::check_result("Lyapunov solution", x.as_ref()).is_ok())
+    .then_some(x)
 }
 
 /// [`lyap`] without its accuracy check (validation and every other error kept): for Newton
@@ -105,7 +109,7 @@ fn validated_schur(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<BalancedSch
 /// From n = 9, Smith's doubling first (Smith, SIAM J. Appl. Math. 16 (1968), in its squared
 /// form): X = Σₖ Aᵏ Q (Aᵀ)ᵏ summed by Xⱼ₊₁ = Xⱼ + AⱼXⱼAⱼᵀ, Aⱼ₊₁ = Aⱼ², three matrix products per
 /// doubling (3–4× faster than the Schur form at n = 20–200), returned when the sum converges
-/// within 30 doublings (ρ(A) ≤ 1 − 3.4·10⁻⁸) with a relative residual ≤ 10ε. Otherwise, and
+/// within 30 doublings (ρ(A) ≤ 1 − 3.4·10⁻⁸) with a relative residual ≤ 10√n·ε. Otherwise, and
 /// below n = 9: the discrete Bartels–Stewart method (Barraud, "A numerical algorithm to solve
 /// AᵀXA − X = Q", IEEE TAC 22 (1977)): A = U T Uᵀ, T Y Tᵀ − Y = −UᵀQU by block
 /// back-substitution, on the balanced A as for [`lyap`]; this one also serves unstable A
@@ -143,11 +147,21 @@ pub fn dlyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
 /// n = 200: 7.5 against 21.8 ms, on the comparison systems with ρ = 0.91).
 const SMITH_FROM: usize = 9;
 
-/// Relative residual up to which Smith's sum is returned: 10ε, the level of a backward-stable
-/// solution (Bartels–Stewart's on the comparison systems: 2.5·10⁻¹⁵…5.4·10⁻¹⁵ at n = 20–200;
-/// the sum's 1.6·10⁻¹⁶…4.4·10⁻¹⁶). Above it — a slowly convergent sum, a strongly non-normal
-/// A — Bartels–Stewart decides, with its eigenvalue test and errors.
-const SMITH_ACCEPTED: f64 = 10.0 * f64::EPSILON;
+/// Order up to which [`lyap`] tries Smith's doubling: its sum on the Cayley transform takes
+/// more doublings than `dlyap`'s (10–11 on the comparison systems) and the multishift Schur
+/// form with tiled back-substitution gains on it with n — 10.4 against 18.5 ms at n = 200,
+/// but 100–146 against 92–98 ms at n = 400 in this session's timing runs.
+const LYAP_SMITH_UP_TO: usize = 256;
+
+/// Relative residual up to which Smith's sum is returned: 10√n·ε, the level of a
+/// backward-stable solution, whose inner products of n terms accumulate rounding like √n
+/// (Bartels–Stewart's on the comparison systems: 2.5·10⁻¹⁵ at n = 20, 3.5·10⁻¹⁴ at n = 400
+/// for `lyap`; the sum's 1.5·10⁻¹⁶…2.2·10⁻¹⁵ at n = 20–200, where a flat 10ε refused `lyap`'s
+/// at n = 400 and cost it the attempt). Above it — a slowly convergent sum, a strongly
+/// non-normal A — Bartels–Stewart decides, with its eigenvalue test and errors.
+fn smith_accepted(n: usize) -> f64 {
+    10.0 * (n as f64).sqrt() * f64::EPSILON
+}
 
 /// [`dlyap`] without its accuracy check, for Newton (Hewer) corrections (see
 /// [`lyap_unverified`]).
