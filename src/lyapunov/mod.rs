@@ -1,5 +1,5 @@
 //! Lyapunov, Stein and Sylvester equations by the Bartels–Stewart method, with Smith's doubling
-//! ([`smith`]) tried first by `lyap` and `dlyap` from n = 9 and kept only when its residual is
+//! (`smith.rs`) tried first by `lyap` and `dlyap` from n = 9 and kept only when its residual is
 //! at rounding level.
 //!
 //! Each coefficient matrix is reduced once to real Schur form (O(n³)), the transformed equation is
