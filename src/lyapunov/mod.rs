@@ -59,30 +59,38 @@ use num_complex::Complex64;
 /// assert!((x[(0, 0)] - 1.0).abs() < 1e-15);
 /// ```
 pub fn lyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
-    let n = check_square_finite("a", a)?;
-    check_rhs("q", q, n, n)?;
-    if (SMITH_FROM..=LYAP_SMITH_UP_TO).contains(&n) {
-        let sum = smith::lyapunov_by_doubling(a, q, is_symmetric(q));
-        if let Some(x) = verified_sum(Equation::Continuous, a, q, sum) {
-            return Ok(x);
-        }
-    }
-    BalancedSchur::new(a)?.lyap(q)
+    smith_then_schur(
+        Equation::Continuous,
+        (a, q),
+        SMITH_FROM..=LYAP_SMITH_UP_TO,
+        smith::lyapunov_by_doubling,
+    )
 }
 
-/// Smith's sum for [`lyap`] or [`dlyap`] if it is finite and its relative residual in the
-/// original units is at most [`smith_accepted`].
-fn verified_sum(
+/// One of [`smith`]'s sums: X from (A, Q, Q symmetric), `None` when it does not converge.
+type SmithSum = fn(MatRef<'_, f64>, MatRef<'_, f64>, bool) -> Option<Mat<f64>>;
+
+/// [`lyap`] and [`dlyap`]: the checks of [`validated_schur`], then for n in `orders` Smith's
+/// `sum`, returned if it is finite with a relative residual in the original units at most
+/// [`smith_accepted`]; otherwise Bartels–Stewart on the balanced A.
+fn smith_then_schur(
     equation: Equation,
-    a: MatRef<'_, f64>,
-    q: MatRef<'_, f64>,
-    sum: Option<Mat<f64>>,
-) -> Option<Mat<f64>> {
-    let x = sum?;
-    let rel = relative_residual(equation, a, q, &x);
-    (rel <= smith_accepted(a.nrows())
-        && linalg::check_result("Lyapunov solution", x.as_ref()).is_ok())
-    .then_some(x)
+    (a, q): (MatRef<'_, f64>, MatRef<'_, f64>),
+    orders: std::ops::RangeInclusive<usize>,
+    sum: SmithSum,
+) -> Result<Mat<f64>> {
+    let n = check_square_finite("a", a)?;
+    check_rhs("q", q, n, n)?;
+    if orders.contains(&n) {
+        if let Some(x) = sum(a, q, is_symmetric(q)) {
+            let rel = relative_residual(equation, a, q, &x);
+            let finite = linalg::check_result("Lyapunov solution", x.as_ref()).is_ok();
+            if rel <= smith_accepted(n) && finite {
+                return Ok(x);
+            }
+        }
+    }
+    BalancedSchur::new(a)?.solve(equation, q)
 }
 
 /// [`lyap`] without its accuracy check (validation and every other error kept): for Newton
@@ -129,15 +137,12 @@ fn validated_schur(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<BalancedSch
 /// assert!((x[(0, 0)] - 1.0 / 0.19).abs() < 1e-13);
 /// ```
 pub fn dlyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
-    let n = check_square_finite("a", a)?;
-    check_rhs("q", q, n, n)?;
-    if n >= SMITH_FROM {
-        let sum = smith::stein_by_doubling(a, q, is_symmetric(q));
-        if let Some(x) = verified_sum(Equation::Discrete, a, q, sum) {
-            return Ok(x);
-        }
-    }
-    BalancedSchur::new(a)?.dlyap(q)
+    smith_then_schur(
+        Equation::Discrete,
+        (a, q),
+        SMITH_FROM..=usize::MAX,
+        smith::stein_by_doubling,
+    )
 }
 
 /// Order from which [`lyap`] and [`dlyap`] try Smith's doubling ([`smith`]) before

@@ -14,9 +14,8 @@
 //! powers of 2 (every term of an entry carries the same factor), so the doubling needs no
 //! balancing: in mixed state units it computes the balanced problem's numbers, scaled.
 
-use crate::linalg::norm1;
-use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, MatRef, Par};
+use crate::linalg::{mul_into, norm1};
+use faer::{Mat, MatRef};
 
 /// Doublings at most: ρ^(2³⁰) ≤ ε for ρ ≤ 1 − 3.4·10⁻⁸.
 pub(crate) const MAX_DOUBLINGS: usize = 30;
@@ -30,9 +29,6 @@ pub(crate) fn stein_by_doubling(
     symmetric: bool,
 ) -> Option<Mat<f64>> {
     let n = f.nrows();
-    let product = |out: &mut Mat<f64>, lhs: MatRef<'_, f64>, rhs: MatRef<'_, f64>| {
-        matmul(out.as_mut(), Accum::Replace, lhs, rhs, 1.0, Par::Seq);
-    };
     let mut sum = if symmetric {
         crate::linalg::symmetric_part(c)
     } else {
@@ -42,8 +38,8 @@ pub(crate) fn stein_by_doubling(
     let (mut sf, mut increment, mut square) =
         (Mat::zeros(n, n), Mat::zeros(n, n), Mat::zeros(n, n));
     for _ in 0..MAX_DOUBLINGS {
-        product(&mut sf, sum.as_ref(), power.transpose());
-        product(&mut increment, power.as_ref(), sf.as_ref());
+        mul_into(&mut sf, sum.as_ref(), power.transpose());
+        mul_into(&mut increment, power.as_ref(), sf.as_ref());
         if symmetric {
             for j in 0..n {
                 for i in 0..n {
@@ -60,7 +56,7 @@ pub(crate) fn stein_by_doubling(
         if step <= f64::EPSILON * size {
             return Some(sum);
         }
-        product(&mut square, power.as_ref(), power.as_ref());
+        mul_into(&mut square, power.as_ref(), power.as_ref());
         std::mem::swap(&mut power, &mut square);
     }
     None

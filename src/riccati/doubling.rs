@@ -33,10 +33,9 @@ use super::dare::{pencil_weight, refined_solution, verify_dare, SECOND_OPINION_B
 use super::problem::{basis_scaling, Problem, Reduced};
 use super::small::MAX_ORDER;
 use super::{verification_margin, Balancing, RiccatiSolution, BOUNDARY_TOLERANCE, REFINE_ABOVE};
-use crate::linalg::{lu_checked, norm1};
+use crate::linalg::{lu_checked, mul_add, mul_into, norm1};
 use crate::lyapunov::smith::stein_by_doubling;
-use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, MatRef, Par};
+use faer::{Mat, Par};
 use std::cell::Cell;
 
 /// Doublings at most (as for the Smith sum of a Hewer correction): ρ^(2³⁰) ≤ ε
@@ -164,7 +163,7 @@ fn doubling((mut a, mut g, mut h): (Mat<f64>, Mat<f64>, Mat<f64>)) -> Option<Mat
     let mut next_a = Mat::<f64>::zeros(n, n);
     let mut increment = Mat::<f64>::zeros(n, n);
     for _ in 0..MAX_DOUBLINGS {
-        product(&mut w, Accum::Replace, g.as_ref(), h.as_ref());
+        mul_into(&mut w, g.as_ref(), h.as_ref());
         for i in 0..n {
             w[(i, i)] += 1.0;
         }
@@ -172,18 +171,13 @@ fn doubling((mut a, mut g, mut h): (Mat<f64>, Mat<f64>, Mat<f64>)) -> Option<Mat
         let wa = lu.solve(a.as_ref());
         let wg = lu.solve(g.as_ref());
         // H += Aᵀ(H(W⁻¹A)).
-        product(&mut scratch, Accum::Replace, h.as_ref(), wa.as_ref());
-        product(
-            &mut increment,
-            Accum::Replace,
-            a.transpose(),
-            scratch.as_ref(),
-        );
+        mul_into(&mut scratch, h.as_ref(), wa.as_ref());
+        mul_into(&mut increment, a.transpose(), scratch.as_ref());
         // G += (A(W⁻¹G))Aᵀ.
-        product(&mut scratch, Accum::Replace, a.as_ref(), wg.as_ref());
-        product(&mut g, Accum::Add, scratch.as_ref(), a.transpose());
+        mul_into(&mut scratch, a.as_ref(), wg.as_ref());
+        mul_add(&mut g, scratch.as_ref(), a.transpose(), 1.0);
         // A ← A(W⁻¹A).
-        product(&mut next_a, Accum::Replace, a.as_ref(), wa.as_ref());
+        mul_into(&mut next_a, a.as_ref(), wa.as_ref());
         std::mem::swap(&mut a, &mut next_a);
         for j in 0..n {
             for i in 0..j {
@@ -210,16 +204,16 @@ fn doubling((mut a, mut g, mut h): (Mat<f64>, Mat<f64>, Mat<f64>)) -> Option<Mat
 
 /// Hewer's correction Δ at Y — the solution of A_clᵀΔA_cl − Δ + Res = 0 — by Smith's doubling
 /// Δ = Σₖ (A_clᵀ)ᵏ Res A_clᵏ ([`stein_by_doubling`] with F = A_clᵀ). The closed loop at Y is
-/// A_cl = (I + GY)⁻¹A_s (E = I, the cross term eliminated). Three products of order n per doubling and as many doublings as the DARE's
-/// own (both converge as ρ(A_cl)^(2ʲ)): at n = 20 about a third of the Schur form and
-/// Bartels–Stewart solve of `hewer_step`, and more at large n, where the products run at
-/// faer's blocked speed. Its accuracy needs no more than a Newton correction's (refinement
+/// A_cl = (I + GY)⁻¹A_s (E = I, the cross term eliminated). Three products of order n per
+/// doubling and as many doublings as the DARE's own (both converge as ρ(A_cl)^(2ʲ)): at
+/// n = 20 about a third of the Schur form and Bartels–Stewart solve of `hewer_step`, and more
+/// at large n, where the products run at faer's blocked speed. Its accuracy needs no more than a Newton correction's (refinement
 /// takes it only if it lowers the residual, and otherwise the Schur-based step); an error
 /// when I + GY is singular or the sum does not converge.
 fn smith_correction(red: &Reduced, y: &Mat<f64>, res: &Mat<f64>) -> crate::error::Result<Mat<f64>> {
     let n = y.nrows();
     let mut w = Mat::<f64>::identity(n, n);
-    product(&mut w, Accum::Add, red.g.as_ref(), y.as_ref());
+    mul_add(&mut w, red.g.as_ref(), y.as_ref(), 1.0);
     let acl = lu_checked("I + GY", w.as_ref())?.solve(red.a.as_ref());
     stein_by_doubling(acl.transpose(), res.as_ref(), true).ok_or(
         crate::error::Error::NoConvergence {
@@ -227,11 +221,6 @@ fn smith_correction(red: &Reduced, y: &Mat<f64>, res: &Mat<f64>) -> crate::error
             iterations: crate::lyapunov::smith::MAX_DOUBLINGS,
         },
     )
-}
-
-/// out ← lhs·rhs (`Accum::Replace`) or out + lhs·rhs (`Accum::Add`), in place.
-fn product(out: &mut Mat<f64>, accum: Accum, lhs: MatRef<'_, f64>, rhs: MatRef<'_, f64>) {
-    matmul(out.as_mut(), accum, lhs, rhs, 1.0, Par::Seq);
 }
 
 #[cfg(test)]
