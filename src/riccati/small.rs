@@ -63,6 +63,14 @@ const MAX_SIGN_STEPS: usize = 30;
 /// (a Lyapunov solve of order n, cheaper than a sign step of order 2n) takes X from there to
 /// rounding level. (Truck seat: changes 1.1·10⁻², 1.4·10⁻⁵, 2·10⁻¹¹ in the last steps.)
 const SIGN_CONVERGED: f64 = 1e-5;
+/// The error ‖Zₖ₊₁ − sign(H)‖₁/‖Zₖ₊₁‖₁ the iteration's result must have: what [`SIGN_CONVERGED`]
+/// guarantees one step later, predicted instead from the last two changes once they shrink
+/// quadratically (see [`predicted_error`]), which saves the step that would only confirm it.
+const SIGN_ACCURATE: f64 = 1e-10;
+/// The largest change from which the error of the next iterate is predicted (the prediction
+/// assumes eₖ₊₁ ≈ Ceₖ² with C constant: Newton's regime, where the determinant scaling is
+/// already close to 1).
+const PREDICT_BELOW: f64 = 1e-1;
 /// Relative change below which the determinant scaling is switched off (it would slow the
 /// final quadratic steps).
 const SCALING_UNTIL: f64 = 1e-2;
@@ -446,6 +454,7 @@ fn solve_order<const N: usize, const H: usize, const K: usize>(
 /// matrices (JZ symmetric); `None` on a singular iterate or without convergence.
 fn matrix_sign<const H: usize>(mut z: Square<H>) -> Option<Square<H>> {
     let mut scaling = true;
+    let mut previous_change = f64::INFINITY;
     let mut z_norm = norm1(&z);
     for _ in 0..MAX_SIGN_STEPS {
         let mut next = z;
@@ -487,12 +496,28 @@ fn matrix_sign<const H: usize>(mut z: Square<H>) -> Option<Square<H>> {
         }
         z = next;
         z_norm = next_norm;
-        if change <= SIGN_CONVERGED {
+        if change <= SIGN_CONVERGED || predicted_error(previous_change, change) <= SIGN_ACCURATE {
             return Some(z);
         }
         scaling &= change > SCALING_UNTIL;
+        previous_change = change;
     }
     None
+}
+
+/// The error of the iterate after a step whose change was `change`, the one before
+/// `previous`, in Newton's quadratic regime: the change of a step is about the error of the
+/// iterate it starts from, eₖ ≈ cₖ, and eₖ₊₁ ≈ Ceₖ² gives C ≈ cₖ/cₖ₋₁² and eₖ₊₁ ≈ cₖ³/cₖ₋₁².
+/// Infinite (no prediction) unless both changes are below [`PREDICT_BELOW`] and shrinking
+/// at least quadratically fast in the sense cₖ ≤ cₖ₋₁^(3/2), so that C is not inflated by a
+/// slow step. (Truck seat: c = 1.07·10⁻², 1.41·10⁻⁵ predicts 2.4·10⁻¹¹; the next change is
+/// 2.2·10⁻¹¹.)
+fn predicted_error(previous: f64, change: f64) -> f64 {
+    if previous <= PREDICT_BELOW && change <= previous.powf(1.5) {
+        change.powi(3) / (previous * previous)
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// The nearest Hamiltonian matrix to `z` in the Frobenius norm: [[Z₁₁, Z₁₂], [Z₂₁, Z₂₂]] with
