@@ -1,10 +1,7 @@
 //! Quadratic cost weights J = ∫ (xᵀQx + uᵀRu + 2xᵀNu) dt (or the sum over samples), validated once.
 
 use crate::error::{Error, Result};
-use crate::linalg::{
-    self, check_finite, check_shape, check_square_finite, check_symmetric, mul, transpose,
-};
-use faer::linalg::solvers::Solve;
+use crate::linalg::{self, check_finite, check_shape, check_square_finite, check_symmetric};
 use faer::{Mat, MatRef};
 
 /// Validated LQ weights: Q = Qᵀ ≥ 0 (n×n), R = Rᵀ > 0 (m×m) and an optional cross weight N
@@ -47,18 +44,13 @@ impl QuadraticCost {
     ///
     /// # Errors
     /// [`Error::Shape`], [`Error::NonFinite`], and [`Error::NotPositiveSemidefinite`] (argument
-    /// `"Q − N R⁻¹ Nᵀ"`) when the joint weight is indefinite, i.e. the cost is unbounded below.
+    /// `"[[Q, N], [Nᵀ, R]]"`) when the joint weight is indefinite, i.e. the cost is unbounded
+    /// below (judged as [`check_joint_psd`] says: a singular joint weight, such as that of a
+    /// cost on outputs y = Cx + Du, is accepted).
     pub fn with_cross(mut self, n: MatRef<'_, f64>) -> Result<Self> {
         check_shape("n", n, self.q.nrows(), self.r.nrows(), "states × inputs")?;
         check_finite("n", n)?;
-        let r_inv_nt = self
-            .r
-            .as_ref()
-            .partial_piv_lu()
-            .solve(transpose(n).as_ref());
-        let schur = &self.q - mul(n, r_inv_nt.as_ref());
-        let schur = linalg::symmetric_part(schur.as_ref());
-        linalg::check_psd("Q − N R⁻¹ Nᵀ", schur.as_ref())?;
+        check_joint_psd("[[Q, N], [Nᵀ, R]]", self.q.as_ref(), n, self.r.as_ref())?;
         self.n = n.to_owned();
         Ok(self)
     }
@@ -119,6 +111,42 @@ pub(crate) fn check_positive_definite(argument: &'static str, r: MatRef<'_, f64>
         return Err(refuse());
     }
     Ok(())
+}
+
+/// That the joint weight (or covariance) J = [[Q, N], [Nᵀ, R]] is positive semidefinite:
+/// the smallest eigenvalue of D⁻¹JD⁻¹, D = diag(dᵢ) with dᵢ the power of 2 nearest √Jᵢᵢ (1
+/// where Jᵢᵢ = 0), against 100·(n + m)·ε times its largest. The congruence keeps J's inertia
+/// and is exact, and in those units every rounding of J is of order ε, so the test does not
+/// depend on the units and accepts a singular J — the joint weight of a cost on outputs
+/// y = Cx + Du, [C D]ᵀW[C D], whose Schur complement Q − NR⁻¹Nᵀ is zero up to rounding (a test
+/// of that complement with a tolerance relative to its own size refused it).
+pub(crate) fn check_joint_psd(
+    argument: &'static str,
+    q: MatRef<'_, f64>,
+    n: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+) -> Result<()> {
+    let k = q.nrows();
+    let joint = Mat::from_fn(k + r.nrows(), k + r.nrows(), |i, j| match (i < k, j < k) {
+        (true, true) => q[(i, j)],
+        (true, false) => n[(i, j - k)],
+        (false, true) => n[(j, i - k)],
+        (false, false) => r[(i - k, j - k)],
+    });
+    let d: Vec<f64> = (0..joint.nrows())
+        .map(|i| {
+            let jii = joint[(i, i)];
+            if jii > 0.0 {
+                linalg::balance::pow2((jii.log2() / 2.0).round() as i32)
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let scaled = Mat::from_fn(joint.nrows(), joint.ncols(), |i, j| {
+        joint[(i, j)] / (d[i] * d[j])
+    });
+    linalg::check_psd(argument, linalg::symmetric_part(scaled.as_ref()).as_ref())
 }
 
 /// D = diag(dⱼ), dⱼ the power of 2 nearest √rⱼⱼ, so that D⁻¹RD⁻¹ has a diagonal in [½, 2]:

@@ -457,7 +457,10 @@ fn lqr_wrappers_check_the_domain_and_the_cost() {
     // Cross term: N that makes the joint weight indefinite is refused.
     assert!(matches!(
         cost.clone().with_cross(mat(&[&[2.0], &[0.0]]).as_ref()),
-        Err(Error::NotPositiveSemidefinite { .. })
+        Err(Error::NotPositiveSemidefinite {
+            argument: "[[Q, N], [Nᵀ, R]]",
+            ..
+        })
     ));
     let with_n = cost
         .clone()
@@ -1457,6 +1460,49 @@ fn lqry_gives_the_gain_whose_output_cost_is_x() {
         };
         let err = rel_err(&cost_matrix, &design.x);
         assert!(err < 1e-10, "trial {trial} (discrete {discrete}): {err:e}");
+    }
+}
+
+#[test]
+fn the_singular_joint_weight_of_an_output_cost_is_accepted() {
+    // J = ∫ yᵀWy with y = Cx + Du, D square and invertible, carried to the states by hand:
+    // Q = CᵀWC, N = CᵀWD, R = DᵀWD > 0. The joint weight [C D]ᵀW[C D] has rank p < n + m and
+    // Q − NR⁻¹Nᵀ is zero up to rounding (eigenvalues ±10⁻¹⁶, which a tolerance relative to that
+    // complement's own size refused). The design must be optimal for this cost: its X is the
+    // closed loop's own cost matrix, the Lyapunov solution for (C − DK)ᵀW(C − DK).
+    use lqcontrol::lyap;
+    let mut rng = Rng::new(4242);
+    let (n, m) = (4, 2);
+    for trial in 0..4 {
+        let (a, b, c) = (rng.matrix(n, n), rng.matrix(n, m), rng.matrix(m, n));
+        let d = rng.matrix(m, m) + Mat::<f64>::identity(m, m) * 2.0;
+        let g = rng.matrix(m, m);
+        let w = &g * g.transpose() + Mat::<f64>::identity(m, m);
+        let symmetric =
+            |x: Mat<f64>| Mat::from_fn(x.nrows(), x.ncols(), |i, j| 0.5 * (x[(i, j)] + x[(j, i)]));
+        let q = symmetric(c.transpose() * &w * &c);
+        let nx = c.transpose() * &w * &d;
+        let r = symmetric(d.transpose() * &w * &d);
+        let cost = QuadraticCost::new(q.as_ref(), r.as_ref())
+            .unwrap()
+            .with_cross(nx.as_ref())
+            .unwrap_or_else(|e| panic!("trial {trial}: {e}"));
+        let sys = StateSpace::continuous(a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref()).unwrap();
+        let design = lqr(&sys, &cost).unwrap();
+        let c_cl = &c - &d * &design.k;
+        let weight = symmetric(c_cl.transpose() * &w * &c_cl);
+        let a_cl = &a - &b * &design.k;
+        let cost_matrix = lyap(a_cl.transpose(), weight.as_ref()).unwrap();
+        let err = rel_err(&cost_matrix, &design.x);
+        assert!(err < 1e-10, "trial {trial}: {err:e}");
+        // An indefinite joint weight is still refused: N 1 % larger than the cost allows.
+        let too_large = &nx * 1.01;
+        assert!(matches!(
+            QuadraticCost::new(q.as_ref(), r.as_ref())
+                .unwrap()
+                .with_cross(too_large.as_ref()),
+            Err(Error::NotPositiveSemidefinite { .. })
+        ));
     }
 }
 
