@@ -43,7 +43,7 @@ pub use discretize::{
 };
 pub use error::{Error, Result};
 pub use interconnect::FeedbackSign;
-pub use kalman::{dlqe, lqe, Kalman};
+pub use kalman::{dlqe, lqe, lqe_correlated, Kalman};
 pub use linalg::expm::expm;
 pub use lqr::{dlqr, lqr, lqrd, lqry, DigitalLqr, Lqr};
 pub use lti::{Domain, StateSpace};
