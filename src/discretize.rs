@@ -48,12 +48,7 @@ pub enum Discretization {
 /// assert_eq!(d.ts(), Some(0.1));
 /// ```
 pub fn c2d(sys: &StateSpace, ts: f64, method: Discretization) -> Result<StateSpace> {
-    if !sys.is_continuous() {
-        return Err(Error::WrongDomain {
-            function: "c2d",
-            expected: "continuous",
-        });
-    }
+    sys.require_continuous("c2d")?;
     check_sample_time(ts)?;
     let (n, m) = (sys.n_states(), sys.n_inputs());
     match method {
@@ -194,12 +189,7 @@ pub struct DiscreteCost {
 /// assert!((d.rd[(0, 0)] - (0.5 + 0.125 / 3.0)).abs() < 1e-15);
 /// ```
 pub fn discretize_cost(sys: &StateSpace, cost: &QuadraticCost, ts: f64) -> Result<DiscreteCost> {
-    if !sys.is_continuous() {
-        return Err(Error::WrongDomain {
-            function: "discretize_cost",
-            expected: "continuous",
-        });
-    }
+    sys.require_continuous("discretize_cost")?;
     check_sample_time(ts)?;
     let (n, m) = (sys.n_states(), sys.n_inputs());
     cost.check_fits(n, m)?;
@@ -250,12 +240,7 @@ pub struct SampledNoise {
 /// assert!((s.qd[(0, 0)] - exact).abs() < 1e-15);
 /// ```
 pub fn sampled_noise(sys: &StateSpace, w: MatRef<'_, f64>, ts: f64) -> Result<SampledNoise> {
-    if !sys.is_continuous() {
-        return Err(Error::WrongDomain {
-            function: "sampled_noise",
-            expected: "continuous",
-        });
-    }
+    sys.require_continuous("sampled_noise")?;
     check_sample_time(ts)?;
     let w = crate::covariance::check_noise_intensity(w, sys.n_inputs())?;
     let v = linalg::mul3(sys.b(), w.as_ref(), sys.b().transpose());

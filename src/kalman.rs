@@ -3,7 +3,9 @@
 //! G and measurement noise on every output.
 
 use crate::cost::{check_joint_psd, check_positive_definite};
-use crate::error::{Error, Result};
+#[cfg(doc)]
+use crate::error::Error;
+use crate::error::Result;
 use crate::linalg::{
     check_finite, check_psd, check_shape, check_symmetric, mul, mul3, symmetric_part, transpose,
 };
@@ -107,12 +109,7 @@ pub fn lqe(
     qn: MatRef<'_, f64>,
     rn: MatRef<'_, f64>,
 ) -> Result<Kalman> {
-    if !sys.is_continuous() {
-        return Err(Error::WrongDomain {
-            function: "lqe",
-            expected: "continuous",
-        });
-    }
+    sys.require_continuous("lqe")?;
     let (qn, rn) = noise_input(sys, g, qn, rn)?;
     continuous_filter(sys, g, &qn, &rn, None)
 }
@@ -152,12 +149,7 @@ pub fn lqe_correlated(
     rn: MatRef<'_, f64>,
     nn: MatRef<'_, f64>,
 ) -> Result<Kalman> {
-    if !sys.is_continuous() {
-        return Err(Error::WrongDomain {
-            function: "lqe_correlated",
-            expected: "continuous",
-        });
-    }
+    sys.require_continuous("lqe_correlated")?;
     let (qn, rn) = noise_input(sys, g, qn, rn)?;
     check_shape(
         "nn",
@@ -196,12 +188,7 @@ pub fn dlqe(
     qn: MatRef<'_, f64>,
     rn: MatRef<'_, f64>,
 ) -> Result<Kalman> {
-    if sys.is_continuous() {
-        return Err(Error::WrongDomain {
-            function: "dlqe",
-            expected: "discrete",
-        });
-    }
+    sys.require_discrete("dlqe")?;
     let (qn, rn) = noise_input(sys, g, qn, rn)?;
     let at = transpose(sys.a());
     let ct = transpose(sys.c());

@@ -56,12 +56,7 @@ impl From<RiccatiSolution> for Lqr {
 /// assert!((design.k[(0, 0)] - 1.0).abs() < 1e-14 && (design.k[(0, 1)] - 3f64.sqrt()).abs() < 1e-14);
 /// ```
 pub fn lqr(sys: &StateSpace, cost: &QuadraticCost) -> Result<Lqr> {
-    if !sys.is_continuous() {
-        return Err(Error::WrongDomain {
-            function: "lqr",
-            expected: "continuous",
-        });
-    }
+    sys.require_continuous("lqr")?;
     cost.check_fits(sys.n_states(), sys.n_inputs())?;
     Ok(Care::new(sys.a(), sys.b(), cost.q(), cost.r())
         .cross(cost.n())
@@ -87,12 +82,7 @@ pub fn lqr(sys: &StateSpace, cost: &QuadraticCost) -> Result<Lqr> {
 /// assert!((d.k[(0, 0)] - 2.0 * x / (1.0 + x)).abs() < 1e-14);
 /// ```
 pub fn dlqr(sys: &StateSpace, cost: &QuadraticCost) -> Result<Lqr> {
-    if sys.is_continuous() {
-        return Err(Error::WrongDomain {
-            function: "dlqr",
-            expected: "discrete",
-        });
-    }
+    sys.require_discrete("dlqr")?;
     cost.check_fits(sys.n_states(), sys.n_inputs())?;
     Ok(Dare::new(sys.a(), sys.b(), cost.q(), cost.r())
         .cross(cost.n())
@@ -223,12 +213,7 @@ pub struct DigitalLqr {
 /// assert!((&digital.k - &continuous.k).norm_max() < 1e-3);
 /// ```
 pub fn lqrd(sys: &StateSpace, cost: &QuadraticCost, ts: f64) -> Result<DigitalLqr> {
-    if !sys.is_continuous() {
-        return Err(Error::WrongDomain {
-            function: "lqrd",
-            expected: "continuous",
-        });
-    }
+    sys.require_continuous("lqrd")?;
     let d = discretize_cost(sys, cost, ts)?;
     let rounding = SampledDataRounding::of(&d)?;
     let sol = Dare::new(d.ad.as_ref(), d.bd.as_ref(), d.qd.as_ref(), d.rd.as_ref())

@@ -141,6 +141,23 @@ impl StateSpace {
     pub fn is_continuous(&self) -> bool {
         self.domain == Domain::Continuous
     }
+    /// `Ok` for a continuous-time system, else [`Error::WrongDomain`] naming `function`.
+    pub(crate) fn require_continuous(&self, function: &'static str) -> Result<()> {
+        self.require(function, true)
+    }
+    /// `Ok` for a discrete-time system, else [`Error::WrongDomain`] naming `function`.
+    pub(crate) fn require_discrete(&self, function: &'static str) -> Result<()> {
+        self.require(function, false)
+    }
+    fn require(&self, function: &'static str, continuous: bool) -> Result<()> {
+        if self.is_continuous() == continuous {
+            return Ok(());
+        }
+        Err(Error::WrongDomain {
+            function,
+            expected: if continuous { "continuous" } else { "discrete" },
+        })
+    }
     /// Number of states n.
     pub fn n_states(&self) -> usize {
         self.a.nrows()
