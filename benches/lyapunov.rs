@@ -1,5 +1,6 @@
 //! lyap, dlyap and covar at n = 6, 50, 200, lyap_descriptor and dlyap_descriptor (E = G + 3I)
-//! at the same sizes, and covar of the 6-state truck-seat closed loop.
+//! at the same sizes, covar of the 6-state truck-seat closed loop, and dlyap at n = 20 with
+//! its input built after heap churn (the padding-rows effect of `docs/performance.md`).
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
 use faer::Mat;
 use lqcontrol::truck_seat::{Actuator, Sampling, Seat, Weights};
@@ -80,6 +81,30 @@ fn bench(c: &mut Criterion) {
     let w = faer::mat![[seat.floor.intensity]];
     g.bench_function("covar/truck_seat_6", |b| {
         b.iter(|| lqcontrol::covar(black_box(&closed), w.as_ref()).unwrap())
+    });
+    // After heap churn: freed chunks hold pointers, which read as subnormal doubles in the
+    // uninitialised padding rows of a matrix the caller builds with faer (20 rows: stride 24).
+    // Before the crate copied its inputs to zero-padded storage (`linalg::padded`) this call
+    // took ~10 × its fresh-heap time (200 against 19 µs by hand).
+    let a2 = faer::mat![[-1.0, 0.5], [0.2, -2.0]];
+    let (b2, q2, r2) = (
+        faer::mat![[1.0], [0.5]],
+        Mat::<f64>::identity(2, 2),
+        faer::mat![[1.0]],
+    );
+    for _ in 0..1000 {
+        black_box(lqcontrol::care(a2.as_ref(), b2.as_ref(), q2.as_ref(), r2.as_ref()).unwrap());
+    }
+    let (a20, q20) = problem(20);
+    let rho = lqcontrol::linalg::schur::real_schur(a20.as_ref())
+        .unwrap()
+        .eigenvalues()
+        .iter()
+        .map(|l| l.norm())
+        .fold(0.0, f64::max);
+    let a20 = Mat::from_fn(20, 20, |i, j| a20[(i, j)] / (1.1 * rho));
+    g.bench_function("dlyap/20_after_heap_churn", |b| {
+        b.iter(|| lqcontrol::dlyap(black_box(a20.as_ref()), q20.as_ref()).unwrap())
     });
     g.finish();
 }

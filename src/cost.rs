@@ -1,6 +1,7 @@
 //! Quadratic cost weights J = ∫ (xᵀQx + uᵀRu + 2xᵀNu) dt (or the sum over samples), validated once.
 
 use crate::error::{Error, Result};
+use crate::linalg::padded::ToPadded;
 use crate::linalg::{self, check_finite, check_shape, check_square_finite, check_symmetric};
 use faer::{Mat, MatRef};
 
@@ -36,7 +37,7 @@ impl QuadraticCost {
         let r = check_symmetric("r", r)?;
         linalg::check_psd("q", q.as_ref())?;
         check_positive_definite("r", r.as_ref())?;
-        let n = Mat::zeros(q.nrows(), r.nrows());
+        let n = crate::linalg::padded::zeros(q.nrows(), r.nrows());
         Ok(Self { q, r, n })
     }
 
@@ -51,7 +52,7 @@ impl QuadraticCost {
         check_shape("n", n, self.q.nrows(), self.r.nrows(), "states × inputs")?;
         check_finite("n", n)?;
         check_joint_psd("[[Q, N], [Nᵀ, R]]", self.q.as_ref(), n, self.r.as_ref())?;
-        self.n = n.to_owned();
+        self.n = n.to_padded();
         Ok(self)
     }
 
@@ -102,7 +103,7 @@ pub(crate) fn check_positive_definite(argument: &'static str, r: MatRef<'_, f64>
     let Some(d) = unit_weight_scaling(r) else {
         return Err(refuse());
     };
-    let c = Mat::from_fn(m, m, |i, j| r[(i, j)] / (d[i] * d[j]));
+    let c = crate::linalg::padded::from_fn(m, m, |i, j| r[(i, j)] / (d[i] * d[j]));
     let lo = linalg::min_eigenvalue_symmetric(c.as_ref());
     let hi = linalg::norm1(c.as_ref());
     // For a scalar the eigenvalue test is the whole test (no Cholesky needed).
@@ -127,12 +128,13 @@ pub(crate) fn check_joint_psd(
     r: MatRef<'_, f64>,
 ) -> Result<()> {
     let k = q.nrows();
-    let joint = Mat::from_fn(k + r.nrows(), k + r.nrows(), |i, j| match (i < k, j < k) {
-        (true, true) => q[(i, j)],
-        (true, false) => n[(i, j - k)],
-        (false, true) => n[(j, i - k)],
-        (false, false) => r[(i - k, j - k)],
-    });
+    let joint =
+        crate::linalg::padded::from_fn(k + r.nrows(), k + r.nrows(), |i, j| match (i < k, j < k) {
+            (true, true) => q[(i, j)],
+            (true, false) => n[(i, j - k)],
+            (false, true) => n[(j, i - k)],
+            (false, false) => r[(i - k, j - k)],
+        });
     let d: Vec<f64> = (0..joint.nrows())
         .map(|i| {
             let jii = joint[(i, i)];
@@ -143,7 +145,7 @@ pub(crate) fn check_joint_psd(
             }
         })
         .collect();
-    let scaled = Mat::from_fn(joint.nrows(), joint.ncols(), |i, j| {
+    let scaled = crate::linalg::padded::from_fn(joint.nrows(), joint.ncols(), |i, j| {
         joint[(i, j)] / (d[i] * d[j])
     });
     linalg::check_psd(argument, linalg::symmetric_part(scaled.as_ref()).as_ref())
@@ -170,23 +172,27 @@ mod tests {
     fn positive_definiteness_does_not_depend_on_the_input_units() {
         let accepted = |r: Mat<f64>| check_positive_definite("r", r.as_ref()).is_ok();
         // A weight in units 10¹⁰ apart is the identity in other units.
-        assert!(accepted(Mat::from_fn(2, 2, |i, j| match (i, j) {
-            (0, 0) => 1.0,
-            (1, 1) => 1e-20,
-            _ => 0.0,
-        })));
+        assert!(accepted(crate::linalg::padded::from_fn(
+            2,
+            2,
+            |i, j| match (i, j) {
+                (0, 0) => 1.0,
+                (1, 1) => 1e-20,
+                _ => 0.0,
+            }
+        )));
         // So is a correlated one: D⁻¹RD⁻¹ = [[1, ½], [½, 1]].
-        assert!(accepted(Mat::from_fn(2, 2, |i, j| {
+        assert!(accepted(crate::linalg::padded::from_fn(2, 2, |i, j| {
             let d = [1e6, 1e-6];
             d[i] * d[j] * if i == j { 1.0 } else { 0.5 }
         })));
         // Singular in every choice of units: the scaled matrix is [[1, 1], [1, 1 + 1e-15]].
-        assert!(!accepted(Mat::from_fn(2, 2, |i, j| {
+        assert!(!accepted(crate::linalg::padded::from_fn(2, 2, |i, j| {
             let d = [1e6, 1e-6];
             d[i] * d[j] * if i == 1 && j == 1 { 1.0 + 1e-15 } else { 1.0 }
         })));
         for bad in [-1e-30, 0.0, f64::NAN] {
-            let r = Mat::from_fn(2, 2, |i, j| match (i, j) {
+            let r = crate::linalg::padded::from_fn(2, 2, |i, j| match (i, j) {
                 (0, 0) => 1.0,
                 (1, 1) => bad,
                 _ => 0.0,

@@ -117,7 +117,7 @@ pub fn h2_norm(sys: &StateSpace) -> Result<f64> {
     if sys.is_continuous() && linalg::norm_max(sys.d()) > 0.0 {
         return Ok(f64::INFINITY);
     }
-    let w = Mat::<f64>::identity(m, m);
+    let w = crate::linalg::padded::identity(m, m);
     match covar(sys, w.as_ref()) {
         Ok(cov) => {
             let tr: f64 = (0..cov.output.nrows()).map(|i| cov.output[(i, i)]).sum();

@@ -5,6 +5,7 @@ use crate::cost::QuadraticCost;
 use crate::error::{Error, Result};
 use crate::linalg::expm::expm_unchecked;
 use crate::linalg::gramian::{exp_gramian, sampled_covariance};
+use crate::linalg::padded::ToPadded;
 use crate::linalg::{self, check_finite, lu_checked, mul};
 use crate::lti::{check_sample_time, StateSpace};
 use faer::{Mat, MatRef};
@@ -58,7 +59,7 @@ pub fn c2d(sys: &StateSpace, ts: f64, method: Discretization) -> Result<StateSpa
         }
         Discretization::Foh => {
             let dim = n + 2 * m;
-            let mut em = Mat::<f64>::zeros(dim, dim);
+            let mut em = crate::linalg::padded::zeros(dim, dim);
             for i in 0..n {
                 for j in 0..n {
                     em[(i, j)] = sys.a()[(i, j)] * ts;
@@ -75,31 +76,31 @@ pub fn c2d(sys: &StateSpace, ts: f64, method: Discretization) -> Result<StateSpa
             let g1 = e.submatrix(0, n, n, m);
             let g2 = e.submatrix(0, n + m, n, m);
             let bd = &(g1 - g2) + mul(phi, g2);
-            let mut dd = sys.d().to_owned();
+            let mut dd = sys.d().to_padded();
             linalg::mul_add(&mut dd, sys.c(), g2, 1.0);
             StateSpace::discrete(phi, bd.as_ref(), sys.c(), dd.as_ref(), ts)
         }
         Discretization::Tustin => {
             let alpha = 0.5 * ts;
-            let ima = Mat::from_fn(
+            let ima = crate::linalg::padded::from_fn(
                 n,
                 n,
                 |i, j| if i == j { 1.0 } else { 0.0 } - alpha * sys.a()[(i, j)],
             );
-            let ipa = Mat::from_fn(
+            let ipa = crate::linalg::padded::from_fn(
                 n,
                 n,
                 |i, j| if i == j { 1.0 } else { 0.0 } + alpha * sys.a()[(i, j)],
             );
             let lu = lu_checked("tustin: I − A·ts/2", ima.as_ref())?;
             let ad = lu.solve(ipa.as_ref());
-            let bts = Mat::from_fn(n, m, |i, j| sys.b()[(i, j)] * ts);
+            let bts = crate::linalg::padded::from_fn(n, m, |i, j| sys.b()[(i, j)] * ts);
             let bd = lu.solve(bts.as_ref());
             let cd = linalg::transpose(
                 lu.solve_transpose(linalg::transpose(sys.c()).as_ref())
                     .as_ref(),
             );
-            let mut dd = sys.d().to_owned();
+            let mut dd = sys.d().to_padded();
             linalg::mul_add(&mut dd, sys.c(), bd.as_ref(), 0.5);
             StateSpace::discrete(ad.as_ref(), bd.as_ref(), cd.as_ref(), dd.as_ref(), ts)
         }
@@ -121,7 +122,7 @@ fn expm_checked(m: MatRef<'_, f64>, ts: f64) -> Result<Mat<f64>> {
 /// Ad and Bd and whose Gramian integral holds the discretised cost.
 fn hold_generator(a: MatRef<'_, f64>, b: MatRef<'_, f64>, scale: f64) -> Mat<f64> {
     let (n, m) = (a.nrows(), b.ncols());
-    Mat::from_fn(n + m, n + m, |i, j| {
+    crate::linalg::padded::from_fn(n + m, n + m, |i, j| {
         if i >= n {
             0.0
         } else if j < n {
@@ -137,8 +138,8 @@ pub(crate) fn zoh(a: MatRef<'_, f64>, b: MatRef<'_, f64>, ts: f64) -> Result<(Ma
     let (n, m) = (a.nrows(), b.ncols());
     let e = expm_checked(hold_generator(a, b, ts).as_ref(), ts)?;
     Ok((
-        e.submatrix(0, 0, n, n).to_owned(),
-        e.submatrix(0, n, n, m).to_owned(),
+        e.submatrix(0, 0, n, n).to_padded(),
+        e.submatrix(0, n, n, m).to_padded(),
     ))
 }
 
@@ -194,7 +195,7 @@ pub fn discretize_cost(sys: &StateSpace, cost: &QuadraticCost, ts: f64) -> Resul
     let (n, m) = (sys.n_states(), sys.n_inputs());
     cost.check_fits(n, m)?;
     let f = hold_generator(sys.a(), sys.b(), 1.0);
-    let w = Mat::from_fn(n + m, n + m, |i, j| match (i < n, j < n) {
+    let w = crate::linalg::padded::from_fn(n + m, n + m, |i, j| match (i < n, j < n) {
         (true, true) => cost.q()[(i, j)],
         (true, false) => cost.n()[(i, j - n)],
         (false, true) => cost.n()[(j, i - n)],
@@ -202,11 +203,11 @@ pub fn discretize_cost(sys: &StateSpace, cost: &QuadraticCost, ts: f64) -> Resul
     });
     let g = exp_gramian(f.as_ref(), w.as_ref(), ts)?;
     Ok(DiscreteCost {
-        qd: g.integral.submatrix(0, 0, n, n).to_owned(),
-        rd: g.integral.submatrix(n, n, m, m).to_owned(),
-        nd: g.integral.submatrix(0, n, n, m).to_owned(),
-        ad: g.phi.submatrix(0, 0, n, n).to_owned(),
-        bd: g.phi.submatrix(0, n, n, m).to_owned(),
+        qd: g.integral.submatrix(0, 0, n, n).to_padded(),
+        rd: g.integral.submatrix(n, n, m, m).to_padded(),
+        nd: g.integral.submatrix(0, n, n, m).to_padded(),
+        ad: g.phi.submatrix(0, 0, n, n).to_padded(),
+        bd: g.phi.submatrix(0, n, n, m).to_padded(),
     })
 }
 

@@ -8,6 +8,7 @@
 //! its condition checked.
 
 use crate::error::{Error, Result};
+use crate::linalg::padded::ToPadded;
 use crate::linalg::{lu_checked_equilibrated, mul};
 use crate::lti::{Domain, StateSpace};
 use faer::{Mat, MatRef};
@@ -186,7 +187,7 @@ impl StateSpace {
         let s = sign.value();
         let (n1, n2) = (self.n_states(), feedback_path.n_states());
         let (d1, d2) = (self.d(), feedback_path.d());
-        let loop_matrix = Mat::<f64>::identity(p1, p1) - mul(d1, d2) * faer::Scale(s);
+        let loop_matrix = crate::linalg::padded::identity(p1, p1) - mul(d1, d2) * faer::Scale(s);
         let well_posed = lu_checked_equilibrated(
             "I − sign·D₁D₂ (the loop's algebraic equation)",
             loop_matrix.as_ref(),
@@ -194,8 +195,8 @@ impl StateSpace {
         // [C, D] = E⁻¹[C₁, sD₁C₂, D₁]: one solve for the whole output map.
         let d1_c2 = mul(d1, feedback_path.c()) * faer::Scale(s);
         let output_map = well_posed.solve(side_by_side(&[self.c(), d1_c2.as_ref(), d1]).as_ref());
-        let c = output_map.subcols(0, n1 + n2).to_owned();
-        let d = output_map.subcols(n1 + n2, m1).to_owned();
+        let c = output_map.subcols(0, n1 + n2).to_padded();
+        let d = output_map.subcols(n1 + n2, m1).to_padded();
         // u₁ = sD₂y₁ + sC₂x₂ + r.
         let mut u_state = mul(d2, c.as_ref()) * faer::Scale(s);
         let c2 = feedback_path.c();
@@ -204,7 +205,8 @@ impl StateSpace {
                 u_state[(i, n1 + j)] += s * c2[(i, j)];
             }
         }
-        let u_input = Mat::<f64>::identity(m1, m1) + mul(d2, d.as_ref()) * faer::Scale(s);
+        let u_input =
+            crate::linalg::padded::identity(m1, m1) + mul(d2, d.as_ref()) * faer::Scale(s);
         let mut a = blocks(
             [
                 &[self.a(), zeros(n1, n2)],
@@ -286,7 +288,7 @@ fn zeros(rows: usize, cols: usize) -> MatRef<'static, f64> {
 fn blocks(rows_of_blocks: [&[MatRef<'_, f64>; 2]; 2], rows: usize, cols: usize) -> Mat<f64> {
     let top = rows_of_blocks[0][0].nrows();
     let left = rows_of_blocks[0][0].ncols();
-    Mat::from_fn(rows, cols, |i, j| {
+    crate::linalg::padded::from_fn(rows, cols, |i, j| {
         let (bi, ii) = if i < top { (0, i) } else { (1, i - top) };
         let (bj, jj) = if j < left { (0, j) } else { (1, j - left) };
         rows_of_blocks[bi][bj][(ii, jj)]
@@ -315,7 +317,7 @@ fn concatenated(parts: &[MatRef<'_, f64>], join: Join) -> Mat<f64> {
         Join::Stacked => (parts.iter().map(|p| p.nrows()).sum(), parts[0].ncols()),
         Join::SideBySide => (parts[0].nrows(), parts.iter().map(|p| p.ncols()).sum()),
     };
-    let mut out = Mat::zeros(rows, cols);
+    let mut out = crate::linalg::padded::zeros(rows, cols);
     let mut offset = 0;
     for p in parts {
         let ((i, j), size) = match join {

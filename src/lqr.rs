@@ -297,7 +297,7 @@ impl SampledDataRounding {
             absolute(l.as_ref()).as_ref(),
             absolute(self.r_inv_nt.as_ref()).as_ref(),
         );
-        Mat::from_fn(m.nrows(), m.ncols(), |i, j| {
+        crate::linalg::padded::from_fn(m.nrows(), m.ncols(), |i, j| {
             f64::EPSILON * (m[(i, j)].abs() + product[(i, j)])
         })
     }
@@ -367,7 +367,7 @@ impl SampledDataRounding {
         let n = acl.nrows();
         let (rounding_s, rounding_a) = (self.rounding(&d.qd, &d.nd), self.rounding(&d.ad, &d.bd));
         let acl_t_x_ea = mul3(acl.transpose(), sol.x.as_ref(), rounding_a.as_ref());
-        let e = Mat::from_fn(n, n, |i, j| {
+        let e = crate::linalg::padded::from_fn(n, n, |i, j| {
             0.5 * (rounding_s[(i, j)] + rounding_s[(j, i)])
                 + acl_t_x_ea[(i, j)]
                 + acl_t_x_ea[(j, i)]
@@ -386,7 +386,7 @@ impl SampledDataRounding {
             absolute(d.bd.as_ref()).as_ref(),
             absolute(sol.k.as_ref()).as_ref(),
         );
-        let own_rounding = Mat::from_fn(n, n, |i, j| {
+        let own_rounding = crate::linalg::padded::from_fn(n, n, |i, j| {
             f64::EPSILON * (d.ad[(i, j)].abs() + abs_bk[(i, j)])
         });
         let delta_acl = norm_fro(mul(d.bd.as_ref(), delta_k.as_ref()).as_ref())

@@ -108,7 +108,7 @@ impl Dense {
 
     pub fn to_mat(&self) -> Mat<f64> {
         let cols = self.data.len().checked_div(self.rows).unwrap_or(0);
-        Mat::from_fn(self.rows, cols, |i, j| self.data[i + j * self.rows])
+        crate::linalg::padded::from_fn(self.rows, cols, |i, j| self.data[i + j * self.rows])
     }
 
     pub fn write_to(&self, m: &mut Mat<f64>) {

@@ -292,7 +292,7 @@ mod tests {
 
     #[test]
     fn reorder_moves_stable_eigenvalues_first() {
-        let a = Mat::from_fn(8, 8, |i, j| ((i * 5 + j * 7) % 13) as f64 - 6.0);
+        let a = crate::linalg::padded::from_fn(8, 8, |i, j| ((i * 5 + j * 7) % 13) as f64 - 6.0);
         let s = real_schur(a.as_ref()).unwrap();
         let (mut t, mut z) = (s.t, s.z);
         let before = crate::linalg::schur::quasi_triangular_eigenvalues(t.as_ref());

@@ -462,7 +462,7 @@ fn stable_basis(
 ) -> Result<StableSubspace> {
     let n = red.a.nrows();
     let (sigma, scaling) = basis_scaling(red, balancing, balanced);
-    let h = Mat::from_fn(2 * n, 2 * n, |i, j| {
+    let h = crate::linalg::padded::from_fn(2 * n, 2 * n, |i, j| {
         let entry = match (i < n, j < n) {
             (true, true) => red.a[(i, j)],
             (true, false) => -sigma * red.g[(i, j - n)],
@@ -559,7 +559,11 @@ fn reduced_residual(
     let abs_y = absolute(y.as_ref());
     let abs_w = absolute(w.as_ref());
     let m = w.nrows();
-    let abs_r_inv = absolute(red.r_lu.solve(Mat::<f64>::identity(m, m).as_ref()).as_ref());
+    let abs_r_inv = absolute(
+        red.r_lu
+            .solve(crate::linalg::padded::identity(m, m).as_ref())
+            .as_ref(),
+    );
     let r_inv_w = mul(abs_r_inv.as_ref(), abs_w.as_ref());
     let w_rounding = mul(absolute(red.b.as_ref()).transpose(), abs_y.as_ref());
     let floor = rounding_floor(
@@ -633,16 +637,16 @@ mod tests {
     fn subspace_kleinman_step_equals_the_exact_one() {
         // 3 states, a complex closed-loop pair; a synthetic Res stands in for the (rounding
         // level) residual of the Schur solution.
-        let a = Mat::from_fn(3, 3, |i, j| {
+        let a = crate::linalg::padded::from_fn(3, 3, |i, j| {
             [[0.1, 1.0, 0.0], [-2.0, 0.3, 0.5], [0.0, 0.4, -1.0]][i][j]
         });
-        let b = Mat::from_fn(3, 1, |i, _| [0.0, 1.0, 0.2][i]);
-        let q = Mat::<f64>::identity(3, 3);
-        let r = Mat::from_fn(1, 1, |_, _| 0.5);
+        let b = crate::linalg::padded::from_fn(3, 1, |i, _| [0.0, 1.0, 0.2][i]);
+        let q = crate::linalg::padded::identity(3, 3);
+        let r = crate::linalg::padded::from_fn(1, 1, |_, _| 0.5);
         let p = Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, None).unwrap();
         let red = Reduced::new(&p, &p.r).unwrap();
         let basis = stable_basis(&red, Balancing::On, &Cell::new(false)).unwrap();
-        let res = Mat::from_fn(3, 3, |i, j| 1e-3 * (1.0 + (i * j) as f64));
+        let res = crate::linalg::padded::from_fn(3, 3, |i, j| 1e-3 * (1.0 + (i * j) as f64));
         let gain = red
             .r_lu
             .solve(mul(red.b.transpose(), basis.y.as_ref()).as_ref());
@@ -671,11 +675,11 @@ mod tests {
     #[test]
     fn small_fast_path_declines_what_it_cannot_verify() {
         let take = |p: &Problem| crate::riccati::small::solve(p, 1e-8).is_some();
-        let eye = |n: usize| Mat::<f64>::identity(n, n);
+        let eye = |n: usize| crate::linalg::padded::identity(n, n);
         // A Hamiltonian eigenvalue near the axis: CAREX 2.4 at ε = 10⁻⁸ (pole −√2·10⁻⁸).
         let near_axis = |e: f64| {
-            let a = Mat::from_fn(2, 2, |i, j| if i == j { 1.0 + e } else { 1.0 });
-            let q = Mat::from_fn(2, 2, |i, j| if i == j { e * e } else { 0.0 });
+            let a = crate::linalg::padded::from_fn(2, 2, |i, j| if i == j { 1.0 + e } else { 1.0 });
+            let q = crate::linalg::padded::from_fn(2, 2, |i, j| if i == j { e * e } else { 0.0 });
             Problem::new(
                 a.as_ref(),
                 eye(2).as_ref(),
@@ -689,12 +693,12 @@ mod tests {
         assert!(take(&near_axis(0.1)));
         assert!(!take(&near_axis(1e-8)));
         // Eigenvalues on the axis (an undamped oscillator without state weight): no sign.
-        let a = Mat::from_fn(2, 2, |i, j| [[0.0, 1.0], [-1.0, 0.0]][i][j]);
-        let b = Mat::from_fn(2, 1, |i, _| [0.0, 1.0][i]);
+        let a = crate::linalg::padded::from_fn(2, 2, |i, j| [[0.0, 1.0], [-1.0, 0.0]][i][j]);
+        let b = crate::linalg::padded::from_fn(2, 1, |i, _| [0.0, 1.0][i]);
         let p = Problem::new(
             a.as_ref(),
             b.as_ref(),
-            Mat::zeros(2, 2).as_ref(),
+            crate::linalg::padded::zeros(2, 2).as_ref(),
             eye(1).as_ref(),
             None,
             None,
@@ -702,8 +706,8 @@ mod tests {
         .unwrap();
         assert!(!take(&p));
         // Not stabilisable: an unstable mode B does not reach.
-        let a = Mat::from_fn(2, 2, |i, j| [[1.0, 0.0], [0.0, -1.0]][i][j]);
-        let b = Mat::from_fn(2, 1, |i, _| [0.0, 1.0][i]);
+        let a = crate::linalg::padded::from_fn(2, 2, |i, j| [[1.0, 0.0], [0.0, -1.0]][i][j]);
+        let b = crate::linalg::padded::from_fn(2, 1, |i, _| [0.0, 1.0][i]);
         let p = Problem::new(
             a.as_ref(),
             b.as_ref(),
@@ -726,7 +730,11 @@ mod tests {
         };
         assert!(!take(&with_e));
         let ill_r = Problem {
-            r: Mat::from_fn(2, 2, |i, j| if i == j { [1.0, 1e-3][i] } else { 0.0 }),
+            r: crate::linalg::padded::from_fn(
+                2,
+                2,
+                |i, j| if i == j { [1.0, 1e-3][i] } else { 0.0 },
+            ),
             ..random_problem(4, 2, false, 2.0, &mut state)
         };
         assert!(!take(&ill_r));

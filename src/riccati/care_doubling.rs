@@ -134,7 +134,8 @@ fn symplectic_form(
         return None;
     }
     let two_gamma = 2.0 * gamma;
-    let mut a0 = lu_v.solve(Mat::<f64>::identity(n, n).as_ref()) * faer::Scale(two_gamma);
+    let mut a0 =
+        lu_v.solve(crate::linalg::padded::identity(n, n).as_ref()) * faer::Scale(two_gamma);
     for i in 0..n {
         a0[(i, i)] += 1.0;
     }
@@ -190,17 +191,17 @@ mod tests {
         assert!(!take(&random_problem(8, 2, false, 1.5, &mut state)));
         // An unstabilisable mode (A = I + ..., B = 0 in one state) has no stabilising solution.
         let n = 10;
-        let mut a = Mat::<f64>::zeros(n, n);
+        let mut a = crate::linalg::padded::zeros(n, n);
         for i in 0..n {
             a[(i, i)] = if i == 0 { 1.0 } else { -1.0 - i as f64 };
         }
-        let b = Mat::from_fn(n, 1, |i, _| if i == 0 { 0.0 } else { 1.0 });
-        let eye = Mat::<f64>::identity(n, n);
+        let b = crate::linalg::padded::from_fn(n, 1, |i, _| if i == 0 { 0.0 } else { 1.0 });
+        let eye = crate::linalg::padded::identity(n, n);
         let p = Problem::new(
             a.as_ref(),
             b.as_ref(),
             eye.as_ref(),
-            Mat::<f64>::identity(1, 1).as_ref(),
+            crate::linalg::padded::identity(1, 1).as_ref(),
             None,
             None,
         )

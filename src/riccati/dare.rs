@@ -274,7 +274,7 @@ fn stable_basis(
     // M ± L for M = [[A_s, 0], [−Q_s/σ, I]], L = [[I, σG], [0, A_sᵀ]], formed entry by entry
     // (and balanced: T⁻¹(M ± L)T, whose identity blocks stay identities).
     let pencil = |sign: f64| {
-        Mat::from_fn(2 * n, 2 * n, |i, j| {
+        crate::linalg::padded::from_fn(2 * n, 2 * n, |i, j| {
             let eye = f64::from(u8::from(i == j));
             let entry = match (i < n, j < n) {
                 (true, true) => red.a[(i, j)] + sign * eye,
@@ -315,7 +315,7 @@ fn cayley_closed_loop(t: &Mat<f64>, use_plus: bool) -> Mat<f64> {
     let eye = |i: usize, j: usize| f64::from(u8::from(i == j));
     let lhs = |i: usize, j: usize| eye(i, j) - t[(i, j)];
     let sign = if use_plus { 1.0 } else { -1.0 };
-    let mut z = Mat::<f64>::zeros(n, n);
+    let mut z = crate::linalg::padded::zeros(n, n);
     for j in 0..n {
         for &(k0, p) in blocks.iter().rev() {
             let mut rhs = [0.0f64; 2];
@@ -342,7 +342,7 @@ fn cayley_closed_loop(t: &Mat<f64>, use_plus: bool) -> Mat<f64> {
             }
         }
     }
-    Mat::from_fn(n, n, |i, j| sign * z[(i, j)])
+    crate::linalg::padded::from_fn(n, n, |i, j| sign * z[(i, j)])
 }
 
 /// rcond above which M + L is used for the Cayley transform without trying M − L.
@@ -404,8 +404,9 @@ pub(super) fn pencil_weight(p: &Problem) -> (Mat<f64>, bool) {
                 .max(f64::MIN_POSITIVE);
             let delta = f64::EPSILON.sqrt() * scale;
             let m = p.r.nrows();
-            let regularised =
-                Mat::from_fn(m, m, |i, j| p.r[(i, j)] + if i == j { delta } else { 0.0 });
+            let regularised = crate::linalg::padded::from_fn(m, m, |i, j| {
+                p.r[(i, j)] + if i == j { delta } else { 0.0 }
+            });
             (regularised, true)
         }
     }
@@ -507,13 +508,14 @@ mod tests {
         // Without E the Cayley path reports K and the residual from refine's last evaluation;
         // they must be bit for bit what the original equation's check computes at the
         // returned X. (The fast path for small plants forms them in twofold arithmetic.)
-        let a = Mat::from_fn(3, 3, |i, j| {
+        let a = crate::linalg::padded::from_fn(3, 3, |i, j| {
             [[1.1, 0.4, 0.0], [-0.6, 0.9, 0.3], [0.2, 0.0, 0.5]][i][j]
         });
-        let b = Mat::from_fn(3, 2, |i, j| [[0.0, 1.0], [1.0, 0.0], [0.5, 0.3]][i][j]);
-        let q = Mat::<f64>::identity(3, 3);
-        let r = Mat::from_fn(2, 2, |i, j| [[2.0, 0.1], [0.1, 1.0]][i][j]);
-        let s = Mat::from_fn(3, 2, |i, j| 0.05 * (i + j) as f64);
+        let b =
+            crate::linalg::padded::from_fn(3, 2, |i, j| [[0.0, 1.0], [1.0, 0.0], [0.5, 0.3]][i][j]);
+        let q = crate::linalg::padded::identity(3, 3);
+        let r = crate::linalg::padded::from_fn(2, 2, |i, j| [[2.0, 0.1], [0.1, 1.0]][i][j]);
+        let s = crate::linalg::padded::from_fn(3, 2, |i, j| 0.05 * (i + j) as f64);
         let p = Problem::new(
             a.as_ref(),
             b.as_ref(),
@@ -533,18 +535,20 @@ mod tests {
     fn extended_pencil_route_agrees_with_the_cayley_route() {
         // The second opinion must solve the same general equation: a descriptor, a cross term,
         // a singular A (eigenvalues at 0 and ∞ in the pencil) and a singular R.
-        let a = Mat::from_fn(3, 3, |i, j| {
+        let a = crate::linalg::padded::from_fn(3, 3, |i, j| {
             [[1.1, 0.4, 0.0], [-0.6, 0.9, 0.3], [0.0, 0.0, 0.0]][i][j]
         });
-        let b = Mat::from_fn(3, 2, |i, j| [[0.0, 1.0], [1.0, 0.0], [0.5, 0.3]][i][j]);
-        let q = Mat::from_fn(3, 3, |i, j| if i == j { 1.0 + i as f64 } else { 0.1 });
-        let e = Mat::from_fn(3, 3, |i, j| {
+        let b =
+            crate::linalg::padded::from_fn(3, 2, |i, j| [[0.0, 1.0], [1.0, 0.0], [0.5, 0.3]][i][j]);
+        let q =
+            crate::linalg::padded::from_fn(3, 3, |i, j| if i == j { 1.0 + i as f64 } else { 0.1 });
+        let e = crate::linalg::padded::from_fn(3, 3, |i, j| {
             [[2.0, 0.1, 0.0], [0.0, 1.5, -0.2], [0.1, 0.0, 1.0]][i][j]
         });
-        let s = Mat::from_fn(3, 2, |i, j| 0.05 * (i + j) as f64);
+        let s = crate::linalg::padded::from_fn(3, 2, |i, j| 0.05 * (i + j) as f64);
         for r in [
-            Mat::from_fn(2, 2, |i, j| [[2.0, 0.1], [0.1, 1.0]][i][j]),
-            Mat::from_fn(2, 2, |i, j| [[1.0, 0.0], [0.0, 0.0]][i][j]),
+            crate::linalg::padded::from_fn(2, 2, |i, j| [[2.0, 0.1], [0.1, 1.0]][i][j]),
+            crate::linalg::padded::from_fn(2, 2, |i, j| [[1.0, 0.0], [0.0, 0.0]][i][j]),
         ] {
             let p = Problem::new(
                 a.as_ref(),
@@ -580,16 +584,16 @@ mod tests {
     fn subspace_hewer_step_equals_the_exact_one() {
         // A 3-state DARE with a complex closed-loop pair; the Schur solution's residual is
         // rounding-level, so compare the two steps for a synthetic, well-scaled Res instead.
-        let a = Mat::from_fn(3, 3, |i, j| {
+        let a = crate::linalg::padded::from_fn(3, 3, |i, j| {
             [[1.1, 0.4, 0.0], [-0.6, 0.9, 0.3], [0.2, 0.0, 0.5]][i][j]
         });
-        let b = Mat::from_fn(3, 1, |i, _| [0.0, 1.0, 0.5][i]);
-        let q = Mat::<f64>::identity(3, 3);
-        let r = Mat::from_fn(1, 1, |_, _| 2.0);
+        let b = crate::linalg::padded::from_fn(3, 1, |i, _| [0.0, 1.0, 0.5][i]);
+        let q = crate::linalg::padded::identity(3, 3);
+        let r = crate::linalg::padded::from_fn(1, 1, |_, _| 2.0);
         let p = Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, None).unwrap();
         let red = Reduced::new(&p, &p.r).unwrap();
         let (basis, use_plus) = stable_basis(&red, Balancing::On, &Cell::new(false)).unwrap();
-        let res = Mat::from_fn(3, 3, |i, j| 1e-3 * (1.0 + (i + j) as f64));
+        let res = crate::linalg::padded::from_fn(3, 3, |i, j| 1e-3 * (1.0 + (i + j) as f64));
         let (_, k) = s_form(&p, &red, &basis.y, FloorWanted::No).unwrap();
         let exact = hewer_step(&red, &k, &res).unwrap();
         let z = cayley_closed_loop(&basis.t11, use_plus);
@@ -600,7 +604,7 @@ mod tests {
     #[test]
     fn cayley_closed_loop_inverts_the_transform_block_by_block() {
         // Stable quasi-triangular T with a 2×2 block (eigenvalues −0.5 ± 0.8i) and two 1×1.
-        let t = Mat::from_fn(4, 4, |i, j| {
+        let t = crate::linalg::padded::from_fn(4, 4, |i, j| {
             [
                 [-0.3, 0.7, 0.2, -0.1],
                 [0.0, -0.5, 0.4, 0.3],
@@ -608,13 +612,13 @@ mod tests {
                 [0.0, 0.0, -0.8, -0.5],
             ][i][j]
         });
-        let eye = Mat::<f64>::identity(4, 4);
+        let eye = crate::linalg::padded::identity(4, 4);
         for use_plus in [true, false] {
             let z = cayley_closed_loop(&t, use_plus);
             let sign = if use_plus { 1.0 } else { -1.0 };
             // (I − T) Z = ±(I + T), and Z keeps T's block structure exactly.
             let lhs = mul((&eye - &t).as_ref(), z.as_ref());
-            let rhs = Mat::from_fn(4, 4, |i, j| sign * (eye[(i, j)] + t[(i, j)]));
+            let rhs = crate::linalg::padded::from_fn(4, 4, |i, j| sign * (eye[(i, j)] + t[(i, j)]));
             assert!((&lhs - &rhs).norm_max() < 1e-15);
             for (i, j) in [(1, 0), (2, 0), (2, 1), (3, 0), (3, 1)] {
                 assert_eq!(z[(i, j)], 0.0, "({i}, {j})");
@@ -625,8 +629,8 @@ mod tests {
 
     #[test]
     fn cayley_transform_avoids_a_singular_factor() {
-        let singular = Mat::from_fn(2, 2, |_, _| 1.0);
-        let eye = Mat::<f64>::identity(2, 2);
+        let singular = crate::linalg::padded::from_fn(2, 2, |_, _| 1.0);
+        let eye = crate::linalg::padded::identity(2, 2);
         // M + L singular: C = (M − L)⁻¹(M + L).
         let (c, use_plus) = cayley_transform(&singular, &eye).unwrap();
         assert!(!use_plus);

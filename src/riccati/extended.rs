@@ -23,6 +23,7 @@
 
 use super::problem::{eigenvalue_condition, Problem};
 use crate::error::{Error, Result};
+use crate::linalg::padded::ToPadded;
 use crate::linalg::real_qz::RealQz;
 use crate::linalg::{self, mul, norm_fro, relative_residual, symmetric_part};
 use faer::Mat;
@@ -150,8 +151,8 @@ impl Attempt {
         let solution = self.solution.map(|sub| {
             let (n, m) = (sub.x.nrows(), sub.k.nrows());
             SubspaceSolution {
-                x: Mat::from_fn(n, n, |i, j| sub.x[(i, j)] / (t[i] * t[j])),
-                k: Mat::from_fn(m, n, |i, j| sub.k[(i, j)] / t[j]),
+                x: crate::linalg::padded::from_fn(n, n, |i, j| sub.x[(i, j)] / (t[i] * t[j])),
+                k: crate::linalg::padded::from_fn(m, n, |i, j| sub.k[(i, j)] / t[j]),
                 rcond: sub.rcond,
             }
         });
@@ -231,20 +232,20 @@ fn pencil_attempt(p: &Problem, equation: Equation, balance: Balance) -> Result<A
             unstable_poles: Vec::new(),
         });
     }
-    let z1 = qz.z.as_ref().subcols(0, n).to_owned();
+    let z1 = qz.z.as_ref().subcols(0, n).to_padded();
     // Λ = T₁₁⁻¹S₁₁: the closed loop in the basis U (T₁₁ is nonsingular, its eigenvalues finite).
     let lambda = upper_triangular_solve(
         qz.t.as_ref().submatrix(0, 0, n, n),
-        qz.s.as_ref().submatrix(0, 0, n, n).to_owned(),
+        qz.s.as_ref().submatrix(0, 0, n, n).to_padded(),
     );
     let lz = &pencil.l_top * &z1;
     let mz = &pencil.m_top * &z1;
     let u3 = upper_triangular_solve(pencil.r_hat.as_ref(), &(&lz * &lambda) - &mz);
     // The basis of the unbalanced pencil's subspace: U = DŨ.
     let d = &pencil.d;
-    let u1 = Mat::from_fn(n, n, |i, j| z1[(i, j)] * d[i]);
-    let u2 = Mat::from_fn(n, n, |i, j| z1[(n + i, j)] * d[n + i]);
-    let u3 = Mat::from_fn(m, n, |i, j| u3[(i, j)] * d[2 * n + i]);
+    let u1 = crate::linalg::padded::from_fn(n, n, |i, j| z1[(i, j)] * d[i]);
+    let u2 = crate::linalg::padded::from_fn(n, n, |i, j| z1[(n + i, j)] * d[n + i]);
+    let u3 = crate::linalg::padded::from_fn(m, n, |i, j| u3[(i, j)] * d[2 * n + i]);
     let eu1 = match &p.e {
         Some(e) => e * &u1,
         None => u1.clone(),
@@ -268,10 +269,12 @@ fn pencil_attempt(p: &Problem, equation: Equation, balance: Balance) -> Result<A
         let rcond = eu1_lu.rcond;
         let u1_lu = factor("U1", &u1)?;
         let xt = eu1_lu.solve_transpose(u2.transpose());
-        let x = symmetric_part(Mat::from_fn(n, n, |i, j| sigma * xt[(j, i)]).as_ref());
+        let x = symmetric_part(
+            crate::linalg::padded::from_fn(n, n, |i, j| sigma * xt[(j, i)]).as_ref(),
+        );
         let kt = u1_lu.solve_transpose(u3.transpose());
         // K = DK̃ in the original inputs u = Dũ.
-        let k = Mat::from_fn(m, n, |i, j| -kt[(j, i)] * input_scale[i]);
+        let k = crate::linalg::padded::from_fn(m, n, |i, j| -kt[(j, i)] * input_scale[i]);
         linalg::check_result("Riccati solution", x.as_ref())?;
         Ok(SubspaceSolution { x, k, rcond })
     };
@@ -377,7 +380,7 @@ fn compressed_pencil(
         Some(e) => e[(i, j)],
         None => f64::from(u8::from(i == j)),
     };
-    let full_m = Mat::from_fn(dim, dim, |i, j| {
+    let full_m = crate::linalg::padded::from_fn(dim, dim, |i, j| {
         let (row, col) = (i / n.max(1), j / n.max(1));
         match (row.min(2), col.min(2)) {
             (0, 0) => p.a[(i, j)],
@@ -395,7 +398,7 @@ fn compressed_pencil(
             _ => p.r[(i - 2 * n, j - 2 * n)] / sigma,
         }
     });
-    let full_l = Mat::from_fn(dim, dim, |i, j| {
+    let full_l = crate::linalg::padded::from_fn(dim, dim, |i, j| {
         let (row, col) = (i / n.max(1), j / n.max(1));
         match (equation, row.min(2), col.min(2)) {
             (_, 0, 0) => e(i, j),
@@ -410,18 +413,18 @@ fn compressed_pencil(
     } else {
         vec![1.0; dim]
     };
-    let full_m = Mat::from_fn(dim, dim, |i, j| full_m[(i, j)] * (d[j] / d[i]));
-    let full_l = Mat::from_fn(dim, dim, |i, j| full_l[(i, j)] * (d[j] / d[i]));
-    let w = full_m.as_ref().subcols(2 * n, m).to_owned();
+    let full_m = crate::linalg::padded::from_fn(dim, dim, |i, j| full_m[(i, j)] * (d[j] / d[i]));
+    let full_l = crate::linalg::padded::from_fn(dim, dim, |i, j| full_l[(i, j)] * (d[j] / d[i]));
+    let w = full_m.as_ref().subcols(2 * n, m).to_padded();
     let qw = w.qr().compute_Q();
     let qm = qw.transpose() * &full_m;
     let ql = qw.transpose() * &full_l;
     CompressedPencil {
-        m: qm.as_ref().submatrix(m, 0, 2 * n, 2 * n).to_owned(),
-        l: ql.as_ref().submatrix(m, 0, 2 * n, 2 * n).to_owned(),
-        m_top: qm.as_ref().submatrix(0, 0, m, 2 * n).to_owned(),
-        l_top: ql.as_ref().submatrix(0, 0, m, 2 * n).to_owned(),
-        r_hat: qm.as_ref().submatrix(0, 2 * n, m, m).to_owned(),
+        m: qm.as_ref().submatrix(m, 0, 2 * n, 2 * n).to_padded(),
+        l: ql.as_ref().submatrix(m, 0, 2 * n, 2 * n).to_padded(),
+        m_top: qm.as_ref().submatrix(0, 0, m, 2 * n).to_padded(),
+        l_top: ql.as_ref().submatrix(0, 0, m, 2 * n).to_padded(),
+        r_hat: qm.as_ref().submatrix(0, 2 * n, m, m).to_padded(),
         d,
     }
 }
@@ -433,7 +436,9 @@ fn compressed_pencil(
 /// Comput. 22 (2001); scipy's `solve_continuous_are` does the same).
 fn symplectic_balancing(full_m: &Mat<f64>, full_l: &Mat<f64>, n: usize) -> Vec<f64> {
     let dim = full_m.nrows();
-    let magnitude = Mat::from_fn(dim, dim, |i, j| full_m[(i, j)].abs() + full_l[(i, j)].abs());
+    let magnitude = crate::linalg::padded::from_fn(dim, dim, |i, j| {
+        full_m[(i, j)].abs() + full_l[(i, j)].abs()
+    });
     let Some(mut d) = linalg::balance::diagonal_balance(magnitude.as_ref()) else {
         return vec![1.0; dim];
     };

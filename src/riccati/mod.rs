@@ -402,8 +402,8 @@ mod tests {
 
     fn solution(residual: f64) -> Result<RiccatiSolution> {
         Ok(RiccatiSolution {
-            x: Mat::zeros(1, 1),
-            k: Mat::zeros(1, 1),
+            x: crate::linalg::padded::zeros(1, 1),
+            k: crate::linalg::padded::zeros(1, 1),
             poles: Vec::new(),
             residual,
             rcond: 1.0,

@@ -44,7 +44,7 @@ use crate::linalg::small::{
     eigenvalues, graph_basis_condition, inverse_and_log_det, invert_in_place, least_squares,
     lyapunov, norm1, norm_fro, symmetric_part, zeros, Square,
 };
-use faer::{Mat, MatRef};
+use faer::MatRef;
 
 /// The largest order the fast path takes (its Kronecker Lyapunov systems have n(n+1)/2 ≤ 36
 /// unknowns; beyond that the Schur path's Bartels–Stewart steps are cheaper).
@@ -439,8 +439,8 @@ fn solve_order<const N: usize, const H: usize, const K: usize>(
     let (k, residual) = (accepted.k, accepted.rel);
     let poles = verified_poles(&data, &k, norm1(&h))?;
     let rcond = data.subspace_rcond::<H>(&g, &accepted.y);
-    let x = Mat::from_fn(N, N, |i, j| accepted.y[j][i]);
-    let k = Mat::from_fn(data.m, N, |l, j| k[j][l]);
+    let x = crate::linalg::padded::from_fn(N, N, |i, j| accepted.y[j][i]);
+    let k = crate::linalg::padded::from_fn(data.m, N, |l, j| k[j][l]);
     Some(RiccatiSolution {
         x,
         k,

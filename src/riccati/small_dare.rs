@@ -33,7 +33,6 @@ use crate::linalg::compensated::Twofold;
 use crate::linalg::small::{
     inverse_and_log_det, mul, mul_t, norm1, norm_fro, stein, symmetric_part, tmul, zeros, Square,
 };
-use faer::Mat;
 
 /// Doubling steps at most (ρ = 1 − 10⁻⁸ needs ~31; the pole test declines anything closer).
 const MAX_DOUBLINGS: usize = 36;
@@ -70,8 +69,8 @@ fn solve_order<const N: usize, const H: usize, const K: usize>(
     }
     let rcond = data.subspace_rcond::<H>(&g, &accepted.y);
     Some(RiccatiSolution {
-        x: Mat::from_fn(N, N, |i, j| accepted.y[j][i]),
-        k: Mat::from_fn(data.m, N, |c, j| accepted.k[j][c]),
+        x: crate::linalg::padded::from_fn(N, N, |i, j| accepted.y[j][i]),
+        k: crate::linalg::padded::from_fn(data.m, N, |c, j| accepted.k[j][c]),
         poles,
         residual: accepted.rel,
         rcond,

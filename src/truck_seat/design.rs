@@ -67,7 +67,7 @@ impl Weights {
                 requirement: "must be finite and > 0",
             });
         }
-        let q = Mat::from_fn(6, 6, |i, j| {
+        let q = crate::linalg::padded::from_fn(6, 6, |i, j| {
             (0..6)
                 .map(|k| self.q[k] * COST_ROWS[k][i] * COST_ROWS[k][j])
                 .sum::<f64>()
