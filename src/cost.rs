@@ -1,7 +1,7 @@
 //! Quadratic cost weights J = ∫ (xᵀQx + uᵀRu + 2xᵀNu) dt (or the sum over samples), validated once.
 
 use crate::error::{Error, Result};
-use crate::linalg::padded::ToPadded;
+use crate::linalg::padded::{self, ToPadded};
 use crate::linalg::{self, check_finite, check_shape, check_square_finite, check_symmetric};
 use faer::{Mat, MatRef};
 
@@ -37,7 +37,7 @@ impl QuadraticCost {
         let r = check_symmetric("r", r)?;
         linalg::check_psd("q", q.as_ref())?;
         check_positive_definite("r", r.as_ref())?;
-        let n = crate::linalg::padded::zeros(q.nrows(), r.nrows());
+        let n = padded::zeros(q.nrows(), r.nrows());
         Ok(Self { q, r, n })
     }
 
@@ -103,7 +103,7 @@ pub(crate) fn check_positive_definite(argument: &'static str, r: MatRef<'_, f64>
     let Some(d) = unit_weight_scaling(r) else {
         return Err(refuse());
     };
-    let c = crate::linalg::padded::from_fn(m, m, |i, j| r[(i, j)] / (d[i] * d[j]));
+    let c = padded::from_fn(m, m, |i, j| r[(i, j)] / (d[i] * d[j]));
     let lo = linalg::min_eigenvalue_symmetric(c.as_ref());
     let hi = linalg::norm1(c.as_ref());
     // For a scalar the eigenvalue test is the whole test (no Cholesky needed).
@@ -128,13 +128,12 @@ pub(crate) fn check_joint_psd(
     r: MatRef<'_, f64>,
 ) -> Result<()> {
     let k = q.nrows();
-    let joint =
-        crate::linalg::padded::from_fn(k + r.nrows(), k + r.nrows(), |i, j| match (i < k, j < k) {
-            (true, true) => q[(i, j)],
-            (true, false) => n[(i, j - k)],
-            (false, true) => n[(j, i - k)],
-            (false, false) => r[(i - k, j - k)],
-        });
+    let joint = padded::from_fn(k + r.nrows(), k + r.nrows(), |i, j| match (i < k, j < k) {
+        (true, true) => q[(i, j)],
+        (true, false) => n[(i, j - k)],
+        (false, true) => n[(j, i - k)],
+        (false, false) => r[(i - k, j - k)],
+    });
     let d: Vec<f64> = (0..joint.nrows())
         .map(|i| {
             let jii = joint[(i, i)];
@@ -145,7 +144,7 @@ pub(crate) fn check_joint_psd(
             }
         })
         .collect();
-    let scaled = crate::linalg::padded::from_fn(joint.nrows(), joint.ncols(), |i, j| {
+    let scaled = padded::from_fn(joint.nrows(), joint.ncols(), |i, j| {
         joint[(i, j)] / (d[i] * d[j])
     });
     linalg::check_psd(argument, linalg::symmetric_part(scaled.as_ref()).as_ref())
@@ -172,27 +171,23 @@ mod tests {
     fn positive_definiteness_does_not_depend_on_the_input_units() {
         let accepted = |r: Mat<f64>| check_positive_definite("r", r.as_ref()).is_ok();
         // A weight in units 10¹⁰ apart is the identity in other units.
-        assert!(accepted(crate::linalg::padded::from_fn(
-            2,
-            2,
-            |i, j| match (i, j) {
-                (0, 0) => 1.0,
-                (1, 1) => 1e-20,
-                _ => 0.0,
-            }
-        )));
+        assert!(accepted(padded::from_fn(2, 2, |i, j| match (i, j) {
+            (0, 0) => 1.0,
+            (1, 1) => 1e-20,
+            _ => 0.0,
+        })));
         // So is a correlated one: D⁻¹RD⁻¹ = [[1, ½], [½, 1]].
-        assert!(accepted(crate::linalg::padded::from_fn(2, 2, |i, j| {
+        assert!(accepted(padded::from_fn(2, 2, |i, j| {
             let d = [1e6, 1e-6];
             d[i] * d[j] * if i == j { 1.0 } else { 0.5 }
         })));
         // Singular in every choice of units: the scaled matrix is [[1, 1], [1, 1 + 1e-15]].
-        assert!(!accepted(crate::linalg::padded::from_fn(2, 2, |i, j| {
+        assert!(!accepted(padded::from_fn(2, 2, |i, j| {
             let d = [1e6, 1e-6];
             d[i] * d[j] * if i == 1 && j == 1 { 1.0 + 1e-15 } else { 1.0 }
         })));
         for bad in [-1e-30, 0.0, f64::NAN] {
-            let r = crate::linalg::padded::from_fn(2, 2, |i, j| match (i, j) {
+            let r = padded::from_fn(2, 2, |i, j| match (i, j) {
                 (0, 0) => 1.0,
                 (1, 1) => bad,
                 _ => 0.0,

@@ -2,6 +2,7 @@
 //! exact, from one Lyapunov equation, no simulation.
 
 use crate::error::{Error, Result};
+use crate::linalg::padded;
 use crate::linalg::{self, check_shape, check_square_finite, check_symmetric, mul3};
 use crate::lti::{Domain, StateSpace};
 use crate::lyapunov::BalancedSchur;
@@ -117,7 +118,7 @@ pub fn h2_norm(sys: &StateSpace) -> Result<f64> {
     if sys.is_continuous() && linalg::norm_max(sys.d()) > 0.0 {
         return Ok(f64::INFINITY);
     }
-    let w = crate::linalg::padded::identity(m, m);
+    let w = padded::identity(m, m);
     match covar(sys, w.as_ref()) {
         Ok(cov) => {
             let tr: f64 = (0..cov.output.nrows()).map(|i| cov.output[(i, i)]).sum();

@@ -5,7 +5,7 @@ use crate::cost::QuadraticCost;
 use crate::error::{Error, Result};
 use crate::linalg::expm::expm_unchecked;
 use crate::linalg::gramian::{exp_gramian, sampled_covariance};
-use crate::linalg::padded::ToPadded;
+use crate::linalg::padded::{self, ToPadded};
 use crate::linalg::{self, check_finite, lu_checked, mul};
 use crate::lti::{check_sample_time, StateSpace};
 use faer::{Mat, MatRef};
@@ -59,7 +59,7 @@ pub fn c2d(sys: &StateSpace, ts: f64, method: Discretization) -> Result<StateSpa
         }
         Discretization::Foh => {
             let dim = n + 2 * m;
-            let mut em = crate::linalg::padded::zeros(dim, dim);
+            let mut em = padded::zeros(dim, dim);
             for i in 0..n {
                 for j in 0..n {
                     em[(i, j)] = sys.a()[(i, j)] * ts;
@@ -82,19 +82,19 @@ pub fn c2d(sys: &StateSpace, ts: f64, method: Discretization) -> Result<StateSpa
         }
         Discretization::Tustin => {
             let alpha = 0.5 * ts;
-            let ima = crate::linalg::padded::from_fn(
+            let ima = padded::from_fn(
                 n,
                 n,
                 |i, j| if i == j { 1.0 } else { 0.0 } - alpha * sys.a()[(i, j)],
             );
-            let ipa = crate::linalg::padded::from_fn(
+            let ipa = padded::from_fn(
                 n,
                 n,
                 |i, j| if i == j { 1.0 } else { 0.0 } + alpha * sys.a()[(i, j)],
             );
             let lu = lu_checked("tustin: I − A·ts/2", ima.as_ref())?;
             let ad = lu.solve(ipa.as_ref());
-            let bts = crate::linalg::padded::from_fn(n, m, |i, j| sys.b()[(i, j)] * ts);
+            let bts = padded::from_fn(n, m, |i, j| sys.b()[(i, j)] * ts);
             let bd = lu.solve(bts.as_ref());
             let cd = linalg::transpose(
                 lu.solve_transpose(linalg::transpose(sys.c()).as_ref())
@@ -122,7 +122,7 @@ fn expm_checked(m: MatRef<'_, f64>, ts: f64) -> Result<Mat<f64>> {
 /// Ad and Bd and whose Gramian integral holds the discretised cost.
 fn hold_generator(a: MatRef<'_, f64>, b: MatRef<'_, f64>, scale: f64) -> Mat<f64> {
     let (n, m) = (a.nrows(), b.ncols());
-    crate::linalg::padded::from_fn(n + m, n + m, |i, j| {
+    padded::from_fn(n + m, n + m, |i, j| {
         if i >= n {
             0.0
         } else if j < n {
@@ -195,7 +195,7 @@ pub fn discretize_cost(sys: &StateSpace, cost: &QuadraticCost, ts: f64) -> Resul
     let (n, m) = (sys.n_states(), sys.n_inputs());
     cost.check_fits(n, m)?;
     let f = hold_generator(sys.a(), sys.b(), 1.0);
-    let w = crate::linalg::padded::from_fn(n + m, n + m, |i, j| match (i < n, j < n) {
+    let w = padded::from_fn(n + m, n + m, |i, j| match (i < n, j < n) {
         (true, true) => cost.q()[(i, j)],
         (true, false) => cost.n()[(i, j - n)],
         (false, true) => cost.n()[(j, i - n)],

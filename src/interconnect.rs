@@ -8,7 +8,7 @@
 //! its condition checked.
 
 use crate::error::{Error, Result};
-use crate::linalg::padded::ToPadded;
+use crate::linalg::padded::{self, ToPadded};
 use crate::linalg::{lu_checked_equilibrated, mul};
 use crate::lti::{Domain, StateSpace};
 use faer::{Mat, MatRef};
@@ -187,7 +187,7 @@ impl StateSpace {
         let s = sign.value();
         let (n1, n2) = (self.n_states(), feedback_path.n_states());
         let (d1, d2) = (self.d(), feedback_path.d());
-        let loop_matrix = crate::linalg::padded::identity(p1, p1) - mul(d1, d2) * faer::Scale(s);
+        let loop_matrix = padded::identity(p1, p1) - mul(d1, d2) * faer::Scale(s);
         let well_posed = lu_checked_equilibrated(
             "I − sign·D₁D₂ (the loop's algebraic equation)",
             loop_matrix.as_ref(),
@@ -205,8 +205,7 @@ impl StateSpace {
                 u_state[(i, n1 + j)] += s * c2[(i, j)];
             }
         }
-        let u_input =
-            crate::linalg::padded::identity(m1, m1) + mul(d2, d.as_ref()) * faer::Scale(s);
+        let u_input = padded::identity(m1, m1) + mul(d2, d.as_ref()) * faer::Scale(s);
         let mut a = blocks(
             [
                 &[self.a(), zeros(n1, n2)],
@@ -288,7 +287,7 @@ fn zeros(rows: usize, cols: usize) -> MatRef<'static, f64> {
 fn blocks(rows_of_blocks: [&[MatRef<'_, f64>; 2]; 2], rows: usize, cols: usize) -> Mat<f64> {
     let top = rows_of_blocks[0][0].nrows();
     let left = rows_of_blocks[0][0].ncols();
-    crate::linalg::padded::from_fn(rows, cols, |i, j| {
+    padded::from_fn(rows, cols, |i, j| {
         let (bi, ii) = if i < top { (0, i) } else { (1, i - top) };
         let (bj, jj) = if j < left { (0, j) } else { (1, j - left) };
         rows_of_blocks[bi][bj][(ii, jj)]
@@ -317,7 +316,7 @@ fn concatenated(parts: &[MatRef<'_, f64>], join: Join) -> Mat<f64> {
         Join::Stacked => (parts.iter().map(|p| p.nrows()).sum(), parts[0].ncols()),
         Join::SideBySide => (parts[0].nrows(), parts.iter().map(|p| p.ncols()).sum()),
     };
-    let mut out = crate::linalg::padded::zeros(rows, cols);
+    let mut out = padded::zeros(rows, cols);
     let mut offset = 0;
     for p in parts {
         let ((i, j), size) = match join {

@@ -196,7 +196,8 @@ pub fn dlqe(
     let sol = Dare::new(at.as_ref(), ct.as_ref(), gqg.as_ref(), rn.as_ref()).solve()?;
     // The dual gain is K = (Rn + C P Cᵀ)⁻¹ C P Aᵀ, i.e. Kᵀ = A M with M = P Cᵀ (C P Cᵀ + Rn)⁻¹.
     let pct = mul(sol.x.as_ref(), ct.as_ref());
-    let s = &mul(sys.c(), pct.as_ref()) + &rn;
+    let cpc = mul(sys.c(), pct.as_ref());
+    let s = crate::linalg::combination(&[(1.0, cpc.as_ref()), (1.0, rn.as_ref())]);
     let lu = crate::linalg::lu_checked("C P Cᵀ + Rn", s.as_ref())?;
     let m = transpose(
         lu.solve_transpose(transpose(pct.as_ref()).as_ref())

@@ -4,6 +4,7 @@
 use crate::cost::QuadraticCost;
 use crate::discretize::discretize_cost;
 use crate::error::{Error, Result};
+use crate::linalg::padded;
 use crate::lti::StateSpace;
 use crate::riccati::{Care, Dare, RiccatiSolution};
 use faer::Mat;
@@ -118,7 +119,7 @@ pub fn dlqr(sys: &StateSpace, cost: &QuadraticCost) -> Result<Lqr> {
 /// assert!((design.k[(0, 0)] - 1.0).abs() < 1e-14 && (design.k[(0, 1)] - 2f64.sqrt()).abs() < 1e-14);
 /// ```
 pub fn lqry(sys: &StateSpace, cost: &QuadraticCost) -> Result<Lqr> {
-    use crate::linalg::{check_shape, mul, symmetric_part, transpose};
+    use crate::linalg::{check_shape, combination, mul, symmetric_part, transpose};
     let (p, m) = (sys.n_outputs(), sys.n_inputs());
     check_shape("cost.q", cost.q(), p, p, "outputs × outputs of the system")?;
     check_shape("cost.r", cost.r(), m, m, "inputs × inputs of the system")?;
@@ -128,8 +129,13 @@ pub fn lqry(sys: &StateSpace, cost: &QuadraticCost) -> Result<Lqr> {
     let n_x = mul(transpose(c).as_ref(), (&qd + cost.n()).as_ref());
     let dt_n = mul(transpose(d).as_ref(), cost.n());
     let r_x = symmetric_part(
-        (&(cost.r() + mul(transpose(d).as_ref(), qd.as_ref())) + &dt_n + transpose(dt_n.as_ref()))
-            .as_ref(),
+        combination(&[
+            (1.0, cost.r()),
+            (1.0, mul(transpose(d).as_ref(), qd.as_ref()).as_ref()),
+            (1.0, dt_n.as_ref()),
+            (1.0, transpose(dt_n.as_ref()).as_ref()),
+        ])
+        .as_ref(),
     );
     crate::cost::check_positive_definite("R + DᵀQD + DᵀN + NᵀD", r_x.as_ref())?;
     let solution = if sys.is_continuous() {
@@ -297,7 +303,7 @@ impl SampledDataRounding {
             absolute(l.as_ref()).as_ref(),
             absolute(self.r_inv_nt.as_ref()).as_ref(),
         );
-        crate::linalg::padded::from_fn(m.nrows(), m.ncols(), |i, j| {
+        padded::from_fn(m.nrows(), m.ncols(), |i, j| {
             f64::EPSILON * (m[(i, j)].abs() + product[(i, j)])
         })
     }
@@ -367,7 +373,7 @@ impl SampledDataRounding {
         let n = acl.nrows();
         let (rounding_s, rounding_a) = (self.rounding(&d.qd, &d.nd), self.rounding(&d.ad, &d.bd));
         let acl_t_x_ea = mul3(acl.transpose(), sol.x.as_ref(), rounding_a.as_ref());
-        let e = crate::linalg::padded::from_fn(n, n, |i, j| {
+        let e = padded::from_fn(n, n, |i, j| {
             0.5 * (rounding_s[(i, j)] + rounding_s[(j, i)])
                 + acl_t_x_ea[(i, j)]
                 + acl_t_x_ea[(j, i)]
@@ -386,7 +392,7 @@ impl SampledDataRounding {
             absolute(d.bd.as_ref()).as_ref(),
             absolute(sol.k.as_ref()).as_ref(),
         );
-        let own_rounding = crate::linalg::padded::from_fn(n, n, |i, j| {
+        let own_rounding = padded::from_fn(n, n, |i, j| {
             f64::EPSILON * (d.ad[(i, j)].abs() + abs_bk[(i, j)])
         });
         let delta_acl = norm_fro(mul(d.bd.as_ref(), delta_k.as_ref()).as_ref())

@@ -4,7 +4,7 @@
 //! y = C x + D u. Matrices are validated once, at construction: shapes, finiteness, Ts.
 
 use crate::error::{Error, Result};
-use crate::linalg::padded::ToPadded;
+use crate::linalg::padded::{self, ToPadded};
 use crate::linalg::{self, check_finite, check_shape, mul};
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
@@ -240,7 +240,7 @@ impl StateSpace {
             (self.a.as_ref(), self.b.as_ref(), self.c.as_ref()),
             |(a, b, c)| (a.as_ref(), b.as_ref(), c.as_ref()),
         );
-        let bc = crate::linalg::padded::from_fn(n, m, |i, j| Complex64::new(b[(i, j)], 0.0));
+        let bc = padded::from_fn(n, m, |i, j| Complex64::new(b[(i, j)], 0.0));
         for (k, &wk) in w.iter().enumerate() {
             if !wk.is_finite() {
                 return Err(Error::NonFinite {
@@ -254,12 +254,12 @@ impl StateSpace {
                 Domain::Continuous => Complex64::new(0.0, wk),
                 Domain::Discrete { ts } => Complex64::from_polar(1.0, wk * ts),
             };
-            let si_a = crate::linalg::padded::from_fn(n, n, |i, j| {
+            let si_a = padded::from_fn(n, n, |i, j| {
                 let diag = if i == j { s } else { Complex64::new(0.0, 0.0) };
                 diag - a[(i, j)]
             });
             let x = solve_complex(si_a.as_ref(), bc.as_ref(), s)?;
-            let h = crate::linalg::padded::from_fn(p, m, |i, j| {
+            let h = padded::from_fn(p, m, |i, j| {
                 let mut v = Complex64::new(self.d[(i, j)], 0.0);
                 for t in 0..n {
                     v += c[(i, t)] * x[(t, j)];
@@ -292,12 +292,10 @@ impl StateSpace {
             |(a, b, c)| (a.as_ref(), b.as_ref(), c.as_ref()),
         );
         let m_shift = match self.domain {
-            Domain::Continuous => crate::linalg::padded::from_fn(n, n, |i, j| -a[(i, j)]),
-            Domain::Discrete { .. } => crate::linalg::padded::from_fn(
-                n,
-                n,
-                |i, j| if i == j { 1.0 } else { 0.0 } - a[(i, j)],
-            ),
+            Domain::Continuous => padded::from_fn(n, n, |i, j| -a[(i, j)]),
+            Domain::Discrete { .. } => {
+                padded::from_fn(n, n, |i, j| if i == j { 1.0 } else { 0.0 } - a[(i, j)])
+            }
         };
         let lu = linalg::lu_checked(
             "dcgain: sI − A at s = 0 (zI − A at z = 1 when discrete; a pole there)",
@@ -320,8 +318,8 @@ impl StateSpace {
         let (n, m, p) = (self.n_states(), self.n_inputs(), self.n_outputs());
         Some((
             a,
-            crate::linalg::padded::from_fn(n, m, |i, j| self.b[(i, j)] / d[i]),
-            crate::linalg::padded::from_fn(p, n, |i, j| self.c[(i, j)] * d[j]),
+            padded::from_fn(n, m, |i, j| self.b[(i, j)] / d[i]),
+            padded::from_fn(p, n, |i, j| self.c[(i, j)] * d[j]),
         ))
     }
 
@@ -367,9 +365,8 @@ impl StateSpace {
         let a = &self.a - mul(bc, k);
         let c = &self.c - mul(dc, k);
         let exo: Vec<usize> = (0..m).filter(|j| !control_inputs.contains(j)).collect();
-        let b = crate::linalg::padded::from_fn(n, exo.len(), |i, j| self.b[(i, exo[j])]);
-        let d =
-            crate::linalg::padded::from_fn(self.n_outputs(), exo.len(), |i, j| self.d[(i, exo[j])]);
+        let b = padded::from_fn(n, exo.len(), |i, j| self.b[(i, exo[j])]);
+        let d = padded::from_fn(self.n_outputs(), exo.len(), |i, j| self.d[(i, exo[j])]);
         Ok(Self {
             a,
             b,
@@ -385,10 +382,8 @@ impl StateSpace {
     /// [`Error::IndexOutOfRange`] for an index ≥ the number of inputs.
     pub fn select_inputs(&self, inputs: &[usize]) -> Result<Self> {
         check_indices("inputs", inputs, self.n_inputs())?;
-        let b = crate::linalg::padded::from_fn(self.n_states(), inputs.len(), |i, j| {
-            self.b[(i, inputs[j])]
-        });
-        let d = crate::linalg::padded::from_fn(self.n_outputs(), inputs.len(), |i, j| {
+        let b = padded::from_fn(self.n_states(), inputs.len(), |i, j| self.b[(i, inputs[j])]);
+        let d = padded::from_fn(self.n_outputs(), inputs.len(), |i, j| {
             self.d[(i, inputs[j])]
         });
         Ok(Self {
@@ -404,10 +399,10 @@ impl StateSpace {
     /// [`Error::IndexOutOfRange`] for an index ≥ the number of outputs.
     pub fn select_outputs(&self, outputs: &[usize]) -> Result<Self> {
         check_indices("outputs", outputs, self.n_outputs())?;
-        let c = crate::linalg::padded::from_fn(outputs.len(), self.n_states(), |i, j| {
+        let c = padded::from_fn(outputs.len(), self.n_states(), |i, j| {
             self.c[(outputs[i], j)]
         });
-        let d = crate::linalg::padded::from_fn(outputs.len(), self.n_inputs(), |i, j| {
+        let d = padded::from_fn(outputs.len(), self.n_inputs(), |i, j| {
             self.d[(outputs[i], j)]
         });
         Ok(Self {
@@ -435,14 +430,14 @@ impl StateSpace {
         check_finite("c_extra", c_extra)?;
         check_finite("d_extra", d_extra)?;
         let p = self.n_outputs();
-        let c = crate::linalg::padded::from_fn(p + q, self.n_states(), |i, j| {
+        let c = padded::from_fn(p + q, self.n_states(), |i, j| {
             if i < p {
                 self.c[(i, j)]
             } else {
                 c_extra[(i - p, j)]
             }
         });
-        let d = crate::linalg::padded::from_fn(p + q, self.n_inputs(), |i, j| {
+        let d = padded::from_fn(p + q, self.n_inputs(), |i, j| {
             if i < p {
                 self.d[(i, j)]
             } else {
@@ -489,7 +484,7 @@ fn solve_complex(
 ) -> Result<Mat<Complex64>> {
     let n = m.nrows();
     if n == 0 {
-        return Ok(crate::linalg::padded::zeros(0, b.ncols()));
+        return Ok(padded::zeros(0, b.ncols()));
     }
     let lu = m.partial_piv_lu();
     let x = lu.solve(b);

@@ -5,7 +5,7 @@
 
 use crate::discretize::{c2d, sampled_noise, Discretization};
 use crate::error::{Error, Result};
-use crate::linalg::padded::ToPadded;
+use crate::linalg::padded::{self, ToPadded};
 use crate::linalg::{check_finite, check_shape, mul};
 use crate::lti::{check_sample_time, Domain, StateSpace};
 use faer::{Mat, MatRef};
@@ -83,7 +83,7 @@ pub fn lsim(
     let x0 = initial_state(x0, n)?;
     let (d, ts) = stepping_system(sys, ts)?;
     let samples = u.nrows();
-    let mut x = crate::linalg::padded::zeros(samples, n);
+    let mut x = padded::zeros(samples, n);
     let mut state = x0;
     for k in 0..samples {
         for i in 0..n {
@@ -109,9 +109,9 @@ pub fn lsim(
 
 fn initial_state(x0: Option<&[f64]>, n: usize) -> Result<Mat<f64>> {
     match x0 {
-        None => Ok(crate::linalg::padded::zeros(n, 1)),
+        None => Ok(padded::zeros(n, 1)),
         Some(v) => {
-            let m = crate::linalg::padded::from_fn(v.len(), 1, |i, _| v[i]);
+            let m = padded::from_fn(v.len(), 1, |i, _| v[i]);
             check_shape("x0", m.as_ref(), n, 1, "one entry per state")?;
             check_finite("x0", m.as_ref())?;
             Ok(m)
@@ -137,12 +137,11 @@ fn check_input_index(sys: &StateSpace, input: usize) -> Result<()> {
 /// [`Error::IndexOutOfRange`] for a bad input index, and the errors of [`lsim`].
 pub fn step(sys: &StateSpace, input: usize, samples: usize, ts: Option<f64>) -> Result<Response> {
     check_input_index(sys, input)?;
-    let u =
-        crate::linalg::padded::from_fn(
-            samples,
-            sys.n_inputs(),
-            |_, j| if j == input { 1.0 } else { 0.0 },
-        );
+    let u = padded::from_fn(
+        samples,
+        sys.n_inputs(),
+        |_, j| if j == input { 1.0 } else { 0.0 },
+    );
     lsim(sys, u.as_ref(), None, ts)
 }
 
@@ -166,18 +165,13 @@ pub fn impulse(
         let x0: Vec<f64> = (0..sys.n_states()).map(|i| sys.b()[(i, input)]).collect();
         let free = StateSpace::continuous(
             sys.a(),
-            crate::linalg::padded::zeros(sys.n_states(), 1).as_ref(),
+            padded::zeros(sys.n_states(), 1).as_ref(),
             sys.c(),
-            crate::linalg::padded::zeros(sys.n_outputs(), 1).as_ref(),
+            padded::zeros(sys.n_outputs(), 1).as_ref(),
         )?;
-        lsim(
-            &free,
-            crate::linalg::padded::zeros(samples, 1).as_ref(),
-            Some(&x0),
-            ts,
-        )
+        lsim(&free, padded::zeros(samples, 1).as_ref(), Some(&x0), ts)
     } else {
-        let u = crate::linalg::padded::from_fn(samples, sys.n_inputs(), |k, j| {
+        let u = padded::from_fn(samples, sys.n_inputs(), |k, j| {
             if k == 0 && j == input {
                 1.0
             } else {
@@ -269,7 +263,7 @@ pub fn simulate_white_noise(
     let noise = sampled_noise(sys, w, ts)?;
     let n = sys.n_states();
     let factor = crate::linalg::psd_factor(noise.qd.as_ref())?;
-    let mut x = crate::linalg::padded::zeros(samples, n);
+    let mut x = padded::zeros(samples, n);
     let mut state = vec![0.0f64; n];
     let mut draw = vec![0.0f64; n];
     for k in 0..samples {

@@ -6,6 +6,7 @@
 //! make the similarity exact. The Riccati solvers use the same search constrained to the
 //! Hamiltonian structure (`riccati::balance`).
 
+use crate::linalg::padded;
 use faer::{Mat, MatRef};
 
 /// A change is kept only if it lowers ‖row‖ + ‖column‖ below this fraction (dgebal's 0.95), so
@@ -133,8 +134,7 @@ pub(crate) fn sweep(
 /// The balancing D of [`diagonal_balance`] with D⁻¹AD; `None` when A is balanced already.
 pub(crate) fn balance(a: MatRef<'_, f64>) -> Option<(Vec<f64>, Mat<f64>)> {
     let d = diagonal_balance(a)?;
-    let balanced =
-        crate::linalg::padded::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] * (d[j] / d[i]));
+    let balanced = padded::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] * (d[j] / d[i]));
     Some((d, balanced))
 }
 
@@ -339,14 +339,12 @@ mod tests {
             (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
         let n = 6;
-        let a = crate::linalg::padded::from_fn(n, n, |_, _| uniform());
-        let e =
-            crate::linalg::padded::from_fn(n, n, |i, j| uniform() + if i == j { 3.0 } else { 0.0 });
+        let a = padded::from_fn(n, n, |_, _| uniform());
+        let e = padded::from_fn(n, n, |i, j| uniform() + if i == j { 3.0 } else { 0.0 });
         let rho = [12, -12, 0, 2, -6, 3];
         let gamma = [-7, 1, -19, 1, -12, 5];
-        let in_units = |m: &Mat<f64>| {
-            crate::linalg::padded::from_fn(n, n, |i, j| pow2(rho[i]) * m[(i, j)] * pow2(gamma[j]))
-        };
+        let in_units =
+            |m: &Mat<f64>| padded::from_fn(n, n, |i, j| pow2(rho[i]) * m[(i, j)] * pow2(gamma[j]));
         let (r1, c1) = ruiz_equilibration(&[a.as_ref(), e.as_ref()]).unwrap_or_default();
         let (r2, c2) = ruiz_equilibration(&[in_units(&a).as_ref(), in_units(&e).as_ref()]).unwrap();
         let exponent = |v: &[f64], i: usize| v.get(i).map_or(0.0, |x| x.log2());
@@ -365,7 +363,7 @@ mod tests {
 
     #[test]
     fn balanced_matrices_are_left_alone() {
-        let a = crate::linalg::padded::from_fn(3, 3, |i, j| {
+        let a = padded::from_fn(3, 3, |i, j| {
             [[1.0, 2.0, 0.5], [1.5, -1.0, 1.0], [0.7, 1.2, 3.0]][i][j]
         });
         assert!(diagonal_balance(a.as_ref()).is_none());
@@ -375,11 +373,11 @@ mod tests {
     fn a_change_of_units_is_undone() {
         // A' = SAS⁻¹ with S = diag(2³⁰, 1, 2⁻²⁰): the balancing recovers S up to a common factor
         // and to the slack of the 0.95 rule.
-        let base = crate::linalg::padded::from_fn(3, 3, |i, j| {
+        let base = padded::from_fn(3, 3, |i, j| {
             [[1.0, 2.0, 0.5], [1.5, -1.0, 1.0], [0.7, 1.2, 3.0]][i][j]
         });
         let s = [2f64.powi(30), 1.0, 2f64.powi(-20)];
-        let a = crate::linalg::padded::from_fn(3, 3, |i, j| s[i] * base[(i, j)] / s[j]);
+        let a = padded::from_fn(3, 3, |i, j| s[i] * base[(i, j)] / s[j]);
         let d = diagonal_balance(a.as_ref()).unwrap();
         for i in 0..3 {
             let undone = (d[i] / d[1]).log2() - (s[i] / s[1]).log2();

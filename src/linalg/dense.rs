@@ -6,6 +6,7 @@
 //! from 15.6 µs to the figure in docs/performance.md). Only these kernels use it; everything at
 //! the API stays `faer::Mat`.
 
+use crate::linalg::padded;
 use faer::{Mat, MatMut, MatRef};
 use std::ops::{Index, IndexMut};
 
@@ -108,7 +109,7 @@ impl Dense {
 
     pub fn to_mat(&self) -> Mat<f64> {
         let cols = self.data.len().checked_div(self.rows).unwrap_or(0);
-        crate::linalg::padded::from_fn(self.rows, cols, |i, j| self.data[i + j * self.rows])
+        padded::from_fn(self.rows, cols, |i, j| self.data[i + j * self.rows])
     }
 
     pub fn write_to(&self, m: &mut Mat<f64>) {

@@ -17,7 +17,7 @@
 use super::dense::axpy;
 use super::{mul, norm1, UNIT_ROUNDOFF};
 use crate::error::{Error, Result};
-use crate::linalg::padded::ToPadded;
+use crate::linalg::padded::{self, ToPadded};
 use faer::{Mat, MatRef};
 
 const PADE3: [f64; 4] = [120.0, 60.0, 12.0, 1.0];
@@ -88,7 +88,7 @@ const THETA13: f64 = 4.25;
 pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     let n = super::check_square_finite("a", a)?;
     if n == 0 {
-        return Ok(crate::linalg::padded::zeros(0, 0));
+        return Ok(padded::zeros(0, 0));
     }
     // The caller's matrix may carry heap garbage in faer's padding rows, which slows every
     // product it enters (`linalg::padded`): work on a clean copy (O(n²) against O(n³)).
@@ -112,9 +112,7 @@ pub(crate) fn expm_unchecked(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     match super::balance::balance_lowering_norm1(a) {
         Some((d, balanced)) => {
             let e = scaling_and_squaring(balanced.as_ref())?;
-            Ok(crate::linalg::padded::from_fn(n, n, |i, j| {
-                e[(i, j)] * (d[i] / d[j])
-            }))
+            Ok(padded::from_fn(n, n, |i, j| e[(i, j)] * (d[i] / d[j])))
         }
         None => scaling_and_squaring(a),
     }
@@ -124,14 +122,14 @@ pub(crate) fn expm_unchecked(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
 fn scaling_and_squaring(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     let n = a.nrows();
     if n == 0 {
-        return Ok(crate::linalg::padded::zeros(0, 0));
+        return Ok(padded::zeros(0, 0));
     }
     if n == 1 {
-        return Ok(crate::linalg::padded::from_fn(1, 1, |_, _| a[(0, 0)].exp()));
+        return Ok(padded::from_fn(1, 1, |_, _| a[(0, 0)].exp()));
     }
     let a1 = norm1(a);
     if a1 == 0.0 {
-        return Ok(crate::linalg::padded::identity(n, n));
+        return Ok(padded::identity(n, n));
     }
     let a2 = mul(a, a);
     let a4 = mul(a2.as_ref(), a2.as_ref());
@@ -207,7 +205,7 @@ fn degree_and_scaling_by_powers(
         }
     };
     let extra = ell_of_scaled(&mut abs_powers, a1, s, 13).unwrap_or_else(|| {
-        let scaled = crate::linalg::padded::from_fn(n, n, |i, j| a[(i, j)] * 2f64.powi(-s));
+        let scaled = padded::from_fn(n, n, |i, j| a[(i, j)] * 2f64.powi(-s));
         ell(
             &mut AbsPowers::new(scaled.as_ref()),
             norm1(scaled.as_ref()),
@@ -242,7 +240,7 @@ fn pade13_and_square(a: MatRef<'_, f64>, powers: [&Mat<f64>; 3], s: i32) -> Resu
     let mut r = if powers.iter().all(|p| finite(p)) {
         pade13(a, powers, f, denominator)?
     } else {
-        let scaled = crate::linalg::padded::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] * f);
+        let scaled = padded::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] * f);
         let a2 = mul(scaled.as_ref(), scaled.as_ref());
         let a4 = mul(a2.as_ref(), a2.as_ref());
         let a6 = mul(a4.as_ref(), a2.as_ref());
@@ -444,7 +442,7 @@ fn pade_ratio(a: MatRef<'_, f64>, even_powers: &[&Mat<f64>], b: &[f64]) -> Resul
 /// the identity term last (the order of the degree-13 step's original expression).
 fn power_combination(powers: &[&Mat<f64>], coefficients: &[f64], identity: f64) -> Mat<f64> {
     let n = powers[0].nrows();
-    let mut out = crate::linalg::padded::zeros(n, n);
+    let mut out = padded::zeros(n, n);
     for j in 0..n {
         let column = out.col_as_slice_mut(j);
         for (power, &c) in powers.iter().zip(coefficients).rev() {
@@ -524,8 +522,8 @@ mod tests {
 
     #[test]
     fn exponential_of_zero_is_identity() {
-        let e = expm(crate::linalg::padded::zeros(3, 3).as_ref()).unwrap();
-        assert_eq!(e, crate::linalg::padded::identity(3, 3));
+        let e = expm(padded::zeros(3, 3).as_ref()).unwrap();
+        assert_eq!(e, padded::identity(3, 3));
     }
 
     #[test]
@@ -533,10 +531,10 @@ mod tests {
         // ℓ₁₃(2⁻ˢA) from |A|'s own powers equals the value from the scaled matrix (the scaling
         // by 2⁻ˢ is exact), and a matrix whose |A|²⁷ overflows asks for the scaled powers.
         for (k, s_exp) in [(1usize, 0i32), (2, 3), (3, 7), (4, 12)] {
-            let a = crate::linalg::padded::from_fn(5, 5, |i, j| {
+            let a = padded::from_fn(5, 5, |i, j| {
                 (((i * 7 + j * 3 + k) % 11) as f64 - 5.0) * 10f64.powi(k as i32 - 1)
             });
-            let scaled = crate::linalg::padded::from_fn(5, 5, |i, j| a[(i, j)] * 2f64.powi(-s_exp));
+            let scaled = padded::from_fn(5, 5, |i, j| a[(i, j)] * 2f64.powi(-s_exp));
             let direct = ell(
                 &mut AbsPowers::new(scaled.as_ref()),
                 norm1(scaled.as_ref()),
@@ -550,7 +548,7 @@ mod tests {
             );
             assert_eq!(reused, Some(direct), "case {k}");
         }
-        let huge = crate::linalg::padded::from_fn(3, 3, |i, j| if i <= j { 1e13 } else { 0.0 });
+        let huge = padded::from_fn(3, 3, |i, j| if i <= j { 1e13 } else { 0.0 });
         assert_eq!(
             ell_of_scaled(
                 &mut AbsPowers::new(huge.as_ref()),
@@ -561,16 +559,13 @@ mod tests {
             None
         );
         // …and still gets its exponential: e^{−10¹³}-sized entries are 0.
-        let stiff = crate::linalg::padded::from_fn(2, 2, |i, j| match (i, j) {
+        let stiff = padded::from_fn(2, 2, |i, j| match (i, j) {
             (0, 0) => -1e13,
             (0, 1) => 1e13,
             (1, 1) => -2e13,
             _ => 0.0,
         });
-        assert_eq!(
-            expm(stiff.as_ref()).unwrap(),
-            crate::linalg::padded::zeros(2, 2)
-        );
+        assert_eq!(expm(stiff.as_ref()).unwrap(), padded::zeros(2, 2));
     }
 
     #[test]

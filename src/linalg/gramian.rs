@@ -23,6 +23,7 @@
 use super::dense::Dense;
 use super::{norm1, transpose};
 use crate::error::{Error, Result};
+use crate::linalg::padded;
 use faer::{Mat, MatRef};
 
 /// The integral and the transition matrix at the horizon.
@@ -45,7 +46,7 @@ pub(crate) fn exp_gramian(f: MatRef<'_, f64>, w: MatRef<'_, f64>, t: f64) -> Res
     let Some((d, balanced)) = super::balance::balance_lowering_norm1(f) else {
         return unbalanced_exp_gramian(f, w, t);
     };
-    let w_balanced = crate::linalg::padded::from_fn(n, n, |i, j| w[(i, j)] * d[i] * d[j]);
+    let w_balanced = padded::from_fn(n, n, |i, j| w[(i, j)] * d[i] * d[j]);
     let mut g = unbalanced_exp_gramian(balanced.as_ref(), w_balanced.as_ref(), t)?;
     for j in 0..n {
         for i in 0..n {
@@ -259,8 +260,8 @@ mod tests {
     fn scalar_integral_has_closed_form() {
         // ∫₀ᵀ e^{2ft} w dt = w (e^{2fT} − 1)/(2f).
         for &(fv, t) in &[(-3.0e4, 1e-2), (-1.0, 0.5), (2.0, 0.7), (-5.0, 3.0)] {
-            let f = crate::linalg::padded::from_fn(1, 1, |_, _| fv);
-            let w = crate::linalg::padded::from_fn(1, 1, |_, _| 1.7);
+            let f = padded::from_fn(1, 1, |_, _| fv);
+            let w = padded::from_fn(1, 1, |_, _| 1.7);
             let g = exp_gramian(f.as_ref(), w.as_ref(), t).unwrap();
             let exact = 1.7 * (2.0 * fv * t).exp_m1() / (2.0 * fv);
             assert!(

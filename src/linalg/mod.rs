@@ -26,7 +26,7 @@ pub(crate) const UNIT_ROUNDOFF: f64 = f64::EPSILON / 2.0;
 
 /// `a · b`.
 pub(crate) fn mul(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
-    let mut out = crate::linalg::padded::zeros(a.nrows(), b.ncols());
+    let mut out = padded::zeros(a.nrows(), b.ncols());
     faer::linalg::matmul::matmul(out.as_mut(), Accum::Replace, a, b, 1.0, Par::Seq);
     out
 }
@@ -88,13 +88,13 @@ pub(crate) fn norm_max(a: MatRef<'_, f64>) -> f64 {
 
 /// `(a + aᵀ)/2`.
 pub(crate) fn symmetric_part(a: MatRef<'_, f64>) -> Mat<f64> {
-    crate::linalg::padded::from_fn(a.nrows(), a.ncols(), |i, j| 0.5 * (a[(i, j)] + a[(j, i)]))
+    padded::from_fn(a.nrows(), a.ncols(), |i, j| 0.5 * (a[(i, j)] + a[(j, i)]))
 }
 
 /// Σ cₖMₖ (all of one shape) in one pass, without the temporaries of chained `+`/`−`.
 pub(crate) fn combination(terms: &[(f64, MatRef<'_, f64>)]) -> Mat<f64> {
     let (rows, cols) = (terms[0].1.nrows(), terms[0].1.ncols());
-    crate::linalg::padded::from_fn(rows, cols, |i, j| {
+    padded::from_fn(rows, cols, |i, j| {
         terms.iter().map(|(c, m)| c * m[(i, j)]).sum::<f64>()
     })
 }
@@ -102,7 +102,7 @@ pub(crate) fn combination(terms: &[(f64, MatRef<'_, f64>)]) -> Mat<f64> {
 /// The symmetric part of Σ cₖMₖ (square, of one size) in one pass.
 pub(crate) fn symmetric_combination(terms: &[(f64, MatRef<'_, f64>)]) -> Mat<f64> {
     let n = terms[0].1.nrows();
-    crate::linalg::padded::from_fn(n, n, |i, j| {
+    padded::from_fn(n, n, |i, j| {
         0.5 * terms
             .iter()
             .map(|(c, m)| c * (m[(i, j)] + m[(j, i)]))
@@ -257,7 +257,7 @@ pub(crate) fn check_psd(argument: &'static str, a: MatRef<'_, f64>) -> Result<()
 pub fn psd_factor(q: MatRef<'_, f64>) -> Result<Mat<f64>> {
     let n = q.nrows();
     if n == 0 {
-        return Ok(crate::linalg::padded::zeros(0, 0));
+        return Ok(padded::zeros(0, 0));
     }
     let evd = q
         .self_adjoint_eigen(faer::Side::Lower)
@@ -266,7 +266,7 @@ pub fn psd_factor(q: MatRef<'_, f64>) -> Result<Mat<f64>> {
             iterations: 0,
         })?;
     let (u, s) = (evd.U(), evd.S());
-    Ok(crate::linalg::padded::from_fn(n, n, |i, j| {
+    Ok(padded::from_fn(n, n, |i, j| {
         u[(i, j)] * s[j].max(0.0).sqrt()
     }))
 }
@@ -296,16 +296,12 @@ impl CheckedLu {
     /// Solves `A X = B`.
     pub fn solve(&self, b: MatRef<'_, f64>) -> Mat<f64> {
         match &self.factor {
-            Factor::Scalar(a) => {
-                crate::linalg::padded::from_fn(b.nrows(), b.ncols(), |i, j| b[(i, j)] / a)
-            }
+            Factor::Scalar(a) => padded::from_fn(b.nrows(), b.ncols(), |i, j| b[(i, j)] / a),
             Factor::Lu(lu) => lu.solve(b),
             Factor::Equilibrated { inner, rows, cols } => {
-                let scaled = crate::linalg::padded::from_fn(b.nrows(), b.ncols(), |i, j| {
-                    rows[i] * b[(i, j)]
-                });
+                let scaled = padded::from_fn(b.nrows(), b.ncols(), |i, j| rows[i] * b[(i, j)]);
                 let y = inner.solve(scaled.as_ref());
-                crate::linalg::padded::from_fn(y.nrows(), y.ncols(), |i, j| cols[i] * y[(i, j)])
+                padded::from_fn(y.nrows(), y.ncols(), |i, j| cols[i] * y[(i, j)])
             }
         }
     }
@@ -316,11 +312,9 @@ impl CheckedLu {
             Factor::Lu(lu) => lu.solve_transpose(b),
             // A⁻ᵀ = D_r (D_r A D_c)⁻ᵀ D_c.
             Factor::Equilibrated { inner, rows, cols } => {
-                let scaled = crate::linalg::padded::from_fn(b.nrows(), b.ncols(), |i, j| {
-                    cols[i] * b[(i, j)]
-                });
+                let scaled = padded::from_fn(b.nrows(), b.ncols(), |i, j| cols[i] * b[(i, j)]);
                 let y = inner.solve_transpose(scaled.as_ref());
-                crate::linalg::padded::from_fn(y.nrows(), y.ncols(), |i, j| rows[i] * y[(i, j)])
+                padded::from_fn(y.nrows(), y.ncols(), |i, j| rows[i] * y[(i, j)])
             }
         }
     }
@@ -354,7 +348,7 @@ pub(crate) fn lu_checked(what: &'static str, a: MatRef<'_, f64>) -> Result<Check
         // Small matrices: the exact ‖A⁻¹‖₁ from one solve with n right-hand sides is cheaper
         // than the estimator's sequence of single solves.
         let inv_norm = if n <= 32 {
-            let inv = lu.solve(crate::linalg::padded::identity(n, n).as_ref());
+            let inv = lu.solve(padded::identity(n, n).as_ref());
             norm1(inv.as_ref())
         } else {
             inverse_norm1_estimate(&lu, n)
@@ -383,8 +377,7 @@ pub(crate) fn lu_checked_equilibrated(what: &'static str, a: MatRef<'_, f64>) ->
     let Some((rows, cols)) = balance::ruiz_equilibration(&[a]) else {
         return lu_checked(what, a);
     };
-    let scaled =
-        crate::linalg::padded::from_fn(a.nrows(), a.ncols(), |i, j| rows[i] * a[(i, j)] * cols[j]);
+    let scaled = padded::from_fn(a.nrows(), a.ncols(), |i, j| rows[i] * a[(i, j)] * cols[j]);
     let inner = lu_checked(what, scaled.as_ref())?;
     Ok(CheckedLu {
         rcond: inner.rcond,
@@ -399,7 +392,7 @@ pub(crate) fn lu_checked_equilibrated(what: &'static str, a: MatRef<'_, f64>) ->
 /// Hager–Higham estimate of ‖A⁻¹‖₁ from an LU factorisation (as LAPACK `dlacon`): a few solves
 /// with A and Aᵀ instead of the explicit inverse.
 fn inverse_norm1_estimate(lu: &PartialPivLu<f64>, n: usize) -> f64 {
-    let mut x = crate::linalg::padded::from_fn(n, 1, |_, _| 1.0 / n as f64);
+    let mut x = padded::from_fn(n, 1, |_, _| 1.0 / n as f64);
     let mut estimate = 0.0f64;
     let mut last_index = usize::MAX;
     for _ in 0..5 {
@@ -412,8 +405,7 @@ fn inverse_norm1_estimate(lu: &PartialPivLu<f64>, n: usize) -> f64 {
             break;
         }
         estimate = y_norm;
-        let sign =
-            crate::linalg::padded::from_fn(n, 1, |i, _| if y[(i, 0)] >= 0.0 { 1.0 } else { -1.0 });
+        let sign = padded::from_fn(n, 1, |i, _| if y[(i, 0)] >= 0.0 { 1.0 } else { -1.0 });
         let z = lu.solve_transpose(sign.as_ref());
         let (mut j, mut zmax) = (0, -1.0);
         for i in 0..n {
@@ -426,11 +418,11 @@ fn inverse_norm1_estimate(lu: &PartialPivLu<f64>, n: usize) -> f64 {
             break;
         }
         last_index = j;
-        x = crate::linalg::padded::zeros(n, 1);
+        x = padded::zeros(n, 1);
         x[(j, 0)] = 1.0;
     }
     // Higham's alternative vector guards against the estimate being fooled by cancellation.
-    let alt = crate::linalg::padded::from_fn(n, 1, |i, _| {
+    let alt = padded::from_fn(n, 1, |i, _| {
         let s = if i % 2 == 0 { 1.0 } else { -1.0 };
         s * (1.0 + i as f64 / (n.max(2) - 1) as f64)
     });
@@ -441,7 +433,7 @@ fn inverse_norm1_estimate(lu: &PartialPivLu<f64>, n: usize) -> f64 {
 
 /// |A| entrywise.
 pub(crate) fn absolute(a: MatRef<'_, f64>) -> Mat<f64> {
-    crate::linalg::padded::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)].abs())
+    padded::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)].abs())
 }
 
 /// Relative size of `r` against the sum of the Frobenius norms of the terms that produced it.
@@ -465,13 +457,13 @@ mod tests {
 
     #[test]
     fn norm1_is_the_induced_norm() {
-        let a = crate::linalg::padded::from_fn(2, 2, |i, j| [[1.0, -7.0], [-2.0, 3.0]][i][j]);
+        let a = padded::from_fn(2, 2, |i, j| [[1.0, -7.0], [-2.0, 3.0]][i][j]);
         assert_eq!(norm1(a.as_ref()), 10.0);
     }
 
     #[test]
     fn lu_checked_refuses_a_singular_matrix() {
-        let a = crate::linalg::padded::from_fn(2, 2, |i, j| [[1.0, 2.0], [2.0, 4.0]][i][j]);
+        let a = padded::from_fn(2, 2, |i, j| [[1.0, 2.0], [2.0, 4.0]][i][j]);
         assert!(matches!(
             lu_checked("a", a.as_ref()),
             Err(Error::Singular { .. })
@@ -483,39 +475,35 @@ mod tests {
         // The fast sum of squares must hand over to the scaled algorithm where it would
         // overflow or underflow: √2·c for [[c, 0], [0, c]] at every scale c.
         for c in [1e-300, 1e-160, 1e-150, 1.0, 1e150, 1e160, 1e300] {
-            let a = crate::linalg::padded::from_fn(2, 2, |i, j| if i == j { c } else { 0.0 });
+            let a = padded::from_fn(2, 2, |i, j| if i == j { c } else { 0.0 });
             let expected = 2f64.sqrt() * c;
             assert!(
                 (norm_fro(a.as_ref()) - expected).abs() <= 4.0 * f64::EPSILON * expected,
                 "{c:e}"
             );
         }
-        assert_eq!(norm_fro(crate::linalg::padded::zeros(3, 2).as_ref()), 0.0);
+        assert_eq!(norm_fro(padded::zeros(3, 2).as_ref()), 0.0);
     }
 
     #[test]
     fn scalar_psd_check_accepts_zero_and_refuses_any_negative() {
         // The tolerance is relative to the matrix itself: any negative scalar is indefinite.
         for (v, ok) in [(2.0, true), (0.0, true), (-1e-300, false), (-1e-3, false)] {
-            let r = check_psd("w", crate::linalg::padded::from_fn(1, 1, |_, _| v).as_ref());
+            let r = check_psd("w", padded::from_fn(1, 1, |_, _| v).as_ref());
             assert_eq!(r.is_ok(), ok, "{v:e}");
         }
     }
 
     #[test]
     fn scalar_factor_solves_and_refuses_singular_scalars() {
-        let lu = lu_checked(
-            "a",
-            crate::linalg::padded::from_fn(1, 1, |_, _| -4.0).as_ref(),
-        )
-        .unwrap();
+        let lu = lu_checked("a", padded::from_fn(1, 1, |_, _| -4.0).as_ref()).unwrap();
         assert_eq!(lu.rcond, 1.0);
-        let b = crate::linalg::padded::from_fn(1, 3, |_, j| j as f64 + 1.0);
+        let b = padded::from_fn(1, 3, |_, j| j as f64 + 1.0);
         assert_eq!(lu.solve(b.as_ref())[(0, 2)], -0.75);
         assert_eq!(lu.solve_transpose(b.as_ref())[(0, 1)], -0.5);
         for v in [0.0, f64::NAN, f64::INFINITY, 1e-320] {
             assert!(matches!(
-                lu_checked("a", crate::linalg::padded::from_fn(1, 1, |_, _| v).as_ref()),
+                lu_checked("a", padded::from_fn(1, 1, |_, _| v).as_ref()),
                 Err(Error::Singular { rcond, .. }) if rcond == 0.0
             ));
         }
@@ -523,12 +511,7 @@ mod tests {
 
     #[test]
     fn rcond_estimate_matches_the_exact_value_of_a_diagonal_matrix() {
-        let a =
-            crate::linalg::padded::from_fn(
-                3,
-                3,
-                |i, j| if i == j { [1.0, 1e-3, 10.0][i] } else { 0.0 },
-            );
+        let a = padded::from_fn(3, 3, |i, j| if i == j { [1.0, 1e-3, 10.0][i] } else { 0.0 });
         let lu = lu_checked("a", a.as_ref()).unwrap();
         assert!((lu.rcond - 1e-4).abs() < 1e-12);
     }

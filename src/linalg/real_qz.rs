@@ -20,7 +20,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::error::{Error, Result};
-use crate::linalg::padded::ToPadded;
+use crate::linalg::padded::{self, ToPadded};
 use faer::{Mat, MatRef};
 use num_complex::Complex64;
 
@@ -47,7 +47,7 @@ const SWAP_TOLERANCE: f64 = 20.0;
 /// 10⁻³¹⁰ next to entries of order 1.
 fn at_unit_scale(a: MatRef<'_, f64>) -> (Mat<f64>, f64) {
     let scale = super::balance::unit_scale(super::norm_max(a));
-    let scaled = crate::linalg::padded::from_fn(a.nrows(), a.ncols(), |i, j| {
+    let scaled = padded::from_fn(a.nrows(), a.ncols(), |i, j| {
         let v = a[(i, j)] * scale;
         if v.abs() < f64::MIN_POSITIVE {
             0.0
@@ -74,9 +74,9 @@ impl RealQz {
         let qr = l.qr();
         let q0 = qr.compute_Q();
         let mut t = qr.R().to_padded();
-        let mut s = q0.transpose() * &m;
+        let mut s = crate::linalg::mul(q0.transpose(), m.as_ref());
         let mut q = q0;
-        let mut z = crate::linalg::padded::identity(n, n);
+        let mut z = padded::identity(n, n);
         let hessenberg_params = <gen_hessenberg::GeneralizedHessenbergParams as Auto<f64>>::auto();
         // Always faer's unblocked (double-shift, `dhgeqz`-like) iteration: its blocked one
         // (multishift with aggressive early deflation) took 2–4 s instead of ~4 ms on random
@@ -632,7 +632,7 @@ fn generalized_sylvester(
 /// An orthogonal m×m matrix whose first `cols` columns span those of `v` (full column rank),
 /// by Householder QR.
 fn orthonormal_completion(v: &Block, m: usize, cols: usize) -> Block {
-    let mat = crate::linalg::padded::from_fn(m, cols, |i, j| v[i][j]);
+    let mat = padded::from_fn(m, cols, |i, j| v[i][j]);
     let q = mat.qr().compute_Q();
     let mut out = [[0.0f64; 4]; 4];
     for i in 0..m {
@@ -679,9 +679,8 @@ mod tests {
                 .wrapping_add(1442695040888963407);
             ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
         };
-        let m = crate::linalg::padded::from_fn(n, n, |_, _| next());
-        let l =
-            crate::linalg::padded::from_fn(n, n, |i, j| next() + if i == j { 2.0 } else { 0.0 });
+        let m = padded::from_fn(n, n, |_, _| next());
+        let l = padded::from_fn(n, n, |i, j| next() + if i == j { 2.0 } else { 0.0 });
         (m, l)
     }
 
@@ -692,8 +691,7 @@ mod tests {
             let back = &qz.q * f * qz.z.transpose();
             worst = worst.max((&back - a).norm_l2() / a.norm_l2());
         }
-        let orthogonal =
-            |u: &Mat<f64>| (u.transpose() * u - crate::linalg::padded::identity(n, n)).norm_l2();
+        let orthogonal = |u: &Mat<f64>| (u.transpose() * u - padded::identity(n, n)).norm_l2();
         worst.max(orthogonal(&qz.q)).max(orthogonal(&qz.z))
     }
 
@@ -800,13 +798,13 @@ mod tests {
             [0.0, 0.0, 0.9999999999686797, 0.0],
             [0.0, 0.0, 0.0, 0.8397923331675428],
         ];
-        let m = crate::linalg::padded::from_fn(4, 4, |i, j| s_block[i][j]);
-        let l = crate::linalg::padded::from_fn(4, 4, |i, j| t_block[i][j]);
+        let m = padded::from_fn(4, 4, |i, j| s_block[i][j]);
+        let l = padded::from_fn(4, 4, |i, j| t_block[i][j]);
         let mut qz = RealQz {
             s: m.clone(),
             t: l.clone(),
-            q: crate::linalg::padded::identity(4, 4),
-            z: crate::linalg::padded::identity(4, 4),
+            q: padded::identity(4, 4),
+            z: padded::identity(4, 4),
         };
         let before = spectrum(&qz);
         qz.swap(0, 2, 2).unwrap();

@@ -288,11 +288,12 @@ fn small_sylvester(d: &[[f64; 4]; 4], n1: usize, n2: usize) -> [[f64; 2]; 2] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::linalg::padded;
     use crate::linalg::schur::real_schur;
 
     #[test]
     fn reorder_moves_stable_eigenvalues_first() {
-        let a = crate::linalg::padded::from_fn(8, 8, |i, j| ((i * 5 + j * 7) % 13) as f64 - 6.0);
+        let a = padded::from_fn(8, 8, |i, j| ((i * 5 + j * 7) % 13) as f64 - 6.0);
         let s = real_schur(a.as_ref()).unwrap();
         let (mut t, mut z) = (s.t, s.z);
         let before = crate::linalg::schur::quasi_triangular_eigenvalues(t.as_ref());

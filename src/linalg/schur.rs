@@ -15,6 +15,7 @@
 
 use super::dense::{axpy, dot, hypot, Dense};
 use crate::error::{Error, Result};
+use crate::linalg::padded;
 use faer::{Mat, MatRef};
 use num_complex::Complex64;
 
@@ -223,9 +224,9 @@ fn blocked_hessenberg(a: MatRef<'_, f64>, scale: f64, want_z: bool) -> (Dense, O
     use faer::linalg::householder;
     use faer::{Conj, Par};
     let n = a.nrows();
-    let mut h = crate::linalg::padded::from_fn(n, n, |i, j| scale * a[(i, j)]);
+    let mut h = padded::from_fn(n, n, |i, j| scale * a[(i, j)]);
     let block = faer::linalg::qr::no_pivoting::factor::recommended_block_size::<f64>(n - 1, n - 1);
-    let mut reflectors = crate::linalg::padded::zeros(block, n - 1);
+    let mut reflectors = padded::zeros(block, n - 1);
     let scratch =
         hessenberg::hessenberg_in_place_scratch::<f64>(n, block, Par::Seq, Default::default()).or(
             householder::apply_block_householder_sequence_on_the_right_in_place_scratch::<f64>(
@@ -244,7 +245,7 @@ fn blocked_hessenberg(a: MatRef<'_, f64>, scale: f64, want_z: bool) -> (Dense, O
         Default::default(),
     );
     let z = want_z.then(|| {
-        let mut z = crate::linalg::padded::identity(n, n);
+        let mut z = padded::identity(n, n);
         householder::apply_block_householder_sequence_on_the_right_in_place_with_conj(
             h.as_ref().submatrix(1, 0, n - 1, n - 1),
             reflectors.as_ref(),
@@ -747,7 +748,7 @@ mod tests {
         let recon = &s.z * &s.t * s.z.transpose();
         let scale = crate::linalg::norm_fro(a.as_ref()).max(1.0);
         assert!((&recon - a).norm_l2() <= 50.0 * n as f64 * f64::EPSILON * scale);
-        let orth = s.z.transpose() * &s.z - crate::linalg::padded::identity(n, n);
+        let orth = s.z.transpose() * &s.z - padded::identity(n, n);
         assert!(orth.norm_l2() <= 50.0 * n as f64 * f64::EPSILON);
         for j in 0..n {
             for i in j + 2..n {
@@ -767,11 +768,11 @@ mod tests {
 
     #[test]
     fn companion_and_random_like_matrices() {
-        let a = crate::linalg::padded::from_fn(7, 7, |i, j| {
+        let a = padded::from_fn(7, 7, |i, j| {
             ((i * 7 + j * 3) % 11) as f64 - 5.0 + if i == j { 0.5 } else { 0.0 }
         });
         check(&a);
-        let mut c = crate::linalg::padded::zeros(5, 5);
+        let mut c = padded::zeros(5, 5);
         for i in 1..5 {
             c[(i, i - 1)] = 1.0;
         }
@@ -783,12 +784,12 @@ mod tests {
 
     #[test]
     fn trivial_sizes() {
-        check(&crate::linalg::padded::zeros(0, 0));
-        check(&crate::linalg::padded::from_fn(1, 1, |_, _| 3.0));
-        check(&crate::linalg::padded::from_fn(2, 2, |i, j| {
+        check(&padded::zeros(0, 0));
+        check(&padded::from_fn(1, 1, |_, _| 3.0));
+        check(&padded::from_fn(2, 2, |i, j| {
             [[0.0, 1.0], [-1.0, 0.0]][i][j]
         }));
-        check(&crate::linalg::padded::from_fn(2, 2, |i, j| {
+        check(&padded::from_fn(2, 2, |i, j| {
             [[1.0, 1.0], [0.0, 1.0]][i][j]
         }));
     }

@@ -671,6 +671,7 @@ fn hessenberg<const N: usize>(a: &Square<N>) -> Square<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::linalg::padded;
     use faer::Mat;
 
     fn square<const N: usize>(f: impl Fn(usize, usize) -> f64) -> Square<N> {
@@ -678,7 +679,7 @@ mod tests {
     }
 
     fn to_mat<const N: usize>(a: &Square<N>) -> Mat<f64> {
-        crate::linalg::padded::from_fn(N, N, |i, j| a[j][i])
+        padded::from_fn(N, N, |i, j| a[j][i])
     }
 
     /// A deterministic pseudo-random entry in (−1, 1).
@@ -718,7 +719,7 @@ mod tests {
         // A zero diagonal forces row interchanges at every step.
         let a = square::<N>(|i, j| if i == j { 0.0 } else { 1.0 + noise(i, j, 3) });
         let (inv, log_det) = inverse_and_log_det(&a).unwrap();
-        let eye = crate::linalg::padded::identity(N, N);
+        let eye = padded::identity(N, N);
         assert!((to_mat(&a) * to_mat(&inv) - &eye).norm_max() < 1e-13);
         let det = to_mat(&a).determinant();
         assert!((log_det - det.abs().ln()).abs() < 1e-13);
@@ -750,7 +751,7 @@ mod tests {
         const N: usize = 4;
         let z = symmetric_part(&square::<N>(|i, j| 3.0 * noise(i, j, 6)));
         let zm = to_mat(&z);
-        let gram = crate::linalg::padded::identity(N, N) + &zm * &zm;
+        let gram = padded::identity(N, N) + &zm * &zm;
         let l = gram.llt(faer::Side::Lower).unwrap().L().to_owned();
         let t = l.transpose().to_owned();
         let t_inv = {

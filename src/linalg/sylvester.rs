@@ -9,7 +9,7 @@
 
 use super::dense::{axpy, Dense};
 use super::schur::diagonal_blocks;
-use crate::linalg::padded::ToPadded;
+use crate::linalg::padded::{self, ToPadded};
 use faer::{Mat, MatRef};
 
 /// Solves the dense system `m · y = rhs` of order `dim ≤ N` in place (solution in `rhs`) by
@@ -327,7 +327,7 @@ fn sylvester_strips(s: MatRef<'_, f64>, r: MatRef<'_, f64>, c: MatRef<'_, f64>) 
             }
         }
     }
-    crate::linalg::padded::from_fn(m, n, |i, j| y[i + j * m])
+    padded::from_fn(m, n, |i, j| y[i + j * m])
 }
 
 /// [`quasi_triangular_stein`] in strips of one or two columns. Column block l: with U = Y[:, <l]R[<l, l] from the finished columns, block row k satisfies
@@ -384,7 +384,7 @@ fn stein_strips(s: MatRef<'_, f64>, r: MatRef<'_, f64>, c: MatRef<'_, f64>) -> M
             }
         }
     }
-    crate::linalg::padded::from_fn(m, n, |i, j| y[i + j * m])
+    padded::from_fn(m, n, |i, j| y[i + j * m])
 }
 
 /// Solves the pencil Lyapunov equation in generalized Schur form: S Y Tᵀ + T Y Sᵀ = C
@@ -420,7 +420,7 @@ pub(crate) fn quasi_triangular_pencil_lyapunov(
         s_max * t_max
     };
     let smin = (f64::EPSILON * f64::EPSILON * product_scale).max(f64::MIN_POSITIVE);
-    let mut y = crate::linalg::padded::zeros(n, n);
+    let mut y = padded::zeros(n, n);
     for &(j0, q) in blocks.iter().rev() {
         let done = j0 + q;
         let mut rhs = c.subcols(j0, q).to_padded();
@@ -482,13 +482,13 @@ pub(crate) fn quasi_triangular_pencil_lyapunov(
 /// Reverses the order of columns (right multiplication by the exchange matrix J).
 pub(crate) fn reverse_columns(a: MatRef<'_, f64>) -> Mat<f64> {
     let n = a.ncols();
-    crate::linalg::padded::from_fn(a.nrows(), n, |i, j| a[(i, n - 1 - j)])
+    padded::from_fn(a.nrows(), n, |i, j| a[(i, n - 1 - j)])
 }
 
 /// J Tᵀ J: the transpose of an upper quasi-triangular T, flipped back to upper quasi-triangular.
 pub(crate) fn flipped_transpose(t: MatRef<'_, f64>) -> Mat<f64> {
     let n = t.nrows();
-    crate::linalg::padded::from_fn(n, n, |i, j| t[(n - 1 - j, n - 1 - i)])
+    padded::from_fn(n, n, |i, j| t[(n - 1 - j, n - 1 - i)])
 }
 
 #[cfg(test)]
@@ -497,7 +497,7 @@ mod tests {
     use crate::linalg::mul;
 
     fn upper_quasi(n: usize, seed: usize) -> Mat<f64> {
-        let mut t = crate::linalg::padded::from_fn(n, n, |i, j| {
+        let mut t = padded::from_fn(n, n, |i, j| {
             if j >= i {
                 ((i * 3 + j * 5 + seed) % 7) as f64 - 3.0
             } else {
@@ -518,7 +518,7 @@ mod tests {
         for i in 0..4 {
             r[(i, i)] += 10.0;
         }
-        let c = crate::linalg::padded::from_fn(5, 4, |i, j| (i + 2 * j) as f64 - 3.0);
+        let c = padded::from_fn(5, 4, |i, j| (i + 2 * j) as f64 - 3.0);
         let y = quasi_triangular_sylvester(s.as_ref(), r.as_ref(), c.as_ref());
         let res = &(mul(s.as_ref(), y.as_ref()) + mul(y.as_ref(), r.as_ref())) - &c;
         assert!(res.norm_l2() < 1e-12 * c.norm_l2());
@@ -526,7 +526,7 @@ mod tests {
 
     /// An upper quasi-triangular matrix of order n with 2×2 blocks at every third position.
     fn with_blocks(n: usize, seed: usize, diag_shift: f64, scale: f64) -> Mat<f64> {
-        let mut t = crate::linalg::padded::from_fn(n, n, |i, j| {
+        let mut t = padded::from_fn(n, n, |i, j| {
             if j >= i {
                 scale * (((i * 7 + j * 11 + seed) % 13) as f64 - 6.0) / 6.0
             } else {
@@ -561,8 +561,7 @@ mod tests {
             (9, 150),
             (140, 129),
         ] {
-            let c =
-                crate::linalg::padded::from_fn(m, n, |i, j| ((i * 5 + j * 3) % 11) as f64 - 5.0);
+            let c = padded::from_fn(m, n, |i, j| ((i * 5 + j * 3) % 11) as f64 - 5.0);
             let s = with_blocks(m, 1, 2.0, 1.0);
             let r = with_blocks(n, 4, 1.5, 1.0);
             let (ns, nr, nc) = (s.norm_l2(), r.norm_l2(), c.norm_l2());
@@ -596,9 +595,9 @@ mod tests {
 
     #[test]
     fn stein_kernel_solves_its_equation() {
-        let s = crate::linalg::padded::from_fn(5, 5, |i, j| upper_quasi(5, 1)[(i, j)] * 0.1);
-        let r = crate::linalg::padded::from_fn(4, 4, |i, j| upper_quasi(4, 3)[(i, j)] * 0.1);
-        let c = crate::linalg::padded::from_fn(5, 4, |i, j| (i + 2 * j) as f64 - 3.0);
+        let s = padded::from_fn(5, 5, |i, j| upper_quasi(5, 1)[(i, j)] * 0.1);
+        let r = padded::from_fn(4, 4, |i, j| upper_quasi(4, 3)[(i, j)] * 0.1);
+        let c = padded::from_fn(5, 4, |i, j| (i + 2 * j) as f64 - 3.0);
         let y = quasi_triangular_stein(s.as_ref(), r.as_ref(), c.as_ref());
         let res = &(mul(mul(s.as_ref(), y.as_ref()).as_ref(), r.as_ref()) - &y) - &c;
         assert!(res.norm_l2() < 1e-12 * c.norm_l2());

@@ -2,6 +2,7 @@
 
 use super::{check_pairs, check_rhs, is_symmetric};
 use crate::error::{Error, Result};
+use crate::linalg::padded;
 use crate::linalg::real_qz::RealQz;
 use crate::linalg::sylvester::quasi_triangular_pencil_lyapunov;
 use crate::linalg::{self, check_shape, check_square_finite, mul3, norm1, symmetric_part};
@@ -97,7 +98,7 @@ fn solve(
     linalg::check_finite("e", e)?;
     check_rhs("q", q, n, n)?;
     if n == 0 {
-        return Ok(crate::linalg::padded::zeros(0, 0));
+        return Ok(padded::zeros(0, 0));
     }
     let symmetric = is_symmetric(q);
     let solver = if discrete { "dlyap" } else { "lyap" };
@@ -110,9 +111,9 @@ fn solve(
     };
     // D_r(A − λE)D_c has the eigenvalues of A − λE; X = D_c X̃ D_c solves the equation with
     // D_r Q D_r (powers of 2: exact).
-    let a_s = crate::linalg::padded::from_fn(n, n, |i, j| rows[i] * a[(i, j)] * cols[j]);
-    let e_s = crate::linalg::padded::from_fn(n, n, |i, j| rows[i] * e[(i, j)] * cols[j]);
-    let q_s = crate::linalg::padded::from_fn(n, n, |i, j| rows[i] * q[(i, j)] * rows[j]);
+    let a_s = padded::from_fn(n, n, |i, j| rows[i] * a[(i, j)] * cols[j]);
+    let e_s = padded::from_fn(n, n, |i, j| rows[i] * e[(i, j)] * cols[j]);
+    let q_s = padded::from_fn(n, n, |i, j| rows[i] * q[(i, j)] * rows[j]);
     // An error here is final: the equilibrated pencil's tests are the meaningful ones.
     let x = solve_equilibrated(
         a_s.as_ref(),
@@ -121,7 +122,7 @@ fn solve(
         discrete,
         symmetric,
     )?;
-    let x = crate::linalg::padded::from_fn(n, n, |i, j| cols[i] * x[(i, j)] * cols[j]);
+    let x = padded::from_fn(n, n, |i, j| cols[i] * x[(i, j)] * cols[j]);
     let rel = relative_residual(a, e, q, &x, discrete);
     if rel <= 100.0 * n as f64 * f64::EPSILON {
         return Ok(x);
@@ -201,7 +202,7 @@ fn solve_equilibrated(
         )?;
     }
     let rhs = mul3(qz.q.transpose(), q, qz.q.as_ref());
-    let rhs = crate::linalg::padded::from_fn(n, n, |i, j| -rhs[(i, j)]);
+    let rhs = padded::from_fn(n, n, |i, j| -rhs[(i, j)]);
     let y = quasi_triangular_pencil_lyapunov(qz.s.as_ref(), qz.t.as_ref(), rhs.as_ref(), discrete);
     let x = mul3(qz.z.as_ref(), y.as_ref(), qz.z.transpose());
     linalg::check_result("Lyapunov solution", x.as_ref())?;

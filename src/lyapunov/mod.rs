@@ -14,7 +14,7 @@ pub(crate) mod smith;
 pub use descriptor::{dlyap_descriptor, lyap_descriptor};
 
 use crate::error::{Error, Result};
-use crate::linalg::padded::ToPadded;
+use crate::linalg::padded::{self, ToPadded};
 use crate::linalg::schur::{quasi_triangular_eigenvalues, real_schur, RealSchur};
 use crate::linalg::sylvester::{
     flipped_transpose, quasi_triangular_stein, quasi_triangular_sylvester, reverse_columns,
@@ -215,11 +215,11 @@ pub fn sylvester(a: MatRef<'_, f64>, b: MatRef<'_, f64>, c: MatRef<'_, f64>) -> 
         |_, _| tol,
         |l, mu| (l + mu).norm(),
     )?;
-    let c = crate::linalg::padded::from_fn(m, n, |i, j| c[(i, j)] * sb.d(j) / sa.d(i));
+    let c = padded::from_fn(m, n, |i, j| c[(i, j)] * sb.d(j) / sa.d(i));
     let rhs = mul3(sa.schur.z.transpose(), c.as_ref(), sb.schur.z.as_ref());
     let y = quasi_triangular_sylvester(sa.schur.t.as_ref(), sb.schur.t.as_ref(), rhs.as_ref());
     let x = mul3(sa.schur.z.as_ref(), y.as_ref(), sb.schur.z.transpose());
-    let x = crate::linalg::padded::from_fn(m, n, |i, j| x[(i, j)] * sa.d(i) / sb.d(j));
+    let x = padded::from_fn(m, n, |i, j| x[(i, j)] * sa.d(i) / sb.d(j));
     linalg::check_result("sylvester solution", x.as_ref())?;
     Ok(x)
 }
@@ -343,7 +343,7 @@ fn relative_residual_estimate(
 ) -> f64 {
     use crate::linalg::{combination, mul, norm_fro};
     let mut source = crate::simulate::GaussianSource::new(0x2545_f491_4f6c_dd1d);
-    let v = crate::linalg::padded::from_fn(a.nrows(), 3, |_, _| source.normal());
+    let v = padded::from_fn(a.nrows(), 3, |_, _| source.normal());
     let qv = mul(q, v.as_ref());
     // (first, second, sign of second): A X V + X Aᵀ V, or A X Aᵀ V − X V.
     let (first, second, sign) = match equation {
@@ -451,13 +451,10 @@ impl BalancedSchur {
             }
             Some(d) => {
                 let n = q.nrows();
-                let q_balanced =
-                    crate::linalg::padded::from_fn(n, n, |i, j| q[(i, j)] / (d[i] * d[j]));
+                let q_balanced = padded::from_fn(n, n, |i, j| q[(i, j)] / (d[i] * d[j]));
                 // An error here is final: the balanced eigenvalues are the accurate ones.
                 let x = solve_with_schur(equation, &self.schur, q_balanced.as_ref(), self.a_norm)?;
-                let (x, rel) = candidate(crate::linalg::padded::from_fn(n, n, |i, j| {
-                    x[(i, j)] * d[i] * d[j]
-                }));
+                let (x, rel) = candidate(padded::from_fn(n, n, |i, j| x[(i, j)] * d[i] * d[j]));
                 if rel <= residual_accepted(n) {
                     (x, rel)
                 } else {
@@ -508,7 +505,7 @@ fn solve_with_schur(
         )?,
     }
     let c = mul3(schur.z.transpose(), q, schur.z.as_ref());
-    let rhs = reverse_columns(crate::linalg::padded::from_fn(n, n, |i, j| -c[(i, j)]).as_ref());
+    let rhs = reverse_columns(padded::from_fn(n, n, |i, j| -c[(i, j)]).as_ref());
     let r = flipped_transpose(schur.t.as_ref());
     let y = match equation {
         Equation::Continuous => {

@@ -14,7 +14,7 @@
 //! powers of 2 (every term of an entry carries the same factor), so the doubling needs no
 //! balancing: in mixed state units it computes the balanced problem's numbers, scaled.
 
-use crate::linalg::padded::ToPadded;
+use crate::linalg::padded::{self, ToPadded};
 use crate::linalg::{mul_into, norm1};
 use faer::{Mat, MatRef};
 
@@ -37,9 +37,9 @@ pub(crate) fn stein_by_doubling(
     };
     let mut power = f.to_padded();
     let (mut sf, mut increment, mut square) = (
-        crate::linalg::padded::zeros(n, n),
-        crate::linalg::padded::zeros(n, n),
-        crate::linalg::padded::zeros(n, n),
+        padded::zeros(n, n),
+        padded::zeros(n, n),
+        padded::zeros(n, n),
     );
     for _ in 0..MAX_DOUBLINGS {
         mul_into(&mut sf, sum.as_ref(), power.transpose());
@@ -84,7 +84,7 @@ pub(crate) fn lyapunov_by_doubling(
         return None;
     }
     let shifted = |sign: f64| {
-        crate::linalg::padded::from_fn(n, n, |i, j| {
+        padded::from_fn(n, n, |i, j| {
             f64::from(u8::from(i == j)) * p + sign * a[(i, j)]
         })
     };
@@ -93,7 +93,7 @@ pub(crate) fn lyapunov_by_doubling(
     // C = 2p·M⁻¹QM⁻ᵀ = 2p·M⁻¹(M⁻¹Qᵀ)ᵀ.
     let w = lu.solve(q.transpose());
     let c = lu.solve(w.transpose());
-    let c = crate::linalg::padded::from_fn(n, n, |i, j| 2.0 * p * c[(i, j)]);
+    let c = padded::from_fn(n, n, |i, j| 2.0 * p * c[(i, j)]);
     stein_by_doubling(f.as_ref(), c.as_ref(), symmetric)
 }
 
@@ -105,23 +105,18 @@ mod tests {
     fn sums_the_series_of_a_scalar_and_of_a_rotation() {
         // x = c/(1 − f²).
         let x = stein_by_doubling(
-            crate::linalg::padded::from_fn(1, 1, |_, _| 0.9).as_ref(),
-            crate::linalg::padded::from_fn(1, 1, |_, _| 1.0).as_ref(),
+            padded::from_fn(1, 1, |_, _| 0.9).as_ref(),
+            padded::from_fn(1, 1, |_, _| 1.0).as_ref(),
             true,
         )
         .unwrap();
         assert!((x[(0, 0)] - 1.0 / 0.19).abs() <= 4.0 * f64::EPSILON / 0.19);
         // F = r·(rotation): F C Fᵀ = r²C for C = I, so X = I/(1 − r²).
         let (r, t) = (0.8f64, 0.3f64);
-        let f = crate::linalg::padded::from_fn(2, 2, |i, j| {
+        let f = padded::from_fn(2, 2, |i, j| {
             r * [[t.cos(), -t.sin()], [t.sin(), t.cos()]][i][j]
         });
-        let x = stein_by_doubling(
-            f.as_ref(),
-            crate::linalg::padded::identity(2, 2).as_ref(),
-            true,
-        )
-        .unwrap();
+        let x = stein_by_doubling(f.as_ref(), padded::identity(2, 2).as_ref(), true).unwrap();
         let exact = 1.0 / (1.0 - r * r);
         for i in 0..2 {
             for j in 0..2 {
@@ -133,8 +128,8 @@ mod tests {
 
     #[test]
     fn refuses_a_divergent_or_too_slow_sum() {
-        let c = crate::linalg::padded::from_fn(1, 1, |_, _| 1.0);
-        let f = |v: f64| crate::linalg::padded::from_fn(1, 1, |_, _| v);
+        let c = padded::from_fn(1, 1, |_, _| 1.0);
+        let f = |v: f64| padded::from_fn(1, 1, |_, _| v);
         assert!(stein_by_doubling(f(1.5).as_ref(), c.as_ref(), true).is_none());
         assert!(stein_by_doubling(f(1.0).as_ref(), c.as_ref(), true).is_none());
         assert!(stein_by_doubling(f(1.0 - 1e-10).as_ref(), c.as_ref(), true).is_none());

@@ -121,12 +121,13 @@ impl RowColumn {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::linalg::padded;
 
     #[test]
     fn balanced_data_are_left_alone() {
-        let a = crate::linalg::padded::from_fn(3, 3, |i, j| 1.0 + (i + 2 * j) as f64 * 0.1);
-        let g = crate::linalg::padded::identity(3, 3);
-        let q = crate::linalg::padded::identity(3, 3);
+        let a = padded::from_fn(3, 3, |i, j| 1.0 + (i + 2 * j) as f64 * 0.1);
+        let g = padded::identity(3, 3);
+        let q = padded::identity(3, 3);
         assert!(SymplecticScaling::balance(&a, &g, &q, 1.0).is_none());
     }
 
@@ -134,13 +135,13 @@ mod tests {
     fn a_badly_scaled_state_is_rescaled_and_the_structure_kept() {
         // State 0 is measured in units 2⁴⁰ times too small: x₀' = 2⁴⁰x₀.
         let s = 2f64.powi(40);
-        let base = crate::linalg::padded::from_fn(2, 2, |i, j| [[-1.0, 2.0], [0.5, -3.0]][i][j]);
+        let base = padded::from_fn(2, 2, |i, j| [[-1.0, 2.0], [0.5, -3.0]][i][j]);
         let unit = [s, 1.0];
-        let a = crate::linalg::padded::from_fn(2, 2, |i, j| base[(i, j)] * unit[i] / unit[j]);
-        let g = crate::linalg::padded::from_fn(2, 2, |i, j| {
+        let a = padded::from_fn(2, 2, |i, j| base[(i, j)] * unit[i] / unit[j]);
+        let g = padded::from_fn(2, 2, |i, j| {
             unit[i] * unit[j] * if i == j { 1.0 } else { 0.0 }
         });
-        let q = crate::linalg::padded::from_fn(2, 2, |i, j| {
+        let q = padded::from_fn(2, 2, |i, j| {
             if i == j {
                 1.0 / (unit[i] * unit[j])
             } else {

@@ -12,6 +12,7 @@ use super::{
 use crate::cost::check_positive_definite;
 use crate::error::{Error, Result};
 use crate::linalg::absolute;
+use crate::linalg::padded;
 use crate::linalg::sylvester::quasi_triangular_sylvester;
 use crate::linalg::{
     combination, mul, norm_fro, relative_residual, symmetric_combination, transpose,
@@ -462,7 +463,7 @@ fn stable_basis(
 ) -> Result<StableSubspace> {
     let n = red.a.nrows();
     let (sigma, scaling) = basis_scaling(red, balancing, balanced);
-    let h = crate::linalg::padded::from_fn(2 * n, 2 * n, |i, j| {
+    let h = padded::from_fn(2 * n, 2 * n, |i, j| {
         let entry = match (i < n, j < n) {
             (true, true) => red.a[(i, j)],
             (true, false) => -sigma * red.g[(i, j - n)],
@@ -559,11 +560,7 @@ fn reduced_residual(
     let abs_y = absolute(y.as_ref());
     let abs_w = absolute(w.as_ref());
     let m = w.nrows();
-    let abs_r_inv = absolute(
-        red.r_lu
-            .solve(crate::linalg::padded::identity(m, m).as_ref())
-            .as_ref(),
-    );
+    let abs_r_inv = absolute(red.r_lu.solve(padded::identity(m, m).as_ref()).as_ref());
     let r_inv_w = mul(abs_r_inv.as_ref(), abs_w.as_ref());
     let w_rounding = mul(absolute(red.b.as_ref()).transpose(), abs_y.as_ref());
     let floor = rounding_floor(
@@ -598,7 +595,8 @@ fn closed_loop(red: &Reduced, gain: &Mat<f64>) -> Mat<f64> {
 
 /// L = EᵀXB + S and the gain K = R⁻¹Lᵀ of the original equation at X (`xe` = XE).
 fn gain_of(p: &Problem, xe: &Mat<f64>) -> Result<(Mat<f64>, Mat<f64>)> {
-    let l = &mul(xe.transpose(), p.b.as_ref()) + &p.s;
+    let xb = mul(xe.transpose(), p.b.as_ref());
+    let l = combination(&[(1.0, xb.as_ref()), (1.0, p.s.as_ref())]);
     let r_lu = crate::linalg::lu_checked("r", p.r.as_ref())?;
     let k = r_lu.solve(transpose(l.as_ref()).as_ref());
     Ok((l, k))
@@ -610,7 +608,8 @@ fn gain_of(p: &Problem, xe: &Mat<f64>) -> Result<(Mat<f64>, Mat<f64>)> {
 /// returned X with E, which cancel when X is large against the gain (descriptor cheap control
 /// with a cross term: gains 1.3·10⁻⁴ off at r = 10⁻¹⁶ through X). Without E, Y = X.
 fn gain_and_residual(p: &Problem, red: &Reduced, y: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
-    let l = &mul(y.as_ref(), red.b.as_ref()) + &p.s;
+    let yb = mul(y.as_ref(), red.b.as_ref());
+    let l = combination(&[(1.0, yb.as_ref()), (1.0, p.s.as_ref())]);
     let k = red.r_lu.solve(transpose(l.as_ref()).as_ref());
     let aty = mul(red.a_e.transpose(), y.as_ref());
     let lk = mul(l.as_ref(), k.as_ref());
@@ -637,16 +636,16 @@ mod tests {
     fn subspace_kleinman_step_equals_the_exact_one() {
         // 3 states, a complex closed-loop pair; a synthetic Res stands in for the (rounding
         // level) residual of the Schur solution.
-        let a = crate::linalg::padded::from_fn(3, 3, |i, j| {
+        let a = padded::from_fn(3, 3, |i, j| {
             [[0.1, 1.0, 0.0], [-2.0, 0.3, 0.5], [0.0, 0.4, -1.0]][i][j]
         });
-        let b = crate::linalg::padded::from_fn(3, 1, |i, _| [0.0, 1.0, 0.2][i]);
-        let q = crate::linalg::padded::identity(3, 3);
-        let r = crate::linalg::padded::from_fn(1, 1, |_, _| 0.5);
+        let b = padded::from_fn(3, 1, |i, _| [0.0, 1.0, 0.2][i]);
+        let q = padded::identity(3, 3);
+        let r = padded::from_fn(1, 1, |_, _| 0.5);
         let p = Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, None).unwrap();
         let red = Reduced::new(&p, &p.r).unwrap();
         let basis = stable_basis(&red, Balancing::On, &Cell::new(false)).unwrap();
-        let res = crate::linalg::padded::from_fn(3, 3, |i, j| 1e-3 * (1.0 + (i * j) as f64));
+        let res = padded::from_fn(3, 3, |i, j| 1e-3 * (1.0 + (i * j) as f64));
         let gain = red
             .r_lu
             .solve(mul(red.b.transpose(), basis.y.as_ref()).as_ref());
@@ -675,11 +674,11 @@ mod tests {
     #[test]
     fn small_fast_path_declines_what_it_cannot_verify() {
         let take = |p: &Problem| crate::riccati::small::solve(p, 1e-8).is_some();
-        let eye = |n: usize| crate::linalg::padded::identity(n, n);
+        let eye = |n: usize| padded::identity(n, n);
         // A Hamiltonian eigenvalue near the axis: CAREX 2.4 at ε = 10⁻⁸ (pole −√2·10⁻⁸).
         let near_axis = |e: f64| {
-            let a = crate::linalg::padded::from_fn(2, 2, |i, j| if i == j { 1.0 + e } else { 1.0 });
-            let q = crate::linalg::padded::from_fn(2, 2, |i, j| if i == j { e * e } else { 0.0 });
+            let a = padded::from_fn(2, 2, |i, j| if i == j { 1.0 + e } else { 1.0 });
+            let q = padded::from_fn(2, 2, |i, j| if i == j { e * e } else { 0.0 });
             Problem::new(
                 a.as_ref(),
                 eye(2).as_ref(),
@@ -693,12 +692,12 @@ mod tests {
         assert!(take(&near_axis(0.1)));
         assert!(!take(&near_axis(1e-8)));
         // Eigenvalues on the axis (an undamped oscillator without state weight): no sign.
-        let a = crate::linalg::padded::from_fn(2, 2, |i, j| [[0.0, 1.0], [-1.0, 0.0]][i][j]);
-        let b = crate::linalg::padded::from_fn(2, 1, |i, _| [0.0, 1.0][i]);
+        let a = padded::from_fn(2, 2, |i, j| [[0.0, 1.0], [-1.0, 0.0]][i][j]);
+        let b = padded::from_fn(2, 1, |i, _| [0.0, 1.0][i]);
         let p = Problem::new(
             a.as_ref(),
             b.as_ref(),
-            crate::linalg::padded::zeros(2, 2).as_ref(),
+            padded::zeros(2, 2).as_ref(),
             eye(1).as_ref(),
             None,
             None,
@@ -706,8 +705,8 @@ mod tests {
         .unwrap();
         assert!(!take(&p));
         // Not stabilisable: an unstable mode B does not reach.
-        let a = crate::linalg::padded::from_fn(2, 2, |i, j| [[1.0, 0.0], [0.0, -1.0]][i][j]);
-        let b = crate::linalg::padded::from_fn(2, 1, |i, _| [0.0, 1.0][i]);
+        let a = padded::from_fn(2, 2, |i, j| [[1.0, 0.0], [0.0, -1.0]][i][j]);
+        let b = padded::from_fn(2, 1, |i, _| [0.0, 1.0][i]);
         let p = Problem::new(
             a.as_ref(),
             b.as_ref(),
@@ -730,11 +729,7 @@ mod tests {
         };
         assert!(!take(&with_e));
         let ill_r = Problem {
-            r: crate::linalg::padded::from_fn(
-                2,
-                2,
-                |i, j| if i == j { [1.0, 1e-3][i] } else { 0.0 },
-            ),
+            r: padded::from_fn(2, 2, |i, j| if i == j { [1.0, 1e-3][i] } else { 0.0 }),
             ..random_problem(4, 2, false, 2.0, &mut state)
         };
         assert!(!take(&ill_r));

@@ -37,6 +37,7 @@ use super::doubling::{doubling, Balance};
 use super::problem::{Problem, Reduced};
 use super::small::MAX_ORDER;
 use super::{RiccatiSolution, BOUNDARY_TOLERANCE, REFINE_ABOVE};
+use crate::linalg::padded;
 use crate::linalg::{lu_checked, mul, transpose};
 use faer::Mat;
 
@@ -134,8 +135,7 @@ fn symplectic_form(
         return None;
     }
     let two_gamma = 2.0 * gamma;
-    let mut a0 =
-        lu_v.solve(crate::linalg::padded::identity(n, n).as_ref()) * faer::Scale(two_gamma);
+    let mut a0 = lu_v.solve(padded::identity(n, n).as_ref()) * faer::Scale(two_gamma);
     for i in 0..n {
         a0[(i, i)] += 1.0;
     }
@@ -191,17 +191,17 @@ mod tests {
         assert!(!take(&random_problem(8, 2, false, 1.5, &mut state)));
         // An unstabilisable mode (A = I + ..., B = 0 in one state) has no stabilising solution.
         let n = 10;
-        let mut a = crate::linalg::padded::zeros(n, n);
+        let mut a = padded::zeros(n, n);
         for i in 0..n {
             a[(i, i)] = if i == 0 { 1.0 } else { -1.0 - i as f64 };
         }
-        let b = crate::linalg::padded::from_fn(n, 1, |i, _| if i == 0 { 0.0 } else { 1.0 });
-        let eye = crate::linalg::padded::identity(n, n);
+        let b = padded::from_fn(n, 1, |i, _| if i == 0 { 0.0 } else { 1.0 });
+        let eye = padded::identity(n, n);
         let p = Problem::new(
             a.as_ref(),
             b.as_ref(),
             eye.as_ref(),
-            crate::linalg::padded::identity(1, 1).as_ref(),
+            padded::identity(1, 1).as_ref(),
             None,
             None,
         )

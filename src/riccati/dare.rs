@@ -12,6 +12,7 @@ use super::{
 };
 use crate::error::{Error, Result};
 use crate::linalg::absolute;
+use crate::linalg::padded;
 use crate::linalg::sylvester::quasi_triangular_stein;
 use crate::linalg::{
     combination, lu_checked, mul, mul3, norm1, norm_fro, relative_residual, symmetric_part,
@@ -274,7 +275,7 @@ fn stable_basis(
     // M ± L for M = [[A_s, 0], [−Q_s/σ, I]], L = [[I, σG], [0, A_sᵀ]], formed entry by entry
     // (and balanced: T⁻¹(M ± L)T, whose identity blocks stay identities).
     let pencil = |sign: f64| {
-        crate::linalg::padded::from_fn(2 * n, 2 * n, |i, j| {
+        padded::from_fn(2 * n, 2 * n, |i, j| {
             let eye = f64::from(u8::from(i == j));
             let entry = match (i < n, j < n) {
                 (true, true) => red.a[(i, j)] + sign * eye,
@@ -315,7 +316,7 @@ fn cayley_closed_loop(t: &Mat<f64>, use_plus: bool) -> Mat<f64> {
     let eye = |i: usize, j: usize| f64::from(u8::from(i == j));
     let lhs = |i: usize, j: usize| eye(i, j) - t[(i, j)];
     let sign = if use_plus { 1.0 } else { -1.0 };
-    let mut z = crate::linalg::padded::zeros(n, n);
+    let mut z = padded::zeros(n, n);
     for j in 0..n {
         for &(k0, p) in blocks.iter().rev() {
             let mut rhs = [0.0f64; 2];
@@ -342,7 +343,7 @@ fn cayley_closed_loop(t: &Mat<f64>, use_plus: bool) -> Mat<f64> {
             }
         }
     }
-    crate::linalg::padded::from_fn(n, n, |i, j| sign * z[(i, j)])
+    padded::from_fn(n, n, |i, j| sign * z[(i, j)])
 }
 
 /// rcond above which M + L is used for the Cayley transform without trying M − L.
@@ -404,9 +405,8 @@ pub(super) fn pencil_weight(p: &Problem) -> (Mat<f64>, bool) {
                 .max(f64::MIN_POSITIVE);
             let delta = f64::EPSILON.sqrt() * scale;
             let m = p.r.nrows();
-            let regularised = crate::linalg::padded::from_fn(m, m, |i, j| {
-                p.r[(i, j)] + if i == j { delta } else { 0.0 }
-            });
+            let regularised =
+                padded::from_fn(m, m, |i, j| p.r[(i, j)] + if i == j { delta } else { 0.0 });
             (regularised, true)
         }
     }
@@ -421,7 +421,7 @@ fn s_form(
     floor: FloorWanted,
 ) -> Result<(Evaluated, Mat<f64>)> {
     let t = terms(&red.a_e, &red.b, &p.r, y)?;
-    let l = &t.atyb + &p.s;
+    let l = combination(&[(1.0, t.atyb.as_ref()), (1.0, p.s.as_ref())]);
     let k = t.gain_lu.solve(transpose(l.as_ref()).as_ref());
     let quad = mul(l.as_ref(), k.as_ref());
     // The relative size is that of the residual as computed (as `gain_and_residual` reports
@@ -472,7 +472,7 @@ fn hewer_step(red: &Reduced, k: &Mat<f64>, res: &Mat<f64>) -> Result<Mat<f64>> {
 /// K = (R + BᵀXB)⁻¹(BᵀXA + Sᵀ) and the relative residual of the original equation.
 fn gain_and_residual(p: &Problem, x: &Mat<f64>) -> Result<(Mat<f64>, f64)> {
     let t = terms(&p.a, &p.b, &p.r, x)?;
-    let l = &t.atyb + &p.s;
+    let l = combination(&[(1.0, t.atyb.as_ref()), (1.0, p.s.as_ref())]);
     let k = t.gain_lu.solve(transpose(l.as_ref()).as_ref());
     let etxe = match &p.e {
         Some(e) => mul3(e.transpose(), x.as_ref(), e.as_ref()),
@@ -508,14 +508,13 @@ mod tests {
         // Without E the Cayley path reports K and the residual from refine's last evaluation;
         // they must be bit for bit what the original equation's check computes at the
         // returned X. (The fast path for small plants forms them in twofold arithmetic.)
-        let a = crate::linalg::padded::from_fn(3, 3, |i, j| {
+        let a = padded::from_fn(3, 3, |i, j| {
             [[1.1, 0.4, 0.0], [-0.6, 0.9, 0.3], [0.2, 0.0, 0.5]][i][j]
         });
-        let b =
-            crate::linalg::padded::from_fn(3, 2, |i, j| [[0.0, 1.0], [1.0, 0.0], [0.5, 0.3]][i][j]);
-        let q = crate::linalg::padded::identity(3, 3);
-        let r = crate::linalg::padded::from_fn(2, 2, |i, j| [[2.0, 0.1], [0.1, 1.0]][i][j]);
-        let s = crate::linalg::padded::from_fn(3, 2, |i, j| 0.05 * (i + j) as f64);
+        let b = padded::from_fn(3, 2, |i, j| [[0.0, 1.0], [1.0, 0.0], [0.5, 0.3]][i][j]);
+        let q = padded::identity(3, 3);
+        let r = padded::from_fn(2, 2, |i, j| [[2.0, 0.1], [0.1, 1.0]][i][j]);
+        let s = padded::from_fn(3, 2, |i, j| 0.05 * (i + j) as f64);
         let p = Problem::new(
             a.as_ref(),
             b.as_ref(),
@@ -535,20 +534,18 @@ mod tests {
     fn extended_pencil_route_agrees_with_the_cayley_route() {
         // The second opinion must solve the same general equation: a descriptor, a cross term,
         // a singular A (eigenvalues at 0 and ∞ in the pencil) and a singular R.
-        let a = crate::linalg::padded::from_fn(3, 3, |i, j| {
+        let a = padded::from_fn(3, 3, |i, j| {
             [[1.1, 0.4, 0.0], [-0.6, 0.9, 0.3], [0.0, 0.0, 0.0]][i][j]
         });
-        let b =
-            crate::linalg::padded::from_fn(3, 2, |i, j| [[0.0, 1.0], [1.0, 0.0], [0.5, 0.3]][i][j]);
-        let q =
-            crate::linalg::padded::from_fn(3, 3, |i, j| if i == j { 1.0 + i as f64 } else { 0.1 });
-        let e = crate::linalg::padded::from_fn(3, 3, |i, j| {
+        let b = padded::from_fn(3, 2, |i, j| [[0.0, 1.0], [1.0, 0.0], [0.5, 0.3]][i][j]);
+        let q = padded::from_fn(3, 3, |i, j| if i == j { 1.0 + i as f64 } else { 0.1 });
+        let e = padded::from_fn(3, 3, |i, j| {
             [[2.0, 0.1, 0.0], [0.0, 1.5, -0.2], [0.1, 0.0, 1.0]][i][j]
         });
-        let s = crate::linalg::padded::from_fn(3, 2, |i, j| 0.05 * (i + j) as f64);
+        let s = padded::from_fn(3, 2, |i, j| 0.05 * (i + j) as f64);
         for r in [
-            crate::linalg::padded::from_fn(2, 2, |i, j| [[2.0, 0.1], [0.1, 1.0]][i][j]),
-            crate::linalg::padded::from_fn(2, 2, |i, j| [[1.0, 0.0], [0.0, 0.0]][i][j]),
+            padded::from_fn(2, 2, |i, j| [[2.0, 0.1], [0.1, 1.0]][i][j]),
+            padded::from_fn(2, 2, |i, j| [[1.0, 0.0], [0.0, 0.0]][i][j]),
         ] {
             let p = Problem::new(
                 a.as_ref(),
@@ -584,16 +581,16 @@ mod tests {
     fn subspace_hewer_step_equals_the_exact_one() {
         // A 3-state DARE with a complex closed-loop pair; the Schur solution's residual is
         // rounding-level, so compare the two steps for a synthetic, well-scaled Res instead.
-        let a = crate::linalg::padded::from_fn(3, 3, |i, j| {
+        let a = padded::from_fn(3, 3, |i, j| {
             [[1.1, 0.4, 0.0], [-0.6, 0.9, 0.3], [0.2, 0.0, 0.5]][i][j]
         });
-        let b = crate::linalg::padded::from_fn(3, 1, |i, _| [0.0, 1.0, 0.5][i]);
-        let q = crate::linalg::padded::identity(3, 3);
-        let r = crate::linalg::padded::from_fn(1, 1, |_, _| 2.0);
+        let b = padded::from_fn(3, 1, |i, _| [0.0, 1.0, 0.5][i]);
+        let q = padded::identity(3, 3);
+        let r = padded::from_fn(1, 1, |_, _| 2.0);
         let p = Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, None).unwrap();
         let red = Reduced::new(&p, &p.r).unwrap();
         let (basis, use_plus) = stable_basis(&red, Balancing::On, &Cell::new(false)).unwrap();
-        let res = crate::linalg::padded::from_fn(3, 3, |i, j| 1e-3 * (1.0 + (i + j) as f64));
+        let res = padded::from_fn(3, 3, |i, j| 1e-3 * (1.0 + (i + j) as f64));
         let (_, k) = s_form(&p, &red, &basis.y, FloorWanted::No).unwrap();
         let exact = hewer_step(&red, &k, &res).unwrap();
         let z = cayley_closed_loop(&basis.t11, use_plus);
@@ -604,7 +601,7 @@ mod tests {
     #[test]
     fn cayley_closed_loop_inverts_the_transform_block_by_block() {
         // Stable quasi-triangular T with a 2×2 block (eigenvalues −0.5 ± 0.8i) and two 1×1.
-        let t = crate::linalg::padded::from_fn(4, 4, |i, j| {
+        let t = padded::from_fn(4, 4, |i, j| {
             [
                 [-0.3, 0.7, 0.2, -0.1],
                 [0.0, -0.5, 0.4, 0.3],
@@ -612,13 +609,13 @@ mod tests {
                 [0.0, 0.0, -0.8, -0.5],
             ][i][j]
         });
-        let eye = crate::linalg::padded::identity(4, 4);
+        let eye = padded::identity(4, 4);
         for use_plus in [true, false] {
             let z = cayley_closed_loop(&t, use_plus);
             let sign = if use_plus { 1.0 } else { -1.0 };
             // (I − T) Z = ±(I + T), and Z keeps T's block structure exactly.
             let lhs = mul((&eye - &t).as_ref(), z.as_ref());
-            let rhs = crate::linalg::padded::from_fn(4, 4, |i, j| sign * (eye[(i, j)] + t[(i, j)]));
+            let rhs = padded::from_fn(4, 4, |i, j| sign * (eye[(i, j)] + t[(i, j)]));
             assert!((&lhs - &rhs).norm_max() < 1e-15);
             for (i, j) in [(1, 0), (2, 0), (2, 1), (3, 0), (3, 1)] {
                 assert_eq!(z[(i, j)], 0.0, "({i}, {j})");
@@ -629,8 +626,8 @@ mod tests {
 
     #[test]
     fn cayley_transform_avoids_a_singular_factor() {
-        let singular = crate::linalg::padded::from_fn(2, 2, |_, _| 1.0);
-        let eye = crate::linalg::padded::identity(2, 2);
+        let singular = padded::from_fn(2, 2, |_, _| 1.0);
+        let eye = padded::identity(2, 2);
         // M + L singular: C = (M − L)⁻¹(M + L).
         let (c, use_plus) = cayley_transform(&singular, &eye).unwrap();
         assert!(!use_plus);

@@ -33,7 +33,7 @@ use super::dare::{pencil_weight, refined_solution, verify_dare, SECOND_OPINION_B
 use super::problem::{basis_scaling, Problem, Reduced};
 use super::small::MAX_ORDER;
 use super::{verification_margin, Balancing, RiccatiSolution, BOUNDARY_TOLERANCE, REFINE_ABOVE};
-use crate::linalg::padded::ToPadded;
+use crate::linalg::padded::{self, ToPadded};
 use crate::linalg::{lu_checked, mul_add, mul_into, norm1};
 use crate::lyapunov::smith::stein_by_doubling;
 use faer::{Mat, Par};
@@ -117,16 +117,16 @@ impl Balance {
     pub(super) fn data(&self, red: &Reduced) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
         let (d, n) = (&self.d, self.d.len());
         (
-            crate::linalg::padded::from_fn(n, n, |i, j| red.a[(i, j)] * (d[j] / d[i])),
-            crate::linalg::padded::from_fn(n, n, |i, j| self.sigma * red.g[(i, j)] / (d[i] * d[j])),
-            crate::linalg::padded::from_fn(n, n, |i, j| d[i] * red.q[(i, j)] * d[j] / self.sigma),
+            padded::from_fn(n, n, |i, j| red.a[(i, j)] * (d[j] / d[i])),
+            padded::from_fn(n, n, |i, j| self.sigma * red.g[(i, j)] / (d[i] * d[j])),
+            padded::from_fn(n, n, |i, j| d[i] * red.q[(i, j)] * d[j] / self.sigma),
         )
     }
 
     /// Y = σD⁻¹Y'D⁻¹ from the balanced problem's solution Y'.
     pub(super) fn unbalanced(&self, balanced: &Mat<f64>) -> Mat<f64> {
         let (d, n) = (&self.d, self.d.len());
-        crate::linalg::padded::from_fn(n, n, |i, j| self.sigma * balanced[(i, j)] / (d[i] * d[j]))
+        padded::from_fn(n, n, |i, j| self.sigma * balanced[(i, j)] / (d[i] * d[j]))
     }
 
     /// rcond of U₁ as the Schur route reports it for the solution Y of the reduced equation:
@@ -136,7 +136,7 @@ impl Balance {
     /// it (as `small::Data::subspace_rcond` on the stack).
     pub(super) fn graph_rcond(&self, y: &Mat<f64>) -> Option<f64> {
         let (d, n) = (&self.d, self.d.len());
-        let graph = crate::linalg::padded::from_fn(2 * n, n, |i, j| {
+        let graph = padded::from_fn(2 * n, n, |i, j| {
             if i < n {
                 f64::from(u8::from(i == j))
             } else {
@@ -144,7 +144,7 @@ impl Balance {
             }
         });
         let t = graph.qr().thin_R().to_padded();
-        let mut t_inv = crate::linalg::padded::identity(n, n);
+        let mut t_inv = padded::identity(n, n);
         faer::linalg::triangular_solve::solve_upper_triangular_in_place(
             t.as_ref(),
             t_inv.as_mut(),
@@ -159,10 +159,10 @@ impl Balance {
 /// `None` on a singular I + GₖHₖ, a non-finite iterate or without convergence.
 pub(super) fn doubling((mut a, mut g, mut h): (Mat<f64>, Mat<f64>, Mat<f64>)) -> Option<Mat<f64>> {
     let n = a.nrows();
-    let mut w = crate::linalg::padded::zeros(n, n);
-    let mut scratch = crate::linalg::padded::zeros(n, n);
-    let mut next_a = crate::linalg::padded::zeros(n, n);
-    let mut increment = crate::linalg::padded::zeros(n, n);
+    let mut w = padded::zeros(n, n);
+    let mut scratch = padded::zeros(n, n);
+    let mut next_a = padded::zeros(n, n);
+    let mut increment = padded::zeros(n, n);
     for _ in 0..MAX_DOUBLINGS {
         mul_into(&mut w, g.as_ref(), h.as_ref());
         for i in 0..n {
@@ -213,7 +213,7 @@ pub(super) fn doubling((mut a, mut g, mut h): (Mat<f64>, Mat<f64>, Mat<f64>)) ->
 /// when I + GY is singular or the sum does not converge.
 fn smith_correction(red: &Reduced, y: &Mat<f64>, res: &Mat<f64>) -> crate::error::Result<Mat<f64>> {
     let n = y.nrows();
-    let mut w = crate::linalg::padded::identity(n, n);
+    let mut w = padded::identity(n, n);
     mul_add(&mut w, red.g.as_ref(), y.as_ref(), 1.0);
     let acl = lu_checked("I + GY", w.as_ref())?.solve(red.a.as_ref());
     stein_by_doubling(acl.transpose(), res.as_ref(), true).ok_or(

@@ -23,7 +23,7 @@
 
 use super::problem::{eigenvalue_condition, Problem};
 use crate::error::{Error, Result};
-use crate::linalg::padded::ToPadded;
+use crate::linalg::padded::{self, ToPadded};
 use crate::linalg::real_qz::RealQz;
 use crate::linalg::{self, mul, norm_fro, relative_residual, symmetric_part};
 use faer::Mat;
@@ -151,8 +151,8 @@ impl Attempt {
         let solution = self.solution.map(|sub| {
             let (n, m) = (sub.x.nrows(), sub.k.nrows());
             SubspaceSolution {
-                x: crate::linalg::padded::from_fn(n, n, |i, j| sub.x[(i, j)] / (t[i] * t[j])),
-                k: crate::linalg::padded::from_fn(m, n, |i, j| sub.k[(i, j)] / t[j]),
+                x: padded::from_fn(n, n, |i, j| sub.x[(i, j)] / (t[i] * t[j])),
+                k: padded::from_fn(m, n, |i, j| sub.k[(i, j)] / t[j]),
                 rcond: sub.rcond,
             }
         });
@@ -238,16 +238,20 @@ fn pencil_attempt(p: &Problem, equation: Equation, balance: Balance) -> Result<A
         qz.t.as_ref().submatrix(0, 0, n, n),
         qz.s.as_ref().submatrix(0, 0, n, n).to_padded(),
     );
-    let lz = &pencil.l_top * &z1;
-    let mz = &pencil.m_top * &z1;
-    let u3 = upper_triangular_solve(pencil.r_hat.as_ref(), &(&lz * &lambda) - &mz);
+    let lz = mul(pencil.l_top.as_ref(), z1.as_ref());
+    let mz = mul(pencil.m_top.as_ref(), z1.as_ref());
+    let lz_lambda = mul(lz.as_ref(), lambda.as_ref());
+    let u3 = upper_triangular_solve(
+        pencil.r_hat.as_ref(),
+        linalg::combination(&[(1.0, lz_lambda.as_ref()), (-1.0, mz.as_ref())]),
+    );
     // The basis of the unbalanced pencil's subspace: U = DŨ.
     let d = &pencil.d;
-    let u1 = crate::linalg::padded::from_fn(n, n, |i, j| z1[(i, j)] * d[i]);
-    let u2 = crate::linalg::padded::from_fn(n, n, |i, j| z1[(n + i, j)] * d[n + i]);
-    let u3 = crate::linalg::padded::from_fn(m, n, |i, j| u3[(i, j)] * d[2 * n + i]);
+    let u1 = padded::from_fn(n, n, |i, j| z1[(i, j)] * d[i]);
+    let u2 = padded::from_fn(n, n, |i, j| z1[(n + i, j)] * d[n + i]);
+    let u3 = padded::from_fn(m, n, |i, j| u3[(i, j)] * d[2 * n + i]);
     let eu1 = match &p.e {
-        Some(e) => e * &u1,
+        Some(e) => mul(e.as_ref(), u1.as_ref()),
         None => u1.clone(),
     };
     // X = σ·U₂(EU₁)⁻¹ and K = −U₃U₁⁻¹, from (EU₁)ᵀXᵀ = U₂ᵀ and U₁ᵀKᵀ = −U₃ᵀ.
@@ -269,12 +273,10 @@ fn pencil_attempt(p: &Problem, equation: Equation, balance: Balance) -> Result<A
         let rcond = eu1_lu.rcond;
         let u1_lu = factor("U1", &u1)?;
         let xt = eu1_lu.solve_transpose(u2.transpose());
-        let x = symmetric_part(
-            crate::linalg::padded::from_fn(n, n, |i, j| sigma * xt[(j, i)]).as_ref(),
-        );
+        let x = symmetric_part(padded::from_fn(n, n, |i, j| sigma * xt[(j, i)]).as_ref());
         let kt = u1_lu.solve_transpose(u3.transpose());
         // K = DK̃ in the original inputs u = Dũ.
-        let k = crate::linalg::padded::from_fn(m, n, |i, j| -kt[(j, i)] * input_scale[i]);
+        let k = padded::from_fn(m, n, |i, j| -kt[(j, i)] * input_scale[i]);
         linalg::check_result("Riccati solution", x.as_ref())?;
         Ok(SubspaceSolution { x, k, rcond })
     };
@@ -380,7 +382,7 @@ fn compressed_pencil(
         Some(e) => e[(i, j)],
         None => f64::from(u8::from(i == j)),
     };
-    let full_m = crate::linalg::padded::from_fn(dim, dim, |i, j| {
+    let full_m = padded::from_fn(dim, dim, |i, j| {
         let (row, col) = (i / n.max(1), j / n.max(1));
         match (row.min(2), col.min(2)) {
             (0, 0) => p.a[(i, j)],
@@ -398,7 +400,7 @@ fn compressed_pencil(
             _ => p.r[(i - 2 * n, j - 2 * n)] / sigma,
         }
     });
-    let full_l = crate::linalg::padded::from_fn(dim, dim, |i, j| {
+    let full_l = padded::from_fn(dim, dim, |i, j| {
         let (row, col) = (i / n.max(1), j / n.max(1));
         match (equation, row.min(2), col.min(2)) {
             (_, 0, 0) => e(i, j),
@@ -413,12 +415,12 @@ fn compressed_pencil(
     } else {
         vec![1.0; dim]
     };
-    let full_m = crate::linalg::padded::from_fn(dim, dim, |i, j| full_m[(i, j)] * (d[j] / d[i]));
-    let full_l = crate::linalg::padded::from_fn(dim, dim, |i, j| full_l[(i, j)] * (d[j] / d[i]));
+    let full_m = padded::from_fn(dim, dim, |i, j| full_m[(i, j)] * (d[j] / d[i]));
+    let full_l = padded::from_fn(dim, dim, |i, j| full_l[(i, j)] * (d[j] / d[i]));
     let w = full_m.as_ref().subcols(2 * n, m).to_padded();
     let qw = w.qr().compute_Q();
-    let qm = qw.transpose() * &full_m;
-    let ql = qw.transpose() * &full_l;
+    let qm = mul(qw.transpose(), full_m.as_ref());
+    let ql = mul(qw.transpose(), full_l.as_ref());
     CompressedPencil {
         m: qm.as_ref().submatrix(m, 0, 2 * n, 2 * n).to_padded(),
         l: ql.as_ref().submatrix(m, 0, 2 * n, 2 * n).to_padded(),
@@ -436,9 +438,7 @@ fn compressed_pencil(
 /// Comput. 22 (2001); scipy's `solve_continuous_are` does the same).
 fn symplectic_balancing(full_m: &Mat<f64>, full_l: &Mat<f64>, n: usize) -> Vec<f64> {
     let dim = full_m.nrows();
-    let magnitude = crate::linalg::padded::from_fn(dim, dim, |i, j| {
-        full_m[(i, j)].abs() + full_l[(i, j)].abs()
-    });
+    let magnitude = padded::from_fn(dim, dim, |i, j| full_m[(i, j)].abs() + full_l[(i, j)].abs());
     let Some(mut d) = linalg::balance::diagonal_balance(magnitude.as_ref()) else {
         return vec![1.0; dim];
     };

@@ -4,6 +4,7 @@
 use super::problem::Problem;
 use super::RiccatiSolution;
 use crate::error::Result;
+use crate::linalg::padded;
 use faer::Mat;
 use num_complex::Complex64;
 
@@ -27,15 +28,13 @@ pub(crate) fn random_problem(
     state: &mut u64,
 ) -> Problem {
     let scale = a_scale / (n as f64).sqrt();
-    let mut draw = |r: usize, c: usize, f: f64| {
-        crate::linalg::padded::from_fn(r, c, |_, _| f * uniform(state))
-    };
+    let mut draw = |r: usize, c: usize, f: f64| padded::from_fn(r, c, |_, _| f * uniform(state));
     let a = draw(n, n, scale);
     let b = draw(n, m, 1.0);
     let c = draw(n, n, 1.0);
     let d = draw(n, m, 1.0);
-    let q = c.transpose() * &c + crate::linalg::padded::identity(n, n);
-    let r = d.transpose() * &d + crate::linalg::padded::identity(m, m);
+    let q = c.transpose() * &c + padded::identity(n, n);
+    let r = d.transpose() * &d + padded::identity(m, m);
     let s = (c.transpose() * &d) * faer::Scale(0.2);
     let s = cross.then_some(s.as_ref());
     Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s, None).unwrap()
@@ -145,20 +144,20 @@ pub(crate) enum Expect {
 /// A DARE of order n with a mode the input does not reach: state 0 at `pole`, the others at
 /// 0.5 and driven by one input; Q weighs the other states, and state 0 too if `weigh_first`.
 fn unreached_mode_dare(n: usize, pole: f64, weigh_first: bool) -> Problem {
-    let a = crate::linalg::padded::from_fn(n, n, |i, j| match (i == j, i) {
+    let a = padded::from_fn(n, n, |i, j| match (i == j, i) {
         (true, 0) => pole,
         (true, _) => 0.5,
         _ => 0.0,
     });
-    let b = crate::linalg::padded::from_fn(n, 1, |i, _| if i == 0 { 0.0 } else { 1.0 });
-    let q = crate::linalg::padded::from_fn(n, n, |i, j| {
+    let b = padded::from_fn(n, 1, |i, _| if i == 0 { 0.0 } else { 1.0 });
+    let q = padded::from_fn(n, n, |i, j| {
         if i == j && (i > 0 || weigh_first) {
             1.0
         } else {
             0.0
         }
     });
-    let r = crate::linalg::padded::identity(1, 1);
+    let r = padded::identity(1, 1);
     Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, None).unwrap()
 }
 
@@ -173,12 +172,12 @@ pub(crate) fn assert_dare_route_declines(n: usize, take: impl Fn(&Problem) -> bo
     let mut state = 3u64;
     assert!(take(&random_problem(n, 2, false, 1.5, &mut state)));
     let singular_r = Problem {
-        r: crate::linalg::padded::zeros(2, 2),
+        r: padded::zeros(2, 2),
         ..random_problem(n, 2, false, 1.5, &mut state)
     };
     assert!(!take(&singular_r));
     let with_e = Problem {
-        e: Some(crate::linalg::padded::identity(n, n) * faer::Scale(2.0)),
+        e: Some(padded::identity(n, n) * faer::Scale(2.0)),
         ..random_problem(n, 2, false, 1.5, &mut state)
     };
     assert!(!take(&with_e));

@@ -398,12 +398,13 @@ fn refine(
 mod tests {
     use super::*;
     use crate::error::Error;
+    use crate::linalg::padded;
     use std::cell::Cell;
 
     fn solution(residual: f64) -> Result<RiccatiSolution> {
         Ok(RiccatiSolution {
-            x: crate::linalg::padded::zeros(1, 1),
-            k: crate::linalg::padded::zeros(1, 1),
+            x: padded::zeros(1, 1),
+            k: padded::zeros(1, 1),
             poles: Vec::new(),
             residual,
             rcond: 1.0,

@@ -5,7 +5,7 @@
 use super::balance::SymplecticScaling;
 use super::Balancing;
 use crate::error::{Error, Result};
-use crate::linalg::padded::ToPadded;
+use crate::linalg::padded::{self, ToPadded};
 use crate::linalg::schur::{eigenvalues, real_schur, RealSchur};
 use crate::linalg::{
     self, check_finite, check_shape, check_symmetric, lu_checked, mul, symmetric_part, transpose,
@@ -64,7 +64,7 @@ impl Problem {
             q: check_symmetric("q", q)?,
             r: check_symmetric("r", r)?,
             s: s.map(|s| s.to_padded())
-                .unwrap_or_else(|| crate::linalg::padded::zeros(n, m)),
+                .unwrap_or_else(|| padded::zeros(n, m)),
             e: e.map(|e| e.to_padded()),
         })
     }
@@ -79,10 +79,10 @@ impl Problem {
         let (n, m) = (self.n(), self.b.ncols());
         Problem {
             a: self.a.clone(),
-            b: crate::linalg::padded::from_fn(n, m, |i, j| self.b[(i, j)] * d[j]),
+            b: padded::from_fn(n, m, |i, j| self.b[(i, j)] * d[j]),
             q: self.q.clone(),
-            r: crate::linalg::padded::from_fn(m, m, |i, j| d[i] * self.r[(i, j)] * d[j]),
-            s: crate::linalg::padded::from_fn(n, m, |i, j| self.s[(i, j)] * d[j]),
+            r: padded::from_fn(m, m, |i, j| d[i] * self.r[(i, j)] * d[j]),
+            s: padded::from_fn(n, m, |i, j| self.s[(i, j)] * d[j]),
             e: self.e.clone(),
         }
     }
@@ -91,14 +91,13 @@ impl Problem {
     /// A' = T⁻¹AT, B' = T⁻¹B, Q' = TQT, S' = TS, E' = T⁻¹ET; X' = TXT and K' = KT.
     pub fn in_state_units(&self, t: &[f64]) -> Problem {
         let (n, m) = (self.n(), self.b.ncols());
-        let similar =
-            |a: &Mat<f64>| crate::linalg::padded::from_fn(n, n, |i, j| a[(i, j)] * t[j] / t[i]);
+        let similar = |a: &Mat<f64>| padded::from_fn(n, n, |i, j| a[(i, j)] * t[j] / t[i]);
         Problem {
             a: similar(&self.a),
-            b: crate::linalg::padded::from_fn(n, m, |i, j| self.b[(i, j)] / t[i]),
-            q: crate::linalg::padded::from_fn(n, n, |i, j| t[i] * self.q[(i, j)] * t[j]),
+            b: padded::from_fn(n, m, |i, j| self.b[(i, j)] / t[i]),
+            q: padded::from_fn(n, n, |i, j| t[i] * self.q[(i, j)] * t[j]),
             r: self.r.clone(),
-            s: crate::linalg::padded::from_fn(n, m, |i, j| t[i] * self.s[(i, j)]),
+            s: padded::from_fn(n, m, |i, j| t[i] * self.s[(i, j)]),
             e: self.e.as_ref().map(similar),
         }
     }
@@ -252,9 +251,7 @@ impl StableSubspace {
     /// `rcond` stays that of the balanced U₁', the matrix Y was computed from.
     pub fn unbalanced(self, scaling: SymplecticScaling) -> Self {
         let n = self.y.nrows();
-        let y = crate::linalg::padded::from_fn(n, n, |i, j| {
-            self.y[(i, j)] / (scaling.d(i) * scaling.d(j))
-        });
+        let y = padded::from_fn(n, n, |i, j| self.y[(i, j)] / (scaling.d(i) * scaling.d(j)));
         Self {
             y,
             scaling: Some(scaling),
@@ -295,7 +292,7 @@ pub(crate) fn stable_subspace_solution(
     })?;
     // X U₁ = U₂ ⇔ U₁ᵀ X = U₂ᵀ (X symmetric).
     let y = u1_lu.solve_transpose(transpose(u2.as_ref()).as_ref());
-    let y = crate::linalg::padded::from_fn(n, n, |i, j| sigma * 0.5 * (y[(i, j)] + y[(j, i)]));
+    let y = padded::from_fn(n, n, |i, j| sigma * 0.5 * (y[(i, j)] + y[(j, i)]));
     Ok(StableSubspace {
         y,
         rcond: u1_lu.rcond,
@@ -324,21 +321,21 @@ pub(crate) fn newton_step_in_subspace(
     // Under a balancing the basis is DU₁': U₁ᵀResU₁ = U₁'ᵀ(DResD)U₁' and Δ = D⁻¹Δ'D⁻¹.
     let d = |i: usize| basis.scaling.as_ref().map_or(1.0, |s| s.d(i));
     let res = match &basis.scaling {
-        Some(_) => crate::linalg::padded::from_fn(n, n, |i, j| d(i) * res[(i, j)] * d(j)),
+        Some(_) => padded::from_fn(n, n, |i, j| d(i) * res[(i, j)] * d(j)),
         None => res.clone(),
     };
     let m = linalg::mul3(basis.u1.transpose(), res.as_ref(), basis.u1.as_ref());
-    let rhs = crate::linalg::padded::from_fn(n, n, |i, j| -m[(n - 1 - i, j)]);
+    let rhs = padded::from_fn(n, n, |i, j| -m[(n - 1 - i, j)]);
     let je = kernel(
         flipped_transpose(z.as_ref()).as_ref(),
         z.as_ref(),
         rhs.as_ref(),
     );
-    let e = crate::linalg::padded::from_fn(n, n, |i, j| je[(n - 1 - i, j)]);
+    let e = padded::from_fn(n, n, |i, j| je[(n - 1 - i, j)]);
     // Δ = U₁⁻ᵀ E U₁⁻¹ = U₁⁻ᵀ (U₁⁻ᵀ Eᵀ)ᵀ.
     let w = basis.u1_lu.solve_transpose(transpose(e.as_ref()).as_ref());
     let delta = basis.u1_lu.solve_transpose(transpose(w.as_ref()).as_ref());
-    let delta = crate::linalg::padded::from_fn(n, n, |i, j| {
+    let delta = padded::from_fn(n, n, |i, j| {
         0.5 * (delta[(i, j)] + delta[(j, i)]) / (d(i) * d(j))
     });
     linalg::check_result("Newton correction", delta.as_ref())?;
@@ -478,15 +475,15 @@ pub(crate) fn eigenvalue_condition(
         None => zero,
     };
     let mu = lambda + Complex64::new(1e-10 * scale, 1e-10 * scale);
-    let shifted = crate::linalg::padded::from_fn(dim, dim, |i, j| {
+    let shifted = padded::from_fn(dim, dim, |i, j| {
         Complex64::new(h[(i, j)], 0.0) - mu * l_entry(i, j)
     });
     let lu = shifted.partial_piv_lu();
     let normalize = |v: Mat<Complex64>| {
         let nrm = v.norm_l2();
-        crate::linalg::padded::from_fn(dim, 1, |i, _| v[(i, 0)] / nrm)
+        padded::from_fn(dim, 1, |i, _| v[(i, 0)] / nrm)
     };
-    let start = crate::linalg::padded::from_fn(dim, 1, |i, _| {
+    let start = padded::from_fn(dim, 1, |i, _| {
         Complex64::new(1.0 + (i as f64 * 0.618).fract(), 0.3)
     });
     let mut x = normalize(lu.solve(start.as_ref()));

@@ -40,6 +40,7 @@
 use super::problem::Problem;
 use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE, REFINE_ABOVE};
 use crate::linalg::compensated::Twofold;
+use crate::linalg::padded;
 use crate::linalg::small::{
     eigenvalues, graph_basis_condition, inverse_and_log_det, invert_in_place, least_squares,
     lyapunov, norm1, norm_fro, symmetric_part, zeros, Square,
@@ -439,8 +440,8 @@ fn solve_order<const N: usize, const H: usize, const K: usize>(
     let (k, residual) = (accepted.k, accepted.rel);
     let poles = verified_poles(&data, &k, norm1(&h))?;
     let rcond = data.subspace_rcond::<H>(&g, &accepted.y);
-    let x = crate::linalg::padded::from_fn(N, N, |i, j| accepted.y[j][i]);
-    let k = crate::linalg::padded::from_fn(data.m, N, |l, j| k[j][l]);
+    let x = padded::from_fn(N, N, |i, j| accepted.y[j][i]);
+    let k = padded::from_fn(data.m, N, |l, j| k[j][l]);
     Some(RiccatiSolution {
         x,
         k,

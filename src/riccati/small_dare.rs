@@ -30,6 +30,7 @@ use super::small::{
 };
 use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE};
 use crate::linalg::compensated::Twofold;
+use crate::linalg::padded;
 use crate::linalg::small::{
     inverse_and_log_det, mul, mul_t, norm1, norm_fro, stein, symmetric_part, tmul, zeros, Square,
 };
@@ -69,8 +70,8 @@ fn solve_order<const N: usize, const H: usize, const K: usize>(
     }
     let rcond = data.subspace_rcond::<H>(&g, &accepted.y);
     Some(RiccatiSolution {
-        x: crate::linalg::padded::from_fn(N, N, |i, j| accepted.y[j][i]),
-        k: crate::linalg::padded::from_fn(data.m, N, |c, j| accepted.k[j][c]),
+        x: padded::from_fn(N, N, |i, j| accepted.y[j][i]),
+        k: padded::from_fn(data.m, N, |c, j| accepted.k[j][c]),
         poles,
         residual: accepted.rel,
         rcond,

@@ -16,7 +16,7 @@ use super::controller::{Accelerations, Controller, Integrator};
 use super::params::Seat;
 use super::plant::output;
 use crate::error::{Error, Result};
-use crate::linalg::padded::ToPadded;
+use crate::linalg::padded::{self, ToPadded};
 use crate::simulate::GaussianSource;
 use crate::{c2d, dlyap, sampled_noise, Discretization, StateSpace};
 use faer::Mat;
@@ -92,7 +92,7 @@ impl Seat {
         let plant = self.augmented_plant()?;
         let w_aa = 2.0 * std::f64::consts::PI * anti_alias_hz;
         let sensed = [output::HIP_ACCEL, output::SEAT_ACCEL, output::FLOOR_ACCEL];
-        let a = crate::linalg::padded::from_fn(N, N, |i, j| match (i < N_PLANT, j < N_PLANT) {
+        let a = padded::from_fn(N, N, |i, j| match (i < N_PLANT, j < N_PLANT) {
             (true, true) => plant.a()[(i, j)],
             (true, false) => 0.0,
             (false, true) => w_aa * plant.c()[(sensed[i - N_PLANT], j)],
@@ -104,7 +104,7 @@ impl Seat {
                 }
             }
         });
-        let b = crate::linalg::padded::from_fn(N, 2, |i, j| {
+        let b = padded::from_fn(N, 2, |i, j| {
             if i < N_PLANT {
                 plant.b()[(i, j)]
             } else {
@@ -114,8 +114,8 @@ impl Seat {
         let sys = StateSpace::continuous(
             a.as_ref(),
             b.as_ref(),
-            crate::linalg::padded::identity(N, N).as_ref(),
-            crate::linalg::padded::zeros(N, 2).as_ref(),
+            padded::identity(N, N).as_ref(),
+            padded::zeros(N, 2).as_ref(),
         )?;
         let control = c2d(&sys.select_inputs(&[0])?, ts, Discretization::Zoh)?;
         let noise = sampled_noise(
@@ -125,14 +125,14 @@ impl Seat {
         )?;
         let noise_factor = crate::linalg::psd_factor(noise.qd.as_ref())?;
         let rows = [output::HIP_ACCEL, output::STROKE, output::FORCE];
-        let c_out = crate::linalg::padded::from_fn(3, N, |i, j| {
+        let c_out = padded::from_fn(3, N, |i, j| {
             if j < N_PLANT {
                 plant.c()[(rows[i], j)]
             } else {
                 0.0
             }
         });
-        let d_out = crate::linalg::padded::from_fn(3, 1, |i, _| plant.d()[(rows[i], 0)]);
+        let d_out = padded::from_fn(3, 1, |i, _| plant.d()[(rows[i], 0)]);
         Ok(SensorLoop {
             ad: control.a().to_padded(),
             bd: control.b().to_padded(),
@@ -166,27 +166,27 @@ impl SensorLoop {
         let integ = Integrator::new(corner_hz, self.ts)?;
         let kc = controller_gain(&gains);
         // s_k = Φ_c s_{k−1} + Γ_c C_m x_k; v_k = M x_k + L s_{k−1}.
-        let phi_c = crate::linalg::padded::from_fn(6, 6, |i, j| {
+        let phi_c = padded::from_fn(6, 6, |i, j| {
             if i / 2 == j / 2 {
                 integ.phi[i % 2][j % 2]
             } else {
                 0.0
             }
         });
-        let gamma_cm = crate::linalg::padded::from_fn(6, N, |i, j| {
+        let gamma_cm = padded::from_fn(6, N, |i, j| {
             if j == N_PLANT + i / 2 {
                 integ.gamma[i % 2]
             } else {
                 0.0
             }
         });
-        let kc = crate::linalg::padded::from_fn(1, 6, |_, j| kc[j]);
+        let kc = padded::from_fn(1, 6, |_, j| kc[j]);
         let m = -(&kc * &gamma_cm);
         let l = -(&kc * &phi_c);
         let dim = N + 6;
         let top = &self.ad + &self.bd * &m;
         let bl = &self.bd * &l;
-        let acl = crate::linalg::padded::from_fn(dim, dim, |i, j| match (i < N, j < N) {
+        let acl = padded::from_fn(dim, dim, |i, j| match (i < N, j < N) {
             (true, true) => top[(i, j)],
             (true, false) => bl[(i, j - N)],
             (false, true) => gamma_cm[(i - N, j)],
@@ -194,9 +194,9 @@ impl SensorLoop {
         });
         let closed = StateSpace::discrete(
             acl.as_ref(),
-            crate::linalg::padded::identity(dim, dim).as_ref(),
-            crate::linalg::padded::zeros(0, dim).as_ref(),
-            crate::linalg::padded::zeros(0, dim).as_ref(),
+            padded::identity(dim, dim).as_ref(),
+            padded::zeros(0, dim).as_ref(),
+            padded::zeros(0, dim).as_ref(),
             self.ts,
         )?;
         let unstable = closed.unstable_poles()?;
@@ -206,16 +206,20 @@ impl SensorLoop {
                 poles: unstable,
             });
         }
-        let q = crate::linalg::padded::from_fn(dim, dim, |i, j| {
-            if i < N && j < N {
-                self.qn[(i, j)]
-            } else {
-                0.0
-            }
-        });
+        let q = padded::from_fn(
+            dim,
+            dim,
+            |i, j| {
+                if i < N && j < N {
+                    self.qn[(i, j)]
+                } else {
+                    0.0
+                }
+            },
+        );
         let p = dlyap(acl.as_ref(), q.as_ref())?;
         // Output rows over ζ: hip, stroke, force = C x + D v; voltage = [M, L].
-        let row = |c: &dyn Fn(usize) -> f64| crate::linalg::padded::from_fn(1, dim, |_, j| c(j));
+        let row = |c: &dyn Fn(usize) -> f64| padded::from_fn(1, dim, |_, j| c(j));
         let rms = |r: Mat<f64>| (&r * &p * r.transpose())[(0, 0)].max(0.0).sqrt();
         let v_row = |j: usize| if j < N { m[(0, j)] } else { l[(0, j - N)] };
         let out_row = |k: usize| {

@@ -2,6 +2,7 @@
 
 use super::params::Seat;
 use crate::error::{Error, Result};
+use crate::linalg::padded;
 use crate::{lqr, lqrd, Lqr, QuadraticCost};
 use faer::Mat;
 use num_complex::Complex64;
@@ -67,7 +68,7 @@ impl Weights {
                 requirement: "must be finite and > 0",
             });
         }
-        let q = crate::linalg::padded::from_fn(6, 6, |i, j| {
+        let q = padded::from_fn(6, 6, |i, j| {
             (0..6)
                 .map(|k| self.q[k] * COST_ROWS[k][i] * COST_ROWS[k][j])
                 .sum::<f64>()

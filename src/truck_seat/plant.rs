@@ -3,6 +3,7 @@
 
 use super::params::Seat;
 use crate::error::Result;
+use crate::linalg::padded;
 use crate::StateSpace;
 
 /// Output indices of [`Seat::augmented_plant`], [`Seat::passive_plant`] and the closed loops.
@@ -85,8 +86,8 @@ impl Seat {
     pub fn plant(&self) -> Result<StateSpace> {
         self.validate()?;
         let s = self.seat_matrices(Mount::Actuator);
-        let a = crate::linalg::padded::from_fn(4, 4, |i, j| s.a[i][j]);
-        let b = crate::linalg::padded::from_fn(4, 3, |i, j| {
+        let a = padded::from_fn(4, 4, |i, j| s.a[i][j]);
+        let b = padded::from_fn(4, 3, |i, j| {
             if j == 0 {
                 s.b_v[i]
             } else {
@@ -113,8 +114,8 @@ impl Seat {
                 _ => [0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0],
             }
         };
-        let c = crate::linalg::padded::from_fn(6, 4, |i, j| row(i)[j]);
-        let d = crate::linalg::padded::from_fn(6, 3, |i, j| row(i)[4 + j]);
+        let c = padded::from_fn(6, 4, |i, j| row(i)[j]);
+        let d = padded::from_fn(6, 3, |i, j| row(i)[4 + j]);
         StateSpace::continuous(a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref())
     }
 
@@ -162,7 +163,7 @@ impl Seat {
             self.floor.omega.powi(2),
             2.0 * self.floor.zeta * self.floor.omega,
         );
-        let mut a = crate::linalg::padded::zeros(6, 6);
+        let mut a = padded::zeros(6, 6);
         for i in 0..4 {
             for j in 0..4 {
                 a[(i, j)] = s.a[i][j];
@@ -173,7 +174,7 @@ impl Seat {
         a[(4, 5)] = 1.0;
         a[(5, 4)] = -w2;
         a[(5, 5)] = -two_zw;
-        let b = crate::linalg::padded::from_fn(6, 2, |i, j| match (i, j) {
+        let b = padded::from_fn(6, 2, |i, j| match (i, j) {
             (i, 0) if i < 4 => s.b_v[i],
             (5, 1) => 1.0,
             _ => 0.0,
@@ -220,8 +221,8 @@ impl Seat {
             [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, voltage_passes, 0.0],
             [0.0, 0.0, 0.0, 0.0, -w2, -two_zw, 0.0, 1.0],
         ];
-        let c = crate::linalg::padded::from_fn(7, 6, |i, j| rows[i][j]);
-        let d = crate::linalg::padded::from_fn(7, 2, |i, j| rows[i][6 + j]);
+        let c = padded::from_fn(7, 6, |i, j| rows[i][j]);
+        let d = padded::from_fn(7, 2, |i, j| rows[i][6 + j]);
         StateSpace::continuous(a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref())
     }
 }

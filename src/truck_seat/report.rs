@@ -4,6 +4,7 @@ use super::design::{Design, Sampling, Weights};
 use super::params::Seat;
 use super::plant::output;
 use crate::error::Result;
+use crate::linalg::padded;
 use crate::{c2d, covar, dlyap, lyap, sampled_noise, Discretization, StateSpace};
 use faer::Mat;
 use std::ops::Range;
@@ -174,7 +175,7 @@ impl Seat {
         let plant = self.augmented_plant()?;
         let (a, g) = (plant.a(), plant.b().subcols(1, 1));
         let n = 6;
-        let f = crate::linalg::padded::from_fn(n + 1, n + 1, |i, j| {
+        let f = padded::from_fn(n + 1, n + 1, |i, j| {
             if i < n && j < n {
                 a[(i, j)]
             } else if i < n {
@@ -183,7 +184,7 @@ impl Seat {
                 0.0
             }
         });
-        let t = crate::linalg::padded::from_fn(n + 1, n, |i, j| {
+        let t = padded::from_fn(n + 1, n, |i, j| {
             if i < n {
                 f64::from(u8::from(i == j))
             } else {
@@ -193,9 +194,9 @@ impl Seat {
         let start = &t * &lp.p * t.transpose();
         let augmented = StateSpace::continuous(
             f.as_ref(),
-            crate::linalg::padded::identity(n + 1, n + 1).as_ref(),
-            crate::linalg::padded::zeros(0, n + 1).as_ref(),
-            crate::linalg::padded::zeros(0, n + 1).as_ref(),
+            padded::identity(n + 1, n + 1).as_ref(),
+            padded::zeros(0, n + 1).as_ref(),
+            padded::zeros(0, n + 1).as_ref(),
         )?;
         let deterministic = sampled_noise(
             &augmented,
@@ -204,7 +205,7 @@ impl Seat {
         )?
         .qd;
         let gpg = g * &self.noise() * g.transpose();
-        let rhs = crate::linalg::padded::from_fn(n, n, |i, j| ts * gpg[(i, j)] - lp.qn[(i, j)]);
+        let rhs = padded::from_fn(n, n, |i, j| ts * gpg[(i, j)] - lp.qn[(i, j)]);
         let noise_part = lyap(a, rhs.as_ref())?;
         let mut s = deterministic;
         for i in 0..n {
@@ -212,9 +213,9 @@ impl Seat {
                 s[(i, j)] += noise_part[(i, j)];
             }
         }
-        let s = crate::linalg::padded::from_fn(n + 1, n + 1, |i, j| s[(i, j)] / ts);
+        let s = padded::from_fn(n + 1, n + 1, |i, j| s[(i, j)] / ts);
         // Outputs over z = [x; v]: [C, D_v].
-        let cz = crate::linalg::padded::from_fn(7, n + 1, |i, j| {
+        let cz = padded::from_fn(7, n + 1, |i, j| {
             if j < n {
                 plant.c()[(i, j)]
             } else {
@@ -285,20 +286,19 @@ impl Seat {
             }
             Sampling::Zoh { ts } => {
                 let lp = self.sampled_loop(design, ts)?;
-                let c = crate::linalg::padded::from_fn(2, 6, |i, j| {
+                let c = padded::from_fn(2, 6, |i, j| {
                     lp.c[([output::HIP_ACCEL, output::SEAT_ACCEL][i], j)]
                 });
                 let sys = StateSpace::discrete(
                     lp.acl.as_ref(),
-                    crate::linalg::padded::identity(6, 6).as_ref(),
+                    padded::identity(6, 6).as_ref(),
                     c.as_ref(),
-                    crate::linalg::padded::zeros(2, 6).as_ref(),
+                    padded::zeros(2, 6).as_ref(),
                     ts,
                 )?;
                 let h = sys.freqresp(&w)?;
-                let qn = crate::linalg::padded::from_fn(6, 6, |i, j| {
-                    num_complex::Complex64::new(lp.qn[(i, j)], 0.0)
-                });
+                let qn =
+                    padded::from_fn(6, 6, |i, j| num_complex::Complex64::new(lp.qn[(i, j)], 0.0));
                 let quad = |h: &Mat<num_complex::Complex64>, i: usize| {
                     let row = h.submatrix(i, 0, 1, 6);
                     let v = row * &qn * row.adjoint();
