@@ -16,16 +16,20 @@ fn problem(n: usize) -> (Mat<f64>, Mat<f64>) {
     (a, &g * g.transpose())
 }
 
+fn spectral_radius(a: &Mat<f64>) -> f64 {
+    lqcontrol::linalg::schur::real_schur(a.as_ref())
+        .unwrap()
+        .eigenvalues()
+        .iter()
+        .map(|l| l.norm())
+        .fold(0.0, f64::max)
+}
+
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("lyapunov");
     for n in [6usize, 50, 200] {
         let (a, q) = problem(n);
-        let rho = lqcontrol::linalg::schur::real_schur(a.as_ref())
-            .unwrap()
-            .eigenvalues()
-            .iter()
-            .map(|l| l.norm())
-            .fold(0.0, f64::max);
+        let rho = spectral_radius(&a);
         let ad = Mat::from_fn(n, n, |i, j| a[(i, j)] / (1.1 * rho));
         g.bench_with_input(BenchmarkId::new("lyap", n), &(&a, &q), |b, (a, q)| {
             b.iter(|| lqcontrol::lyap(black_box(a.as_ref()), q.as_ref()).unwrap())
@@ -96,12 +100,7 @@ fn bench(c: &mut Criterion) {
         black_box(lqcontrol::care(a2.as_ref(), b2.as_ref(), q2.as_ref(), r2.as_ref()).unwrap());
     }
     let (a20, q20) = problem(20);
-    let rho = lqcontrol::linalg::schur::real_schur(a20.as_ref())
-        .unwrap()
-        .eigenvalues()
-        .iter()
-        .map(|l| l.norm())
-        .fold(0.0, f64::max);
+    let rho = spectral_radius(&a20);
     let a20 = Mat::from_fn(20, 20, |i, j| a20[(i, j)] / (1.1 * rho));
     g.bench_function("dlyap/20_after_heap_churn", |b| {
         b.iter(|| lqcontrol::dlyap(black_box(a20.as_ref()), q20.as_ref()).unwrap())

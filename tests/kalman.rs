@@ -16,13 +16,7 @@ fn continuous_error_covariance_solves_the_filter_lyapunov_equation() {
     let g = rng.matrix(n, w);
     let qn = Mat::<f64>::identity(w, w);
     let rn = mat(&[&[0.5, 0.1], &[0.1, 0.3]]);
-    let sys = StateSpace::continuous(
-        a.as_ref(),
-        Mat::<f64>::zeros(n, 1).as_ref(),
-        c.as_ref(),
-        Mat::<f64>::zeros(p, 1).as_ref(),
-    )
-    .unwrap();
+    let sys = output_plant(&a, &c);
     let k = lqe(&sys, g.as_ref(), qn.as_ref(), rn.as_ref()).unwrap();
     let ae = &a - &k.l * &c;
     let noise = &g * &qn * g.transpose() + &k.l * &rn * k.l.transpose();
@@ -58,15 +52,31 @@ fn discrete_error_covariance_solves_the_filter_stein_equation() {
     assert!(k.poles.iter().all(|z| z.norm() < 1.0));
 }
 
-#[test]
-fn bad_input_is_an_error() {
-    let sys = StateSpace::continuous(
+/// ẋ = Ax (+ a zero input), y = Cx: a plant for the filters, whose noise enters through G.
+fn output_plant(a: &Mat<f64>, c: &Mat<f64>) -> StateSpace {
+    StateSpace::continuous(
+        a.as_ref(),
+        Mat::<f64>::zeros(a.nrows(), 1).as_ref(),
+        c.as_ref(),
+        Mat::<f64>::zeros(c.nrows(), 1).as_ref(),
+    )
+    .unwrap()
+}
+
+/// ẋ = −x + u, y = x: the filters' scalar examples (the input does not enter them).
+fn first_order_plant() -> StateSpace {
+    StateSpace::continuous(
         mat(&[&[-1.0]]).as_ref(),
         mat(&[&[1.0]]).as_ref(),
         mat(&[&[1.0]]).as_ref(),
         mat(&[&[0.0]]).as_ref(),
     )
-    .unwrap();
+    .unwrap()
+}
+
+#[test]
+fn bad_input_is_an_error() {
+    let sys = first_order_plant();
     let one = mat(&[&[1.0]]);
     assert!(matches!(
         dlqe(&sys, one.as_ref(), one.as_ref(), one.as_ref()),
@@ -112,13 +122,7 @@ fn correlated_noise_plant(
     let qn = Mat::from_fn(w, w, |i, j| joint[(i, j)]);
     let nn = Mat::from_fn(w, p, |i, j| joint[(i, w + j)]);
     let rn = Mat::from_fn(p, p, |i, j| joint[(w + i, w + j)]);
-    let sys = StateSpace::continuous(
-        a.as_ref(),
-        Mat::<f64>::zeros(n, 1).as_ref(),
-        c.as_ref(),
-        Mat::<f64>::zeros(p, 1).as_ref(),
-    )
-    .unwrap();
+    let sys = output_plant(&a, &c);
     (sys, g, qn, rn, nn)
 }
 
@@ -180,13 +184,7 @@ fn fully_correlated_noise_is_accepted() {
     // −2p − (p + 1)² + 1 = 0, i.e. p² + 4p = 0 and the stabilising p = 0 (the output reveals
     // w exactly, so the error does not grow): L = 1, A − LC = −2.
     use lqcontrol::lqe_correlated;
-    let sys = StateSpace::continuous(
-        mat(&[&[-1.0]]).as_ref(),
-        mat(&[&[0.0]]).as_ref(),
-        mat(&[&[1.0]]).as_ref(),
-        mat(&[&[0.0]]).as_ref(),
-    )
-    .unwrap();
+    let sys = first_order_plant();
     let one = mat(&[&[1.0]]);
     let k = lqe_correlated(&sys, one.as_ref(), one.as_ref(), one.as_ref(), one.as_ref()).unwrap();
     assert!(k.p[(0, 0)].abs() < 1e-15 && (k.l[(0, 0)] - 1.0).abs() < 1e-15);
@@ -233,22 +231,12 @@ fn noise_covariances_are_checked_and_named() {
         dlqe(&discrete, g.as_ref(), indefinite.as_ref(), rn.as_ref()),
         "qn",
     );
-    named(
-        lqe_correlated(
-            &sys,
-            g.as_ref(),
-            qn.as_ref(),
-            rn.as_ref(),
-            Mat::<f64>::zeros(3, 2).as_ref(),
-        ),
-        "nn",
-    );
+    let with_cross =
+        |nn: &Mat<f64>| lqe_correlated(&sys, g.as_ref(), qn.as_ref(), rn.as_ref(), nn.as_ref());
+    named(with_cross(&Mat::<f64>::zeros(3, 2)), "nn");
     let mut nan = nn.clone();
     nan[(1, 0)] = f64::NAN;
-    named(
-        lqe_correlated(&sys, g.as_ref(), qn.as_ref(), rn.as_ref(), nan.as_ref()),
-        "nn",
-    );
+    named(with_cross(&nan), "nn");
     // Nn beyond what the variances allow: |E[w₁v₁]| > √(E[w₁²]E[v₁²]).
     let too_large = &nn
         + Mat::from_fn(2, 2, |i, j| {
@@ -258,16 +246,7 @@ fn noise_covariances_are_checked_and_named() {
                 0.0
             }
         });
-    named(
-        lqe_correlated(
-            &sys,
-            g.as_ref(),
-            qn.as_ref(),
-            rn.as_ref(),
-            too_large.as_ref(),
-        ),
-        "[[Qn, Nn], [Nnᵀ, Rn]]",
-    );
+    named(with_cross(&too_large), "[[Qn, Nn], [Nnᵀ, Rn]]");
     assert!(matches!(
         lqe_correlated(&discrete, g.as_ref(), qn.as_ref(), rn.as_ref(), nn.as_ref()),
         Err(Error::WrongDomain {
