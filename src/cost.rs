@@ -46,8 +46,9 @@ impl QuadraticCost {
     /// # Errors
     /// [`Error::Shape`], [`Error::NonFinite`], and [`Error::NotPositiveSemidefinite`] (argument
     /// `"[[Q, N], [Nᵀ, R]]"`) when the joint weight is indefinite, i.e. the cost is unbounded
-    /// below (judged as [`check_joint_psd`] says: a singular joint weight, such as that of a
-    /// cost on outputs y = Cx + Du, is accepted).
+    /// below. The joint weight itself is tested, scaled by powers of 2 to a unit diagonal
+    /// (exact, independent of the units), against 100(n + m)ε times its largest eigenvalue, so
+    /// a singular one — that of a cost on outputs y = Cx + Du, [C D]ᵀW[C D] — is accepted.
     pub fn with_cross(mut self, n: MatRef<'_, f64>) -> Result<Self> {
         check_shape("n", n, self.q.nrows(), self.r.nrows(), "states × inputs")?;
         check_finite("n", n)?;
