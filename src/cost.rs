@@ -115,13 +115,11 @@ pub(crate) fn check_positive_definite(argument: &'static str, r: MatRef<'_, f64>
     Ok(())
 }
 
-/// That the joint weight (or covariance) J = [[Q, N], [Nᵀ, R]] is positive semidefinite:
-/// the smallest eigenvalue of D⁻¹JD⁻¹, D = diag(dᵢ) with dᵢ the power of 2 nearest √Jᵢᵢ (1
-/// where Jᵢᵢ = 0), against 100·(n + m)·ε times its largest. The congruence keeps J's inertia
-/// and is exact, and in those units every rounding of J is of order ε, so the test does not
-/// depend on the units and accepts a singular J — the joint weight of a cost on outputs
-/// y = Cx + Du, [C D]ᵀW[C D], whose Schur complement Q − NR⁻¹Nᵀ is zero up to rounding (a test
-/// of that complement with a tolerance relative to its own size refused it).
+/// That the joint weight (or covariance) J = [[Q, N], [Nᵀ, R]] is positive semidefinite, by
+/// [`linalg::check_psd`] on J itself (in the units that give J a unit diagonal), which accepts
+/// a singular J — the joint weight of a cost on outputs y = Cx + Du, [C D]ᵀW[C D], whose Schur
+/// complement Q − NR⁻¹Nᵀ is zero up to rounding (a test of that complement with a tolerance
+/// relative to its own size refused it).
 pub(crate) fn check_joint_psd(
     argument: &'static str,
     q: MatRef<'_, f64>,
@@ -135,20 +133,7 @@ pub(crate) fn check_joint_psd(
         (false, true) => n[(j, i - k)],
         (false, false) => r[(i - k, j - k)],
     });
-    let d: Vec<f64> = (0..joint.nrows())
-        .map(|i| {
-            let jii = joint[(i, i)];
-            if jii > 0.0 {
-                linalg::balance::pow2((jii.log2() / 2.0).round() as i32)
-            } else {
-                1.0
-            }
-        })
-        .collect();
-    let scaled = padded::from_fn(joint.nrows(), joint.ncols(), |i, j| {
-        joint[(i, j)] / (d[i] * d[j])
-    });
-    linalg::check_psd(argument, linalg::symmetric_part(scaled.as_ref()).as_ref())
+    linalg::check_psd(argument, joint.as_ref())
 }
 
 /// D = diag(dⱼ), dⱼ the power of 2 nearest √rⱼⱼ, so that D⁻¹RD⁻¹ has a diagonal in [½, 2]:

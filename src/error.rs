@@ -65,9 +65,10 @@ pub enum Error {
     NotPositiveSemidefinite {
         /// The argument's name.
         argument: &'static str,
-        /// Its smallest eigenvalue.
+        /// Its smallest eigenvalue, in the units that give it a unit diagonal (scaled by powers
+        /// of 2: D⁻¹AD⁻¹, dᵢ ≈ √aᵢᵢ), where the test is made.
         min_eigenvalue: f64,
-        /// The rounding tolerance it was compared with.
+        /// The rounding tolerance it was compared with (in the same units).
         tolerance: f64,
     },
     /// A matrix that must be inverted is singular to working precision.

@@ -210,22 +210,38 @@ pub(crate) fn min_eigenvalue_symmetric(a: MatRef<'_, f64>) -> f64 {
     }
 }
 
-/// Checks that a symmetric matrix is positive semidefinite up to rounding:
-/// λ_min ≥ −100·n·ε·‖M‖₂ (‖M‖₂ taken as the largest |eigenvalue|).
+/// Checks that a symmetric matrix is positive semidefinite up to rounding, in the units that
+/// give it a unit diagonal: with D = diag(dᵢ), dᵢ the power of 2 nearest √aᵢᵢ (1 where
+/// aᵢᵢ ≤ 0), λ_min(D⁻¹AD⁻¹) ≥ −100·n·ε·max|λ(D⁻¹AD⁻¹)|. The congruence is exact and keeps the
+/// inertia; in those units every rounding of A is of order ε, so the test does not depend on
+/// the units of the variables: diag(10¹⁰, −10⁻⁶) is refused (a tolerance relative to ‖A‖
+/// accepted it), a singular CᵀC in mixed units accepted. The error reports the scaled
+/// matrix's smallest eigenvalue and tolerance.
 pub(crate) fn check_psd(argument: &'static str, a: MatRef<'_, f64>) -> Result<()> {
     let n = a.nrows();
     if n == 0 {
         return Ok(());
     }
+    let d: Vec<f64> = (0..n)
+        .map(|i| {
+            let aii = a[(i, i)];
+            if aii > 0.0 {
+                balance::pow2((aii.log2() / 2.0).round() as i32)
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let scaled = padded::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]) / (d[i] * d[j]));
     let (lo, hi) = if n == 1 {
-        (a[(0, 0)], a[(0, 0)])
+        (scaled[(0, 0)], scaled[(0, 0)])
     } else {
-        let values =
-            a.self_adjoint_eigenvalues(faer::Side::Lower)
-                .map_err(|_| Error::NoConvergence {
-                    algorithm: "symmetric eigenvalue decomposition",
-                    iterations: 0,
-                })?;
+        let values = scaled
+            .self_adjoint_eigenvalues(faer::Side::Lower)
+            .map_err(|_| Error::NoConvergence {
+                algorithm: "symmetric eigenvalue decomposition",
+                iterations: 0,
+            })?;
         (values[0], values[n - 1])
     };
     let tolerance = 100.0 * (n as f64) * f64::EPSILON * lo.abs().max(hi.abs());
@@ -483,6 +499,29 @@ mod tests {
             );
         }
         assert_eq!(norm_fro(padded::zeros(3, 2).as_ref()), 0.0);
+    }
+
+    #[test]
+    fn psd_check_does_not_depend_on_the_units() {
+        let accepted = |a: Mat<f64>| check_psd("q", a.as_ref()).is_ok();
+        // A negative weight on a state in small units: indefinite in every choice of units
+        // (a tolerance relative to ‖A‖ = 10¹⁰ accepted it).
+        assert!(!accepted(padded::from_fn(2, 2, |i, j| match (i, j) {
+            (0, 0) => 1e10,
+            (1, 1) => -1e-6,
+            _ => 0.0,
+        })));
+        // CᵀC for C = [10⁵, 10⁻⁵ + 10⁻²¹] (states 10¹⁰ apart): singular up to rounding,
+        // [[1, 1], [1, 1]] in the units of a unit diagonal. Accepted, and so is its rounding in
+        // either direction.
+        let c = [1e5, 1e-5 + 1e-21];
+        for nudge in [0.0, 1e-26, -1e-26] {
+            assert!(accepted(padded::from_fn(2, 2, |i, j| c[i] * c[j]
+                + if (i, j) == (1, 1) { nudge } else { 0.0 })));
+        }
+        // A clearly indefinite one in the same units is not: a 10⁻⁴ negative eigenvalue there.
+        assert!(!accepted(padded::from_fn(2, 2, |i, j| c[i] * c[j]
+            - if (i, j) == (1, 1) { 1e-14 } else { 0.0 })));
     }
 
     #[test]
