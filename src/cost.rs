@@ -141,11 +141,7 @@ pub(crate) fn check_joint_psd(
 /// Sluis). `None` when a diagonal entry is not positive (R is then not positive definite).
 pub(crate) fn unit_weight_scaling(r: MatRef<'_, f64>) -> Option<Vec<f64>> {
     (0..r.nrows())
-        .map(|j| {
-            let rjj = r[(j, j)];
-            (rjj > 0.0 && rjj.is_finite())
-                .then(|| linalg::balance::pow2((rjj.log2() / 2.0).round() as i32))
-        })
+        .map(|j| linalg::balance::sqrt_scale(r[(j, j)]))
         .collect()
 }
 

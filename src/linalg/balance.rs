@@ -48,6 +48,13 @@ pub(crate) fn pow2(k: i32) -> f64 {
     f64::from_bits(((1023 + i64::from(k)) as u64) << 52)
 }
 
+/// The power of 2 nearest √`x` for a positive finite `x`, else `None`: the exact scaling that
+/// gives a symmetric matrix's row and column i a diagonal entry x/d² in [½, 2] (the unit
+/// diagonal of van der Sluis, by which weights and covariances are judged).
+pub(crate) fn sqrt_scale(x: f64) -> Option<f64> {
+    (x > 0.0 && x.is_finite()).then(|| pow2((x.log2() / 2.0).round() as i32))
+}
+
 /// The power of 2 nearest to 1/`largest` (exponent within ±1022), 1 for a zero or non-finite
 /// `largest`: the exact scaling that brings a matrix whose largest entry is `largest` to unit
 /// size (balancing sums, the QZ form, the Schur pipeline's safe range).

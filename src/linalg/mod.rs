@@ -212,9 +212,9 @@ pub(crate) fn min_eigenvalue_symmetric(a: MatRef<'_, f64>) -> f64 {
 
 /// Checks that a symmetric matrix is positive semidefinite up to rounding, in the units that
 /// give it a unit diagonal: with D = diag(dᵢ), dᵢ the power of 2 nearest √aᵢᵢ (1 where
-/// aᵢᵢ ≤ 0), λ_min(D⁻¹AD⁻¹) ≥ −100·n·ε·max|λ(D⁻¹AD⁻¹)|. The congruence is exact and keeps the
-/// inertia; in those units every rounding of A is of order ε, so the test does not depend on
-/// the units of the variables: diag(10¹⁰, −10⁻⁶) is refused (a tolerance relative to ‖A‖
+/// aᵢᵢ ≤ 0; [`balance::sqrt_scale`]), λ_min(D⁻¹AD⁻¹) ≥ −100·n·ε·max|λ(D⁻¹AD⁻¹)|. The
+/// congruence is exact and keeps the inertia; in those units every rounding of A is of order
+/// ε, so the test does not depend on the units of the variables: diag(10¹⁰, −10⁻⁶) is refused (a tolerance relative to ‖A‖
 /// accepted it), a singular CᵀC in mixed units accepted. The error reports the scaled
 /// matrix's smallest eigenvalue and tolerance.
 pub(crate) fn check_psd(argument: &'static str, a: MatRef<'_, f64>) -> Result<()> {
@@ -223,14 +223,7 @@ pub(crate) fn check_psd(argument: &'static str, a: MatRef<'_, f64>) -> Result<()
         return Ok(());
     }
     let d: Vec<f64> = (0..n)
-        .map(|i| {
-            let aii = a[(i, i)];
-            if aii > 0.0 {
-                balance::pow2((aii.log2() / 2.0).round() as i32)
-            } else {
-                1.0
-            }
-        })
+        .map(|i| balance::sqrt_scale(a[(i, i)]).unwrap_or(1.0))
         .collect();
     let scaled = padded::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]) / (d[i] * d[j]));
     let (lo, hi) = if n == 1 {
