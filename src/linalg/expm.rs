@@ -91,8 +91,10 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
         return Ok(padded::zeros(0, 0));
     }
     // The caller's matrix may carry heap garbage in faer's padding rows, which slows every
-    // product it enters (`linalg::padded`): work on a clean copy (O(n²) against O(n³)).
-    let out = expm_unchecked(a.to_padded().as_ref())?;
+    // product it enters (`linalg::padded`): work on a clean copy (O(n²) against O(n³)) unless
+    // it has none.
+    let copy = padded::has_gaps(a).then(|| a.to_padded());
+    let out = expm_unchecked(copy.as_ref().map_or(a, |c| c.as_ref()))?;
     super::check_result("e^A", out.as_ref())?;
     Ok(out)
 }
@@ -170,27 +172,44 @@ fn degree_and_scaling_by_powers(
     if eta1 <= THETA5 && ell(&mut abs_powers, a1, 5) == 0 {
         return pade_ratio(a, &[a2, a4], &PADE5);
     }
-    // η₃ = max(d₆, d₈) ≥ d₆ and d₈ ≤ d₄ (‖A⁸‖ ≤ ‖A⁴‖²): when d₆ > θ₉ degrees 7 and 9 are out
-    // and, with max(d₄, d₆) below θ₁₃ (with a margin for the rounding of d₈ ≤ d₄), so is any
-    // squaring — the same m = 13, s = 0 the full test would find, without forming A⁸.
+    // η₃ = max(d₆, d₈) ≤ max(d₆, d₄) = η₁, as d₈ ≤ d₄ (‖A⁸‖ ≤ ‖A⁴‖²): when η₁ ≤ θ₇ (with a
+    // margin for the rounding of d₈ ≤ d₄) degree 7 passes the norm test whatever d₈ is, and A⁸ —
+    // a fifth of the products at this degree — is not formed (the same degree the exact test
+    // takes).
+    if eta1 <= 0.999 * THETA7 && ell(&mut abs_powers, a1, 7) == 0 {
+        return pade_ratio(a, &[a2, a4, a6], &PADE7);
+    }
+    // η₃ ≥ d₆ and d₈ ≤ d₄: when d₆ > θ₉ degrees 7 and 9 are out and, with max(d₄, d₆) below
+    // θ₁₃ (with a margin for the rounding of d₈ ≤ d₄), so is any squaring — the same m = 13, s = 0 the full test would find, without forming A⁸.
     let mut s = if d6 > THETA9 && d4.max(d6) <= 0.999 * THETA13 {
         0
     } else {
-        let a8 = mul(a4.as_ref(), a4.as_ref());
-        let d8 = norm1(a8.as_ref()).powf(0.125);
+        // ‖A⁸‖₁ and ‖A¹⁰‖₁ exactly from the products below [`ESTIMATE_NORMS_FROM`]; from there
+        // estimated (Al-Mohy & Higham's Algorithm 6.1 as published; scipy's `expm` from
+        // n = 400), and A⁸ formed only if degree 9 needs it.
+        let exact = n < ESTIMATE_NORMS_FROM;
+        let a8 = exact.then(|| mul(a4.as_ref(), a4.as_ref()));
+        let d8 = match &a8 {
+            Some(a8) => norm1(a8.as_ref()),
+            None => product_norm1_estimate(a4, a4),
+        }
+        .powf(0.125);
         let eta3 = d6.max(d8);
         if eta3 <= THETA7 && ell(&mut abs_powers, a1, 7) == 0 {
             return pade_ratio(a, &[a2, a4, a6], &PADE7);
         }
         if eta3 <= THETA9 && ell(&mut abs_powers, a1, 9) == 0 {
+            let a8 = a8.unwrap_or_else(|| mul(a4.as_ref(), a4.as_ref()));
             return pade_ratio(a, &[a2, a4, a6, &a8], &PADE9);
         }
         // η₅ = min(η₃, max(d₈, d₁₀)) ≤ η₃, so when η₃ ≤ θ₁₃ no squaring is needed whatever
         // d₁₀ is, and A¹⁰ (one product, ~1/8 of the work at this degree) is not formed.
         let d10 = if eta3 <= THETA13 {
             f64::INFINITY
-        } else {
+        } else if exact {
             norm1(mul(a4.as_ref(), a6.as_ref()).as_ref()).powf(0.1)
+        } else {
+            product_norm1_estimate(a4, a6).powf(0.1)
         };
         // Powers of a matrix with entries near 1e300 overflow: then the 1-norm itself (finite)
         // sets the scaling, which is always a valid, if less economical, bound.
@@ -214,6 +233,22 @@ fn degree_and_scaling_by_powers(
     });
     s += extra as i32;
     pade13_and_square(a, [a2, a4, a6], s)
+}
+
+/// Order from which ‖A⁸‖₁ and ‖A¹⁰‖₁ are estimated instead of formed (scipy: 400 in
+/// `scipy.linalg.expm`, 200 in `scipy.sparse.linalg.expm`). Below it the product costs
+/// relatively little, and the exact norm makes the choice of degree and scaling the one the
+/// error bound asks for (an estimate is a lower bound: it can only choose less).
+const ESTIMATE_NORMS_FROM: usize = 200;
+
+/// The estimate ([`super::norm1_estimate`]) of ‖XY‖₁ from products of X and Y with vectors (a
+/// few matrix–vector products instead of a matrix product).
+fn product_norm1_estimate(x: &Mat<f64>, y: &Mat<f64>) -> f64 {
+    super::norm1_estimate(
+        x.nrows(),
+        |v| mul(x.as_ref(), mul(y.as_ref(), v).as_ref()),
+        |v| mul(y.transpose(), mul(x.transpose(), v).as_ref()),
+    )
 }
 
 /// r₁₃(2⁻ˢA) squared s times, with the diagonal and first off-diagonal of a triangular A
@@ -432,28 +467,44 @@ fn pade_ratio(a: MatRef<'_, f64>, even_powers: &[&Mat<f64>], b: &[f64]) -> Resul
     let even: Vec<f64> = (0..even_powers.len()).map(|k| b[2 * k + 2]).collect();
     let u = mul(a, power_combination(even_powers, &odd, b[1]).as_ref());
     solve_pade(
-        &u,
-        &power_combination(even_powers, &even, b[0]),
+        u,
+        power_combination(even_powers, &even, b[0]),
         Denominator::Checked,
     )
 }
 
-/// Σₖ cₖPₖ + c₀I, one pass per column, each entry summed from the last power to the first and
-/// the identity term last (the order of the degree-13 step's original expression).
+/// Σₖ cₖPₖ + c₀I (see [`add_power_combination`]).
 fn power_combination(powers: &[&Mat<f64>], coefficients: &[f64], identity: f64) -> Mat<f64> {
     let n = powers[0].nrows();
     let mut out = padded::zeros(n, n);
-    for j in 0..n {
-        let column = out.col_as_slice_mut(j);
+    add_power_combination(&mut out, powers, coefficients, identity);
+    out
+}
+
+/// `out` += Σₖ cₖPₖ + c₀I, one pass per column, each entry of the sum formed from the last
+/// power to the first and the identity term last (the order of the degree-13 step's original
+/// expression), then added: no n×n temporary.
+fn add_power_combination(
+    out: &mut Mat<f64>,
+    powers: &[&Mat<f64>],
+    coefficients: &[f64],
+    identity: f64,
+) {
+    let n = out.nrows();
+    let mut sum = vec![0.0; n];
+    for j in 0..out.ncols() {
+        sum.fill(0.0);
         for (power, &c) in powers.iter().zip(coefficients).rev() {
-            column
-                .iter_mut()
+            sum.iter_mut()
                 .zip(power.col_as_slice(j))
                 .for_each(|(x, p)| *x += c * p);
         }
-        column[j] += identity;
+        sum[j] += identity;
+        out.col_as_slice_mut(j)
+            .iter_mut()
+            .zip(&sum)
+            .for_each(|(o, x)| *o += x);
     }
-    out
 }
 
 /// The degree-13 approximant of e^{fA} (f a power of 2), evaluated with the 6 products of
@@ -470,9 +521,13 @@ fn pade13(
     let b = &PADE13;
     let scale = [f * f, f.powi(4), f.powi(6)];
     // (Σ cₖ(f^{2k}A^{2k}) + c₀I)·`outer` over k = 1, 2, 3 (f and `outer` powers of 2: exact).
+    let coefficients =
+        |c: [f64; 3], outer: f64| -> [f64; 3] { std::array::from_fn(|k| outer * c[k] * scale[k]) };
     let comb = |c: [f64; 3], c0: f64, outer: f64| {
-        let coefficient: [f64; 3] = std::array::from_fn(|k| outer * c[k] * scale[k]);
-        power_combination(&powers, &coefficient, outer * c0)
+        power_combination(&powers, &coefficients(c, outer), outer * c0)
+    };
+    let add_comb = |to: &mut Mat<f64>, c: [f64; 3], c0: f64, outer: f64| {
+        add_power_combination(to, &powers, &coefficients(c, outer), outer * c0)
     };
     let f6 = scale[2];
     // U = fA·(f⁶A⁶·(b₁₃f⁶A⁶ + b₁₁f⁴A⁴ + b₉f²A²) + b₇f⁶A⁶ + … + b₁I), with f and f⁶ moved into
@@ -481,14 +536,14 @@ fn pade13(
         powers[2].as_ref(),
         comb([b[9], b[11], b[13]], 0.0, f * f6).as_ref(),
     );
-    u_inner += &comb([b[3], b[5], b[7]], b[1], f);
+    add_comb(&mut u_inner, [b[3], b[5], b[7]], b[1], f);
     let u = mul(a, u_inner.as_ref());
     let mut v = mul(
         powers[2].as_ref(),
         comb([b[8], b[10], b[12]], 0.0, f6).as_ref(),
     );
-    v += &comb([b[2], b[4], b[6]], b[0], 1.0);
-    solve_pade(&u, &v, denominator)
+    add_comb(&mut v, [b[2], b[4], b[6]], b[0], 1.0);
+    solve_pade(u, v, denominator)
 }
 
 /// Whether the Padé denominator's conditioning is known (by a norm bound) or must be checked.
@@ -499,26 +554,85 @@ enum Denominator {
 }
 
 /// (V − U)⁻¹(V + U); with [`Denominator::Checked`], [`Error::Singular`] when V − U is
-/// numerically singular.
-fn solve_pade(u: &Mat<f64>, v: &Mat<f64>, denominator: Denominator) -> Result<Mat<f64>> {
-    let p = v - u;
-    let q = v + u;
+/// numerically singular. V − U and V + U are formed in the storage of U and V, and the solve
+/// overwrites V + U: at n = 400 each fresh matrix is 1.3 MB of pages the kernel must supply.
+fn solve_pade(mut u: Mat<f64>, mut v: Mat<f64>, denominator: Denominator) -> Result<Mat<f64>> {
+    for j in 0..u.ncols() {
+        let (u_j, v_j) = (u.col_as_slice_mut(j), v.col_as_slice_mut(j));
+        for (p, q) in u_j.iter_mut().zip(v_j.iter_mut()) {
+            (*p, *q) = (*q - *p, *q + *p);
+        }
+    }
     match denominator {
         Denominator::WellConditioned => {
             use faer::linalg::solvers::Solve;
-            Ok(p.partial_piv_lu().solve(q.as_ref()))
+            u.partial_piv_lu().solve_in_place(v.as_mut());
         }
         Denominator::Checked => {
-            let lu = super::lu_checked("Padé denominator V − U", p.as_ref())?;
-            Ok(lu.solve(q.as_ref()))
+            super::lu_checked("Padé denominator V − U", u.as_ref())?.solve_in_place(&mut v);
         }
     }
+    Ok(v)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use faer::mat;
+
+    /// Q with Q Qᵀ = I to rounding: three Householder reflections of the identity.
+    fn orthogonal(n: usize) -> Mat<f64> {
+        let mut q = padded::identity(n, n);
+        for k in 0..3 {
+            let v: Vec<f64> = (0..n)
+                .map(|i| ((i * (2 * k + 3) + k) % 7) as f64 - 2.5)
+                .collect();
+            let vv: f64 = v.iter().map(|x| x * x).sum();
+            for j in 0..n {
+                let dot: f64 = (0..n).map(|i| v[i] * q[(i, j)]).sum();
+                for i in 0..n {
+                    q[(i, j)] -= 2.0 * v[i] * dot / vv;
+                }
+            }
+        }
+        q
+    }
+
+    #[test]
+    fn large_matrices_estimate_high_powers_norms_and_stay_accurate() {
+        // From n = ESTIMATE_NORMS_FROM on, ‖A⁸‖₁ and ‖A¹⁰‖₁ are estimated. A = Q T Qᵀ with T of
+        // nonnormal 2×2 blocks [[λ, β], [0, λ]], whose exponential e^λ[[1, β], [0, 1]] gives
+        // e^A = Q e^T Qᵀ in closed form; the scales run from a low degree to degree 13 with squarings.
+        let n = ESTIMATE_NORMS_FROM;
+        let q = orthogonal(n);
+        for scale in [0.15, 0.4, 1.0, 6.0] {
+            let block = |i: usize| {
+                let lambda = scale * (((i / 2) % 5) as f64 / 4.0 - 0.75);
+                let beta = scale * (1.0 + ((i / 2) % 3) as f64) / 2.0;
+                (lambda, beta)
+            };
+            let t = |exp: bool| {
+                padded::from_fn(n, n, |i, j| {
+                    let (lambda, beta) = block(i);
+                    let (diag, off) = if exp {
+                        (lambda.exp(), lambda.exp() * beta)
+                    } else {
+                        (lambda, beta)
+                    };
+                    match (i == j, i % 2 == 0 && j == i + 1) {
+                        (true, _) => diag,
+                        (false, true) => off,
+                        _ => 0.0,
+                    }
+                })
+            };
+            let similar = |m: &Mat<f64>| mul(mul(q.as_ref(), m.as_ref()).as_ref(), q.transpose());
+            let (a, exact) = (similar(&t(false)), similar(&t(true)));
+            let e = expm(a.as_ref()).unwrap();
+            let error = (&e - &exact).norm_l2() / exact.norm_l2();
+            assert!(error < 1e-13, "scale {scale}: relative error {error:.2e}");
+        }
+    }
 
     #[test]
     fn exponential_of_zero_is_identity() {

@@ -46,6 +46,13 @@ pub(crate) fn identity(nrows: usize, ncols: usize) -> Mat<f64> {
     from_fn(nrows, ncols, |i, j| if i == j { 1.0 } else { 0.0 })
 }
 
+/// Whether `a` may have rows between its columns (padding, or the rest of a larger matrix):
+/// false only for contiguous columns stored one after the other, where a clean copy would
+/// change nothing.
+pub(crate) fn has_gaps(a: faer::MatRef<'_, f64>) -> bool {
+    !(a.row_stride() == 1 && a.col_stride() == a.nrows() as isize)
+}
+
 /// A copy with zero padding rows, for the `to_owned` of faer's views (which leaves them
 /// uninitialised).
 pub(crate) trait ToPadded {
