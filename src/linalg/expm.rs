@@ -184,16 +184,17 @@ fn degree_and_scaling_by_powers(
     let mut s = if d6 > THETA9 && d4.max(d6) <= 0.999 * THETA13 {
         0
     } else {
-        // ‖A⁸‖₁ and ‖A¹⁰‖₁ exactly from the products below [`ESTIMATE_NORMS_FROM`]; from there
-        // estimated (Al-Mohy & Higham's Algorithm 6.1 as published; scipy's `expm` from
-        // n = 400), and A⁸ formed only if degree 9 needs it.
-        let exact = n < ESTIMATE_NORMS_FROM;
-        let a8 = exact.then(|| mul(a4.as_ref(), a4.as_ref()));
+        // Below [`BOUND_D8_FROM`] ‖A⁸‖₁ exactly from the product; from there the bound
+        // d₈ ≤ min(d₄, (‖A²‖₁‖A⁶‖₁)^(1/8)) of the powers formed already, and A⁸ only if
+        // degree 9 needs it. The bound is never below d₈, so the choice errs towards a higher
+        // degree or more squarings, never towards a larger backward error; scipy (from
+        // n = 400) and Al-Mohy & Higham's Algorithm 6.1 estimate ‖A⁸‖₁ instead, which can
+        // fall short of it.
+        let a8 = (n < BOUND_D8_FROM).then(|| mul(a4.as_ref(), a4.as_ref()));
         let d8 = match &a8 {
-            Some(a8) => norm1(a8.as_ref()),
-            None => product_norm1_estimate(a4, a4),
-        }
-        .powf(0.125);
+            Some(a8) => norm1(a8.as_ref()).powf(0.125),
+            None => d4.min((norm1(a2.as_ref()) * norm1(a6.as_ref())).powf(0.125)),
+        };
         let eta3 = d6.max(d8);
         if eta3 <= THETA7 && ell(&mut abs_powers, a1, 7) == 0 {
             return pade_ratio(a, &[a2, a4, a6], &PADE7);
@@ -206,10 +207,8 @@ fn degree_and_scaling_by_powers(
         // d₁₀ is, and A¹⁰ (one product, ~1/8 of the work at this degree) is not formed.
         let d10 = if eta3 <= THETA13 {
             f64::INFINITY
-        } else if exact {
-            norm1(mul(a4.as_ref(), a6.as_ref()).as_ref()).powf(0.1)
         } else {
-            product_norm1_estimate(a4, a6).powf(0.1)
+            norm1(mul(a4.as_ref(), a6.as_ref()).as_ref()).powf(0.1)
         };
         // Powers of a matrix with entries near 1e300 overflow: then the 1-norm itself (finite)
         // sets the scaling, which is always a valid, if less economical, bound.
@@ -235,21 +234,11 @@ fn degree_and_scaling_by_powers(
     pade13_and_square(a, [a2, a4, a6], s)
 }
 
-/// Order from which ‖A⁸‖₁ and ‖A¹⁰‖₁ are estimated instead of formed (scipy: 400 in
-/// `scipy.linalg.expm`, 200 in `scipy.sparse.linalg.expm`). Below it the product costs
-/// relatively little, and the exact norm makes the choice of degree and scaling the one the
-/// error bound asks for (an estimate is a lower bound: it can only choose less).
-const ESTIMATE_NORMS_FROM: usize = 200;
-
-/// The estimate ([`super::norm1_estimate`]) of ‖XY‖₁ from products of X and Y with vectors (a
-/// few matrix–vector products instead of a matrix product).
-fn product_norm1_estimate(x: &Mat<f64>, y: &Mat<f64>) -> f64 {
-    super::norm1_estimate(
-        x.nrows(),
-        |v| mul(x.as_ref(), mul(y.as_ref(), v).as_ref()),
-        |v| mul(y.transpose(), mul(x.transpose(), v).as_ref()),
-    )
-}
+/// Order from which d₈ = ‖A⁸‖₁^(1/8) is bounded from the powers already formed instead of
+/// computed from A⁸ = A⁴A⁴: there the product is a seventh of the work at degree 13, and the
+/// bound usually decides as the exact value would (at n = 400, ‖A‖₁ = 4: degree 13 without
+/// squaring either way). Below it the exact value costs relatively little and can only save.
+const BOUND_D8_FROM: usize = 200;
 
 /// r₁₃(2⁻ˢA) squared s times, with the diagonal and first off-diagonal of a triangular A
 /// recomputed exactly at every step.
@@ -599,11 +588,11 @@ mod tests {
     }
 
     #[test]
-    fn large_matrices_estimate_high_powers_norms_and_stay_accurate() {
-        // From n = ESTIMATE_NORMS_FROM on, ‖A⁸‖₁ and ‖A¹⁰‖₁ are estimated. A = Q T Qᵀ with T of
+    fn large_matrices_bound_the_norm_of_a8_and_stay_accurate() {
+        // From n = BOUND_D8_FROM on, d₈ is bounded instead of computed. A = Q T Qᵀ with T of
         // nonnormal 2×2 blocks [[λ, β], [0, λ]], whose exponential e^λ[[1, β], [0, 1]] gives
         // e^A = Q e^T Qᵀ in closed form; the scales run from a low degree to degree 13 with squarings.
-        let n = ESTIMATE_NORMS_FROM;
+        let n = BOUND_D8_FROM;
         let q = orthogonal(n);
         for scale in [0.15, 0.4, 1.0, 6.0] {
             let block = |i: usize| {

@@ -426,31 +426,12 @@ pub(crate) fn lu_checked_equilibrated(what: &'static str, a: MatRef<'_, f64>) ->
 /// Hager–Higham estimate of ‖A⁻¹‖₁ from an LU factorisation (as LAPACK `dlacon`): a few solves
 /// with A and Aᵀ instead of the explicit inverse.
 fn inverse_norm1_estimate(lu: &PartialPivLu<f64>, n: usize) -> f64 {
-    norm1_estimate(n, |x| lu.solve(x), |x| lu.solve_transpose(x))
-}
-
-/// Hager's estimate of ‖B‖₁ for an n×n operator known only by its products with vectors,
-/// `apply(x)` = Bx and `apply_transpose(x)` = Bᵀx (n×1), with Higham's safeguards as in LAPACK
-/// `dlacon` (Higham, "FORTRAN codes for estimating the one-norm of a real or complex matrix",
-/// ACM TOMS 14 (1988)): at most 5 steps of the gradient ascent over the unit 1-ball, then the
-/// larger of that and the alternative vector's estimate, which guards against cancellation.
-/// A lower bound on ‖B‖₁ (exact in practice for most matrices, within a factor 3 nearly
-/// always), at 2–11 products instead of B's n columns; ∞ when a product is not finite.
-pub(crate) fn norm1_estimate(
-    n: usize,
-    apply: impl Fn(MatRef<'_, f64>) -> Mat<f64>,
-    apply_transpose: impl Fn(MatRef<'_, f64>) -> Mat<f64>,
-) -> f64 {
-    if n == 0 {
-        return 0.0;
-    }
-    let column_sum = |y: &Mat<f64>| (0..n).map(|i| y[(i, 0)].abs()).sum::<f64>();
     let mut x = padded::from_fn(n, 1, |_, _| 1.0 / n as f64);
     let mut estimate = 0.0f64;
     let mut last_index = usize::MAX;
     for _ in 0..5 {
-        let y = apply(x.as_ref());
-        let y_norm = column_sum(&y);
+        let y = lu.solve(x.as_ref());
+        let y_norm: f64 = (0..n).map(|i| y[(i, 0)].abs()).sum();
         if !y_norm.is_finite() {
             return f64::INFINITY;
         }
@@ -459,7 +440,7 @@ pub(crate) fn norm1_estimate(
         }
         estimate = y_norm;
         let sign = padded::from_fn(n, 1, |i, _| if y[(i, 0)] >= 0.0 { 1.0 } else { -1.0 });
-        let z = apply_transpose(sign.as_ref());
+        let z = lu.solve_transpose(sign.as_ref());
         let (mut j, mut zmax) = (0, -1.0);
         for i in 0..n {
             if z[(i, 0)].abs() > zmax {
@@ -474,14 +455,13 @@ pub(crate) fn norm1_estimate(
         x = padded::zeros(n, 1);
         x[(j, 0)] = 1.0;
     }
+    // Higham's alternative vector guards against the estimate being fooled by cancellation.
     let alt = padded::from_fn(n, 1, |i, _| {
         let s = if i % 2 == 0 { 1.0 } else { -1.0 };
         s * (1.0 + i as f64 / (n.max(2) - 1) as f64)
     });
-    let alt_est = 2.0 * column_sum(&apply(alt.as_ref())) / (3.0 * n as f64);
-    if !alt_est.is_finite() {
-        return f64::INFINITY;
-    }
+    let y = lu.solve(alt.as_ref());
+    let alt_est = 2.0 * (0..n).map(|i| y[(i, 0)].abs()).sum::<f64>() / (3.0 * n as f64);
     estimate.max(alt_est)
 }
 
@@ -510,21 +490,35 @@ mod tests {
     use super::*;
 
     #[test]
-    fn norm1_estimate_bounds_the_norm_from_below_and_is_exact_for_nonnegative_matrices() {
-        let norm_of = |a: &Mat<f64>| {
-            norm1_estimate(a.nrows(), |x| mul(a.as_ref(), x), |x| mul(a.transpose(), x))
-        };
-        for n in [1usize, 2, 7, 40] {
-            let signed = padded::from_fn(n, n, |i, j| ((i * 5 + j * 3) % 11) as f64 - 5.2);
-            let positive = padded::from_fn(n, n, |i, j| ((i * 5 + j * 3) % 11) as f64 + 0.1);
-            let exact = norm1(signed.as_ref());
-            let estimate = norm_of(&signed);
-            assert!(estimate <= exact * (1.0 + 1e-14) && estimate >= exact / 3.0);
-            let exact = norm1(positive.as_ref());
-            assert!((norm_of(&positive) - exact).abs() <= 1e-14 * exact);
+    fn solving_in_place_gives_the_solve_s_result_for_every_kind_of_factor() {
+        let b = padded::from_fn(3, 2, |i, j| 1.0 + (i * 2 + j) as f64);
+        let scalar = padded::from_fn(1, 1, |_, _| 4.0);
+        let general = padded::from_fn(3, 3, |i, j| {
+            [[4.0, 1.0, 0.5], [1.0, 3.0, 0.0], [2.0, 0.0, 5.0]][i][j]
+        });
+        // Rows 2⁴⁰ apart: equilibrated.
+        let scaled = padded::from_fn(3, 3, |i, j| {
+            general[(i, j)] * if i == 0 { 2f64.powi(40) } else { 1.0 }
+        });
+        let cases = [
+            (
+                lu_checked("scalar", scalar.as_ref()).unwrap(),
+                padded::from_fn(1, 2, |_, j| b[(0, j)]),
+            ),
+            (lu_checked("general", general.as_ref()).unwrap(), b.clone()),
+            (
+                lu_checked_equilibrated("scaled", scaled.as_ref()).unwrap(),
+                b.clone(),
+            ),
+        ];
+        assert!(matches!(cases[0].0.factor, Factor::Scalar(_)));
+        assert!(matches!(cases[1].0.factor, Factor::Lu(_)));
+        assert!(matches!(cases[2].0.factor, Factor::Equilibrated { .. }));
+        for (lu, rhs) in cases {
+            let mut in_place = rhs.clone();
+            lu.solve_in_place(&mut in_place);
+            assert_eq!(in_place, lu.solve(rhs.as_ref()));
         }
-        let overflowing = padded::from_fn(3, 3, |_, _| f64::MAX);
-        assert_eq!(norm_of(&overflowing), f64::INFINITY);
     }
 
     #[test]
