@@ -180,7 +180,8 @@ fn degree_and_scaling_by_powers(
         return pade_ratio(a, &[a2, a4, a6], &PADE7);
     }
     // η₃ ≥ d₆ and d₈ ≤ d₄: when d₆ > θ₉ degrees 7 and 9 are out and, with max(d₄, d₆) below
-    // θ₁₃ (with a margin for the rounding of d₈ ≤ d₄), so is any squaring — the same m = 13, s = 0 the full test would find, without forming A⁸.
+    // θ₁₃ (with a margin for the rounding of d₈ ≤ d₄), so is any squaring — the same m = 13,
+    // s = 0 the full test would find, without forming A⁸.
     let mut s = if d6 > THETA9 && d4.max(d6) <= 0.999 * THETA13 {
         0
     } else {
@@ -591,7 +592,8 @@ mod tests {
     fn large_matrices_bound_the_norm_of_a8_and_stay_accurate() {
         // From n = BOUND_D8_FROM on, d₈ is bounded instead of computed. A = Q T Qᵀ with T of
         // nonnormal 2×2 blocks [[λ, β], [0, λ]], whose exponential e^λ[[1, β], [0, 1]] gives
-        // e^A = Q e^T Qᵀ in closed form; the scales run from a low degree to degree 13 with squarings.
+        // e^A = Q e^T Qᵀ in closed form; the scales run from a low degree to degree 13 with
+        // squarings.
         let n = BOUND_D8_FROM;
         let q = orthogonal(n);
         for scale in [0.15, 0.4, 1.0, 6.0] {
