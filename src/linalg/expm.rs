@@ -166,10 +166,14 @@ fn degree_and_scaling_by_powers(
     let eta1 = d4.max(d6);
     // ‖|A|ᵖ‖₁ for p = 7, 11, 15, 19, computed incrementally as the degrees are tried.
     let mut abs_powers = AbsPowers::new(a);
+    // |A| (n², in `abs_powers`) is dropped before each approximant is formed: the matrices
+    // alive at once are what each call takes from the kernel as fresh pages at large n.
     if eta1 <= THETA3 && ell(&mut abs_powers, a1, 3) == 0 {
+        drop(abs_powers);
         return pade_ratio(a, &[a2], &PADE3);
     }
     if eta1 <= THETA5 && ell(&mut abs_powers, a1, 5) == 0 {
+        drop(abs_powers);
         return pade_ratio(a, &[a2, a4], &PADE5);
     }
     // η₃ = max(d₆, d₈) ≤ max(d₆, d₄) = η₁, as d₈ ≤ d₄ (‖A⁸‖ ≤ ‖A⁴‖²): when η₁ ≤ θ₇ (with a
@@ -177,6 +181,7 @@ fn degree_and_scaling_by_powers(
     // a fifth of the products at this degree — is not formed (the same degree the exact test
     // takes).
     if eta1 <= 0.999 * THETA7 && ell(&mut abs_powers, a1, 7) == 0 {
+        drop(abs_powers);
         return pade_ratio(a, &[a2, a4, a6], &PADE7);
     }
     // η₃ ≥ d₆ and d₈ ≤ d₄: when d₆ > θ₉ degrees 7 and 9 are out and, with max(d₄, d₆) below
@@ -198,9 +203,11 @@ fn degree_and_scaling_by_powers(
         };
         let eta3 = d6.max(d8);
         if eta3 <= THETA7 && ell(&mut abs_powers, a1, 7) == 0 {
+            drop((abs_powers, a8));
             return pade_ratio(a, &[a2, a4, a6], &PADE7);
         }
         if eta3 <= THETA9 && ell(&mut abs_powers, a1, 9) == 0 {
+            drop(abs_powers);
             let a8 = a8.unwrap_or_else(|| mul(a4.as_ref(), a4.as_ref()));
             return pade_ratio(a, &[a2, a4, a6, &a8], &PADE9);
         }
@@ -232,6 +239,7 @@ fn degree_and_scaling_by_powers(
         )
     });
     s += extra as i32;
+    drop(abs_powers);
     pade13_and_square(a, [a2, a4, a6], s)
 }
 
@@ -544,8 +552,9 @@ enum Denominator {
 }
 
 /// (V − U)⁻¹(V + U); with [`Denominator::Checked`], [`Error::Singular`] when V − U is
-/// numerically singular. V − U and V + U are formed in the storage of U and V, and the solve
-/// overwrites V + U: at n = 400 each fresh matrix is 1.3 MB of pages the kernel must supply.
+/// numerically singular. V − U and V + U are formed in the storage of U and V, U is freed once
+/// factored, and the solve overwrites V + U: at n = 400 each matrix alive at once is 1.3 MB of
+/// fresh pages the kernel supplies on every call.
 fn solve_pade(mut u: Mat<f64>, mut v: Mat<f64>, denominator: Denominator) -> Result<Mat<f64>> {
     for j in 0..u.ncols() {
         let (u_j, v_j) = (u.col_as_slice_mut(j), v.col_as_slice_mut(j));
@@ -556,10 +565,14 @@ fn solve_pade(mut u: Mat<f64>, mut v: Mat<f64>, denominator: Denominator) -> Res
     match denominator {
         Denominator::WellConditioned => {
             use faer::linalg::solvers::Solve;
-            u.partial_piv_lu().solve_in_place(v.as_mut());
+            let lu = u.partial_piv_lu();
+            drop(u);
+            lu.solve_in_place(v.as_mut());
         }
         Denominator::Checked => {
-            super::lu_checked("Padé denominator V − U", u.as_ref())?.solve_in_place(&mut v);
+            let lu = super::lu_checked("Padé denominator V − U", u.as_ref())?;
+            drop(u);
+            lu.solve_in_place(&mut v);
         }
     }
     Ok(v)
