@@ -133,33 +133,39 @@ fn scaling_and_squaring(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     if a1 == 0.0 {
         return Ok(padded::identity(n, n));
     }
-    let a2 = mul(a, a);
-    let a4 = mul(a2.as_ref(), a2.as_ref());
-    let a6 = mul(a4.as_ref(), a2.as_ref());
-    match degree_and_scaling_by_powers(a, a1, &a2, &a4, &a6) {
+    match degree_and_scaling_by_powers(a, a1, even_powers(a)) {
         // The choice by ‖Aᵏ‖^(1/k) can leave ‖2⁻ˢA‖ far above θₘ for a nonnormal A, and the
         // Padé denominator qₘ(2⁻ˢA) then as ill-conditioned as A is nonnormal: [[1, 10¹⁰],
         // [0, 1]] has A² − 2A + I = 0, so degree 3 without scaling, and rcond(q₃) = 2.5·10⁻¹⁸
         // (scipy, whose denominator solve has no such check, returns e·A to 1.4·10⁻¹⁶). Then
         // the scaling of Higham (2005), ‖2⁻ˢA‖₁ ≤ θ₁₃, which bounds κ(q₁₃(2⁻ˢA)) by a small
         // constant (Higham, *Functions of Matrices*, §10.3), and degree 13.
+        // The powers are formed again for this rare path: the first attempt freed them before
+        // its solve (at large n, each matrix alive at once is fresh pages on every call).
         Err(Error::Singular { .. }) => {
             let s = ((a1 / THETA13).log2().ceil()).max(0.0) as i32;
-            pade13_and_square(a, [&a2, &a4, &a6], s)
+            pade13_and_square(a, even_powers(a), s)
         }
         other => other,
     }
+}
+
+/// [A², A⁴, A⁶].
+fn even_powers(a: MatRef<'_, f64>) -> [Mat<f64>; 3] {
+    let a2 = mul(a, a);
+    let a4 = mul(a2.as_ref(), a2.as_ref());
+    let a6 = mul(a4.as_ref(), a2.as_ref());
+    [a2, a4, a6]
 }
 
 /// Al-Mohy & Higham's choice of degree and scaling from ‖Aᵏ‖^(1/k), then the approximant.
 fn degree_and_scaling_by_powers(
     a: MatRef<'_, f64>,
     a1: f64,
-    a2: &Mat<f64>,
-    a4: &Mat<f64>,
-    a6: &Mat<f64>,
+    powers: [Mat<f64>; 3],
 ) -> Result<Mat<f64>> {
     let n = a.nrows();
+    let [a2, a4, a6] = &powers;
     let d4 = norm1(a4.as_ref()).powf(0.25);
     let d6 = norm1(a6.as_ref()).powf(1.0 / 6.0);
 
@@ -240,7 +246,7 @@ fn degree_and_scaling_by_powers(
     });
     s += extra as i32;
     drop(abs_powers);
-    pade13_and_square(a, [a2, a4, a6], s)
+    pade13_and_square(a, powers, s)
 }
 
 /// Order from which d₈ = ‖A⁸‖₁^(1/8) is bounded from the powers already formed instead of
@@ -254,7 +260,7 @@ const BOUND_D8_FROM: usize = 200;
 ///
 /// Powers of A that overflowed (‖A‖ beyond ~10⁷⁷: A = diag(−10¹⁰⁰, −1), whose exponential
 /// diag(0, e⁻¹) is representable) are formed again from 2⁻ˢA, whose norm is below θ₁₃.
-fn pade13_and_square(a: MatRef<'_, f64>, powers: [&Mat<f64>; 3], s: i32) -> Result<Mat<f64>> {
+fn pade13_and_square(a: MatRef<'_, f64>, powers: [Mat<f64>; 3], s: i32) -> Result<Mat<f64>> {
     let f = 2f64.powi(-s);
     // ‖2⁻ˢA‖₁ ≤ θ₁₃ bounds κ₁(q₁₃(2⁻ˢA)) by a small constant (Higham 2005, §2; *Functions of
     // Matrices*, §10.3): the denominator's condition need not be estimated then (one solve
@@ -270,14 +276,17 @@ fn pade13_and_square(a: MatRef<'_, f64>, powers: [&Mat<f64>; 3], s: i32) -> Resu
             .col_iter()
             .all(|c| c.iter().all(|x| x.is_finite()))
     };
-    let mut r = if powers.iter().all(|p| finite(p)) {
+    let mut r = if powers.iter().all(finite) {
         pade13(a, powers, f, denominator)?
     } else {
+        drop(powers);
         let scaled = padded::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] * f);
-        let a2 = mul(scaled.as_ref(), scaled.as_ref());
-        let a4 = mul(a2.as_ref(), a2.as_ref());
-        let a6 = mul(a4.as_ref(), a2.as_ref());
-        pade13(scaled.as_ref(), [&a2, &a4, &a6], 1.0, denominator)?
+        pade13(
+            scaled.as_ref(),
+            even_powers(scaled.as_ref()),
+            1.0,
+            denominator,
+        )?
     };
     let triangle = triangular_structure(a);
     fix_triangular(&mut r, a, f, triangle);
@@ -512,20 +521,21 @@ fn add_power_combination(
 /// them).
 fn pade13(
     a: MatRef<'_, f64>,
-    powers: [&Mat<f64>; 3],
+    powers: [Mat<f64>; 3],
     f: f64,
     denominator: Denominator,
 ) -> Result<Mat<f64>> {
     let b = &PADE13;
+    let refs = [&powers[0], &powers[1], &powers[2]];
     let scale = [f * f, f.powi(4), f.powi(6)];
     // (Σ cₖ(f^{2k}A^{2k}) + c₀I)·`outer` over k = 1, 2, 3 (f and `outer` powers of 2: exact).
     let coefficients =
         |c: [f64; 3], outer: f64| -> [f64; 3] { std::array::from_fn(|k| outer * c[k] * scale[k]) };
     let comb = |c: [f64; 3], c0: f64, outer: f64| {
-        power_combination(&powers, &coefficients(c, outer), outer * c0)
+        power_combination(&refs, &coefficients(c, outer), outer * c0)
     };
     let add_comb = |to: &mut Mat<f64>, c: [f64; 3], c0: f64, outer: f64| {
-        add_power_combination(to, &powers, &coefficients(c, outer), outer * c0)
+        add_power_combination(to, &refs, &coefficients(c, outer), outer * c0)
     };
     let f6 = scale[2];
     // U = fA·(f⁶A⁶·(b₁₃f⁶A⁶ + b₁₁f⁴A⁴ + b₉f²A²) + b₇f⁶A⁶ + … + b₁I), with f and f⁶ moved into
@@ -541,6 +551,8 @@ fn pade13(
         comb([b[8], b[10], b[12]], 0.0, f6).as_ref(),
     );
     add_comb(&mut v, [b[2], b[4], b[6]], b[0], 1.0);
+    // The powers are not needed by the solve: freed first (fewer matrices alive at once).
+    drop(powers);
     solve_pade(u, v, denominator)
 }
 
