@@ -302,17 +302,11 @@ enum Factor {
 }
 
 impl CheckedLu {
-    /// Solves `A X = B`.
+    /// Solves `A X = B` ([`CheckedLu::solve_in_place`] on a zero-padded copy of B).
     pub fn solve(&self, b: MatRef<'_, f64>) -> Mat<f64> {
-        match &self.factor {
-            Factor::Scalar(a) => padded::from_fn(b.nrows(), b.ncols(), |i, j| b[(i, j)] / a),
-            Factor::Lu(lu) => lu.solve(b),
-            Factor::Equilibrated { inner, rows, cols } => {
-                let scaled = padded::from_fn(b.nrows(), b.ncols(), |i, j| rows[i] * b[(i, j)]);
-                let y = inner.solve(scaled.as_ref());
-                padded::from_fn(y.nrows(), y.ncols(), |i, j| cols[i] * y[(i, j)])
-            }
-        }
+        let mut x = b.to_padded();
+        self.solve_in_place(&mut x);
+        x
     }
     /// Solves `A X = B`, X overwriting B (one matrix less than [`CheckedLu::solve`] for a
     /// large B).
@@ -321,10 +315,7 @@ impl CheckedLu {
             Factor::Scalar(a) => b
                 .col_iter_mut()
                 .for_each(|c| c.iter_mut().for_each(|x| *x /= a)),
-            Factor::Lu(lu) => {
-                use faer::linalg::solvers::Solve;
-                lu.solve_in_place(b.as_mut())
-            }
+            Factor::Lu(lu) => lu.solve_in_place(b.as_mut()),
             Factor::Equilibrated { inner, rows, cols } => {
                 scale_rows(b, rows);
                 inner.solve_in_place(b);
@@ -514,10 +505,18 @@ mod tests {
         assert!(matches!(cases[0].0.factor, Factor::Scalar(_)));
         assert!(matches!(cases[1].0.factor, Factor::Lu(_)));
         assert!(matches!(cases[2].0.factor, Factor::Equilibrated { .. }));
-        for (lu, rhs) in cases {
+        let matrices = [&scalar, &general, &scaled];
+        for ((lu, rhs), a) in cases.into_iter().zip(matrices) {
             let mut in_place = rhs.clone();
             lu.solve_in_place(&mut in_place);
             assert_eq!(in_place, lu.solve(rhs.as_ref()));
+            // And it is the solution: A X = B to rounding.
+            let residual = &mul(a.as_ref(), in_place.as_ref()) - &rhs;
+            assert!(
+                residual.norm_max() <= 1e-14 * rhs.norm_max(),
+                "{:e}",
+                residual.norm_max()
+            );
         }
     }
 
