@@ -20,7 +20,7 @@ pub(crate) const MAX_SWEEPS: usize = 40;
 /// The k ≠ 0 that lowers `cost(k)` (the cost after multiplying a factor 2^`current` by 2ᵏ)
 /// below [`MIN_GAIN`]·`cost(0)`, searched by steps of one away from 0 while the cost falls,
 /// with |current + k| ≤ [`MAX_EXPONENT`]; `None` if there is none.
-#[inline]
+#[inline(always)]
 pub(crate) fn best_exponent(cost: impl Fn(i32) -> f64, current: i32) -> Option<i32> {
     let start = cost(0);
     let mut best = (0, start);
@@ -73,6 +73,7 @@ pub(crate) fn unit_scale(largest: f64) -> f64 {
 /// both, and the scaled sums are exactly the scaled originals): entries near 10³⁰⁰ squared to ∞
 /// and made the balanced matrix, and the eigenvalues computed from it, NaN. A row or column
 /// whose squares all underflow is summed relative to its own largest entry.
+#[inline(always)]
 pub(crate) fn diagonal_balance(a: MatRef<'_, f64>) -> Option<Vec<f64>> {
     let n = a.nrows();
     let largest = super::norm_max(a);
@@ -97,6 +98,7 @@ pub(crate) fn diagonal_balance(a: MatRef<'_, f64>) -> Option<Vec<f64>> {
 /// The 2-norm of `values` (entries of order 1 or below, as [`diagonal_balance`] scales them): the
 /// plain sum of squares, or, when that underflows below 2⁻⁹⁰⁰, the sum relative to the largest
 /// entry.
+#[inline(always)]
 fn norm2(values: impl Iterator<Item = f64> + Clone) -> f64 {
     let squares: f64 = values.clone().map(|v| v * v).sum();
     if squares >= pow2(-900) {
@@ -114,6 +116,7 @@ fn norm2(values: impl Iterator<Item = f64> + Clone) -> f64 {
 /// sweeps repeat until one changes nothing (at most [`MAX_SWEEPS`]). Returns (d, 1/d), powers of
 /// 2 kept exactly with their reciprocals so that callers' sums need no division, or `None` when
 /// nothing changed.
+#[inline(always)]
 pub(crate) fn sweep(
     n: usize,
     step: impl Fn(usize, i32, &[f64], &[f64]) -> Option<i32>,

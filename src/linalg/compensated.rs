@@ -1,20 +1,58 @@
 //! Double-double ("twofold") arithmetic from error-free transformations, for residuals that
-//! must be evaluated to about twice the working precision: Knuth's TwoSum and Dekker's
-//! TwoProduct by splitting (no FMA needed, so the result is the same on every target), as in
+//! must be evaluated to about twice the working precision: Knuth's TwoSum and TwoProduct, as in
 //! Ogita, Rump & Oishi, "Accurate sum and dot product", SIAM J. Sci. Comput. 26 (2005).
 //!
 //! A [`Twofold`] is an unevaluated sum hi + lo with |lo| ≤ ulp(hi)/2; products and sums of
 //! doubles accumulated in it carry an error of order ε²·Σ|terms| + ε·|result|, so a residual
 //! that cancels to ε·‖terms‖ in double precision is still resolved to its own leading digits.
-//! Overflow in a split (|x| > 2⁹⁹⁶) gives a non-finite result, which callers treat as failure.
+//!
+//! The error of a product is found by one of two [`ProductError`]s that give the same exact
+//! error: [`Split`] (Dekker's splitting, no FMA needed: 17 operations) and [`Fused`] (one fused
+//! multiply-add), which the small-plant fast paths select where the CPU has FMA
+//! ([`crate::linalg::simd`]); elsewhere a fused multiply-add would be a library call. The two
+//! agree bit for bit except at the ends of the exponent range: a split overflows for
+//! |x| > 2⁹⁹⁶ (a non-finite result, which callers treat as failure) and loses the error's low
+//! bits where it underflows, where the fused error is exact.
 
+use std::marker::PhantomData;
 use std::ops::{Add, Mul, Neg, Sub};
 
-/// hi + lo, unevaluated.
+/// How the rounding error of a product of two doubles is found exactly.
+pub(crate) trait ProductError: Copy {
+    /// (p, e) with p = fl(a·b) and p + e = a·b exactly (barring overflow and underflow).
+    fn two_product(a: f64, b: f64) -> (f64, f64);
+}
+
+/// Dekker's TwoProduct by Veltkamp's splitting: exact on every target, without FMA.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub(crate) struct Twofold {
+pub(crate) struct Split;
+
+/// TwoProduct by one fused multiply-add, e = fma(a, b, −p): exact, and a single instruction
+/// where the code is compiled for a CPU with FMA (a slow library call elsewhere).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Fused;
+
+impl ProductError for Split {
+    #[inline(always)]
+    fn two_product(a: f64, b: f64) -> (f64, f64) {
+        two_product(a, b)
+    }
+}
+
+impl ProductError for Fused {
+    #[inline(always)]
+    fn two_product(a: f64, b: f64) -> (f64, f64) {
+        let p = a * b;
+        (p, a.mul_add(b, -p))
+    }
+}
+
+/// hi + lo, unevaluated; products formed with the error `P`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Twofold<P = Split> {
     pub hi: f64,
     pub lo: f64,
+    product: PhantomData<P>,
 }
 
 /// (s, e) with s = fl(a + b) and s + e = a + b exactly (Knuth).
@@ -42,8 +80,17 @@ pub(crate) fn two_product(a: f64, b: f64) -> (f64, f64) {
     (p, ((ah * bh - p) + ah * bl + al * bh) + al * bl)
 }
 
-impl Twofold {
-    pub const ZERO: Twofold = Twofold { hi: 0.0, lo: 0.0 };
+impl<P: ProductError> Twofold<P> {
+    pub const ZERO: Self = Self::new(0.0, 0.0);
+
+    #[inline(always)]
+    const fn new(hi: f64, lo: f64) -> Self {
+        Self {
+            hi,
+            lo,
+            product: PhantomData,
+        }
+    }
 
     /// The double nearest hi + lo (to within one rounding).
     #[inline(always)]
@@ -55,14 +102,14 @@ impl Twofold {
     #[inline(always)]
     fn from_parts(s: f64, e: f64) -> Self {
         let (hi, lo) = two_sum(s, e);
-        Self { hi, lo }
+        Self::new(hi, lo)
     }
 
     /// The exact product of two doubles.
     #[inline(always)]
     pub fn product(a: f64, b: f64) -> Self {
-        let (hi, lo) = two_product(a, b);
-        Self { hi, lo }
+        let (hi, lo) = P::two_product(a, b);
+        Self::new(hi, lo)
     }
 
     /// self + a·b for doubles a, b (the step of a twofold dot product).
@@ -72,14 +119,14 @@ impl Twofold {
     }
 }
 
-impl From<f64> for Twofold {
+impl<P: ProductError> From<f64> for Twofold<P> {
     #[inline(always)]
     fn from(x: f64) -> Self {
-        Self { hi: x, lo: 0.0 }
+        Self::new(x, 0.0)
     }
 }
 
-impl Add for Twofold {
+impl<P: ProductError> Add for Twofold<P> {
     type Output = Self;
     #[inline(always)]
     fn add(self, other: Self) -> Self {
@@ -88,18 +135,15 @@ impl Add for Twofold {
     }
 }
 
-impl Neg for Twofold {
+impl<P: ProductError> Neg for Twofold<P> {
     type Output = Self;
     #[inline(always)]
     fn neg(self) -> Self {
-        Self {
-            hi: -self.hi,
-            lo: -self.lo,
-        }
+        Self::new(-self.hi, -self.lo)
     }
 }
 
-impl Sub for Twofold {
+impl<P: ProductError> Sub for Twofold<P> {
     type Output = Self;
     #[inline(always)]
     fn sub(self, other: Self) -> Self {
@@ -107,12 +151,12 @@ impl Sub for Twofold {
     }
 }
 
-impl Mul for Twofold {
+impl<P: ProductError> Mul for Twofold<P> {
     type Output = Self;
     /// The product to twofold precision (the lo·lo term is below it).
     #[inline(always)]
     fn mul(self, other: Self) -> Self {
-        let (p, e) = two_product(self.hi, other.hi);
+        let (p, e) = P::two_product(self.hi, other.hi);
         Self::from_parts(p, e + (self.hi * other.lo + self.lo * other.hi))
     }
 }
@@ -130,7 +174,7 @@ mod tests {
         let x = 1.0 + 2f64.powi(-30);
         assert_eq!(two_product(x, x), (1.0 + 2f64.powi(-29), 2f64.powi(-60)));
         // 0.1·3 in twofold: 0.1 (as a double) times 3 exactly.
-        let p = Twofold::product(0.1, 3.0);
+        let p = Twofold::<Split>::product(0.1, 3.0);
         assert_eq!(p.hi, 0.30000000000000004);
         assert_eq!(p.lo, -2.7755575615628914e-17);
     }
@@ -142,21 +186,43 @@ mod tests {
         let plain: f64 = terms.iter().map(|(a, b)| a * b).sum();
         let twofold = terms
             .iter()
-            .fold(Twofold::ZERO, |acc, &(a, b)| acc.add_product(a, b));
+            .fold(Twofold::<Split>::ZERO, |acc, &(a, b)| acc.add_product(a, b));
         assert_ne!(plain, 1.0);
         assert_eq!(twofold.value(), 1.0);
         // A twofold product of twofolds: (1 + 2⁻⁶⁰)·(1 − 2⁻⁶⁰) = 1 − 2⁻¹²⁰ → (1, −0 or tiny).
-        let a = Twofold {
-            hi: 1.0,
-            lo: 2f64.powi(-60),
-        };
-        let b = Twofold {
-            hi: 1.0,
-            lo: -(2f64.powi(-60)),
-        };
+        let a = Twofold::<Split>::new(1.0, 2f64.powi(-60));
+        let b = Twofold::<Split>::new(1.0, -(2f64.powi(-60)));
         let c = a * b;
         assert_eq!(c.hi, 1.0);
         assert!(c.lo.abs() < 2f64.powi(-110));
         assert_eq!((a - a).value(), 0.0);
+    }
+
+    #[test]
+    fn split_and_fused_product_errors_agree_bit_for_bit() {
+        // Products across the exponent range where Dekker's splitting is exact (|x| ≤ 2⁹⁹⁵,
+        // errors above the subnormals), of mantissas that fill all 53 bits.
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for _ in 0..20_000 {
+            let mantissa = |bits: u64| 1.0 + (bits >> 12) as f64 / (1u64 << 52) as f64;
+            let exponent = |bits: u64| ((bits % 900) as i32) - 450;
+            let (ra, rb) = (next(), next());
+            let a =
+                mantissa(ra) * 2f64.powi(exponent(ra >> 3)) * if ra & 1 == 0 { 1.0 } else { -1.0 };
+            let b = mantissa(rb) * 2f64.powi(exponent(rb >> 3));
+            let (split, fused) = (Split::two_product(a, b), Fused::two_product(a, b));
+            assert_eq!(split.0.to_bits(), fused.0.to_bits(), "{a:e}·{b:e}");
+            assert_eq!(split.1.to_bits(), fused.1.to_bits(), "{a:e}·{b:e}");
+        }
+        // Beyond 2⁹⁹⁶ the split overflows; the fused error stays exact.
+        let big = 2f64.powi(1000) * (1.0 + f64::EPSILON);
+        assert!(!Split::two_product(big, 0.5).1.is_finite());
+        assert_eq!(Fused::two_product(big, 0.5), (big * 0.5, 0.0));
     }
 }

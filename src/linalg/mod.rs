@@ -13,6 +13,7 @@ pub mod quadrature;
 pub(crate) mod real_qz;
 pub(crate) mod reorder;
 pub mod schur;
+pub(crate) mod simd;
 pub(crate) mod small;
 pub(crate) mod sylvester;
 

@@ -113,19 +113,39 @@ pub(crate) fn norm1<const N: usize>(a: &Square<N>) -> f64 {
 /// ‖a‖_F.
 #[inline(always)]
 pub(crate) fn norm_fro<const N: usize>(a: &Square<N>) -> f64 {
-    a.iter().flatten().map(|v| v * v).sum::<f64>().sqrt()
+    // Nested loops rather than `flatten()`, whose adapter is not always inlined into the
+    // dispatched kernels (`linalg::simd`); the same order of summation.
+    let mut squares = 0.0;
+    for col in a {
+        for v in col {
+            squares += v * v;
+        }
+    }
+    squares.sqrt()
 }
 
 /// Whether every entry is finite.
 #[inline(always)]
 pub(crate) fn is_finite<const N: usize>(a: &Square<N>) -> bool {
-    a.iter().flatten().all(|v| v.is_finite())
+    // A loop, as in `norm_fro`: `all` is `try_fold`, which was left out of line in the
+    // dispatched kernels.
+    let mut finite = true;
+    for col in a {
+        for v in col {
+            finite &= v.is_finite();
+        }
+    }
+    finite
 }
 
 /// a⁻¹ and ln|det a| by Gauss–Jordan elimination (see [`invert_in_place`]), with the
 /// singularity threshold N·ε·max|aᵢⱼ|.
+#[inline(always)]
 pub(crate) fn inverse_and_log_det<const N: usize>(a: &Square<N>) -> Option<(Square<N>, f64)> {
-    let largest_entry = a.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+    let largest_entry = a
+        .iter()
+        .map(|col| col.iter().fold(0.0f64, |m, v| m.max(v.abs())))
+        .fold(0.0f64, f64::max);
     let mut w = *a;
     let log_det = invert_in_place(&mut w, largest_entry)?;
     Some((w, log_det))
@@ -329,6 +349,7 @@ pub(crate) fn graph_basis_condition<const N: usize, const H: usize>(z: &Square<N
 /// less than a Schur form of A, and backward stability for the linear system is all a Newton
 /// correction needs (its caller iterates to convergence with accurate residuals). `None` when
 /// the system is numerically singular (A and −A share an eigenvalue).
+#[inline(always)]
 pub(crate) fn lyapunov<const N: usize, const K: usize>(
     a: &Square<N>,
     c: &Square<N>,
@@ -353,6 +374,7 @@ pub(crate) fn lyapunov<const N: usize, const K: usize>(
 /// The symmetric solution X of AᵀXA − X + C = 0 (C symmetric) from its K = N(N+1)/2
 /// independent entries, as [`lyapunov`] does for the continuous equation (the Stein equation
 /// of a Hewer step). `None` when the system is numerically singular (eigenvalues λᵢλⱼ = 1).
+#[inline(always)]
 pub(crate) fn stein<const N: usize, const K: usize>(
     a: &Square<N>,
     c: &Square<N>,
@@ -378,6 +400,7 @@ pub(crate) fn stein<const N: usize, const K: usize>(
 
 /// The symmetric N×N matrix whose independent entries are `x` ([`unknown`]'s order); `None`
 /// when an entry is not finite.
+#[inline(always)]
 fn symmetric_from_unknowns<const N: usize, const K: usize>(x: &[f64; K]) -> Option<Square<N>> {
     let mut out = zeros::<N>();
     for j in 0..N {
@@ -405,6 +428,7 @@ struct KroneckerLu<const K: usize> {
 
 impl<const K: usize> KroneckerLu<K> {
     /// `None` when a pivot is below K·ε·‖M‖∞.
+    #[inline(always)]
     fn new(mut m: [[f64; K]; K]) -> Option<Self> {
         let scale = m
             .iter()
@@ -440,6 +464,7 @@ impl<const K: usize> KroneckerLu<K> {
     }
 
     /// M⁻¹b.
+    #[inline(always)]
     fn solve(&self, mut b: [f64; K]) -> [f64; K] {
         // The multipliers are stored in their rows' final positions: all interchanges first.
         for k in 0..K {
@@ -467,6 +492,7 @@ const MAX_QR_SWEEPS: usize = 30;
 /// Numer. Math. 14 (1970), with its exceptional shifts and its test for two consecutive small
 /// subdiagonal entries), 2×2 blocks split by `dlanv2`. Complex pairs come as (re + i|im|,
 /// re − i|im|). `None` when an eigenvalue has not converged in [`MAX_QR_SWEEPS`] sweeps.
+#[inline(always)]
 pub(crate) fn eigenvalues<const N: usize>(a: &Square<N>) -> Option<[Complex64; N]> {
     let mut h = hessenberg(a);
     let mut out = [Complex64::new(0.0, 0.0); N];

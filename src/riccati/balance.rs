@@ -36,6 +36,7 @@ impl SymplecticScaling {
 
     /// [`SymplecticScaling::balance`] for (A, G, Q) given entry by entry (the stack arrays of
     /// the small-plant fast paths).
+    #[inline(always)]
     pub fn balance_entries<A, G, Q>(n: usize, (a, g, q): (A, G, Q), sigma: f64) -> Option<Self>
     where
         A: Fn(usize, usize) -> f64,
@@ -74,6 +75,7 @@ struct RowColumn {
 }
 
 impl RowColumn {
+    #[inline(always)]
     fn of(
         i: usize,
         n: usize,
@@ -101,6 +103,7 @@ impl RowColumn {
     }
 
     /// ‖row i‖ + ‖column i‖ after multiplying dᵢ by 2ᵏ.
+    #[inline(always)]
     fn cost(&self, k: i32) -> f64 {
         let (up, down) = (pow2(2 * k), pow2(-2 * k));
         (up * self.column + (up * self.column_diagonal).powi(2)).sqrt()
@@ -108,6 +111,7 @@ impl RowColumn {
     }
 
     /// The exponent step for dᵢ (see [`best_exponent`]); `None` also when a side is empty.
+    #[inline(always)]
     fn best_exponent(&self, current: i32) -> Option<i32> {
         let empty_column = self.column == 0.0 && self.column_diagonal == 0.0;
         let empty_row = self.row == 0.0 && self.row_diagonal == 0.0;

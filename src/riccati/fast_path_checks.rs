@@ -40,6 +40,47 @@ pub(crate) fn random_problem(
     Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s, None).unwrap()
 }
 
+/// On random equations of orders 1–8 with 1–3 inputs, with and without a cross term (`a_scale`
+/// as in [`random_problem`]), `solve` — a fast path run with [`Split`] product errors, with
+/// [`Fused`] ones and through the instruction-set dispatch — returns a solution each time, the
+/// same three times to the bit.
+///
+/// [`Split`]: crate::linalg::compensated::Split
+/// [`Fused`]: crate::linalg::compensated::Fused
+pub(crate) fn assert_product_errors_agree(
+    a_scale: f64,
+    solve: impl Fn(&Problem) -> [Option<RiccatiSolution>; 3],
+) {
+    let mut state = 3;
+    for n in 1..=8 {
+        for cross in [false, true] {
+            let p = random_problem(n, 1 + n % 3, cross, a_scale, &mut state);
+            let [split, fused, dispatched] = solve(&p).map(|sol| {
+                let sol = sol.unwrap_or_else(|| panic!("n = {n}, cross = {cross}: declined"));
+                let bits = |m: &Mat<f64>| {
+                    (0..m.ncols())
+                        .flat_map(|j| (0..m.nrows()).map(move |i| m[(i, j)].to_bits()))
+                        .collect::<Vec<_>>()
+                };
+                let poles: Vec<_> = sol
+                    .poles
+                    .iter()
+                    .map(|l| (l.re.to_bits(), l.im.to_bits()))
+                    .collect();
+                (
+                    bits(&sol.x),
+                    bits(&sol.k),
+                    poles,
+                    sol.residual.to_bits(),
+                    sol.rcond.to_bits(),
+                )
+            });
+            assert_eq!(split, fused, "n = {n}, cross = {cross}");
+            assert_eq!(split, dispatched, "n = {n}, cross = {cross}");
+        }
+    }
+}
+
 /// On random equations of the given `orders` (the stack fast paths: 1–8), 1–3 inputs, with and
 /// without a cross term (three draws each, `a_scale` as in [`random_problem`]): `fast` takes
 /// them as `expect` says ([`Expect`]),

@@ -32,6 +32,13 @@
 //! which has the diagnostics and the second opinions. The gain is formed from X in twofold
 //! arithmetic too, and the reported residual is that of the returned X, evaluated to twofold
 //! precision.
+//!
+//! **Instruction set.** The path runs through [`crate::linalg::simd::dispatch`]: compiled a
+//! second time for AVX2 + FMA (or NEON), selected at run time where the CPU has them, with the
+//! twofold products' errors found by fused multiply-adds — the same bits as the baseline
+//! build (a test compares the three). Its functions are `#[inline(always)]` so that they are
+//! compiled inside the dispatched kernel; one left out of line would run the baseline
+//! instruction set, correctly but slower.
 
 // Index loops over constant bounds are the point of these kernels: the compiler unrolls and
 // vectorises them (iterator chains such as `flatten().zip()` measured slower here).
@@ -39,8 +46,9 @@
 
 use super::problem::Problem;
 use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE, REFINE_ABOVE};
-use crate::linalg::compensated::Twofold;
+use crate::linalg::compensated::{ProductError, Twofold};
 use crate::linalg::padded;
+use crate::linalg::simd::{dispatch, Kernel};
 use crate::linalg::small::{
     eigenvalues, graph_basis_condition, inverse_and_log_det, invert_in_place, least_squares,
     lyapunov, norm1, norm_fro, symmetric_part, zeros, Square,
@@ -90,23 +98,38 @@ const QUADRATIC_REGIME: f64 = 1e-8;
 /// is outside its reach or its result is not verified (see the module documentation);
 /// `max_residual` is the caller's accepted residual.
 pub(super) fn solve(p: &Problem, max_residual: f64) -> Option<RiccatiSolution> {
-    within_reach(p, max_residual, |n| at_order!(n, solve_order, p))
+    within_reach(p, max_residual, |n| dispatch(AtOrder { p, n }))
 }
 
-/// `$solve::<N, 2N, N(N+1)/2>($p)` for the order N = `$n` when the fast paths take it (the
-/// CARE's uses 2N for its Hamiltonian, both N(N+1)/2 for their Kronecker systems), `None`
-/// otherwise: the order becomes a compile-time constant, one instance per order.
+/// The fast path for the order `n` of `p`, as a [`Kernel`] for the instruction-set dispatch.
+struct AtOrder<'a> {
+    p: &'a Problem,
+    n: usize,
+}
+
+impl Kernel for AtOrder<'_> {
+    type Output = Option<RiccatiSolution>;
+    #[inline(always)]
+    fn run<P: ProductError>(self) -> Self::Output {
+        at_order!(self.n, solve_order, P, self.p)
+    }
+}
+
+/// `$solve::<N, 2N, N(N+1)/2, $P>($p)` for the order N = `$n` when the fast paths take it
+/// (the CARE's uses 2N for its Hamiltonian, both N(N+1)/2 for their Kronecker systems; `$P`
+/// finds product errors), `None` otherwise: the order becomes a compile-time constant, one
+/// instance per order.
 macro_rules! at_order {
-    ($n:expr, $solve:ident, $p:expr) => {
+    ($n:expr, $solve:ident, $P:ty, $p:expr) => {
         match $n {
-            1 => $solve::<1, 2, 1>($p),
-            2 => $solve::<2, 4, 3>($p),
-            3 => $solve::<3, 6, 6>($p),
-            4 => $solve::<4, 8, 10>($p),
-            5 => $solve::<5, 10, 15>($p),
-            6 => $solve::<6, 12, 21>($p),
-            7 => $solve::<7, 14, 28>($p),
-            8 => $solve::<8, 16, 36>($p),
+            1 => $solve::<1, 2, 1, $P>($p),
+            2 => $solve::<2, 4, 3, $P>($p),
+            3 => $solve::<3, 6, 6, $P>($p),
+            4 => $solve::<4, 8, 10, $P>($p),
+            5 => $solve::<5, 10, 15, $P>($p),
+            6 => $solve::<6, 12, 21, $P>($p),
+            7 => $solve::<7, 14, 28, $P>($p),
+            8 => $solve::<8, 16, 36, $P>($p),
             _ => None,
         }
     };
@@ -176,6 +199,7 @@ fn tall<const N: usize>(a: MatRef<'_, f64>) -> Tall<N> {
 
 impl<const N: usize> Data<N> {
     /// The data of `p`; `None` when R's reciprocal condition is below [`MIN_R_RCOND`].
+    #[inline(always)]
     pub fn new(p: &Problem) -> Option<Self> {
         let m = p.b.ncols();
         // R⁻¹ from the inverse of diag(R, I), whose trailing block is the identity's.
@@ -218,6 +242,7 @@ impl<const N: usize> Data<N> {
     }
 
     /// R⁻¹Vᵀ (m×n) for an n×m V.
+    #[inline(always)]
     pub fn r_inv_times_transpose(&self, v: &Tall<N>) -> Wide<N> {
         let mut out = [[0.0; MAX_INPUTS]; N];
         for (j, out_j) in out.iter_mut().enumerate() {
@@ -229,6 +254,7 @@ impl<const N: usize> Data<N> {
     }
 
     /// V·K (n×n) for an n×m V and an m×n K.
+    #[inline(always)]
     pub fn times(&self, v: &Tall<N>, k: &Wide<N>) -> Square<N> {
         let mut out = zeros::<N>();
         for (out_j, k_j) in out.iter_mut().zip(k) {
@@ -242,12 +268,14 @@ impl<const N: usize> Data<N> {
     }
 
     /// G = BR⁻¹Bᵀ.
+    #[inline(always)]
     pub fn g(&self) -> Square<N> {
         let r_inv_bt = self.r_inv_times_transpose(&self.b);
         symmetric_part(&self.times(&self.b, &r_inv_bt))
     }
 
     /// The norm scaling σ = (‖Q_s‖₁/‖G‖₁)^½ of the Schur paths (1 when either vanishes).
+    #[inline(always)]
     pub fn sigma(&self, g: &Square<N>) -> f64 {
         let (qn, gn) = (norm1(&self.q_s), norm1(g));
         if qn > 0.0 && gn > 0.0 {
@@ -261,6 +289,7 @@ impl<const N: usize> Data<N> {
     /// orthonormal basis of the graph of D(Y/σ)D, D the symplectic balancing those paths apply
     /// to (A_s, σG, Q_s/σ) (`riccati::balance`), here exact in the 1-norm
     /// ([`graph_basis_condition`]) where they estimate it for their Schur vectors.
+    #[inline(always)]
     pub fn subspace_rcond<const H: usize>(&self, g: &Square<N>, y: &Square<N>) -> f64 {
         let sigma = self.sigma(g);
         let scaling = super::balance::SymplecticScaling::balance_entries(
@@ -279,6 +308,7 @@ impl<const N: usize> Data<N> {
     }
 
     /// The scaled Hamiltonian [[A_s, −σG], [−Q_s/σ, −A_sᵀ]] and σ.
+    #[inline(always)]
     fn hamiltonian<const H: usize>(&self, g: &Square<N>) -> Option<(Square<H>, f64)> {
         if !(norm1(g) > 0.0) {
             return None;
@@ -296,41 +326,46 @@ impl<const N: usize> Data<N> {
         Some((h, sigma))
     }
 
-    /// The residual of the original equation at Y, in twofold arithmetic (see [`Evaluation`]).
-    fn evaluate(&self, y: Square<N>) -> Evaluation<N> {
+    /// The residual of the original equation at Y, in twofold arithmetic (see [`Evaluation`];
+    /// loops rather than `fold`, as in `small_dare::evaluate`).
+    #[inline(always)]
+    fn evaluate<P: ProductError>(&self, y: Square<N>) -> Evaluation<N> {
         let m = self.m;
         // AᵀY: column j, row i is (column i of A)·(column j of Y).
-        let mut aty = [[Twofold::ZERO; N]; N];
+        let mut aty = [[Twofold::<P>::ZERO; N]; N];
         for (aty_j, y_j) in aty.iter_mut().zip(&y) {
             for (t, a_i) in aty_j.iter_mut().zip(&self.a) {
-                *t = a_i
-                    .iter()
-                    .zip(y_j)
-                    .fold(Twofold::ZERO, |acc, (&a, &y)| acc.add_product(a, y));
+                for (&a, &y) in a_i.iter().zip(y_j) {
+                    *t = t.add_product(a, y);
+                }
             }
         }
         // L = YB + S (n×m; Y symmetric, so row i of Y is column i).
-        let mut l = [[Twofold::ZERO; N]; MAX_INPUTS];
+        let mut l = [[Twofold::<P>::ZERO; N]; MAX_INPUTS];
         for (c, l_c) in l.iter_mut().enumerate().take(m) {
             for (i, l_ic) in l_c.iter_mut().enumerate() {
-                let start = Twofold::from(self.s.map_or(0.0, |s| s[c][i]));
-                *l_ic = y[i]
-                    .iter()
-                    .zip(&self.b[c])
-                    .fold(start, |acc, (&y, &b)| acc.add_product(y, b));
+                *l_ic = Twofold::from(self.s.map_or(0.0, |s| s[c][i]));
+                for (&y, &b) in y[i].iter().zip(&self.b[c]) {
+                    *l_ic = l_ic.add_product(y, b);
+                }
             }
         }
         // K = R⁻¹Lᵀ (m×n), R⁻¹ as computed (its rounding is a backward error in R).
-        let mut k = [[Twofold::ZERO; MAX_INPUTS]; N];
+        let mut k = [[Twofold::<P>::ZERO; MAX_INPUTS]; N];
         for (j, k_j) in k.iter_mut().enumerate() {
             for (c, k_cj) in k_j.iter_mut().enumerate().take(m) {
-                *k_cj = (0..m).fold(Twofold::ZERO, |acc, p| {
-                    acc + l[p][j] * Twofold::from(self.r_inv[p][c])
-                });
+                for p in 0..m {
+                    *k_cj = *k_cj + l[p][j] * Twofold::from(self.r_inv[p][c]);
+                }
             }
         }
         // Res = (AᵀY + YA) − LK + Q.
-        let n_aty = aty.iter().flatten().map(|t| t.hi * t.hi).sum::<f64>();
+        let mut n_aty = 0.0;
+        for col in &aty {
+            for t in col {
+                n_aty += t.hi * t.hi;
+            }
+        }
         self.evaluation(
             y,
             (|i, j| aty[j][i] + aty[i][j], 2.0 * n_aty.sqrt()),
@@ -342,18 +377,22 @@ impl<const N: usize> Data<N> {
     /// The evaluation at Y of a residual `linear` − LK + Q, `linear` (entry by entry, with the
     /// norm it contributes to the terms' sum) the equation's terms linear in Y, L (n×m) and
     /// K (m×n) in twofold: the CARE's AᵀY + YA − LR⁻¹Lᵀ + Q and the DARE's.
-    pub fn evaluation(
+    #[inline(always)]
+    pub fn evaluation<P: ProductError>(
         &self,
         y: Square<N>,
-        (linear, linear_norm): (impl Fn(usize, usize) -> Twofold, f64),
-        l: &[[Twofold; N]; MAX_INPUTS],
-        k: &[[Twofold; MAX_INPUTS]; N],
+        (linear, linear_norm): (impl Fn(usize, usize) -> Twofold<P>, f64),
+        l: &[[Twofold<P>; N]; MAX_INPUTS],
+        k: &[[Twofold<P>; MAX_INPUTS]; N],
     ) -> Evaluation<N> {
         let mut res = zeros::<N>();
         let mut n_lk = 0.0;
         for j in 0..N {
             for i in 0..N {
-                let lk = (0..self.m).fold(Twofold::ZERO, |acc, c| acc + l[c][i] * k[j][c]);
+                let mut lk = Twofold::ZERO;
+                for c in 0..self.m {
+                    lk = lk + l[c][i] * k[j][c];
+                }
                 res[j][i] = (linear(i, j) - lk + Twofold::from(self.q[j][i])).value();
                 n_lk += lk.hi * lk.hi;
             }
@@ -371,6 +410,7 @@ impl<const N: usize> Data<N> {
 
     /// The relative residual that rounding Y to double can cause by itself: with |E| ≤ ε/2|Y|
     /// entrywise, Res(Y + E) − Res(Y) ≈ (A − BK)ᵀE + E(A − BK), at most ε‖|A − BK|ᵀ|Y|‖_F.
+    #[inline(always)]
     fn rounding_residual(&self, e: &Evaluation<N>) -> f64 {
         let acl = self.closed_loop(&e.k);
         let mut t = zeros::<N>();
@@ -383,11 +423,13 @@ impl<const N: usize> Data<N> {
     }
 
     /// Kleinman's correction at `e`: (A − BK)ᵀΔ + Δ(A − BK) + Res = 0.
+    #[inline(always)]
     fn newton_correction<const K: usize>(&self, e: &Evaluation<N>) -> Option<Square<N>> {
         lyapunov::<N, K>(&self.closed_loop(&e.k), &e.res)
     }
 
     /// A − BK (for K = R⁻¹(BᵀY + Sᵀ) also A_s − BR⁻¹BᵀY).
+    #[inline(always)]
     pub fn closed_loop(&self, k: &Wide<N>) -> Square<N> {
         let bk = self.times(&self.b, k);
         let mut acl = self.a;
@@ -423,7 +465,8 @@ pub(super) struct Evaluation<const N: usize> {
 }
 
 /// The fast path at order N (H = 2N, K = N(N + 1)/2 the unknowns of its Lyapunov equations).
-fn solve_order<const N: usize, const H: usize, const K: usize>(
+#[inline(always)]
+fn solve_order<const N: usize, const H: usize, const K: usize, P: ProductError>(
     p: &Problem,
 ) -> Option<RiccatiSolution> {
     let data = Data::<N>::new(p)?;
@@ -433,8 +476,11 @@ fn solve_order<const N: usize, const H: usize, const K: usize>(
     let y0 = stable_graph::<N, H>(&sign)?.map(|col| col.map(|v| sigma * v));
     let accepted = refine_to_rounding(
         symmetric_part(&y0),
-        |y| data.evaluate(y),
+        #[inline(always)]
+        |y| data.evaluate::<P>(y),
+        #[inline(always)]
         |e| data.newton_correction::<K>(e),
+        #[inline(always)]
         |e| data.rounding_residual(e),
     )?;
     let (k, residual) = (accepted.k, accepted.rel);
@@ -453,6 +499,7 @@ fn solve_order<const N: usize, const H: usize, const K: usize>(
 
 /// sign(H) by the scaled Newton iteration, each iterate projected onto the Hamiltonian
 /// matrices (JZ symmetric); `None` on a singular iterate or without convergence.
+#[inline(always)]
 fn matrix_sign<const H: usize>(mut z: Square<H>) -> Option<Square<H>> {
     let mut scaling = true;
     let mut previous_change = f64::INFINITY;
@@ -513,6 +560,7 @@ fn matrix_sign<const H: usize>(mut z: Square<H>) -> Option<Square<H>> {
 /// at least quadratically fast in the sense cₖ ≤ cₖ₋₁^(3/2), so that C is not inflated by a
 /// slow step. (Truck seat: c = 1.07·10⁻², 1.41·10⁻⁵ predicts 2.4·10⁻¹¹; the next change is
 /// 2.2·10⁻¹¹.)
+#[inline(always)]
 fn predicted_error(previous: f64, change: f64) -> f64 {
     if previous <= PREDICT_BELOW && change <= previous.powf(1.5) {
         change.powi(3) / (previous * previous)
@@ -523,6 +571,7 @@ fn predicted_error(previous: f64, change: f64) -> f64 {
 
 /// The nearest Hamiltonian matrix to `z` in the Frobenius norm: [[Z₁₁, Z₁₂], [Z₂₁, Z₂₂]] with
 /// Z₁₂, Z₂₁ symmetrised and Z₂₂ = −Z₁₁ᵀ (the mean of Z₁₁ and −Z₂₂ᵀ).
+#[inline(always)]
 fn project_on_hamiltonians<const H: usize>(z: &mut Square<H>) {
     let n = H / 2;
     for j in 0..n {
@@ -544,6 +593,7 @@ fn project_on_hamiltonians<const H: usize>(z: &mut Square<H>) {
 
 /// X with [I; X] spanning the kernel of S + I, S = sign(H): the least-squares solution of
 /// [S₁₂; S₂₂ + I]X = −[S₁₁ + I; S₂₁].
+#[inline(always)]
 fn stable_graph<const N: usize, const H: usize>(sign: &Square<H>) -> Option<Square<N>> {
     let mut m = [[0.0; H]; N];
     let mut c = [[0.0; H]; N];
@@ -561,6 +611,7 @@ fn stable_graph<const N: usize, const H: usize>(sign: &Square<H>) -> Option<Squa
 /// its residual is no larger than X's rounding can cause (`rounding_residual`, or 10ε);
 /// `None` when a correction fails, is not below half the one before, or [`MAX_NEWTON_STEPS`]
 /// do not suffice. Shared by the CARE's and the DARE's fast paths.
+#[inline(always)]
 pub(super) fn refine_to_rounding<const N: usize>(
     y0: Square<N>,
     evaluate: impl Fn(Square<N>) -> Evaluation<N>,
@@ -600,6 +651,7 @@ pub(super) fn refine_to_rounding<const N: usize>(
 
 /// The eigenvalues of a closed loop after balancing (stack kernels) and the balanced 1-norm,
 /// the scale of its stability margin; `None` when the QR iteration does not converge.
+#[inline(always)]
 pub(super) fn balanced_poles<const N: usize>(
     mut acl: Square<N>,
 ) -> Option<(Vec<num_complex::Complex64>, f64)> {
@@ -616,6 +668,7 @@ pub(super) fn balanced_poles<const N: usize>(
 
 /// The eigenvalues of A − BK if all lie to the left of −max(√ε‖H‖₁, 10nε‖D⁻¹(A − BK)D‖₁)
 /// (D the closed loop's balancing), else `None`.
+#[inline(always)]
 fn verified_poles<const N: usize>(
     data: &Data<N>,
     k: &Wide<N>,
@@ -624,4 +677,22 @@ fn verified_poles<const N: usize>(
     let (poles, scale) = balanced_poles(data.closed_loop(k))?;
     let margin = (BOUNDARY_TOLERANCE * h_norm).max(verification_margin(N) * scale);
     poles.iter().all(|l| l.re < -margin).then_some(poles)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::compensated::{Fused, Split};
+
+    #[test]
+    fn split_and_fused_product_errors_and_the_dispatch_give_the_same_solution() {
+        crate::riccati::fast_path_checks::assert_product_errors_agree(2.0, |p| {
+            let n = p.n();
+            [
+                AtOrder { p, n }.run::<Split>(),
+                AtOrder { p, n }.run::<Fused>(),
+                dispatch(AtOrder { p, n }),
+            ]
+        });
+    }
 }

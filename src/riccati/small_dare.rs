@@ -19,6 +19,8 @@
 //! the circle of radius 1 − √ε (the Schur path's boundary test judges the rest); anything else
 //! — a singular I + GₖHₖ or R + BᵀXB, no convergence, a pole near the circle — returns `None`
 //! and the Cayley/Schur path runs.
+//!
+//! **Instruction set.** Dispatched at run time as the CARE's (`small.rs`), with the same bits.
 
 // Index loops over constant bounds are the point of these kernels (see `small.rs`).
 #![allow(clippy::needless_range_loop)]
@@ -29,8 +31,9 @@ use super::small::{
     Evaluation, MAX_INPUTS,
 };
 use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE};
-use crate::linalg::compensated::Twofold;
+use crate::linalg::compensated::{ProductError, Twofold};
 use crate::linalg::padded;
+use crate::linalg::simd::{dispatch, Kernel};
 use crate::linalg::small::{
     inverse_and_log_det, mul, mul_t, norm1, norm_fro, stein, symmetric_part, tmul, zeros, Square,
 };
@@ -46,12 +49,27 @@ const DOUBLING_CONVERGED: f64 = 1e-4;
 /// The stabilising solution of the DARE in `p` by the fast path, or `None` when the equation
 /// is outside its reach or its result is not verified (see the module documentation).
 pub(super) fn solve(p: &Problem, max_residual: f64) -> Option<RiccatiSolution> {
-    within_reach(p, max_residual, |n| at_order!(n, solve_order, p))
+    within_reach(p, max_residual, |n| dispatch(AtOrder { p, n }))
+}
+
+/// The fast path for the order `n` of `p`, as a [`Kernel`] for the instruction-set dispatch.
+struct AtOrder<'a> {
+    p: &'a Problem,
+    n: usize,
+}
+
+impl Kernel for AtOrder<'_> {
+    type Output = Option<RiccatiSolution>;
+    #[inline(always)]
+    fn run<P: ProductError>(self) -> Self::Output {
+        at_order!(self.n, solve_order, P, self.p)
+    }
 }
 
 /// The fast path at order N (K = N(N + 1)/2 the unknowns of its Stein equations, H = 2N the
 /// rows of the basis whose condition is reported).
-fn solve_order<const N: usize, const H: usize, const K: usize>(
+#[inline(always)]
+fn solve_order<const N: usize, const H: usize, const K: usize, P: ProductError>(
     p: &Problem,
 ) -> Option<RiccatiSolution> {
     let data = Data::<N>::new(p)?;
@@ -59,8 +77,11 @@ fn solve_order<const N: usize, const H: usize, const K: usize>(
     let y0 = doubling(data.a_s, g, data.q_s)?;
     let accepted = refine_to_rounding(
         y0,
-        |y| evaluate(&data, y),
+        #[inline(always)]
+        |y| evaluate::<N, P>(&data, y),
+        #[inline(always)]
         |e| stein::<N, K>(&data.closed_loop(&e.k), &e.res),
+        #[inline(always)]
         |e| rounding_residual(&data, e),
     )?;
     let (poles, _) = balanced_poles(data.closed_loop(&accepted.k))?;
@@ -80,6 +101,7 @@ fn solve_order<const N: usize, const H: usize, const K: usize>(
 
 /// Hₖ of the doubling iteration once its increment is [`DOUBLING_CONVERGED`]; `None` on a
 /// singular I + GₖHₖ or without convergence.
+#[inline(always)]
 fn doubling<const N: usize>(
     mut a: Square<N>,
     mut g: Square<N>,
@@ -117,51 +139,65 @@ fn doubling<const N: usize>(
     None
 }
 
-/// The residual of the original DARE at Y in twofold arithmetic.
-fn evaluate<const N: usize>(data: &Data<N>, y: Square<N>) -> Evaluation<N> {
+/// The residual of the original DARE at Y in twofold arithmetic. (Loops rather than `fold`,
+/// which was left out of line once everything around it is inlined into the dispatched
+/// kernel: compiled for the baseline, its fused products became library calls.)
+#[inline(always)]
+fn evaluate<const N: usize, P: ProductError>(data: &Data<N>, y: Square<N>) -> Evaluation<N> {
     let m = data.m;
-    let zero_wide = || [[Twofold::ZERO; MAX_INPUTS]; N];
-    let zero_tall = || [[Twofold::ZERO; N]; MAX_INPUTS];
+    let zero_wide = || [[Twofold::<P>::ZERO; MAX_INPUTS]; N];
+    let zero_tall = || [[Twofold::<P>::ZERO; N]; MAX_INPUTS];
     // YA (column j, row i: (row i of Y)·(column j of A); Y symmetric).
-    let mut ya = [[Twofold::ZERO; N]; N];
+    let mut ya = [[Twofold::<P>::ZERO; N]; N];
     for j in 0..N {
         for i in 0..N {
-            ya[j][i] = (0..N).fold(Twofold::ZERO, |acc, k| {
-                acc.add_product(y[i][k], data.a[j][k])
-            });
+            let mut t = Twofold::<P>::ZERO;
+            for k in 0..N {
+                t = t.add_product(y[i][k], data.a[j][k]);
+            }
+            ya[j][i] = t;
         }
     }
     // AᵀYA.
-    let mut atya = [[Twofold::ZERO; N]; N];
+    let mut atya = [[Twofold::<P>::ZERO; N]; N];
     for j in 0..N {
         for i in 0..N {
-            atya[j][i] = (0..N).fold(Twofold::ZERO, |acc, k| {
-                acc + Twofold::from(data.a[i][k]) * ya[j][k]
-            });
+            let mut t = Twofold::<P>::ZERO;
+            for k in 0..N {
+                t = t + Twofold::from(data.a[i][k]) * ya[j][k];
+            }
+            atya[j][i] = t;
         }
     }
     // YB, L = AᵀYB + S, M = R + BᵀYB.
     let mut yb = zero_tall();
     for c in 0..m {
         for i in 0..N {
-            yb[c][i] = (0..N).fold(Twofold::ZERO, |acc, k| {
-                acc.add_product(y[i][k], data.b[c][k])
-            });
+            let mut t = Twofold::<P>::ZERO;
+            for k in 0..N {
+                t = t.add_product(y[i][k], data.b[c][k]);
+            }
+            yb[c][i] = t;
         }
     }
     let mut l = zero_tall();
     for c in 0..m {
         for i in 0..N {
-            let start = Twofold::from(data.s.map_or(0.0, |s| s[c][i]));
-            l[c][i] = (0..N).fold(start, |acc, k| acc + Twofold::from(data.a[i][k]) * yb[c][k]);
+            let mut t = Twofold::<P>::from(data.s.map_or(0.0, |s| s[c][i]));
+            for k in 0..N {
+                t = t + Twofold::from(data.a[i][k]) * yb[c][k];
+            }
+            l[c][i] = t;
         }
     }
-    let mut gram = [[Twofold::ZERO; MAX_INPUTS]; MAX_INPUTS];
+    let mut gram = [[Twofold::<P>::ZERO; MAX_INPUTS]; MAX_INPUTS];
     for d in 0..m {
         for c in 0..m {
-            gram[d][c] = (0..N).fold(Twofold::from(data.r[d][c]), |acc, k| {
-                acc + Twofold::from(data.b[c][k]) * yb[d][k]
-            });
+            let mut t = Twofold::<P>::from(data.r[d][c]);
+            for k in 0..N {
+                t = t + Twofold::from(data.b[c][k]) * yb[d][k];
+            }
+            gram[d][c] = t;
         }
     }
     // K = M⁻¹Lᵀ: a solve in double, refined once with the twofold residual Lᵀ − MK₀.
@@ -191,21 +227,28 @@ fn evaluate<const N: usize>(data: &Data<N>, y: Square<N>) -> Evaluation<N> {
             if c >= m {
                 return 0.0;
             }
-            (0..m)
-                .fold(l[c][j], |acc, d| acc - gram[d][c] * Twofold::from(k0[d]))
-                .value()
+            let mut t = l[c][j];
+            for d in 0..m {
+                t = t - gram[d][c] * Twofold::from(k0[d]);
+            }
+            t.value()
         });
         for c in 0..m {
             let correction = apply_inverse(&|d| defect[d], c);
-            k[j][c] = Twofold::from(k0[c]) + Twofold::from(correction);
+            k[j][c] = Twofold::<P>::from(k0[c]) + Twofold::<P>::from(correction);
         }
     }
     // Res = (AᵀYA − Y) − LK + Q.
-    let n_atya = atya.iter().flatten().map(|t| t.hi * t.hi).sum::<f64>();
+    let mut n_atya = 0.0;
+    for col in &atya {
+        for t in col {
+            n_atya += t.hi * t.hi;
+        }
+    }
     data.evaluation(
         y,
         (
-            |i, j| atya[j][i] - Twofold::from(y[j][i]),
+            |i, j| atya[j][i] - Twofold::<P>::from(y[j][i]),
             n_atya.sqrt() + norm_fro(&y),
         ),
         &l,
@@ -215,9 +258,28 @@ fn evaluate<const N: usize>(data: &Data<N>, y: Square<N>) -> Evaluation<N> {
 
 /// The relative residual that rounding Y to double can cause by itself: with |E| ≤ ε/2|Y|,
 /// Res(Y + E) − Res(Y) ≈ A_clᵀEA_cl − E, at most ε(‖|A_cl|ᵀ|Y||A_cl|‖_F + ‖Y‖_F)/2.
+#[inline(always)]
 fn rounding_residual<const N: usize>(data: &Data<N>, e: &Evaluation<N>) -> f64 {
     let acl = data.closed_loop(&e.k).map(|c| c.map(f64::abs));
     let abs_y = e.y.map(|c| c.map(f64::abs));
     let t = tmul(&acl, &mul(&abs_y, &acl));
     relative(f64::EPSILON * (norm_fro(&t) + norm_fro(&e.y)), e.scale)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::compensated::{Fused, Split};
+
+    #[test]
+    fn split_and_fused_product_errors_and_the_dispatch_give_the_same_solution() {
+        crate::riccati::fast_path_checks::assert_product_errors_agree(1.5, |p| {
+            let n = p.n();
+            [
+                AtOrder { p, n }.run::<Split>(),
+                AtOrder { p, n }.run::<Fused>(),
+                dispatch(AtOrder { p, n }),
+            ]
+        });
+    }
 }
