@@ -29,6 +29,17 @@ pub(crate) fn dispatch<K: Kernel>(kernel: K) -> K::Output {
     pulp::Arch::new().dispatch(BestSimd(kernel))
 }
 
+/// `kernel` run with [`Split`] product errors, with [`Fused`] ones (a library call where FMA
+/// is not compiled in, but exact) and through [`dispatch`]: the three results a test compares.
+#[cfg(test)]
+pub(crate) fn three_ways<K: Kernel + Copy>(kernel: K) -> [K::Output; 3] {
+    [
+        kernel.run::<Split>(),
+        kernel.run::<Fused>(),
+        dispatch(kernel),
+    ]
+}
+
 /// The adapter from pulp's dispatch to a [`Kernel`].
 struct BestSimd<K>(K);
 
@@ -53,6 +64,7 @@ mod tests {
     use crate::linalg::compensated::Twofold;
 
     /// (1 + 2⁻³⁰)² − 2⁻²⁹ = 1 + 2⁻⁶⁰ in twofold (1 in double precision).
+    #[derive(Clone, Copy)]
     struct CancellingDot;
 
     impl Kernel for CancellingDot {
@@ -69,9 +81,6 @@ mod tests {
 
     #[test]
     fn the_dispatched_kernel_computes_what_both_product_errors_compute() {
-        let exact = (1.0, 2f64.powi(-60));
-        assert_eq!(CancellingDot.run::<Split>(), exact);
-        assert_eq!(CancellingDot.run::<Fused>(), exact);
-        assert_eq!(dispatch(CancellingDot), exact);
+        assert_eq!(three_ways(CancellingDot), [(1.0, 2f64.powi(-60)); 3]);
     }
 }

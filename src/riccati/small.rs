@@ -48,7 +48,7 @@ use super::problem::Problem;
 use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE, REFINE_ABOVE};
 use crate::linalg::compensated::{ProductError, Twofold};
 use crate::linalg::padded;
-use crate::linalg::simd::{dispatch, Kernel};
+use crate::linalg::simd::dispatch;
 use crate::linalg::small::{
     eigenvalues, graph_basis_condition, inverse_and_log_det, invert_in_place, least_squares,
     lyapunov, norm1, norm_fro, symmetric_part, zeros, Square,
@@ -101,19 +101,29 @@ pub(super) fn solve(p: &Problem, max_residual: f64) -> Option<RiccatiSolution> {
     within_reach(p, max_residual, |n| dispatch(AtOrder { p, n }))
 }
 
-/// The fast path for the order `n` of `p`, as a [`Kernel`] for the instruction-set dispatch.
-struct AtOrder<'a> {
-    p: &'a Problem,
-    n: usize,
-}
+/// Defines `AtOrder { p, n }`: [`at_order!`] of `$solve` for the order n of the problem p as a
+/// [`Kernel`], for the instruction-set dispatch (one per fast path, the CARE's and the DARE's).
+macro_rules! at_order_kernel {
+    ($solve:ident) => {
+        /// The fast path for the order `n` of `p`, as a kernel for the instruction-set dispatch.
+        #[derive(Clone, Copy)]
+        struct AtOrder<'a> {
+            p: &'a Problem,
+            n: usize,
+        }
 
-impl Kernel for AtOrder<'_> {
-    type Output = Option<RiccatiSolution>;
-    #[inline(always)]
-    fn run<P: ProductError>(self) -> Self::Output {
-        at_order!(self.n, solve_order, P, self.p)
-    }
+        impl crate::linalg::simd::Kernel for AtOrder<'_> {
+            type Output = Option<RiccatiSolution>;
+            #[inline(always)]
+            fn run<P: ProductError>(self) -> Self::Output {
+                at_order!(self.n, $solve, P, self.p)
+            }
+        }
+    };
 }
+pub(super) use at_order_kernel;
+
+at_order_kernel!(solve_order);
 
 /// `$solve::<N, 2N, N(N+1)/2, $P>($p)` for the order N = `$n` when the fast paths take it
 /// (the CARE's uses 2N for its Hamiltonian, both N(N+1)/2 for their Kronecker systems; `$P`
@@ -682,17 +692,12 @@ fn verified_poles<const N: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::linalg::compensated::{Fused, Split};
+    use crate::linalg::simd::three_ways;
 
     #[test]
     fn split_and_fused_product_errors_and_the_dispatch_give_the_same_solution() {
         crate::riccati::fast_path_checks::assert_product_errors_agree(2.0, |p| {
-            let n = p.n();
-            [
-                AtOrder { p, n }.run::<Split>(),
-                AtOrder { p, n }.run::<Fused>(),
-                dispatch(AtOrder { p, n }),
-            ]
+            three_ways(AtOrder { p, n: p.n() })
         });
     }
 }

@@ -27,13 +27,13 @@
 
 use super::problem::Problem;
 use super::small::{
-    at_order, balanced_poles, padded_inputs, refine_to_rounding, relative, within_reach, Data,
-    Evaluation, MAX_INPUTS,
+    at_order, at_order_kernel, balanced_poles, padded_inputs, refine_to_rounding, relative,
+    within_reach, Data, Evaluation, MAX_INPUTS,
 };
 use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE};
 use crate::linalg::compensated::{ProductError, Twofold};
 use crate::linalg::padded;
-use crate::linalg::simd::{dispatch, Kernel};
+use crate::linalg::simd::dispatch;
 use crate::linalg::small::{
     inverse_and_log_det, mul, mul_t, norm1, norm_fro, stein, symmetric_part, tmul, zeros, Square,
 };
@@ -52,19 +52,7 @@ pub(super) fn solve(p: &Problem, max_residual: f64) -> Option<RiccatiSolution> {
     within_reach(p, max_residual, |n| dispatch(AtOrder { p, n }))
 }
 
-/// The fast path for the order `n` of `p`, as a [`Kernel`] for the instruction-set dispatch.
-struct AtOrder<'a> {
-    p: &'a Problem,
-    n: usize,
-}
-
-impl Kernel for AtOrder<'_> {
-    type Output = Option<RiccatiSolution>;
-    #[inline(always)]
-    fn run<P: ProductError>(self) -> Self::Output {
-        at_order!(self.n, solve_order, P, self.p)
-    }
-}
+at_order_kernel!(solve_order);
 
 /// The fast path at order N (K = N(N + 1)/2 the unknowns of its Stein equations, H = 2N the
 /// rows of the basis whose condition is reported).
@@ -269,17 +257,12 @@ fn rounding_residual<const N: usize>(data: &Data<N>, e: &Evaluation<N>) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::linalg::compensated::{Fused, Split};
+    use crate::linalg::simd::three_ways;
 
     #[test]
     fn split_and_fused_product_errors_and_the_dispatch_give_the_same_solution() {
         crate::riccati::fast_path_checks::assert_product_errors_agree(1.5, |p| {
-            let n = p.n();
-            [
-                AtOrder { p, n }.run::<Split>(),
-                AtOrder { p, n }.run::<Fused>(),
-                dispatch(AtOrder { p, n }),
-            ]
+            three_ways(AtOrder { p, n: p.n() })
         });
     }
 }
