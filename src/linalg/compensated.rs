@@ -33,9 +33,13 @@ pub(crate) struct Split;
 pub(crate) struct Fused;
 
 impl ProductError for Split {
+    /// Dekker's product, barring underflow (and overflow of a split, |x| > 2⁹⁹⁶).
     #[inline(always)]
     fn two_product(a: f64, b: f64) -> (f64, f64) {
-        two_product(a, b)
+        let p = a * b;
+        let (ah, al) = split(a);
+        let (bh, bl) = split(b);
+        (p, ((ah * bh - p) + ah * bl + al * bh) + al * bl)
     }
 }
 
@@ -69,15 +73,6 @@ fn split(x: f64) -> (f64, f64) {
     let c = 134_217_729.0 * x;
     let hi = c - (c - x);
     (hi, x - hi)
-}
-
-/// (p, e) with p = fl(a·b) and p + e = a·b exactly (Dekker), barring underflow.
-#[inline(always)]
-pub(crate) fn two_product(a: f64, b: f64) -> (f64, f64) {
-    let p = a * b;
-    let (ah, al) = split(a);
-    let (bh, bl) = split(b);
-    (p, ((ah * bh - p) + ah * bl + al * bh) + al * bl)
 }
 
 impl<P: ProductError> Twofold<P> {
@@ -172,7 +167,10 @@ mod tests {
         assert_eq!(two_sum(1.0, tiny), (1.0, tiny));
         // (1 + 2⁻³⁰)² = 1 + 2⁻²⁹ + 2⁻⁶⁰: the product's tail is 2⁻⁶⁰.
         let x = 1.0 + 2f64.powi(-30);
-        assert_eq!(two_product(x, x), (1.0 + 2f64.powi(-29), 2f64.powi(-60)));
+        assert_eq!(
+            Split::two_product(x, x),
+            (1.0 + 2f64.powi(-29), 2f64.powi(-60))
+        );
         // 0.1·3 in twofold: 0.1 (as a double) times 3 exactly.
         let p = Twofold::<Split>::product(0.1, 3.0);
         assert_eq!(p.hi, 0.30000000000000004);
