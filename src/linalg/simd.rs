@@ -29,15 +29,15 @@ pub(crate) fn dispatch<K: Kernel>(kernel: K) -> K::Output {
     pulp::Arch::new().dispatch(BestSimd(kernel))
 }
 
-/// `kernel` run with [`Split`] product errors, with [`Fused`] ones (a library call where FMA
-/// is not compiled in, but exact) and through [`dispatch`]: the three results a test compares.
-#[cfg(test)]
-pub(crate) fn three_ways<K: Kernel + Copy>(kernel: K) -> [K::Output; 3] {
-    [
-        kernel.run::<Split>(),
-        kernel.run::<Fused>(),
-        dispatch(kernel),
-    ]
+/// `kernel` compiled for the target's baseline, with [`Split`] product errors: what
+/// [`dispatch`] runs on a CPU without the faster sets.
+///
+/// Kept out of line so that the dispatch and the tests share one copy of it: every kernel
+/// function is `#[inline(always)]`, so each call site of `run` would otherwise compile the
+/// whole kernel again (for the fast paths, the larger part of the crate's test build).
+#[inline(never)]
+pub(crate) fn baseline<K: Kernel>(kernel: K) -> K::Output {
+    kernel.run::<Split>()
 }
 
 /// The adapter from pulp's dispatch to a [`Kernel`].
@@ -53,7 +53,7 @@ impl<K: Kernel> pulp::WithSimd for BestSimd<K> {
         if fused {
             self.0.run::<Fused>()
         } else {
-            self.0.run::<Split>()
+            baseline(self.0)
         }
     }
 }
@@ -81,6 +81,10 @@ mod tests {
 
     #[test]
     fn the_dispatched_kernel_computes_what_both_product_errors_compute() {
-        assert_eq!(three_ways(CancellingDot), [(1.0, 2f64.powi(-60)); 3]);
+        let expected = (1.0, 2f64.powi(-60));
+        assert_eq!(CancellingDot.run::<Split>(), expected);
+        assert_eq!(CancellingDot.run::<Fused>(), expected);
+        assert_eq!(baseline(CancellingDot), expected);
+        assert_eq!(dispatch(CancellingDot), expected);
     }
 }

@@ -41,21 +41,27 @@ pub(crate) fn random_problem(
 }
 
 /// On random equations of orders 1–8 with 1–3 inputs, with and without a cross term (`a_scale`
-/// as in [`random_problem`]), `solve` — a fast path run with [`Split`] product errors, with
-/// [`Fused`] ones and through the instruction-set dispatch — returns a solution each time, the
-/// same three times to the bit.
+/// as in [`random_problem`]), `solve` — a fast path compiled for the baseline with [`Split`]
+/// product errors, and the same path through the instruction-set dispatch — returns a
+/// solution each time, the same both times to the bit.
+///
+/// On a CPU with AVX2 + FMA (or NEON) the dispatched path uses [`Fused`] product errors, so
+/// this compares the two TwoProducts through a whole solve; elsewhere the dispatch runs the
+/// baseline itself, and the products' agreement is left to the `compensated` module's test
+/// (building a third, Fused-on-baseline copy of every fast path for the test alone doubled
+/// the crate's test build).
 ///
 /// [`Split`]: crate::linalg::compensated::Split
 /// [`Fused`]: crate::linalg::compensated::Fused
 pub(crate) fn assert_product_errors_agree(
     a_scale: f64,
-    solve: impl Fn(&Problem) -> [Option<RiccatiSolution>; 3],
+    solve: impl Fn(&Problem) -> [Option<RiccatiSolution>; 2],
 ) {
     let mut state = 3;
     for n in 1..=8 {
         for cross in [false, true] {
             let p = random_problem(n, 1 + n % 3, cross, a_scale, &mut state);
-            let [split, fused, dispatched] = solve(&p).map(|sol| {
+            let [baseline, dispatched] = solve(&p).map(|sol| {
                 let sol = sol.unwrap_or_else(|| panic!("n = {n}, cross = {cross}: declined"));
                 let bits = |m: &Mat<f64>| {
                     (0..m.ncols())
@@ -75,8 +81,7 @@ pub(crate) fn assert_product_errors_agree(
                     sol.rcond.to_bits(),
                 )
             });
-            assert_eq!(split, fused, "n = {n}, cross = {cross}");
-            assert_eq!(split, dispatched, "n = {n}, cross = {cross}");
+            assert_eq!(baseline, dispatched, "n = {n}, cross = {cross}");
         }
     }
 }

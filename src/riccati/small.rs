@@ -692,12 +692,13 @@ fn verified_poles<const N: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::linalg::simd::three_ways;
+    use crate::linalg::simd::baseline;
 
     #[test]
-    fn split_and_fused_product_errors_and_the_dispatch_give_the_same_solution() {
+    fn the_baseline_and_the_dispatched_path_give_the_same_solution() {
         crate::riccati::fast_path_checks::assert_product_errors_agree(2.0, |p| {
-            three_ways(AtOrder { p, n: p.n() })
+            let kernel = AtOrder { p, n: p.n() };
+            [baseline(kernel), dispatch(kernel)]
         });
     }
 }

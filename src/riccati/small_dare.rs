@@ -257,12 +257,13 @@ fn rounding_residual<const N: usize>(data: &Data<N>, e: &Evaluation<N>) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::linalg::simd::three_ways;
+    use crate::linalg::simd::baseline;
 
     #[test]
-    fn split_and_fused_product_errors_and_the_dispatch_give_the_same_solution() {
+    fn the_baseline_and_the_dispatched_path_give_the_same_solution() {
         crate::riccati::fast_path_checks::assert_product_errors_agree(1.5, |p| {
-            three_ways(AtOrder { p, n: p.n() })
+            let kernel = AtOrder { p, n: p.n() };
+            [baseline(kernel), dispatch(kernel)]
         });
     }
 }
