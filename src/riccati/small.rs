@@ -36,7 +36,7 @@
 //! **Instruction set.** The path runs through [`crate::linalg::simd::dispatch`]: compiled a
 //! second time for AVX2 + FMA (or NEON), selected at run time where the CPU has them, with the
 //! twofold products' errors found by fused multiply-adds — the same bits as the baseline
-//! build (a test compares the three). Its functions are `#[inline(always)]` so that they are
+//! build (a test compares the two). Its functions are `#[inline(always)]` so that they are
 //! compiled inside the dispatched kernel; one left out of line would run the baseline
 //! instruction set, correctly but slower.
 
