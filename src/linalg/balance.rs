@@ -42,7 +42,7 @@ pub(crate) fn best_exponent(cost: impl Fn(i32) -> f64, current: i32) -> Option<i
 }
 
 /// 2ᵏ, exactly, from the exponent bits (|k| ≤ 1022; cheaper than `powi` in the search loops).
-#[inline]
+#[inline(always)]
 pub(crate) fn pow2(k: i32) -> f64 {
     debug_assert!(k.abs() <= 1022);
     f64::from_bits(((1023 + i64::from(k)) as u64) << 52)
@@ -75,23 +75,47 @@ pub(crate) fn unit_scale(largest: f64) -> f64 {
 /// whose squares all underflow is summed relative to its own largest entry.
 #[inline(always)]
 pub(crate) fn diagonal_balance(a: MatRef<'_, f64>) -> Option<Vec<f64>> {
-    let n = a.nrows();
-    let largest = super::norm_max(a);
+    diagonal_balance_entries(a.nrows(), |i, j| a[(i, j)])
+}
+
+/// [`diagonal_balance`] of the n×n matrix whose (i, j) entry is `entry(i, j)`: the stack
+/// kernels' arrays, indexed without a view's bounds checks and inlined whole into the kernel.
+#[inline(always)]
+pub(crate) fn diagonal_balance_entries(
+    n: usize,
+    entry: impl Fn(usize, usize) -> f64,
+) -> Option<Vec<f64>> {
+    let mut largest = 0.0f64;
+    for j in 0..n {
+        for i in 0..n {
+            largest = largest.max(entry(i, j).abs());
+        }
+    }
     if !(largest > 0.0 && largest.is_finite()) {
         return None;
     }
     let unit = unit_scale(largest);
-    let balanced = sweep(n, |i, current, d, inv| {
-        // (D⁻¹AD)ⱼᵢ = aⱼᵢdᵢ/dⱼ (column i), (D⁻¹AD)ᵢⱼ = aᵢⱼdⱼ/dᵢ (row i).
-        let others = || (0..n).filter(move |&j| j != i);
-        let column = norm2(others().map(|j| a[(j, i)] * unit * inv[j]));
-        let row = norm2(others().map(|j| a[(i, j)] * unit * d[j]));
-        if column == 0.0 || row == 0.0 {
-            return None;
-        }
-        let (column, row) = (column * d[i], row * inv[i]);
-        best_exponent(|k| column * pow2(k) + row * pow2(-k), current)
-    });
+    // The closure is marked too: left out of line, it would be compiled for the baseline
+    // instruction set inside the fast paths' dispatched kernels (`crate::linalg::simd`).
+    let balanced = sweep(
+        n,
+        #[inline(always)]
+        |i, current, d, inv| {
+            // (D⁻¹AD)ⱼᵢ = aⱼᵢdᵢ/dⱼ (column i), (D⁻¹AD)ᵢⱼ = aᵢⱼdⱼ/dᵢ (row i).
+            let others = || (0..n).filter(move |&j| j != i);
+            let column = norm2(others().map(|j| entry(j, i) * unit * inv[j]));
+            let row = norm2(others().map(|j| entry(i, j) * unit * d[j]));
+            if column == 0.0 || row == 0.0 {
+                return None;
+            }
+            let (column, row) = (column * d[i], row * inv[i]);
+            best_exponent(
+                #[inline(always)]
+                |k| column * pow2(k) + row * pow2(-k),
+                current,
+            )
+        },
+    );
     balanced.map(|(d, _)| d)
 }
 

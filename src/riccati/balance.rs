@@ -43,10 +43,16 @@ impl SymplecticScaling {
         G: Fn(usize, usize) -> f64,
         Q: Fn(usize, usize) -> f64,
     {
-        let step = |i, current, d: &[f64], inv: &[f64]| {
-            RowColumn::of(i, n, (&a, &g, &q, sigma), d, inv).best_exponent(current)
-        };
-        sweep(n, step).map(|(d, inv)| Self {
+        // The closure is marked too, so that the fast paths' dispatched kernels compile it for
+        // their instruction set (`crate::linalg::simd`).
+        let balanced = sweep(
+            n,
+            #[inline(always)]
+            |i, current, d: &[f64], inv: &[f64]| {
+                RowColumn::of(i, n, (&a, &g, &q, sigma), d, inv).best_exponent(current)
+            },
+        );
+        balanced.map(|(d, inv)| Self {
             t: d.iter().chain(&inv).copied().collect(),
             t_inv: inv.iter().chain(&d).copied().collect(),
         })
@@ -118,7 +124,11 @@ impl RowColumn {
         if empty_column || empty_row {
             return None;
         }
-        best_exponent(|k| self.cost(k), current)
+        best_exponent(
+            #[inline(always)]
+            |k| self.cost(k),
+            current,
+        )
     }
 }
 

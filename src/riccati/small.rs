@@ -665,8 +665,7 @@ pub(super) fn refine_to_rounding<const N: usize>(
 pub(super) fn balanced_poles<const N: usize>(
     mut acl: Square<N>,
 ) -> Option<(Vec<num_complex::Complex64>, f64)> {
-    let view = MatRef::from_column_major_slice(acl.as_flattened(), N, N);
-    if let Some(d) = crate::linalg::balance::diagonal_balance(view) {
+    if let Some(d) = crate::linalg::balance::diagonal_balance_entries(N, |i, j| acl[j][i]) {
         for (j, col) in acl.iter_mut().enumerate() {
             for (i, v) in col.iter_mut().enumerate() {
                 *v *= d[j] / d[i];
