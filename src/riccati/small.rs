@@ -666,9 +666,15 @@ pub(super) fn balanced_poles<const N: usize>(
     mut acl: Square<N>,
 ) -> Option<(Vec<num_complex::Complex64>, f64)> {
     if let Some(d) = crate::linalg::balance::diagonal_balance_entries(N, |i, j| acl[j][i]) {
+        // d holds powers of 2: their reciprocals, and the products below, are exact — the
+        // quotients d[j]/d[i] with N divisions instead of N².
+        let mut inv = [0.0; N];
+        for (r, &d) in inv.iter_mut().zip(&d) {
+            *r = 1.0 / d;
+        }
         for (j, col) in acl.iter_mut().enumerate() {
             for (i, v) in col.iter_mut().enumerate() {
-                *v *= d[j] / d[i];
+                *v *= d[j] * inv[i];
             }
         }
     }
