@@ -15,10 +15,12 @@
 #![allow(clippy::excessive_precision)]
 
 use super::dense::axpy;
-use super::{mul, norm1, UNIT_ROUNDOFF};
+use super::lu_in_place::LuInPlace;
+use super::workspace::{Slot, Workspace};
+use super::{norm1, UNIT_ROUNDOFF};
 use crate::error::{Error, Result};
 use crate::linalg::padded::{self, ToPadded};
-use faer::{Mat, MatRef};
+use faer::{Mat, MatMut, MatRef};
 
 const PADE3: [f64; 4] = [120.0, 60.0, 12.0, 1.0];
 const PADE5: [f64; 6] = [30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0];
@@ -107,21 +109,41 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
 /// unbalanced, the Padé denominator V − U of the scaled matrix inherits that spread and was
 /// refused as singular (rcond 7·10⁻¹⁷) in a change-of-units test.
 pub(crate) fn expm_unchecked(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
-    let n = a.nrows();
-    if n <= 1 {
-        return scaling_and_squaring(a);
+    if a.nrows() <= 1 {
+        return scaling_and_squaring(a, None);
     }
     match super::balance::balance_lowering_norm1(a) {
-        Some((d, balanced)) => {
-            let e = scaling_and_squaring(balanced.as_ref())?;
-            Ok(padded::from_fn(n, n, |i, j| e[(i, j)] * (d[i] / d[j])))
-        }
-        None => scaling_and_squaring(a),
+        Some((d, balanced)) => scaling_and_squaring(balanced.as_ref(), Some(&d)),
+        None => scaling_and_squaring(a, None),
     }
 }
 
-/// Algorithm 6.1 of Al-Mohy & Higham (2009) on `a` as given.
-fn scaling_and_squaring(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
+/// The n×n matrices of one exponential, all from one [`Workspace`]: the even powers, then
+/// three work matrices for the degree tests (|A|ᵀ, A¹⁰), the approximant's factors and the
+/// squarings. e^A ends in `w1`.
+struct Matrices<'w> {
+    a2: Slot<'w>,
+    a4: Slot<'w>,
+    a6: Slot<'w>,
+    /// A⁸ where the degree tests or degree 9 need it; 2⁻ˢA where A's powers overflowed.
+    a8: Slot<'w>,
+    w1: Slot<'w>,
+    w2: Slot<'w>,
+    w3: Slot<'w>,
+}
+
+/// The approximant chosen by the degree tests.
+#[derive(Clone, Copy)]
+enum Approximant {
+    /// rₘ(A) for m ∈ {3, 5, 7, 9}, no squaring.
+    Low { degree: usize },
+    /// r₁₃(2⁻ˢA)^(2ˢ).
+    Degree13 { squarings: i32 },
+}
+
+/// Algorithm 6.1 of Al-Mohy & Higham (2009) on `a` as given; with `balancing` = D, returns
+/// D e^A D⁻¹ (the exponential of the matrix `a` was balanced from).
+fn scaling_and_squaring(a: MatRef<'_, f64>, balancing: Option<&[f64]>) -> Result<Mat<f64>> {
     let n = a.nrows();
     if n == 0 {
         return Ok(padded::zeros(0, 0));
@@ -133,67 +155,82 @@ fn scaling_and_squaring(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     if a1 == 0.0 {
         return Ok(padded::identity(n, n));
     }
-    match degree_and_scaling_by_powers(a, a1, even_powers(a)) {
+    let mut workspace = Workspace::new(n, 7);
+    let [a2, a4, a6, a8, w1, w2, w3] = workspace.split();
+    let mut m = Matrices {
+        a2,
+        a4,
+        a6,
+        a8,
+        w1,
+        w2,
+        w3,
+    };
+    even_powers(a, &mut m.a2, &mut m.a4, &mut m.a6);
+    match evaluate(a, choose_approximant(a, a1, &mut m), &mut m) {
         // The choice by ‖Aᵏ‖^(1/k) can leave ‖2⁻ˢA‖ far above θₘ for a nonnormal A, and the
         // Padé denominator qₘ(2⁻ˢA) then as ill-conditioned as A is nonnormal: [[1, 10¹⁰],
         // [0, 1]] has A² − 2A + I = 0, so degree 3 without scaling, and rcond(q₃) = 2.5·10⁻¹⁸
         // (scipy, whose denominator solve has no such check, returns e·A to 1.4·10⁻¹⁶). Then
         // the scaling of Higham (2005), ‖2⁻ˢA‖₁ ≤ θ₁₃, which bounds κ(q₁₃(2⁻ˢA)) by a small
-        // constant (Higham, *Functions of Matrices*, §10.3), and degree 13.
-        // The powers are formed again for this rare path: the first attempt freed them before
-        // its solve (at large n, each matrix alive at once is fresh pages on every call).
+        // constant (Higham, *Functions of Matrices*, §10.3), and degree 13 (the even powers
+        // are intact: the approximants work in w1–w3).
         Err(Error::Singular { .. }) => {
-            let s = ((a1 / THETA13).log2().ceil()).max(0.0) as i32;
-            pade13_and_square(a, even_powers(a), s)
+            let squarings = ((a1 / THETA13).log2().ceil()).max(0.0) as i32;
+            evaluate(a, Approximant::Degree13 { squarings }, &mut m)?;
         }
-        other => other,
+        other => other?,
     }
+    debug_assert!([&m.a2, &m.a4, &m.a6, &m.a8, &m.w1, &m.w2, &m.w3]
+        .iter()
+        .all(|slot| slot.padding_is_zero()));
+    let e = m.w1.as_ref();
+    Ok(match balancing {
+        Some(d) => padded::from_fn(n, n, |i, j| e[(i, j)] * (d[i] / d[j])),
+        None => e.to_padded(),
+    })
 }
 
-/// [A², A⁴, A⁶].
-fn even_powers(a: MatRef<'_, f64>) -> [Mat<f64>; 3] {
-    let a2 = mul(a, a);
-    let a4 = mul(a2.as_ref(), a2.as_ref());
-    let a6 = mul(a4.as_ref(), a2.as_ref());
-    [a2, a4, a6]
+/// A², A⁴, A⁶.
+fn even_powers(a: MatRef<'_, f64>, a2: &mut Slot, a4: &mut Slot, a6: &mut Slot) {
+    mul_into(a2.as_mut(), a, a);
+    mul_into(a4.as_mut(), a2.as_ref(), a2.as_ref());
+    mul_into(a6.as_mut(), a4.as_ref(), a2.as_ref());
 }
 
-/// Al-Mohy & Higham's choice of degree and scaling from ‖Aᵏ‖^(1/k), then the approximant.
-fn degree_and_scaling_by_powers(
-    a: MatRef<'_, f64>,
-    a1: f64,
-    powers: [Mat<f64>; 3],
-) -> Result<Mat<f64>> {
+/// `out ← a · b`.
+fn mul_into(out: MatMut<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>) {
+    faer::linalg::matmul::matmul(out, faer::Accum::Replace, a, b, 1.0, faer::Par::Seq);
+}
+
+/// Al-Mohy & Higham's choice of degree and scaling from ‖Aᵏ‖^(1/k), given A², A⁴, A⁶ in `m`;
+/// leaves A⁸ in `m.a8` when it chooses degree 9.
+fn choose_approximant(a: MatRef<'_, f64>, a1: f64, m: &mut Matrices) -> Approximant {
     let n = a.nrows();
-    let [a2, a4, a6] = &powers;
-    let d4 = norm1(a4.as_ref()).powf(0.25);
-    let d6 = norm1(a6.as_ref()).powf(1.0 / 6.0);
+    let d4 = norm1(m.a4.as_ref()).powf(0.25);
+    let d6 = norm1(m.a6.as_ref()).powf(1.0 / 6.0);
 
     let eta1 = d4.max(d6);
     // ‖|A|ᵖ‖₁ for p = 7, 11, 15, 19, computed incrementally as the degrees are tried.
-    let mut abs_powers = AbsPowers::new(a);
-    // |A| (n², in `abs_powers`) is dropped before each approximant is formed: the matrices
-    // alive at once are what each call takes from the kernel as fresh pages at large n.
+    let mut abs_powers = AbsPowers::new(a, &mut m.w1);
+    let low = |degree| Approximant::Low { degree };
     if eta1 <= THETA3 && ell(&mut abs_powers, a1, 3) == 0 {
-        drop(abs_powers);
-        return pade_ratio(a, &[a2], &PADE3);
+        return low(3);
     }
     if eta1 <= THETA5 && ell(&mut abs_powers, a1, 5) == 0 {
-        drop(abs_powers);
-        return pade_ratio(a, &[a2, a4], &PADE5);
+        return low(5);
     }
     // η₃ = max(d₆, d₈) ≤ max(d₆, d₄) = η₁, as d₈ ≤ d₄ (‖A⁸‖ ≤ ‖A⁴‖²): when η₁ ≤ θ₇ (with a
     // margin for the rounding of d₈ ≤ d₄) degree 7 passes the norm test whatever d₈ is, and A⁸ —
     // a fifth of the products at this degree — is not formed (the same degree the exact test
     // takes).
     if eta1 <= 0.999 * THETA7 && ell(&mut abs_powers, a1, 7) == 0 {
-        drop(abs_powers);
-        return pade_ratio(a, &[a2, a4, a6], &PADE7);
+        return low(7);
     }
     // η₃ ≥ d₆ and d₈ ≤ d₄: when d₆ > θ₉ degrees 7 and 9 are out and, with max(d₄, d₆) below
     // θ₁₃ (with a margin for the rounding of d₈ ≤ d₄), so is any squaring — the same m = 13,
     // s = 0 the full test would find, without forming A⁸.
-    let mut s = if d6 > THETA9 && d4.max(d6) <= 0.999 * THETA13 {
+    let s = if d6 > THETA9 && d4.max(d6) <= 0.999 * THETA13 {
         0
     } else {
         // Below [`BOUND_D8_FROM`] ‖A⁸‖₁ exactly from the product; from there the bound
@@ -202,27 +239,32 @@ fn degree_and_scaling_by_powers(
         // degree or more squarings, never towards a larger backward error; scipy (from
         // n = 400) and Al-Mohy & Higham's Algorithm 6.1 estimate ‖A⁸‖₁ instead, which can
         // fall short of it.
-        let a8 = (n < BOUND_D8_FROM).then(|| mul(a4.as_ref(), a4.as_ref()));
-        let d8 = match &a8 {
-            Some(a8) => norm1(a8.as_ref()).powf(0.125),
-            None => d4.min((norm1(a2.as_ref()) * norm1(a6.as_ref())).powf(0.125)),
+        let a8_formed = n < BOUND_D8_FROM;
+        if a8_formed {
+            mul_into(m.a8.as_mut(), m.a4.as_ref(), m.a4.as_ref());
+        }
+        let d8 = if a8_formed {
+            norm1(m.a8.as_ref()).powf(0.125)
+        } else {
+            d4.min((norm1(m.a2.as_ref()) * norm1(m.a6.as_ref())).powf(0.125))
         };
         let eta3 = d6.max(d8);
         if eta3 <= THETA7 && ell(&mut abs_powers, a1, 7) == 0 {
-            drop((abs_powers, a8));
-            return pade_ratio(a, &[a2, a4, a6], &PADE7);
+            return low(7);
         }
         if eta3 <= THETA9 && ell(&mut abs_powers, a1, 9) == 0 {
-            drop(abs_powers);
-            let a8 = a8.unwrap_or_else(|| mul(a4.as_ref(), a4.as_ref()));
-            return pade_ratio(a, &[a2, a4, a6, &a8], &PADE9);
+            if !a8_formed {
+                mul_into(m.a8.as_mut(), m.a4.as_ref(), m.a4.as_ref());
+            }
+            return low(9);
         }
         // η₅ = min(η₃, max(d₈, d₁₀)) ≤ η₃, so when η₃ ≤ θ₁₃ no squaring is needed whatever
         // d₁₀ is, and A¹⁰ (one product, ~1/8 of the work at this degree) is not formed.
         let d10 = if eta3 <= THETA13 {
             f64::INFINITY
         } else {
-            norm1(mul(a4.as_ref(), a6.as_ref()).as_ref()).powf(0.1)
+            mul_into(m.w2.as_mut(), m.a4.as_ref(), m.a6.as_ref());
+            norm1(m.w2.as_ref()).powf(0.1)
         };
         // Powers of a matrix with entries near 1e300 overflow: then the 1-norm itself (finite)
         // sets the scaling, which is always a valid, if less economical, bound.
@@ -238,15 +280,17 @@ fn degree_and_scaling_by_powers(
     };
     let extra = ell_of_scaled(&mut abs_powers, a1, s, 13).unwrap_or_else(|| {
         let scaled = padded::from_fn(n, n, |i, j| a[(i, j)] * 2f64.powi(-s));
+        let mut storage = Workspace::new(n, 1);
+        let [mut abs_t] = storage.split();
         ell(
-            &mut AbsPowers::new(scaled.as_ref()),
+            &mut AbsPowers::new(scaled.as_ref(), &mut abs_t),
             norm1(scaled.as_ref()),
             13,
         )
     });
-    s += extra as i32;
-    drop(abs_powers);
-    pade13_and_square(a, powers, s)
+    Approximant::Degree13 {
+        squarings: s + extra as i32,
+    }
 }
 
 /// Order from which d₈ = ‖A⁸‖₁^(1/8) is bounded from the powers already formed instead of
@@ -255,12 +299,20 @@ fn degree_and_scaling_by_powers(
 /// squaring either way). Below it the exact value costs relatively little and can only save.
 const BOUND_D8_FROM: usize = 200;
 
+/// The chosen approximant of e^A into `m.w1`.
+fn evaluate(a: MatRef<'_, f64>, approximant: Approximant, m: &mut Matrices) -> Result<()> {
+    match approximant {
+        Approximant::Low { degree } => pade_low(a, degree, m),
+        Approximant::Degree13 { squarings } => pade13_and_square(a, squarings, m),
+    }
+}
+
 /// r₁₃(2⁻ˢA) squared s times, with the diagonal and first off-diagonal of a triangular A
 /// recomputed exactly at every step.
 ///
 /// Powers of A that overflowed (‖A‖ beyond ~10⁷⁷: A = diag(−10¹⁰⁰, −1), whose exponential
 /// diag(0, e⁻¹) is representable) are formed again from 2⁻ˢA, whose norm is below θ₁₃.
-fn pade13_and_square(a: MatRef<'_, f64>, powers: [Mat<f64>; 3], s: i32) -> Result<Mat<f64>> {
+fn pade13_and_square(a: MatRef<'_, f64>, s: i32, m: &mut Matrices) -> Result<()> {
     let f = 2f64.powi(-s);
     // ‖2⁻ˢA‖₁ ≤ θ₁₃ bounds κ₁(q₁₃(2⁻ˢA)) by a small constant (Higham 2005, §2; *Functions of
     // Matrices*, §10.3): the denominator's condition need not be estimated then (one solve
@@ -271,30 +323,40 @@ fn pade13_and_square(a: MatRef<'_, f64>, powers: [Mat<f64>; 3], s: i32) -> Resul
     } else {
         Denominator::Checked
     };
-    let finite = |m: &Mat<f64>| {
-        m.as_ref()
+    let finite = |slot: &Slot| {
+        slot.as_ref()
             .col_iter()
             .all(|c| c.iter().all(|x| x.is_finite()))
     };
-    let mut r = if powers.iter().all(finite) {
-        pade13(a, powers, f, denominator)?
+    if [&m.a2, &m.a4, &m.a6].into_iter().all(finite) {
+        let powers = [m.a2.as_ref(), m.a4.as_ref(), m.a6.as_ref()];
+        pade13(a, powers, f, denominator, [&mut m.w1, &mut m.w2, &mut m.w3])?;
     } else {
-        drop(powers);
-        let scaled = padded::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] * f);
+        let n = a.nrows();
+        for j in 0..n {
+            for (i, x) in m.a8.col_mut(j).iter_mut().enumerate() {
+                *x = a[(i, j)] * f;
+            }
+        }
+        let scaled = m.a8.as_ref();
+        even_powers(scaled, &mut m.a2, &mut m.a4, &mut m.a6);
+        let powers = [m.a2.as_ref(), m.a4.as_ref(), m.a6.as_ref()];
         pade13(
-            scaled.as_ref(),
-            even_powers(scaled.as_ref()),
+            scaled,
+            powers,
             1.0,
             denominator,
-        )?
-    };
-    let triangle = triangular_structure(a);
-    fix_triangular(&mut r, a, f, triangle);
-    for k in 1..=s {
-        r = mul(r.as_ref(), r.as_ref());
-        fix_triangular(&mut r, a, 2f64.powi(k - s), triangle);
+            [&mut m.w1, &mut m.w2, &mut m.w3],
+        )?;
     }
-    Ok(r)
+    let triangle = triangular_structure(a);
+    fix_triangular(&mut m.w1, a, f, triangle);
+    for k in 1..=s {
+        mul_into(m.w2.as_mut(), m.w1.as_ref(), m.w1.as_ref());
+        std::mem::swap(&mut m.w1, &mut m.w2);
+        fix_triangular(&mut m.w1, a, 2f64.powi(k - s), triangle);
+    }
+    Ok(())
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -318,11 +380,12 @@ fn triangular_structure(a: MatRef<'_, f64>) -> Triangle {
 /// For triangular A, replaces the diagonal and first off-diagonal of the squaring iterate
 /// r ≈ e^{cA} by their exact values (Al-Mohy & Higham 2009, Code Fragment 2.1): the repeated
 /// squaring otherwise loses relative accuracy in tiny diagonal entries such as e^{−494}.
-fn fix_triangular(r: &mut Mat<f64>, a: MatRef<'_, f64>, c: f64, triangle: Triangle) {
+fn fix_triangular(r: &mut Slot, a: MatRef<'_, f64>, c: f64, triangle: Triangle) {
     if triangle == Triangle::Neither {
         return;
     }
     let n = a.nrows();
+    let mut r = r.as_mut();
     for i in 0..n {
         r[(i, i)] = (c * a[(i, i)]).exp();
     }
@@ -408,9 +471,9 @@ fn ell(abs_powers: &mut AbsPowers, a_norm1: f64, m: u32) -> u32 {
 /// n = [`GEMV_FROM`] as faer's matrix–vector product, which costs more in dispatch than in
 /// arithmetic below that (callgrind, 20 calls: n = 6 1.99 M instructions with `axpy`, 2.33 M
 /// with faer; n = 50 41.8 M and 37.4 M; 2.05 M and 48.6 M with a dot per column).
-struct AbsPowers {
-    /// |A|ᵀ, column-major: column k is row k of |A|.
-    abs_t: Vec<f64>,
+struct AbsPowers<'s> {
+    /// |A|ᵀ: column k is row k of |A|.
+    abs_t: &'s Slot<'s>,
     row: Vec<f64>,
     next: Vec<f64>,
     power: u32,
@@ -419,13 +482,16 @@ struct AbsPowers {
 /// Order from which [`AbsPowers`] uses faer's matrix–vector product.
 const GEMV_FROM: usize = 32;
 
-impl AbsPowers {
-    fn new(a: MatRef<'_, f64>) -> Self {
+impl<'s> AbsPowers<'s> {
+    /// The powers of |A|, with |A|ᵀ kept in `storage`.
+    fn new(a: MatRef<'_, f64>, storage: &'s mut Slot) -> Self {
         let n = a.nrows();
-        let mut abs_t = Vec::with_capacity(n * n);
         for k in 0..n {
-            abs_t.extend((0..n).map(|j| a[(k, j)].abs()));
+            for (j, x) in storage.col_mut(k).iter_mut().enumerate() {
+                *x = a[(k, j)].abs();
+            }
         }
+        let abs_t: &'s Slot = storage;
         Self {
             abs_t,
             row: vec![1.0; n],
@@ -444,14 +510,14 @@ impl AbsPowers {
         while self.power < p {
             if n < GEMV_FROM {
                 self.next.fill(0.0);
-                for (&weight, column) in self.row.iter().zip(self.abs_t.chunks_exact(n)) {
-                    axpy(&mut self.next, weight, column);
+                for (k, &weight) in self.row.iter().enumerate() {
+                    axpy(&mut self.next, weight, self.abs_t.col(k));
                 }
             } else {
                 faer::linalg::matmul::matmul(
                     faer::MatMut::from_column_major_slice_mut(&mut self.next, n, 1),
                     faer::Accum::Replace,
-                    faer::MatRef::from_column_major_slice(&self.abs_t, n, n),
+                    self.abs_t.as_ref(),
                     faer::MatRef::from_column_major_slice(&self.row, n, 1),
                     1.0,
                     faer::Par::Seq,
@@ -468,92 +534,91 @@ impl AbsPowers {
     }
 }
 
-/// rₘ(A) = (V − U)⁻¹(V + U) with U = A Σ b₂ₖ₊₁ A²ᵏ, V = Σ b₂ₖ A²ᵏ, for m ≤ 9.
-fn pade_ratio(a: MatRef<'_, f64>, even_powers: &[&Mat<f64>], b: &[f64]) -> Result<Mat<f64>> {
-    let odd: Vec<f64> = (0..even_powers.len()).map(|k| b[2 * k + 3]).collect();
-    let even: Vec<f64> = (0..even_powers.len()).map(|k| b[2 * k + 2]).collect();
-    let u = mul(a, power_combination(even_powers, &odd, b[1]).as_ref());
-    solve_pade(
-        u,
-        power_combination(even_powers, &even, b[0]),
-        Denominator::Checked,
-    )
+/// rₘ(A) = (V − U)⁻¹(V + U) with U = A Σ b₂ₖ₊₁ A²ᵏ, V = Σ b₂ₖ A²ᵏ, for m ≤ 9, into `m.w1`.
+fn pade_low(a: MatRef<'_, f64>, degree: usize, m: &mut Matrices) -> Result<()> {
+    let b: &[f64] = match degree {
+        3 => &PADE3,
+        5 => &PADE5,
+        7 => &PADE7,
+        _ => &PADE9,
+    };
+    let all = [m.a2.as_ref(), m.a4.as_ref(), m.a6.as_ref(), m.a8.as_ref()];
+    let powers = &all[..(degree - 1) / 2];
+    let odd: Vec<f64> = (0..powers.len()).map(|k| b[2 * k + 3]).collect();
+    let even: Vec<f64> = (0..powers.len()).map(|k| b[2 * k + 2]).collect();
+    power_combination(&mut m.w1, powers, &odd, b[1], Accumulate::No);
+    mul_into(m.w2.as_mut(), a, m.w1.as_ref());
+    power_combination(&mut m.w3, powers, &even, b[0], Accumulate::No);
+    solve_pade(&mut m.w2, &mut m.w3, &mut m.w1, Denominator::Checked)
 }
 
-/// Σₖ cₖPₖ + c₀I (see [`add_power_combination`]).
-fn power_combination(powers: &[&Mat<f64>], coefficients: &[f64], identity: f64) -> Mat<f64> {
-    let n = powers[0].nrows();
-    let mut out = padded::zeros(n, n);
-    add_power_combination(&mut out, powers, coefficients, identity);
-    out
+/// Whether [`power_combination`] adds to its output or replaces it.
+#[derive(Clone, Copy, PartialEq)]
+enum Accumulate {
+    Yes,
+    No,
 }
 
-/// `out` += Σₖ cₖPₖ + c₀I, one pass per column, each entry of the sum formed from the last
+/// `out` (+)= Σₖ cₖPₖ + c₀I, one pass per column, each entry of the sum formed from the last
 /// power to the first and the identity term last (the order of the degree-13 step's original
-/// expression), then added: no n×n temporary.
-fn add_power_combination(
-    out: &mut Mat<f64>,
-    powers: &[&Mat<f64>],
+/// expression), then stored or added: no n×n temporary.
+fn power_combination(
+    out: &mut Slot,
+    powers: &[MatRef<'_, f64>],
     coefficients: &[f64],
     identity: f64,
+    accumulate: Accumulate,
 ) {
-    let n = out.nrows();
+    let n = out.as_ref().nrows();
     let mut sum = vec![0.0; n];
-    for j in 0..out.ncols() {
+    for j in 0..n {
         sum.fill(0.0);
         for (power, &c) in powers.iter().zip(coefficients).rev() {
+            let column = power.col(j).try_as_col_major().expect("unit row stride");
             sum.iter_mut()
-                .zip(power.col_as_slice(j))
+                .zip(column.as_slice())
                 .for_each(|(x, p)| *x += c * p);
         }
         sum[j] += identity;
-        out.col_as_slice_mut(j)
-            .iter_mut()
-            .zip(&sum)
-            .for_each(|(o, x)| *o += x);
+        let out_j = out.col_mut(j);
+        match accumulate {
+            Accumulate::Yes => out_j.iter_mut().zip(&sum).for_each(|(o, x)| *o += x),
+            Accumulate::No => out_j.copy_from_slice(&sum),
+        }
     }
 }
 
-/// The degree-13 approximant of e^{fA} (f a power of 2), evaluated with the 6 products of
-/// Higham (2005), eq. (3.4), from the unscaled powers `[A², A⁴, A⁶]`: the scale factors fᵏ
-/// are folded into the coefficients and into the last product's left factor (exact, as f is
-/// a power of 2, so the result is the one from scaled powers bit for bit, without forming
-/// them).
+/// The degree-13 approximant of e^{fA} (f a power of 2) into `w[0]`, evaluated with the 6
+/// products of Higham (2005), eq. (3.4), from the unscaled powers `[A², A⁴, A⁶]`: the scale
+/// factors fᵏ are folded into the coefficients and into the last product's left factor (exact,
+/// as f is a power of 2, so the result is the one from scaled powers bit for bit, without
+/// forming them).
 fn pade13(
     a: MatRef<'_, f64>,
-    powers: [Mat<f64>; 3],
+    powers: [MatRef<'_, f64>; 3],
     f: f64,
     denominator: Denominator,
-) -> Result<Mat<f64>> {
+    [w1, w2, w3]: [&mut Slot; 3],
+) -> Result<()> {
     let b = &PADE13;
-    let refs = [&powers[0], &powers[1], &powers[2]];
     let scale = [f * f, f.powi(4), f.powi(6)];
     // (Σ cₖ(f^{2k}A^{2k}) + c₀I)·`outer` over k = 1, 2, 3 (f and `outer` powers of 2: exact).
-    let coefficients =
-        |c: [f64; 3], outer: f64| -> [f64; 3] { std::array::from_fn(|k| outer * c[k] * scale[k]) };
-    let comb = |c: [f64; 3], c0: f64, outer: f64| {
-        power_combination(&refs, &coefficients(c, outer), outer * c0)
-    };
-    let add_comb = |to: &mut Mat<f64>, c: [f64; 3], c0: f64, outer: f64| {
-        add_power_combination(to, &refs, &coefficients(c, outer), outer * c0)
+    let combination = |out: &mut Slot, c: [f64; 3], c0: f64, outer: f64, accumulate| {
+        let coefficients: [f64; 3] = std::array::from_fn(|k| outer * c[k] * scale[k]);
+        power_combination(out, &powers, &coefficients, outer * c0, accumulate)
     };
     let f6 = scale[2];
     // U = fA·(f⁶A⁶·(b₁₃f⁶A⁶ + b₁₁f⁴A⁴ + b₉f²A²) + b₇f⁶A⁶ + … + b₁I), with f and f⁶ moved into
-    // the right factors.
-    let mut u_inner = mul(
-        powers[2].as_ref(),
-        comb([b[9], b[11], b[13]], 0.0, f * f6).as_ref(),
-    );
-    add_comb(&mut u_inner, [b[3], b[5], b[7]], b[1], f);
-    let u = mul(a, u_inner.as_ref());
-    let mut v = mul(
-        powers[2].as_ref(),
-        comb([b[8], b[10], b[12]], 0.0, f6).as_ref(),
-    );
-    add_comb(&mut v, [b[2], b[4], b[6]], b[0], 1.0);
-    // The powers are not needed by the solve: freed first (fewer matrices alive at once).
-    drop(powers);
-    solve_pade(u, v, denominator)
+    // the right factors; U in w3.
+    combination(w1, [b[9], b[11], b[13]], 0.0, f * f6, Accumulate::No);
+    mul_into(w2.as_mut(), powers[2], w1.as_ref());
+    combination(w2, [b[3], b[5], b[7]], b[1], f, Accumulate::Yes);
+    mul_into(w3.as_mut(), a, w2.as_ref());
+    // V in w2.
+    combination(w1, [b[8], b[10], b[12]], 0.0, f6, Accumulate::No);
+    mul_into(w2.as_mut(), powers[2], w1.as_ref());
+    combination(w2, [b[2], b[4], b[6]], b[0], 1.0, Accumulate::Yes);
+    solve_pade(w3, w2, w1, denominator)
 }
 
 /// Whether the Padé denominator's conditioning is known (by a norm bound) or must be checked.
@@ -563,36 +628,32 @@ enum Denominator {
     Checked,
 }
 
-/// (V − U)⁻¹(V + U); with [`Denominator::Checked`], [`Error::Singular`] when V − U is
-/// numerically singular. V − U and V + U are formed in the storage of U and V, U is freed once
-/// factored, and the solve overwrites V + U: at n = 400 each matrix alive at once is 1.3 MB of
-/// fresh pages the kernel supplies on every call.
-fn solve_pade(mut u: Mat<f64>, mut v: Mat<f64>, denominator: Denominator) -> Result<Mat<f64>> {
-    for j in 0..u.ncols() {
-        let (u_j, v_j) = (u.col_as_slice_mut(j), v.col_as_slice_mut(j));
-        for (p, q) in u_j.iter_mut().zip(v_j.iter_mut()) {
+/// `out ← (V − U)⁻¹(V + U)`, V − U and V + U formed in the storage of U and V and V − U
+/// factored in place; with [`Denominator::Checked`], [`Error::Singular`] when V − U is
+/// numerically singular.
+fn solve_pade(u: &mut Slot, v: &mut Slot, out: &mut Slot, denominator: Denominator) -> Result<()> {
+    let n = u.as_ref().nrows();
+    for j in 0..n {
+        for (p, q) in u.col_mut(j).iter_mut().zip(v.col_mut(j).iter_mut()) {
             (*p, *q) = (*q - *p, *q + *p);
         }
     }
-    match denominator {
-        Denominator::WellConditioned => {
-            use faer::linalg::solvers::Solve;
-            let lu = u.partial_piv_lu();
-            drop(u);
-            lu.solve_in_place(v.as_mut());
-        }
-        Denominator::Checked => {
-            let lu = super::lu_checked("Padé denominator V − U", u.as_ref())?;
-            drop(u);
-            lu.solve_in_place(&mut v);
-        }
+    let anorm = match denominator {
+        Denominator::Checked => norm1(u.as_ref()),
+        Denominator::WellConditioned => 0.0,
+    };
+    let lu = LuInPlace::factor(u.as_mut());
+    if let Denominator::Checked = denominator {
+        super::refuse_singular("Padé denominator V − U", n, lu.rcond(anorm))?;
     }
-    Ok(v)
+    lu.solve_into(v.as_ref(), out.as_mut());
+    Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::linalg::mul;
     use faer::mat;
 
     /// Q with Q Qᵀ = I to rounding: three Householder reflections of the identity.
@@ -665,13 +726,15 @@ mod tests {
                 (((i * 7 + j * 3 + k) % 11) as f64 - 5.0) * 10f64.powi(k as i32 - 1)
             });
             let scaled = padded::from_fn(5, 5, |i, j| a[(i, j)] * 2f64.powi(-s_exp));
+            let mut storage = Workspace::new(5, 2);
+            let [mut first, mut second] = storage.split();
             let direct = ell(
-                &mut AbsPowers::new(scaled.as_ref()),
+                &mut AbsPowers::new(scaled.as_ref(), &mut first),
                 norm1(scaled.as_ref()),
                 13,
             );
             let reused = ell_of_scaled(
-                &mut AbsPowers::new(a.as_ref()),
+                &mut AbsPowers::new(a.as_ref(), &mut second),
                 norm1(a.as_ref()),
                 s_exp,
                 13,
@@ -679,9 +742,11 @@ mod tests {
             assert_eq!(reused, Some(direct), "case {k}");
         }
         let huge = padded::from_fn(3, 3, |i, j| if i <= j { 1e13 } else { 0.0 });
+        let mut storage = Workspace::new(3, 1);
+        let [mut abs_t] = storage.split();
         assert_eq!(
             ell_of_scaled(
-                &mut AbsPowers::new(huge.as_ref()),
+                &mut AbsPowers::new(huge.as_ref(), &mut abs_t),
                 norm1(huge.as_ref()),
                 40,
                 13

@@ -7,6 +7,7 @@ pub(crate) mod compensated;
 pub(crate) mod dense;
 pub mod expm;
 pub(crate) mod gramian;
+pub(crate) mod lu_in_place;
 pub(crate) mod multishift;
 pub(crate) mod padded;
 pub mod quadrature;
@@ -16,6 +17,7 @@ pub mod schur;
 pub(crate) mod simd;
 pub(crate) mod small;
 pub(crate) mod sylvester;
+pub(crate) mod workspace;
 
 use crate::error::{Error, Result};
 use crate::linalg::padded::ToPadded;
@@ -365,29 +367,8 @@ pub(crate) fn lu_checked(what: &'static str, a: MatRef<'_, f64>) -> Result<Check
         });
     }
     let lu = a.partial_piv_lu();
-    let anorm = norm1(a);
-    let rcond = if n == 0 {
-        1.0
-    } else if anorm == 0.0 {
-        0.0
-    } else {
-        // Small matrices: the exact ‖A⁻¹‖₁ from one solve with n right-hand sides is cheaper
-        // than the estimator's sequence of single solves.
-        let inv_norm = if n <= 32 {
-            let inv = lu.solve(padded::identity(n, n).as_ref());
-            norm1(inv.as_ref())
-        } else {
-            inverse_norm1_estimate(&lu, n)
-        };
-        if inv_norm.is_finite() && inv_norm > 0.0 {
-            1.0 / (anorm * inv_norm)
-        } else {
-            0.0
-        }
-    };
-    if !(rcond > (n.max(1) as f64) * f64::EPSILON) {
-        return Err(Error::Singular { what, rcond });
-    }
+    let rcond = reciprocal_condition(n, norm1(a), |b| lu.solve(b), |b| lu.solve_transpose(b));
+    refuse_singular(what, n, rcond)?;
     Ok(CheckedLu {
         factor: Factor::Lu(lu),
         rcond,
@@ -415,14 +396,54 @@ pub(crate) fn lu_checked_equilibrated(what: &'static str, a: MatRef<'_, f64>) ->
     })
 }
 
-/// Hager–Higham estimate of ‖A⁻¹‖₁ from an LU factorisation (as LAPACK `dlacon`): a few solves
-/// with A and Aᵀ instead of the explicit inverse.
-fn inverse_norm1_estimate(lu: &PartialPivLu<f64>, n: usize) -> f64 {
+/// 1 / (‖A‖₁ ‖A⁻¹‖₁) from `anorm` = ‖A‖₁ and solves with a factorisation of A: ‖A⁻¹‖₁ exact
+/// for n ≤ 32 (one solve with n right-hand sides is cheaper there than the estimator's sequence
+/// of single solves), the Hager–Higham estimate beyond; 0 for a zero or non-invertible A.
+pub(crate) fn reciprocal_condition(
+    n: usize,
+    anorm: f64,
+    solve: impl Fn(MatRef<'_, f64>) -> Mat<f64>,
+    solve_transpose: impl Fn(MatRef<'_, f64>) -> Mat<f64>,
+) -> f64 {
+    if n == 0 {
+        return 1.0;
+    }
+    if anorm == 0.0 {
+        return 0.0;
+    }
+    let inv_norm = if n <= 32 {
+        norm1(solve(padded::identity(n, n).as_ref()).as_ref())
+    } else {
+        inverse_norm1_estimate(n, solve, solve_transpose)
+    };
+    if inv_norm.is_finite() && inv_norm > 0.0 {
+        1.0 / (anorm * inv_norm)
+    } else {
+        0.0
+    }
+}
+
+/// [`Error::Singular`] naming `what` when `rcond` is below `n·ε` (or NaN).
+pub(crate) fn refuse_singular(what: &'static str, n: usize, rcond: f64) -> Result<()> {
+    if rcond > (n.max(1) as f64) * f64::EPSILON {
+        Ok(())
+    } else {
+        Err(Error::Singular { what, rcond })
+    }
+}
+
+/// Hager–Higham estimate of ‖A⁻¹‖₁ from solves with A and Aᵀ (as LAPACK `dlacon`) instead of
+/// the explicit inverse.
+fn inverse_norm1_estimate(
+    n: usize,
+    solve: impl Fn(MatRef<'_, f64>) -> Mat<f64>,
+    solve_transpose: impl Fn(MatRef<'_, f64>) -> Mat<f64>,
+) -> f64 {
     let mut x = padded::from_fn(n, 1, |_, _| 1.0 / n as f64);
     let mut estimate = 0.0f64;
     let mut last_index = usize::MAX;
     for _ in 0..5 {
-        let y = lu.solve(x.as_ref());
+        let y = solve(x.as_ref());
         let y_norm: f64 = (0..n).map(|i| y[(i, 0)].abs()).sum();
         if !y_norm.is_finite() {
             return f64::INFINITY;
@@ -432,7 +453,7 @@ fn inverse_norm1_estimate(lu: &PartialPivLu<f64>, n: usize) -> f64 {
         }
         estimate = y_norm;
         let sign = padded::from_fn(n, 1, |i, _| if y[(i, 0)] >= 0.0 { 1.0 } else { -1.0 });
-        let z = lu.solve_transpose(sign.as_ref());
+        let z = solve_transpose(sign.as_ref());
         let (mut j, mut zmax) = (0, -1.0);
         for i in 0..n {
             if z[(i, 0)].abs() > zmax {
@@ -452,7 +473,7 @@ fn inverse_norm1_estimate(lu: &PartialPivLu<f64>, n: usize) -> f64 {
         let s = if i % 2 == 0 { 1.0 } else { -1.0 };
         s * (1.0 + i as f64 / (n.max(2) - 1) as f64)
     });
-    let y = lu.solve(alt.as_ref());
+    let y = solve(alt.as_ref());
     let alt_est = 2.0 * (0..n).map(|i| y[(i, 0)].abs()).sum::<f64>() / (3.0 * n as f64);
     estimate.max(alt_est)
 }

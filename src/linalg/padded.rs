@@ -14,7 +14,7 @@
 use faer::Mat;
 
 /// The rows faer allocates per column for `nrows` entries of `T`: 64-byte columns.
-fn padded_rows<T>(nrows: usize) -> usize {
+pub(crate) fn padded_rows<T>(nrows: usize) -> usize {
     let per_line = (64 / std::mem::size_of::<T>()).max(1);
     nrows.div_ceil(per_line) * per_line
 }
