@@ -20,7 +20,7 @@ use super::workspace::{Slot, Workspace};
 use super::{norm1, UNIT_ROUNDOFF};
 use crate::error::{Error, Result};
 use crate::linalg::padded::{self, ToPadded};
-use faer::{Mat, MatMut, MatRef};
+use faer::{Mat, MatRef};
 
 const PADE3: [f64; 4] = [120.0, 60.0, 12.0, 1.0];
 const PADE5: [f64; 6] = [30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0];
@@ -193,14 +193,9 @@ fn scaling_and_squaring(a: MatRef<'_, f64>, balancing: Option<&[f64]>) -> Result
 
 /// A², A⁴, A⁶.
 fn even_powers(a: MatRef<'_, f64>, a2: &mut Slot, a4: &mut Slot, a6: &mut Slot) {
-    mul_into(a2.as_mut(), a, a);
-    mul_into(a4.as_mut(), a2.as_ref(), a2.as_ref());
-    mul_into(a6.as_mut(), a4.as_ref(), a2.as_ref());
-}
-
-/// `out ← a · b`.
-fn mul_into(out: MatMut<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>) {
-    faer::linalg::matmul::matmul(out, faer::Accum::Replace, a, b, 1.0, faer::Par::Seq);
+    a2.set_product(a, a);
+    a4.set_product(a2.as_ref(), a2.as_ref());
+    a6.set_product(a4.as_ref(), a2.as_ref());
 }
 
 /// Al-Mohy & Higham's choice of degree and scaling from ‖Aᵏ‖^(1/k), given A², A⁴, A⁶ in `m`;
@@ -241,7 +236,7 @@ fn choose_approximant(a: MatRef<'_, f64>, a1: f64, m: &mut Matrices) -> Approxim
         // fall short of it.
         let a8_formed = n < BOUND_D8_FROM;
         if a8_formed {
-            mul_into(m.a8.as_mut(), m.a4.as_ref(), m.a4.as_ref());
+            m.a8.set_product(m.a4.as_ref(), m.a4.as_ref());
         }
         let d8 = if a8_formed {
             norm1(m.a8.as_ref()).powf(0.125)
@@ -254,7 +249,7 @@ fn choose_approximant(a: MatRef<'_, f64>, a1: f64, m: &mut Matrices) -> Approxim
         }
         if eta3 <= THETA9 && ell(&mut abs_powers, a1, 9) == 0 {
             if !a8_formed {
-                mul_into(m.a8.as_mut(), m.a4.as_ref(), m.a4.as_ref());
+                m.a8.set_product(m.a4.as_ref(), m.a4.as_ref());
             }
             return low(9);
         }
@@ -263,7 +258,7 @@ fn choose_approximant(a: MatRef<'_, f64>, a1: f64, m: &mut Matrices) -> Approxim
         let d10 = if eta3 <= THETA13 {
             f64::INFINITY
         } else {
-            mul_into(m.w2.as_mut(), m.a4.as_ref(), m.a6.as_ref());
+            m.w2.set_product(m.a4.as_ref(), m.a6.as_ref());
             norm1(m.w2.as_ref()).powf(0.1)
         };
         // Powers of a matrix with entries near 1e300 overflow: then the 1-norm itself (finite)
@@ -352,7 +347,7 @@ fn pade13_and_square(a: MatRef<'_, f64>, s: i32, m: &mut Matrices) -> Result<()>
     let triangle = triangular_structure(a);
     fix_triangular(&mut m.w1, a, f, triangle);
     for k in 1..=s {
-        mul_into(m.w2.as_mut(), m.w1.as_ref(), m.w1.as_ref());
+        m.w2.set_product(m.w1.as_ref(), m.w1.as_ref());
         std::mem::swap(&mut m.w1, &mut m.w2);
         fix_triangular(&mut m.w1, a, 2f64.powi(k - s), triangle);
     }
@@ -547,7 +542,7 @@ fn pade_low(a: MatRef<'_, f64>, degree: usize, m: &mut Matrices) -> Result<()> {
     let odd: Vec<f64> = (0..powers.len()).map(|k| b[2 * k + 3]).collect();
     let even: Vec<f64> = (0..powers.len()).map(|k| b[2 * k + 2]).collect();
     power_combination(&mut m.w1, powers, &odd, b[1], Accumulate::No);
-    mul_into(m.w2.as_mut(), a, m.w1.as_ref());
+    m.w2.set_product(a, m.w1.as_ref());
     power_combination(&mut m.w3, powers, &even, b[0], Accumulate::No);
     solve_pade(&mut m.w2, &mut m.w3, &mut m.w1, Denominator::Checked)
 }
@@ -611,12 +606,12 @@ fn pade13(
     // U = fA·(f⁶A⁶·(b₁₃f⁶A⁶ + b₁₁f⁴A⁴ + b₉f²A²) + b₇f⁶A⁶ + … + b₁I), with f and f⁶ moved into
     // the right factors; U in w3.
     combination(w1, [b[9], b[11], b[13]], 0.0, f * f6, Accumulate::No);
-    mul_into(w2.as_mut(), powers[2], w1.as_ref());
+    w2.set_product(powers[2], w1.as_ref());
     combination(w2, [b[3], b[5], b[7]], b[1], f, Accumulate::Yes);
-    mul_into(w3.as_mut(), a, w2.as_ref());
+    w3.set_product(a, w2.as_ref());
     // V in w2.
     combination(w1, [b[8], b[10], b[12]], 0.0, f6, Accumulate::No);
-    mul_into(w2.as_mut(), powers[2], w1.as_ref());
+    w2.set_product(powers[2], w1.as_ref());
     combination(w2, [b[2], b[4], b[6]], b[0], 1.0, Accumulate::Yes);
     solve_pade(w3, w2, w1, denominator)
 }

@@ -97,9 +97,12 @@ pub(crate) fn symmetric_part(a: MatRef<'_, f64>) -> Mat<f64> {
 /// Σ cₖMₖ (all of one shape) in one pass, without the temporaries of chained `+`/`−`.
 pub(crate) fn combination(terms: &[(f64, MatRef<'_, f64>)]) -> Mat<f64> {
     let (rows, cols) = (terms[0].1.nrows(), terms[0].1.ncols());
-    padded::from_fn(rows, cols, |i, j| {
-        terms.iter().map(|(c, m)| c * m[(i, j)]).sum::<f64>()
-    })
+    padded::from_fn(rows, cols, |i, j| combination_entry(terms, i, j))
+}
+
+/// Entry (i, j) of [`combination`].
+pub(crate) fn combination_entry(terms: &[(f64, MatRef<'_, f64>)], i: usize, j: usize) -> f64 {
+    terms.iter().map(|(c, m)| c * m[(i, j)]).sum::<f64>()
 }
 
 /// The symmetric part of Σ cₖMₖ (square, of one size) in one pass.

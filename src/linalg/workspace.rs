@@ -61,6 +61,28 @@ impl Slot<'_> {
         MatMut::from_column_major_slice_with_stride_mut(self.data, self.n, self.n, self.stride)
     }
 
+    /// `self ← a · b`.
+    pub(crate) fn set_product(&mut self, a: MatRef<'_, f64>, b: MatRef<'_, f64>) {
+        faer::linalg::matmul::matmul(
+            self.as_mut(),
+            faer::Accum::Replace,
+            a,
+            b,
+            1.0,
+            faer::Par::Seq,
+        );
+    }
+
+    /// `self ← Σ cₖMₖ` (as [`super::combination`]).
+    pub(crate) fn set_combination(&mut self, terms: &[(f64, MatRef<'_, f64>)]) {
+        let mut out = self.as_mut();
+        for j in 0..out.ncols() {
+            for i in 0..out.nrows() {
+                out[(i, j)] = super::combination_entry(terms, i, j);
+            }
+        }
+    }
+
     pub(crate) fn col(&self, j: usize) -> &[f64] {
         &self.data[j * self.stride..j * self.stride + self.n]
     }

@@ -309,26 +309,23 @@ fn relative_residual(
     q: MatRef<'_, f64>,
     x: &Mat<f64>,
 ) -> f64 {
-    use crate::linalg::{combination, mul, norm_fro};
-    let ax = mul(a, x.as_ref());
-    match equation {
+    // The products and the residual in one workspace (at large n each fresh n×n matrix is
+    // fresh pages: `linalg::workspace`).
+    let mut workspace = linalg::workspace::Workspace::new(a.nrows(), 3);
+    let [mut ax, mut second, mut res] = workspace.split();
+    ax.set_product(a, x.as_ref());
+    let terms = match equation {
         Equation::Continuous => {
-            let xat = mul(x.as_ref(), a.transpose());
-            let res = combination(&[(1.0, ax.as_ref()), (1.0, xat.as_ref()), (1.0, q)]);
-            linalg::relative_residual(
-                res.as_ref(),
-                &[norm_fro(ax.as_ref()), norm_fro(xat.as_ref()), norm_fro(q)],
-            )
+            second.set_product(x.as_ref(), a.transpose());
+            [(1.0, ax.as_ref()), (1.0, second.as_ref()), (1.0, q)]
         }
         Equation::Discrete => {
-            let axat = mul(ax.as_ref(), a.transpose());
-            let res = combination(&[(1.0, axat.as_ref()), (-1.0, x.as_ref()), (1.0, q)]);
-            linalg::relative_residual(
-                res.as_ref(),
-                &[norm_fro(axat.as_ref()), norm_fro(x.as_ref()), norm_fro(q)],
-            )
+            second.set_product(ax.as_ref(), a.transpose());
+            [(1.0, second.as_ref()), (-1.0, x.as_ref()), (1.0, q)]
         }
-    }
+    };
+    res.set_combination(&terms);
+    linalg::relative_residual(res.as_ref(), &terms.map(|(_, m)| linalg::norm_fro(m)))
 }
 
 /// [`relative_residual`] estimated from three fixed pseudo-random probes V (n×3, the crate's

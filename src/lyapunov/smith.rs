@@ -14,8 +14,10 @@
 //! powers of 2 (every term of an entry carries the same factor), so the doubling needs no
 //! balancing: in mixed state units it computes the balanced problem's numbers, scaled.
 
-use crate::linalg::padded::{self, ToPadded};
-use crate::linalg::{mul_into, norm1};
+use crate::linalg::lu_in_place::LuInPlace;
+use crate::linalg::padded::ToPadded;
+use crate::linalg::workspace::{Slot, Workspace};
+use crate::linalg::{norm1, refuse_singular};
 use faer::{Mat, MatRef};
 
 /// Doublings at most: ρ^(2³⁰) ≤ ε for ρ ≤ 1 − 3.4·10⁻⁸.
@@ -30,40 +32,62 @@ pub(crate) fn stein_by_doubling(
     symmetric: bool,
 ) -> Option<Mat<f64>> {
     let n = f.nrows();
-    let mut sum = if symmetric {
-        crate::linalg::symmetric_part(c)
-    } else {
-        c.to_padded()
-    };
-    let mut power = f.to_padded();
-    let (mut sf, mut increment, mut square) = (
-        padded::zeros(n, n),
-        padded::zeros(n, n),
-        padded::zeros(n, n),
-    );
+    let mut workspace = Workspace::new(n, 5);
+    let [mut power, mut sum, w1, w2, w3] = workspace.split();
+    power.as_mut().copy_from(f);
+    sum.as_mut().copy_from(c);
+    sum_in_place(&mut power, &mut sum, [w1, w2, w3], symmetric).then(|| sum.as_ref().to_padded())
+}
+
+/// [`stein_by_doubling`] on F in `power` and C in `sum`, X left in `sum` (true when the sum
+/// converged); `power` and the three work matrices are overwritten.
+fn sum_in_place<'w>(
+    power: &mut Slot<'w>,
+    sum: &mut Slot<'w>,
+    [mut sf, mut increment, mut square]: [Slot<'w>; 3],
+    symmetric: bool,
+) -> bool {
+    let n = power.as_ref().nrows();
+    if symmetric {
+        symmetrise(sum);
+    }
     for _ in 0..MAX_DOUBLINGS {
-        mul_into(&mut sf, sum.as_ref(), power.transpose());
-        mul_into(&mut increment, power.as_ref(), sf.as_ref());
+        sf.set_product(sum.as_ref(), power.as_ref().transpose());
+        increment.set_product(power.as_ref(), sf.as_ref());
+        let mut x = sum.as_mut();
+        let d = increment.as_ref();
         if symmetric {
             for j in 0..n {
                 for i in 0..n {
-                    sum[(i, j)] += 0.5 * (increment[(i, j)] + increment[(j, i)]);
+                    x[(i, j)] += 0.5 * (d[(i, j)] + d[(j, i)]);
                 }
             }
         } else {
-            sum += &increment;
+            x += d;
         }
         let (step, size) = (norm1(increment.as_ref()), norm1(sum.as_ref()));
         if !(step.is_finite() && size.is_finite()) {
-            return None;
+            return false;
         }
         if step <= f64::EPSILON * size {
-            return Some(sum);
+            return true;
         }
-        mul_into(&mut square, power.as_ref(), power.as_ref());
-        std::mem::swap(&mut power, &mut square);
+        square.set_product(power.as_ref(), power.as_ref());
+        std::mem::swap(power, &mut square);
     }
-    None
+    false
+}
+
+/// C ← (C + Cᵀ)/2 (as [`crate::linalg::symmetric_part`]).
+fn symmetrise(c: &mut Slot) {
+    let mut c = c.as_mut();
+    for j in 0..c.ncols() {
+        for i in 0..j {
+            let mean = 0.5 * (c[(i, j)] + c[(j, i)]);
+            c[(i, j)] = mean;
+            c[(j, i)] = mean;
+        }
+    }
 }
 
 /// The continuous equation A X + X Aᵀ + Q = 0 (A stable) through its Cayley transform: with
@@ -83,23 +107,41 @@ pub(crate) fn lyapunov_by_doubling(
     if !(p > 0.0 && p.is_finite()) {
         return None;
     }
-    let shifted = |sign: f64| {
-        padded::from_fn(n, n, |i, j| {
-            f64::from(u8::from(i == j)) * p + sign * a[(i, j)]
-        })
+    // The transform and the sum share one workspace: M = pI − A (factored in place), pI + A,
+    // F, W, C, then F, C and three work matrices.
+    let mut workspace = Workspace::new(n, 5);
+    let [mut m, mut plus, mut f, mut w, mut c] = workspace.split();
+    let shifted = |out: &mut Slot, sign: f64| {
+        let mut out = out.as_mut();
+        for j in 0..n {
+            for i in 0..n {
+                out[(i, j)] = f64::from(u8::from(i == j)) * p + sign * a[(i, j)];
+            }
+        }
     };
-    let lu = crate::linalg::lu_checked("pI − A", shifted(-1.0).as_ref()).ok()?;
-    let f = lu.solve(shifted(1.0).as_ref());
+    shifted(&mut m, -1.0);
+    shifted(&mut plus, 1.0);
+    let anorm = norm1(m.as_ref());
+    let lu = LuInPlace::factor(m.as_mut());
+    refuse_singular("pI − A", n, lu.rcond(anorm)).ok()?;
+    lu.solve_into(plus.as_ref(), f.as_mut());
     // C = 2p·M⁻¹QM⁻ᵀ = 2p·M⁻¹(M⁻¹Qᵀ)ᵀ.
-    let w = lu.solve(q.transpose());
-    let c = lu.solve(w.transpose());
-    let c = padded::from_fn(n, n, |i, j| 2.0 * p * c[(i, j)]);
-    stein_by_doubling(f.as_ref(), c.as_ref(), symmetric)
+    lu.solve_into(q.transpose(), w.as_mut());
+    lu.solve_into(w.as_ref().transpose(), c.as_mut());
+    let mut c_view = c.as_mut();
+    for j in 0..n {
+        for i in 0..n {
+            c_view[(i, j)] *= 2.0 * p;
+        }
+    }
+    drop(lu);
+    sum_in_place(&mut f, &mut c, [m, plus, w], symmetric).then(|| c.as_ref().to_padded())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::linalg::padded;
 
     #[test]
     fn sums_the_series_of_a_scalar_and_of_a_rotation() {
