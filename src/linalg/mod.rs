@@ -39,12 +39,6 @@ pub(crate) fn mul3(a: MatRef<'_, f64>, b: MatRef<'_, f64>, c: MatRef<'_, f64>) -
     mul(mul(a, b).as_ref(), c)
 }
 
-/// `out ← a · b`, into an existing matrix of the right shape (iterations that reuse their
-/// workspaces).
-pub(crate) fn mul_into(out: &mut Mat<f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>) {
-    faer::linalg::matmul::matmul(out.as_mut(), Accum::Replace, a, b, 1.0, Par::Seq);
-}
-
 /// `out ← out + alpha · a · b`.
 pub(crate) fn mul_add(out: &mut Mat<f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>, alpha: f64) {
     faer::linalg::matmul::matmul(out.as_mut(), Accum::Add, a, b, alpha, Par::Seq);

@@ -73,6 +73,11 @@ impl Slot<'_> {
         );
     }
 
+    /// `self ← self + a · b`.
+    pub(crate) fn add_product(&mut self, a: MatRef<'_, f64>, b: MatRef<'_, f64>) {
+        faer::linalg::matmul::matmul(self.as_mut(), faer::Accum::Add, a, b, 1.0, faer::Par::Seq);
+    }
+
     /// `self ← Σ cₖMₖ` (as [`super::combination`]).
     pub(crate) fn set_combination(&mut self, terms: &[(f64, MatRef<'_, f64>)]) {
         let mut out = self.as_mut();

@@ -33,8 +33,10 @@ use super::dare::{pencil_weight, refined_solution, verify_dare, SECOND_OPINION_B
 use super::problem::{basis_scaling, Problem, Reduced};
 use super::small::MAX_ORDER;
 use super::{verification_margin, Balancing, RiccatiSolution, BOUNDARY_TOLERANCE, REFINE_ABOVE};
+use crate::linalg::lu_in_place::LuInPlace;
 use crate::linalg::padded::{self, ToPadded};
-use crate::linalg::{lu_checked, mul_add, mul_into, norm1};
+use crate::linalg::workspace::Workspace;
+use crate::linalg::{lu_checked, mul_add, norm1, refuse_singular};
 use crate::lyapunov::smith::stein_by_doubling;
 use faer::{Mat, Par};
 use std::cell::Cell;
@@ -157,47 +159,56 @@ impl Balance {
 
 /// Hₖ of the doubling iteration from (A, G, H) once its increment is [`DOUBLING_CONVERGED`];
 /// `None` on a singular I + GₖHₖ, a non-finite iterate or without convergence.
-pub(super) fn doubling((mut a, mut g, mut h): (Mat<f64>, Mat<f64>, Mat<f64>)) -> Option<Mat<f64>> {
-    let n = a.nrows();
-    let mut w = padded::zeros(n, n);
-    let mut scratch = padded::zeros(n, n);
-    let mut next_a = padded::zeros(n, n);
-    let mut increment = padded::zeros(n, n);
+pub(super) fn doubling((a0, g0, h0): (Mat<f64>, Mat<f64>, Mat<f64>)) -> Option<Mat<f64>> {
+    let n = a0.nrows();
+    // The iterates and every temporary in one workspace (`linalg::workspace`), I + GₖHₖ
+    // factored in place: no n×n allocation per doubling.
+    let mut workspace = Workspace::new(n, 9);
+    let [mut a, mut g, mut h, mut w, mut wa, mut wg, mut scratch, mut next_a, mut increment] =
+        workspace.split();
+    a.as_mut().copy_from(&a0);
+    g.as_mut().copy_from(&g0);
+    h.as_mut().copy_from(&h0);
+    drop((a0, g0, h0));
     for _ in 0..MAX_DOUBLINGS {
-        mul_into(&mut w, g.as_ref(), h.as_ref());
+        w.set_product(g.as_ref(), h.as_ref());
+        let mut w_view = w.as_mut();
         for i in 0..n {
-            w[(i, i)] += 1.0;
+            w_view[(i, i)] += 1.0;
         }
-        let lu = lu_checked("I + GH", w.as_ref()).ok()?;
-        let wa = lu.solve(a.as_ref());
-        let wg = lu.solve(g.as_ref());
+        let anorm = norm1(w.as_ref());
+        let lu = LuInPlace::factor(w.as_mut());
+        refuse_singular("I + GH", n, lu.rcond(anorm)).ok()?;
+        lu.solve_into(a.as_ref(), wa.as_mut());
+        lu.solve_into(g.as_ref(), wg.as_mut());
         // H += Aᵀ(H(W⁻¹A)).
-        mul_into(&mut scratch, h.as_ref(), wa.as_ref());
-        mul_into(&mut increment, a.transpose(), scratch.as_ref());
+        scratch.set_product(h.as_ref(), wa.as_ref());
+        increment.set_product(a.as_ref().transpose(), scratch.as_ref());
         // G += (A(W⁻¹G))Aᵀ.
-        mul_into(&mut scratch, a.as_ref(), wg.as_ref());
-        mul_add(&mut g, scratch.as_ref(), a.transpose(), 1.0);
+        scratch.set_product(a.as_ref(), wg.as_ref());
+        g.add_product(scratch.as_ref(), a.as_ref().transpose());
         // A ← A(W⁻¹A).
-        mul_into(&mut next_a, a.as_ref(), wa.as_ref());
+        next_a.set_product(a.as_ref(), wa.as_ref());
         std::mem::swap(&mut a, &mut next_a);
+        let (mut h_view, mut g_view, d) = (h.as_mut(), g.as_mut(), increment.as_ref());
         for j in 0..n {
             for i in 0..j {
-                let (hij, hji) = (h[(i, j)] + increment[(i, j)], h[(j, i)] + increment[(j, i)]);
+                let (hij, hji) = (h_view[(i, j)] + d[(i, j)], h_view[(j, i)] + d[(j, i)]);
                 let mean = 0.5 * (hij + hji);
-                h[(i, j)] = mean;
-                h[(j, i)] = mean;
-                let mean = 0.5 * (g[(i, j)] + g[(j, i)]);
-                g[(i, j)] = mean;
-                g[(j, i)] = mean;
+                h_view[(i, j)] = mean;
+                h_view[(j, i)] = mean;
+                let mean = 0.5 * (g_view[(i, j)] + g_view[(j, i)]);
+                g_view[(i, j)] = mean;
+                g_view[(j, i)] = mean;
             }
-            h[(j, j)] += increment[(j, j)];
+            h_view[(j, j)] += d[(j, j)];
         }
         let (step, size) = (norm1(increment.as_ref()), norm1(h.as_ref()));
         if !(step.is_finite() && size.is_finite() && norm1(a.as_ref()).is_finite()) {
             return None;
         }
         if step <= DOUBLING_CONVERGED * size {
-            return Some(h);
+            return Some(h.as_ref().to_padded());
         }
     }
     None
