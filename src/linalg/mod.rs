@@ -88,6 +88,18 @@ pub(crate) fn symmetric_part(a: MatRef<'_, f64>) -> Mat<f64> {
     padded::from_fn(a.nrows(), a.ncols(), |i, j| 0.5 * (a[(i, j)] + a[(j, i)]))
 }
 
+/// A ← (A + Aᵀ)/2 in place ([`symmetric_part`] without the copy; the diagonal is kept as it
+/// is, where `symmetric_part` would overflow an entry beyond half the largest double).
+pub(crate) fn symmetrise(mut a: faer::MatMut<'_, f64>) {
+    for j in 0..a.ncols() {
+        for i in 0..j {
+            let mean = 0.5 * (a[(i, j)] + a[(j, i)]);
+            a[(i, j)] = mean;
+            a[(j, i)] = mean;
+        }
+    }
+}
+
 /// Σ cₖMₖ (all of one shape) in one pass, without the temporaries of chained `+`/`−`.
 pub(crate) fn combination(terms: &[(f64, MatRef<'_, f64>)]) -> Mat<f64> {
     let (rows, cols) = (terms[0].1.nrows(), terms[0].1.ncols());

@@ -479,16 +479,31 @@ pub(crate) fn quasi_triangular_pencil_lyapunov(
     y
 }
 
-/// Reverses the order of columns (right multiplication by the exchange matrix J).
-pub(crate) fn reverse_columns(a: MatRef<'_, f64>) -> Mat<f64> {
+/// `out ← c·A J`: A's columns in reverse order (J the exchange matrix), times c.
+pub(crate) fn reverse_columns_into(a: MatRef<'_, f64>, c: f64, mut out: faer::MatMut<'_, f64>) {
     let n = a.ncols();
-    padded::from_fn(a.nrows(), n, |i, j| a[(i, n - 1 - j)])
+    for j in 0..n {
+        for i in 0..a.nrows() {
+            out[(i, j)] = c * a[(i, n - 1 - j)];
+        }
+    }
 }
 
 /// J Tᵀ J: the transpose of an upper quasi-triangular T, flipped back to upper quasi-triangular.
 pub(crate) fn flipped_transpose(t: MatRef<'_, f64>) -> Mat<f64> {
+    let mut out = padded::zeros(t.nrows(), t.nrows());
+    flipped_transpose_into(t, out.as_mut());
+    out
+}
+
+/// `out ← J Tᵀ J` ([`flipped_transpose`] into an existing matrix).
+pub(crate) fn flipped_transpose_into(t: MatRef<'_, f64>, mut out: faer::MatMut<'_, f64>) {
     let n = t.nrows();
-    padded::from_fn(n, n, |i, j| t[(n - 1 - j, n - 1 - i)])
+    for j in 0..n {
+        for i in 0..n {
+            out[(i, j)] = t[(n - 1 - j, n - 1 - i)];
+        }
+    }
 }
 
 #[cfg(test)]

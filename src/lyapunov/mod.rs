@@ -17,9 +17,10 @@ use crate::error::{Error, Result};
 use crate::linalg::padded::{self, ToPadded};
 use crate::linalg::schur::{quasi_triangular_eigenvalues, real_schur, RealSchur};
 use crate::linalg::sylvester::{
-    flipped_transpose, quasi_triangular_stein, quasi_triangular_sylvester, reverse_columns,
+    flipped_transpose_into, quasi_triangular_stein, quasi_triangular_sylvester,
+    reverse_columns_into,
 };
-use crate::linalg::{self, check_shape, check_square_finite, mul3, symmetric_part};
+use crate::linalg::{self, check_shape, check_square_finite, mul3};
 use faer::{Mat, MatRef};
 use num_complex::Complex64;
 
@@ -419,12 +420,10 @@ impl BalancedSchur {
         let a = &self.a;
         // A candidate as returned (symmetrised for a symmetric Q) with its residual: the
         // residual judged is that of the X the caller gets.
-        let candidate = |x: Mat<f64>| {
-            let x = if symmetric {
-                symmetric_part(x.as_ref())
-            } else {
-                x
-            };
+        let candidate = |mut x: Mat<f64>| {
+            if symmetric {
+                linalg::symmetrise(x.as_mut());
+            }
             let rel = relative_residual(equation, a.as_ref(), q, &x);
             (x, rel)
         };
@@ -432,12 +431,10 @@ impl BalancedSchur {
             // Unbalanced (well-scaled) data: the residual is estimated by probes, O(n²), and
             // evaluated in full only when the estimate comes within 10× of the bound.
             None => {
-                let x = solve_with_schur(equation, &self.schur, q, self.a_norm)?;
-                let x = if symmetric {
-                    symmetric_part(x.as_ref())
-                } else {
-                    x
-                };
+                let mut x = solve_with_schur(equation, &self.schur, q, self.a_norm)?;
+                if symmetric {
+                    linalg::symmetrise(x.as_mut());
+                }
                 let estimate = relative_residual_estimate(equation, a.as_ref(), q, &x);
                 if estimate <= 0.1 * ACCURACY_BOUND {
                     (x, estimate)
@@ -501,20 +498,24 @@ fn solve_with_schur(
             |l, mu| (l * mu - 1.0).norm(),
         )?,
     }
-    let c = mul3(schur.z.transpose(), q, schur.z.as_ref());
-    let rhs = reverse_columns(padded::from_fn(n, n, |i, j| -c[(i, j)]).as_ref());
-    let r = flipped_transpose(schur.t.as_ref());
+    // Zᵀ Q Z, the reversed right-hand side, the flipped Tᵀ and Z Y Zᵀ in one workspace
+    // (`linalg::workspace`). The Sylvester/Stein kernels solve T Y' + Y' (J Tᵀ J) = −C J for
+    // Y' = Y J (J the reversal).
+    let mut workspace = linalg::workspace::Workspace::new(n, 3);
+    let [mut first, mut second, mut third] = workspace.split();
+    first.set_product(schur.z.transpose(), q);
+    second.set_product(first.as_ref(), schur.z.as_ref());
+    reverse_columns_into(second.as_ref(), -1.0, first.as_mut());
+    flipped_transpose_into(schur.t.as_ref(), third.as_mut());
+    let (t, r, rhs) = (schur.t.as_ref(), third.as_ref(), first.as_ref());
     let y = match equation {
-        Equation::Continuous => {
-            quasi_triangular_sylvester(schur.t.as_ref(), r.as_ref(), rhs.as_ref())
-        }
-        Equation::Discrete => quasi_triangular_stein(schur.t.as_ref(), r.as_ref(), rhs.as_ref()),
+        Equation::Continuous => quasi_triangular_sylvester(t, r, rhs),
+        Equation::Discrete => quasi_triangular_stein(t, r, rhs),
     };
-    let x = mul3(
-        schur.z.as_ref(),
-        reverse_columns(y.as_ref()).as_ref(),
-        schur.z.transpose(),
-    );
+    reverse_columns_into(y.as_ref(), 1.0, second.as_mut());
+    drop(y);
+    first.set_product(schur.z.as_ref(), second.as_ref());
+    let x = linalg::mul(first.as_ref(), schur.z.transpose());
     linalg::check_finite("q", q)?;
     Ok(x)
 }

@@ -49,7 +49,7 @@ fn sum_in_place<'w>(
 ) -> bool {
     let n = power.as_ref().nrows();
     if symmetric {
-        symmetrise(sum);
+        crate::linalg::symmetrise(sum.as_mut());
     }
     for _ in 0..MAX_DOUBLINGS {
         sf.set_product(sum.as_ref(), power.as_ref().transpose());
@@ -76,18 +76,6 @@ fn sum_in_place<'w>(
         std::mem::swap(power, &mut square);
     }
     false
-}
-
-/// C ← (C + Cᵀ)/2 (as [`crate::linalg::symmetric_part`]).
-fn symmetrise(c: &mut Slot) {
-    let mut c = c.as_mut();
-    for j in 0..c.ncols() {
-        for i in 0..j {
-            let mean = 0.5 * (c[(i, j)] + c[(j, i)]);
-            c[(i, j)] = mean;
-            c[(j, i)] = mean;
-        }
-    }
 }
 
 /// The continuous equation A X + X Aᵀ + Q = 0 (A stable) through its Cayley transform: with
