@@ -564,22 +564,53 @@ fn power_combination(
     identity: f64,
     accumulate: Accumulate,
 ) {
+    match powers.len() {
+        1 => combine::<1>(out, powers, coefficients, identity, accumulate),
+        2 => combine::<2>(out, powers, coefficients, identity, accumulate),
+        3 => combine::<3>(out, powers, coefficients, identity, accumulate),
+        _ => combine::<4>(out, powers, coefficients, identity, accumulate),
+    }
+}
+
+/// [`power_combination`] of `K` powers: with the count known at compile time each column is
+/// one vectorised pass that reads the K powers and writes `out` once (a running column sum
+/// updated power by power took three to five passes: 7 % of `expm` at n = 50, perf).
+fn combine<const K: usize>(
+    out: &mut Slot,
+    powers: &[MatRef<'_, f64>],
+    coefficients: &[f64],
+    identity: f64,
+    accumulate: Accumulate,
+) {
     let n = out.as_ref().nrows();
-    let mut sum = vec![0.0; n];
+    let c: [f64; K] = std::array::from_fn(|k| coefficients[k]);
     for j in 0..n {
-        sum.fill(0.0);
-        for (power, &c) in powers.iter().zip(coefficients).rev() {
-            let column = power.col(j).try_as_col_major().expect("unit row stride");
-            sum.iter_mut()
-                .zip(column.as_slice())
-                .for_each(|(x, p)| *x += c * p);
-        }
-        sum[j] += identity;
-        let out_j = out.col_mut(j);
+        let columns: [&[f64]; K] = std::array::from_fn(|k| {
+            let column = powers[k]
+                .col(j)
+                .try_as_col_major()
+                .expect("unit row stride");
+            &column.as_slice()[..n]
+        });
+        let entry = |i: usize| {
+            let mut x = 0.0;
+            for k in (0..K).rev() {
+                x += c[k] * columns[k][i];
+            }
+            x
+        };
+        let out_j = &mut out.col_mut(j)[..n];
+        let diagonal = out_j[j];
         match accumulate {
-            Accumulate::Yes => out_j.iter_mut().zip(&sum).for_each(|(o, x)| *o += x),
-            Accumulate::No => out_j.copy_from_slice(&sum),
+            Accumulate::Yes => (0..n).for_each(|i| out_j[i] += entry(i)),
+            Accumulate::No => (0..n).for_each(|i| out_j[i] = entry(i)),
         }
+        // The identity term joins the sum before it is stored or added.
+        let with_identity = entry(j) + identity;
+        out_j[j] = match accumulate {
+            Accumulate::Yes => diagonal + with_identity,
+            Accumulate::No => with_identity,
+        };
     }
 }
 
