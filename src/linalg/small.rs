@@ -560,7 +560,7 @@ pub(crate) fn eigenvalues<const N: usize>(a: &Square<N>) -> Option<[Complex64; N
 }
 
 /// One Francis double-shift sweep on the active block l..=nn of the Hessenberg `h`, with the
-/// shifts given by (x, y, w) = (h[nn][nn], h[nn−1][nn−1], h[nn][nn−1]·h[nn−1][nn]) or the
+/// shifts given by (x, y, w) = (h\[nn\]\[nn\], h\[nn−1\]\[nn−1\], h\[nn\]\[nn−1\]·h\[nn−1\]\[nn\]) or the
 /// exceptional values (EISPACK `hqr`'s loop, entries indexed `h[column][row]`).
 #[inline(always)]
 fn francis_sweep<const N: usize>(

@@ -202,8 +202,8 @@ fn tiles(t: MatRef<'_, f64>) -> Vec<std::ops::Range<usize>> {
 /// Solves S Y + Y R = C with S (m×m) and R (n×n) upper quasi-triangular.
 ///
 /// From [`TILED_FROM`] on, by tiles: for each column tile L (left to right) C[:, L] −=
-/// Y[:, <L]·R[<L, L], then for each row tile K (bottom up) the tile equation
-/// S_KK Y_KL + Y_KL R_LL = C_KL by the strip kernel below and C[<K, L] −= S[<K, K]·Y_KL.
+/// Y\[:, <L\]·R\[<L, L\], then for each row tile K (bottom up) the tile equation
+/// S_KK Y_KL + Y_KL R_LL = C_KL by the strip kernel below and C\[<K, L\] −= S\[<K, K\]·Y_KL.
 pub(crate) fn quasi_triangular_sylvester(
     s: MatRef<'_, f64>,
     r: MatRef<'_, f64>,
@@ -214,7 +214,7 @@ pub(crate) fn quasi_triangular_sylvester(
 
 /// Solves S Y R − Y = C with S (m×m) and R (n×n) upper quasi-triangular; tiled from
 /// [`TILED_FROM`] on as [`quasi_triangular_sylvester`], the couplings being
-/// C[:, L] −= S·(Y[:, <L]·R[<L, L]) and C[<K, L] −= S[<K, K]·(Y_KL·R_LL).
+/// C\[:, L\] −= S·(Y\[:, <L\]·R\[<L, L\]) and C\[<K, L\] −= S\[<K, K\]·(Y_KL·R_LL).
 pub(crate) fn quasi_triangular_stein(
     s: MatRef<'_, f64>,
     r: MatRef<'_, f64>,
@@ -330,7 +330,7 @@ fn sylvester_strips(s: MatRef<'_, f64>, r: MatRef<'_, f64>, c: MatRef<'_, f64>) 
     padded::from_fn(m, n, |i, j| y[i + j * m])
 }
 
-/// [`quasi_triangular_stein`] in strips of one or two columns. Column block l: with U = Y[:, <l]R[<l, l] from the finished columns, block row k satisfies
+/// [`quasi_triangular_stein`] in strips of one or two columns. Column block l: with U = Y\[:, <l\]R\[<l, l\] from the finished columns, block row k satisfies
 /// S_kk Y_kl R_ll − Y_kl = C_kl − (S U)_k − Σ_{t>k} S_kt Y_tl R_ll; S U is subtracted first, then
 /// the block rows are solved bottom-up, each subtracting S[:k, k]·(Y_kl R_ll) from the rows above.
 fn stein_strips(s: MatRef<'_, f64>, r: MatRef<'_, f64>, c: MatRef<'_, f64>) -> Mat<f64> {
@@ -394,7 +394,7 @@ fn stein_strips(s: MatRef<'_, f64>, r: MatRef<'_, f64>, c: MatRef<'_, f64>) -> M
 /// Both are Σₚ cₚ Lₚ Y Rₚᵀ = C with two terms whose factors share S's block structure, solved
 /// as in Penzl, "Numerical solution of generalized Lyapunov equations", Adv. Comput. Math. 8
 /// (1998) (SLICOT `sg03ad` without its symmetric storage): column blocks J from the last, the
-/// finished columns entering as C[:, J] − Σₚ cₚ Lₚ (Y[:, >J] Rₚ[J, >J]ᵀ); then row blocks I
+/// finished columns entering as C\[:, J\] − Σₚ cₚ Lₚ (Y\[:, >J\] Rₚ\[J, >J\]ᵀ); then row blocks I
 /// from the last, each a Kronecker system of order ≤ 4 (complete pivoting, as the other
 /// kernels), whose solution updates the rows above it.
 pub(crate) fn quasi_triangular_pencil_lyapunov(

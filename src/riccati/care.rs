@@ -80,22 +80,22 @@ use std::cell::{Cell, RefCell};
 /// a weak input — the Hamiltonian's refined solution is computed too and the better one kept.
 ///
 /// # Errors
-/// [`Error::Shape`](crate::Error::Shape), [`Error::NonFinite`](crate::Error::NonFinite), [`Error::NotSymmetric`](crate::Error::NotSymmetric) (Q, R);
-/// [`Error::NotPositiveDefinite`](crate::Error::NotPositiveDefinite) (R); [`Error::Singular`](crate::Error::Singular) (E, judged with its rows
+/// [`Error::Shape`], [`Error::NonFinite`], [`Error::NotSymmetric`] (Q, R);
+/// [`Error::NotPositiveDefinite`] (R); [`Error::Singular`] (E, judged with its rows
 /// and columns equilibrated by powers of 2, so not for its units alone);
-/// [`Error::EigenvalueOnBoundary`](crate::Error::EigenvalueOnBoundary) when the sign of Re λ of a Hamiltonian eigenvalue cannot be
+/// [`Error::EigenvalueOnBoundary`] when the sign of Re λ of a Hamiltonian eigenvalue cannot be
 /// resolved (and the extended pencil's second opinion, with its own test below, fails too):
 /// |Re λ| ≤ 10·2n·ε·‖H‖₁·κ(λ), with κ(λ) the eigenvalue's condition number (computed
 /// only for |Re λ| ≤ √ε‖H‖₁). An axis eigenvalue with a Jordan block is moved off the axis by
 /// O(√ε‖H‖) in floating point; without the κ test the solver would return a closed loop that is
 /// only marginally stable (slycot's failure on CAREX 2.5);
-/// [`Error::NoStabilizingSolution`](crate::Error::NoStabilizingSolution) when U₁ is singular (not stabilisable) or the closed loop is
+/// [`Error::NoStabilizingSolution`] when U₁ is singular (not stabilisable) or the closed loop is
 /// not stable. On the extended-pencil path the same boundary test is made on the pencil's
 /// eigenvalues (|Re λ| ≤ 10·2n·ε·(‖M̃‖₁ + |λ|‖L̃‖₁)·κ(λ), κ from the triangular form, computed
 /// for |Re λ| ≤ √ε·max(|λ|, ‖M̃‖₁/‖L̃‖₁)), an eigenvalue with |β| ≤ 8ε‖L̃‖₁ counts as infinite
 /// (R singular at working precision) and then gives `NoStabilizingSolution` with that reason,
-/// and a rejected QZ swap gives [`Error::SwapRejected`](crate::Error::SwapRejected).
-/// [`Error::AccuracyNotMet`](crate::Error::AccuracyNotMet) when the verified solution's relative residual exceeds
+/// and a rejected QZ swap gives [`Error::SwapRejected`].
+/// [`Error::AccuracyNotMet`] when the verified solution's relative residual exceeds
 /// [`DEFAULT_MAX_RESIDUAL`](crate::DEFAULT_MAX_RESIDUAL) (√ε), or the bound set with
 /// [`max_residual`](super::Riccati::max_residual): the equation is too ill-conditioned for
 /// double precision, and the error says which residual was reached.

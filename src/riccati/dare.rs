@@ -71,13 +71,13 @@ use std::cell::{Cell, RefCell};
 /// for ε up to 3.7·10¹⁷). Hewer's steps then refine it and the better outcome is kept.
 ///
 /// # Errors
-/// [`Error::Shape`](crate::Error::Shape), [`Error::NonFinite`](crate::Error::NonFinite), [`Error::NotSymmetric`](crate::Error::NotSymmetric) (Q, R); [`Error::Singular`](crate::Error::Singular)
+/// [`Error::Shape`], [`Error::NonFinite`], [`Error::NotSymmetric`] (Q, R); [`Error::Singular`]
 /// for E (judged with its rows and columns equilibrated by powers of 2), R, both Cayley
-/// factors, or R + BᵀXB; [`Error::EigenvalueOnBoundary`](crate::Error::EigenvalueOnBoundary) when for some
+/// factors, or R + BᵀXB; [`Error::EigenvalueOnBoundary`] when for some
 /// pencil eigenvalue z the side of the unit circle cannot be resolved (the test of
 /// [`Care`](super::Care) applied to the Cayley transform, whose eigenvalue c has
-/// Re c ≈ (|z|² − 1)/|z + 1|²; the error's distance and tolerance are those of Re c); [`Error::NoStabilizingSolution`](crate::Error::NoStabilizingSolution);
-/// [`Error::AccuracyNotMet`](crate::Error::AccuracyNotMet) above the accepted residual (see [`Care`](super::Care)).
+/// Re c ≈ (|z|² − 1)/|z + 1|²; the error's distance and tolerance are those of Re c); [`Error::NoStabilizingSolution`];
+/// [`Error::AccuracyNotMet`] above the accepted residual (see [`Care`](super::Care)).
 ///
 /// # Example
 /// ```

@@ -102,7 +102,7 @@ pub(super) fn solve(p: &Problem, max_residual: f64) -> Option<RiccatiSolution> {
 }
 
 /// Defines `AtOrder { p, n }`: [`at_order!`] of `$solve` for the order n of the problem p as a
-/// [`Kernel`], for the instruction-set dispatch (one per fast path, the CARE's and the DARE's).
+/// [`Kernel`](crate::linalg::simd::Kernel), for the instruction-set dispatch (one per fast path, the CARE's and the DARE's).
 macro_rules! at_order_kernel {
     ($solve:ident) => {
         /// The fast path for the order `n` of `p`, as a kernel for the instruction-set dispatch.

@@ -163,7 +163,7 @@ impl Seat {
     /// (1/Ts)∫₀^Ts E[y(kTs + τ) y(kTs + τ)ᵀ] dτ for the sampled-data loop, exactly.
     ///
     /// With z = [x; v] (v held), z(τ) = e^{Fτ} [I; −K] xₖ + [ξ(τ); 0], F = [[A, b], [0, 0]] and
-    /// ξ the noise accumulated since the sample, E[ξξᵀ](τ) = Qn(τ). The average of the first
+    /// ξ the noise accumulated since the sample, E\[ξξᵀ\](τ) = Qn(τ). The average of the first
     /// part is a Gramian integral; that of the second, R = ∫₀^Ts Qn(τ)dτ, solves the Lyapunov
     /// equation A R + R Aᵀ = Qn(Ts) − Ts·G Φ Gᵀ (integrate Q̇n = A Qn + Qn Aᵀ + GΦGᵀ).
     fn intersample_output_covariance(
