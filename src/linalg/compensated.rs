@@ -78,8 +78,9 @@ fn split(x: f64) -> (f64, f64) {
 impl<P: ProductError> Twofold<P> {
     pub const ZERO: Self = Self::new(0.0, 0.0);
 
+    /// hi + lo as given (|lo| ≤ ulp(hi)/2, as the operations leave it).
     #[inline(always)]
-    const fn new(hi: f64, lo: f64) -> Self {
+    pub const fn new(hi: f64, lo: f64) -> Self {
         Self {
             hi,
             lo,
@@ -156,6 +157,70 @@ impl<P: ProductError> Mul for Twofold<P> {
     }
 }
 
+/// N twofold numbers held as an array of leading parts and an array of trailing parts
+/// (structure of arrays): entry by entry the arithmetic of N [`Twofold`]s, bit for bit, in loops
+/// over the entries that the compiler vectorises — an array of `Twofold` interleaves the parts,
+/// and its dot products (one dependent chain per entry) did not vectorise: the small-plant
+/// residuals took 2.6 times as long that way (docs/performance.md).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct TwofoldVector<const N: usize, P = Split> {
+    pub hi: [f64; N],
+    pub lo: [f64; N],
+    product: PhantomData<P>,
+}
+
+impl<const N: usize, P: ProductError> TwofoldVector<N, P> {
+    pub const ZERO: Self = Self::from_doubles([0.0; N]);
+
+    /// The doubles x, exactly.
+    #[inline(always)]
+    pub const fn from_doubles(x: [f64; N]) -> Self {
+        Self {
+            hi: x,
+            lo: [0.0; N],
+            product: PhantomData,
+        }
+    }
+
+    /// The entries `entry(i)`.
+    #[inline(always)]
+    pub fn from_fn(entry: impl Fn(usize) -> Twofold<P>) -> Self {
+        let mut v = Self::ZERO;
+        for i in 0..N {
+            v.set(i, entry(i));
+        }
+        v
+    }
+
+    /// Entry i.
+    #[inline(always)]
+    pub fn get(&self, i: usize) -> Twofold<P> {
+        Twofold::new(self.hi[i], self.lo[i])
+    }
+
+    #[inline(always)]
+    fn set(&mut self, i: usize, t: Twofold<P>) {
+        self.hi[i] = t.hi;
+        self.lo[i] = t.lo;
+    }
+
+    /// selfᵢ + xᵢ·s for every i: one step of N twofold dot products at once.
+    #[inline(always)]
+    pub fn add_products(&mut self, x: &[f64; N], s: f64) {
+        for (i, &x_i) in x.iter().enumerate() {
+            self.set(i, self.get(i).add_product(x_i, s));
+        }
+    }
+
+    /// selfᵢ + xᵢ·s for every i, x and s in twofold.
+    #[inline(always)]
+    pub fn add_twofold_products(&mut self, x: &Self, s: Twofold<P>) {
+        for i in 0..N {
+            self.set(i, self.get(i) + x.get(i) * s);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -194,6 +259,32 @@ mod tests {
         assert_eq!(c.hi, 1.0);
         assert!(c.lo.abs() < 2f64.powi(-110));
         assert_eq!((a - a).value(), 0.0);
+    }
+
+    #[test]
+    fn twofold_vectors_do_the_arithmetic_of_twofolds_entry_by_entry() {
+        // Entries of all signs and six decades, cancelling dot products among them.
+        let x: [f64; 7] = std::array::from_fn(|i| (i as f64 - 3.1) * 10f64.powi(i as i32 - 3));
+        let mut v = TwofoldVector::<7>::from_doubles(x);
+        let mut w = TwofoldVector::<7>::ZERO;
+        let mut scalars: [Twofold; 7] = std::array::from_fn(|i| Twofold::from(x[i]));
+        let mut twofold_scalars = [Twofold::<Split>::ZERO; 7];
+        for step in 0..5 {
+            let s = 0.3 - 0.7 * step as f64;
+            v.add_products(&x, s);
+            let t = Twofold::<Split>::product(s, 1.0 / 3.0);
+            w.add_twofold_products(&v, t);
+            for i in 0..7 {
+                scalars[i] = scalars[i].add_product(x[i], s);
+                twofold_scalars[i] = twofold_scalars[i] + scalars[i] * t;
+            }
+        }
+        for i in 0..7 {
+            assert_eq!(v.get(i), scalars[i]);
+            assert_eq!(w.get(i), twofold_scalars[i]);
+        }
+        let copy = TwofoldVector::<7>::from_fn(|i| w.get(i));
+        assert_eq!((copy.hi, copy.lo), (w.hi, w.lo));
     }
 
     #[test]

@@ -77,6 +77,12 @@ pub(crate) fn mul_t<const N: usize>(a: &Square<N>, b: &Square<N>) -> Square<N> {
     out
 }
 
+/// aᵀ.
+#[inline(always)]
+pub(crate) fn transpose<const N: usize>(a: &Square<N>) -> Square<N> {
+    std::array::from_fn(|j| std::array::from_fn(|i| a[i][j]))
+}
+
 /// (a + aᵀ)/2.
 #[inline(always)]
 pub(crate) fn symmetric_part<const N: usize>(a: &Square<N>) -> Square<N> {
@@ -158,6 +164,14 @@ pub(crate) fn inverse_and_log_det<const N: usize>(a: &Square<N>) -> Option<(Squa
 /// not finite.
 #[inline(always)]
 pub(crate) fn invert_in_place<const N: usize>(w: &mut Square<N>, scale: f64) -> Option<f64> {
+    let log_det = invert_unchecked(w, scale)?;
+    is_finite(w).then_some(log_det)
+}
+
+/// [`invert_in_place`] without its final test that the inverse is finite, for a caller whose
+/// own tests of the result catch non-finite entries (the sign iteration's norms do).
+#[inline(always)]
+pub(crate) fn invert_unchecked<const N: usize>(w: &mut Square<N>, scale: f64) -> Option<f64> {
     let tiny = N as f64 * f64::EPSILON * scale;
     let mut pivots = [0usize; N];
     let mut log_det = LogAbsProduct::default();
@@ -201,7 +215,7 @@ pub(crate) fn invert_in_place<const N: usize>(w: &mut Square<N>, scale: f64) -> 
             w.swap(k, pivots[k]);
         }
     }
-    is_finite(w).then(|| log_det.ln())
+    Some(log_det.ln())
 }
 
 /// ln|∏ xᵢ| accumulated as a sum of binary exponents and a product of mantissas in [1, 2),
@@ -368,7 +382,8 @@ pub(crate) fn lyapunov<const N: usize, const K: usize>(
             rhs[row] = -c[j][i];
         }
     }
-    symmetric_from_unknowns(&KroneckerLu::new(m)?.solve(rhs))
+    solve_by_elimination(&mut m, &mut rhs)?;
+    symmetric_from_unknowns(&rhs)
 }
 
 /// The symmetric solution X of AᵀXA − X + C = 0 (C symmetric) from its K = N(N+1)/2
@@ -395,7 +410,8 @@ pub(crate) fn stein<const N: usize, const K: usize>(
             rhs[row] = -c[j][i];
         }
     }
-    symmetric_from_unknowns(&KroneckerLu::new(m)?.solve(rhs))
+    solve_by_elimination(&mut m, &mut rhs)?;
+    symmetric_from_unknowns(&rhs)
 }
 
 /// The symmetric N×N matrix whose independent entries are `x` ([`unknown`]'s order); `None`
@@ -419,69 +435,56 @@ fn unknown(i: usize, j: usize) -> usize {
     j * (j + 1) / 2 + i
 }
 
-/// PM = LU with partial pivoting of a K×K row-major matrix (multipliers below the diagonal).
-struct KroneckerLu<const K: usize> {
-    lu: [[f64; K]; K],
-    /// Row k of PM is row `pivots`-applied: the interchange made at step k.
-    pivots: [usize; K],
-}
-
-impl<const K: usize> KroneckerLu<K> {
-    /// `None` when a pivot is below K·ε·‖M‖∞.
-    #[inline(always)]
-    fn new(mut m: [[f64; K]; K]) -> Option<Self> {
-        let scale = m
-            .iter()
-            .map(|row| row.iter().map(|v| v.abs()).sum::<f64>())
-            .fold(0.0f64, f64::max);
-        let tiny = K as f64 * f64::EPSILON * scale;
-        let mut pivots = [0usize; K];
-        for k in 0..K {
-            let (mut p, mut best) = (k, m[k][k].abs());
-            for (i, row) in m.iter().enumerate().skip(k + 1) {
-                if row[k].abs() > best {
-                    (p, best) = (i, row[k].abs());
-                }
-            }
-            if !(best > tiny) {
-                return None;
-            }
-            pivots[k] = p;
-            m.swap(k, p);
-            let (done, rest) = m.split_at_mut(k + 1);
-            let pivot_row = &done[k];
-            for row in rest.iter_mut() {
-                let f = row[k] / pivot_row[k];
-                row[k] = f;
-                if f != 0.0 {
-                    for (x, &y) in row[k + 1..].iter_mut().zip(&pivot_row[k + 1..]) {
-                        *x -= f * y;
-                    }
-                }
-            }
+/// M⁻¹b for a K×K row-major M by Gaussian elimination with partial pivoting, b carried
+/// along, then back substitution; `None` when a pivot is below K·ε·‖M‖∞. Every row update
+/// runs over the whole row, a loop of constant length that the compiler vectorises: the
+/// pivot row's eliminated entries are exact zeros (x − f·0 = x), so this is the arithmetic of
+/// the updates of the trailing part alone, with no branches on the sparsity of M (a
+/// Kronecker matrix starts with 2N of its K entries per row nonzero, and fills in).
+#[inline(always)]
+fn solve_by_elimination<const K: usize>(m: &mut [[f64; K]; K], b: &mut [f64; K]) -> Option<()> {
+    let mut scale = 0.0f64;
+    for row in m.iter() {
+        let mut sum = 0.0;
+        for v in row {
+            sum += v.abs();
         }
-        Some(Self { lu: m, pivots })
+        scale = scale.max(sum);
     }
-
-    /// M⁻¹b.
-    #[inline(always)]
-    fn solve(&self, mut b: [f64; K]) -> [f64; K] {
-        // The multipliers are stored in their rows' final positions: all interchanges first.
-        for k in 0..K {
-            b.swap(k, self.pivots[k]);
-        }
-        for k in 0..K {
-            let bk = b[k];
-            for i in k + 1..K {
-                b[i] -= self.lu[i][k] * bk;
+    let tiny = K as f64 * f64::EPSILON * scale;
+    for k in 0..K {
+        let (mut p, mut best) = (k, m[k][k].abs());
+        for i in k + 1..K {
+            let v = m[i][k].abs();
+            if v > best {
+                (p, best) = (i, v);
             }
         }
-        for k in (0..K).rev() {
-            let s: f64 = (k + 1..K).map(|j| self.lu[k][j] * b[j]).sum();
-            b[k] = (b[k] - s) / self.lu[k][k];
+        if !(best > tiny) {
+            return None;
         }
-        b
+        m.swap(k, p);
+        b.swap(k, p);
+        let (done, rest) = m.split_at_mut(k + 1);
+        let pivot_row = &done[k];
+        let (pivot, b_k) = (pivot_row[k], b[k]);
+        for (row, b_i) in rest.iter_mut().zip(&mut b[k + 1..]) {
+            let f = row[k] / pivot;
+            for (x, &y) in row.iter_mut().zip(pivot_row) {
+                *x -= f * y;
+            }
+            row[k] = 0.0;
+            *b_i -= f * b_k;
+        }
     }
+    for k in (0..K).rev() {
+        let mut s = 0.0;
+        for j in k + 1..K {
+            s += m[k][j] * b[j];
+        }
+        b[k] = (b[k] - s) / m[k][k];
+    }
+    Some(())
 }
 
 /// Sweeps of the QR iteration per eigenvalue at most (EISPACK's 30).
@@ -809,8 +812,8 @@ mod tests {
                     }
                 }
             }
-            let lu = KroneckerLu::new(m).unwrap();
-            (0..15).any(|k| lu.pivots[k] != k)
+            // The first pivot is not on the diagonal.
+            (1..15).any(|i| m[i][0].abs() > m[0][0].abs())
         });
         let c = symmetric_part(&square::<N>(|i, j| noise(i, j, 8)));
         let x = lyapunov::<N, 15>(&a, &c).unwrap();

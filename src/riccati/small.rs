@@ -46,12 +46,12 @@
 
 use super::problem::Problem;
 use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE, REFINE_ABOVE};
-use crate::linalg::compensated::{ProductError, Twofold};
+use crate::linalg::compensated::{ProductError, Twofold, TwofoldVector};
 use crate::linalg::padded;
 use crate::linalg::simd::dispatch;
 use crate::linalg::small::{
-    eigenvalues, graph_basis_condition, inverse_and_log_det, invert_in_place, least_squares,
-    lyapunov, norm1, norm_fro, symmetric_part, zeros, Square,
+    eigenvalues, graph_basis_condition, inverse_and_log_det, invert_unchecked, least_squares,
+    lyapunov, norm1, norm_fro, symmetric_part, transpose, zeros, Square,
 };
 use faer::MatRef;
 
@@ -336,28 +336,30 @@ impl<const N: usize> Data<N> {
         Some((h, sigma))
     }
 
-    /// The residual of the original equation at Y, in twofold arithmetic (see [`Evaluation`];
-    /// loops rather than `fold`, as in `small_dare::evaluate`).
+    /// The residual of the original equation at Y (exactly symmetric), in twofold arithmetic
+    /// (see [`Evaluation`]).
     #[inline(always)]
     fn evaluate<P: ProductError>(&self, y: Square<N>) -> Evaluation<N> {
+        debug_assert!((0..N).all(|j| (0..N).all(|i| y[j][i] == y[i][j])));
         let m = self.m;
-        // AᵀY: column j, row i is (column i of A)·(column j of Y).
-        let mut aty = [[Twofold::<P>::ZERO; N]; N];
+        // AᵀY, column j = Σₖ (row k of A)ᵀ·yₖⱼ: each step runs down a column of Aᵀ (vectorised,
+        // see `TwofoldVector`), each entry summed in the order of its dot product, k = 0, 1, ….
+        let at = transpose(&self.a);
+        let mut aty = [TwofoldVector::<N, P>::ZERO; N];
         for (aty_j, y_j) in aty.iter_mut().zip(&y) {
-            for (t, a_i) in aty_j.iter_mut().zip(&self.a) {
-                for (&a, &y) in a_i.iter().zip(y_j) {
-                    *t = t.add_product(a, y);
-                }
+            for (at_k, &y_kj) in at.iter().zip(y_j) {
+                aty_j.add_products(at_k, y_kj);
             }
         }
-        // L = YB + S (n×m; Y symmetric, so row i of Y is column i).
-        let mut l = [[Twofold::<P>::ZERO; N]; MAX_INPUTS];
+        // L = YB + S (n×m), column c = S_c + Σₖ (column k of Y)·bₖ𝒸: Y is symmetric, so its
+        // columns are its rows.
+        let mut l = [TwofoldVector::<N, P>::ZERO; MAX_INPUTS];
         for (c, l_c) in l.iter_mut().enumerate().take(m) {
-            for (i, l_ic) in l_c.iter_mut().enumerate() {
-                *l_ic = Twofold::from(self.s.map_or(0.0, |s| s[c][i]));
-                for (&y, &b) in y[i].iter().zip(&self.b[c]) {
-                    *l_ic = l_ic.add_product(y, b);
-                }
+            if let Some(s) = &self.s {
+                *l_c = TwofoldVector::from_doubles(s[c]);
+            }
+            for (y_k, &b_kc) in y.iter().zip(&self.b[c]) {
+                l_c.add_products(y_k, b_kc);
             }
         }
         // K = R⁻¹Lᵀ (m×n), R⁻¹ as computed (its rounding is a backward error in R).
@@ -365,46 +367,47 @@ impl<const N: usize> Data<N> {
         for (j, k_j) in k.iter_mut().enumerate() {
             for (c, k_cj) in k_j.iter_mut().enumerate().take(m) {
                 for p in 0..m {
-                    *k_cj = *k_cj + l[p][j] * Twofold::from(self.r_inv[p][c]);
+                    *k_cj = *k_cj + l[p].get(j) * Twofold::from(self.r_inv[p][c]);
                 }
             }
         }
         // Res = (AᵀY + YA) − LK + Q.
         let mut n_aty = 0.0;
         for col in &aty {
-            for t in col {
-                n_aty += t.hi * t.hi;
+            for t in &col.hi {
+                n_aty += t * t;
             }
         }
         self.evaluation(
             y,
-            (|i, j| aty[j][i] + aty[i][j], 2.0 * n_aty.sqrt()),
+            (|i, j| aty[j].get(i) + aty[i].get(j), 2.0 * n_aty.sqrt()),
             &l,
             &k,
         )
     }
 
     /// The evaluation at Y of a residual `linear` − LK + Q, `linear` (entry by entry, with the
-    /// norm it contributes to the terms' sum) the equation's terms linear in Y, L (n×m) and
-    /// K (m×n) in twofold: the CARE's AᵀY + YA − LR⁻¹Lᵀ + Q and the DARE's.
+    /// norm it contributes to the terms' sum) the equation's terms linear in Y, L (n×m, by
+    /// columns) and K (m×n) in twofold: the CARE's AᵀY + YA − LR⁻¹Lᵀ + Q and the DARE's.
     #[inline(always)]
     pub fn evaluation<P: ProductError>(
         &self,
         y: Square<N>,
         (linear, linear_norm): (impl Fn(usize, usize) -> Twofold<P>, f64),
-        l: &[[Twofold<P>; N]; MAX_INPUTS],
+        l: &[TwofoldVector<N, P>; MAX_INPUTS],
         k: &[[Twofold<P>; MAX_INPUTS]; N],
     ) -> Evaluation<N> {
         let mut res = zeros::<N>();
         let mut n_lk = 0.0;
         for j in 0..N {
+            // Column j of LK, all its rows at once.
+            let mut lk = TwofoldVector::<N, P>::ZERO;
+            for c in 0..self.m {
+                lk.add_twofold_products(&l[c], k[j][c]);
+            }
             for i in 0..N {
-                let mut lk = Twofold::ZERO;
-                for c in 0..self.m {
-                    lk = lk + l[c][i] * k[j][c];
-                }
-                res[j][i] = (linear(i, j) - lk + Twofold::from(self.q[j][i])).value();
-                n_lk += lk.hi * lk.hi;
+                res[j][i] = (linear(i, j) - lk.get(i) + Twofold::from(self.q[j][i])).value();
+                n_lk += lk.hi[i] * lk.hi[i];
             }
         }
         let scale = linear_norm + n_lk.sqrt() + norm_fro(&self.q);
@@ -510,13 +513,24 @@ fn solve_order<const N: usize, const H: usize, const K: usize, P: ProductError>(
 /// sign(H) by the scaled Newton iteration, each iterate projected onto the Hamiltonian
 /// matrices (JZ symmetric); `None` on a singular iterate or without convergence.
 #[inline(always)]
-fn matrix_sign<const H: usize>(mut z: Square<H>) -> Option<Square<H>> {
+fn matrix_sign<const H: usize>(h: Square<H>) -> Option<Square<H>> {
     let mut scaling = true;
     let mut previous_change = f64::INFINITY;
-    let mut z_norm = norm1(&z);
+    let mut z_norm = norm1(&h);
+    // The iterate and the next one in two buffers that trade roles each step (a move of the
+    // new iterate into the old one's place was a copy of 2N² doubles per step).
+    let mut buffers = [h, h];
+    let mut current = 0;
     for _ in 0..MAX_SIGN_STEPS {
-        let mut next = z;
-        let log_det = invert_in_place(&mut next, z_norm)?;
+        let [first, second] = &mut buffers;
+        let (z, next) = if current == 0 {
+            (&*first, second)
+        } else {
+            (&*second, first)
+        };
+        *next = *z;
+        // A non-finite inverse makes the change below non-finite: refused there.
+        let log_det = invert_unchecked(next, z_norm)?;
         let c = if scaling {
             (-log_det / H as f64).exp()
         } else {
@@ -528,7 +542,7 @@ fn matrix_sign<const H: usize>(mut z: Square<H>) -> Option<Square<H>> {
                 next[j][i] = half_c * z[j][i] + half_inv_c * next[j][i];
             }
         }
-        project_on_hamiltonians(&mut next);
+        project_on_hamiltonians(next);
         // ‖next − z‖₁ and ‖next‖₁ in one pass (NaN-propagating, as `norm1`).
         let (mut change_norm, mut next_norm) = (0.0f64, 0.0f64);
         for j in 0..H {
@@ -552,10 +566,10 @@ fn matrix_sign<const H: usize>(mut z: Square<H>) -> Option<Square<H>> {
         if !change.is_finite() {
             return None;
         }
-        z = next;
+        current = 1 - current;
         z_norm = next_norm;
         if change <= SIGN_CONVERGED || predicted_error(previous_change, change) <= SIGN_ACCURATE {
-            return Some(z);
+            return Some(buffers[current]);
         }
         scaling &= change > SCALING_UNTIL;
         previous_change = change;

@@ -31,7 +31,7 @@ use super::small::{
     within_reach, Data, Evaluation, MAX_INPUTS,
 };
 use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE};
-use crate::linalg::compensated::{ProductError, Twofold};
+use crate::linalg::compensated::{ProductError, Twofold, TwofoldVector};
 use crate::linalg::padded;
 use crate::linalg::simd::dispatch;
 use crate::linalg::small::{
@@ -233,6 +233,7 @@ fn evaluate<const N: usize, P: ProductError>(data: &Data<N>, y: Square<N>) -> Ev
             n_atya += t.hi * t.hi;
         }
     }
+    let l = l.map(|col| TwofoldVector::from_fn(|i| col[i]));
     data.evaluation(
         y,
         (
