@@ -102,9 +102,8 @@ pub(crate) fn diagonal_balance_entries(
         #[inline(always)]
         |i, current, d, inv| {
             // (D⁻¹AD)ⱼᵢ = aⱼᵢdᵢ/dⱼ (column i), (D⁻¹AD)ᵢⱼ = aᵢⱼdⱼ/dᵢ (row i).
-            let others = || (0..n).filter(move |&j| j != i);
-            let column = norm2(others().map(|j| entry(j, i) * unit * inv[j]));
-            let row = norm2(others().map(|j| entry(i, j) * unit * d[j]));
+            let column = norm2_off_diagonal(n, i, |j| entry(j, i) * unit * inv[j]);
+            let row = norm2_off_diagonal(n, i, |j| entry(i, j) * unit * d[j]);
             if column == 0.0 || row == 0.0 {
                 return None;
             }
@@ -119,20 +118,38 @@ pub(crate) fn diagonal_balance_entries(
     balanced.map(|(d, _)| d)
 }
 
-/// The 2-norm of `values` (entries of order 1 or below, as [`diagonal_balance`] scales them): the
-/// plain sum of squares, or, when that underflows below 2⁻⁹⁰⁰, the sum relative to the largest
-/// entry.
+/// The 2-norm of (`value(j)`, j ≠ i, j < n) (entries of order 1 or below, as [`diagonal_balance`]
+/// scales them): the plain sum of squares, or, when that underflows below 2⁻⁹⁰⁰, the sum relative
+/// to the largest entry. Plain loops: the iterator chains they replace were left out of line in
+/// the fast paths' dispatched kernels, compiled for the baseline instruction set.
 #[inline(always)]
-fn norm2(values: impl Iterator<Item = f64> + Clone) -> f64 {
-    let squares: f64 = values.clone().map(|v| v * v).sum();
+fn norm2_off_diagonal(n: usize, i: usize, value: impl Fn(usize) -> f64) -> f64 {
+    let mut squares = 0.0;
+    for j in 0..n {
+        if j != i {
+            let v = value(j);
+            squares += v * v;
+        }
+    }
     if squares >= pow2(-900) {
         return squares.sqrt();
     }
-    let big = values.clone().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut big = 0.0f64;
+    for j in 0..n {
+        if j != i {
+            big = big.max(value(j).abs());
+        }
+    }
     if big == 0.0 {
         return 0.0;
     }
-    big * values.map(|v| (v / big).powi(2)).sum::<f64>().sqrt()
+    let mut relative = 0.0;
+    for j in 0..n {
+        if j != i {
+            relative += (value(j) / big).powi(2);
+        }
+    }
+    big * relative.sqrt()
 }
 
 /// The sweep loop of both balancings (this one and `riccati::balance`): index by index,

@@ -182,16 +182,6 @@ impl<const N: usize, P: ProductError> TwofoldVector<N, P> {
         }
     }
 
-    /// The entries `entry(i)`.
-    #[inline(always)]
-    pub fn from_fn(entry: impl Fn(usize) -> Twofold<P>) -> Self {
-        let mut v = Self::ZERO;
-        for i in 0..N {
-            v.set(i, entry(i));
-        }
-        v
-    }
-
     /// Entry i.
     #[inline(always)]
     pub fn get(&self, i: usize) -> Twofold<P> {
@@ -283,8 +273,6 @@ mod tests {
             assert_eq!(v.get(i), scalars[i]);
             assert_eq!(w.get(i), twofold_scalars[i]);
         }
-        let copy = TwofoldVector::<7>::from_fn(|i| w.get(i));
-        assert_eq!((copy.hi, copy.lo), (w.hi, w.lo));
     }
 
     #[test]

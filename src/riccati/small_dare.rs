@@ -35,7 +35,8 @@ use crate::linalg::compensated::{ProductError, Twofold, TwofoldVector};
 use crate::linalg::padded;
 use crate::linalg::simd::dispatch;
 use crate::linalg::small::{
-    inverse_and_log_det, mul, mul_t, norm1, norm_fro, stein, symmetric_part, tmul, zeros, Square,
+    inverse_and_log_det, mul, mul_t, norm1, norm_fro, stein, symmetric_part, tmul, transpose,
+    zeros, Square,
 };
 
 /// Doubling steps at most (ρ = 1 − 10⁻⁸ needs ~31; the pole test declines anything closer).
@@ -127,55 +128,46 @@ fn doubling<const N: usize>(
     None
 }
 
-/// The residual of the original DARE at Y in twofold arithmetic. (Loops rather than `fold`,
-/// which was left out of line once everything around it is inlined into the dispatched
-/// kernel: compiled for the baseline, its fused products became library calls.)
+/// The residual of the original DARE at Y (exactly symmetric) in twofold arithmetic. (Loops
+/// rather than `fold`, which was left out of line once everything around it is inlined into
+/// the dispatched kernel: compiled for the baseline, its fused products became library calls.)
 #[inline(always)]
 fn evaluate<const N: usize, P: ProductError>(data: &Data<N>, y: Square<N>) -> Evaluation<N> {
+    debug_assert!((0..N).all(|j| (0..N).all(|i| y[j][i] == y[i][j])));
     let m = data.m;
     let zero_wide = || [[Twofold::<P>::ZERO; MAX_INPUTS]; N];
-    let zero_tall = || [[Twofold::<P>::ZERO; N]; MAX_INPUTS];
-    // YA (column j, row i: (row i of Y)·(column j of A); Y symmetric).
-    let mut ya = [[Twofold::<P>::ZERO; N]; N];
-    for j in 0..N {
-        for i in 0..N {
-            let mut t = Twofold::<P>::ZERO;
-            for k in 0..N {
-                t = t.add_product(y[i][k], data.a[j][k]);
-            }
-            ya[j][i] = t;
+    // The products run down columns (vectorised, see `TwofoldVector`), each entry summed in
+    // the order of its dot product, k = 0, 1, …; Y is symmetric, so its columns are its rows,
+    // and Aᵀ holds the rows of A as columns.
+    let at = transpose(&data.a).map(TwofoldVector::<N, P>::from_doubles);
+    // YA, column j = Σₖ (column k of Y)·aₖⱼ.
+    let mut ya = [TwofoldVector::<N, P>::ZERO; N];
+    for (ya_j, a_j) in ya.iter_mut().zip(&data.a) {
+        for (y_k, &a_kj) in y.iter().zip(a_j) {
+            ya_j.add_products(y_k, a_kj);
         }
     }
-    // AᵀYA.
-    let mut atya = [[Twofold::<P>::ZERO; N]; N];
-    for j in 0..N {
-        for i in 0..N {
-            let mut t = Twofold::<P>::ZERO;
-            for k in 0..N {
-                t = t + Twofold::from(data.a[i][k]) * ya[j][k];
-            }
-            atya[j][i] = t;
+    // AᵀYA, column j = Σₖ (row k of A)ᵀ·(YA)ₖⱼ.
+    let mut atya = [TwofoldVector::<N, P>::ZERO; N];
+    for (atya_j, ya_j) in atya.iter_mut().zip(&ya) {
+        for (k, at_k) in at.iter().enumerate() {
+            atya_j.add_twofold_products(at_k, ya_j.get(k));
         }
     }
     // YB, L = AᵀYB + S, M = R + BᵀYB.
-    let mut yb = zero_tall();
-    for c in 0..m {
-        for i in 0..N {
-            let mut t = Twofold::<P>::ZERO;
-            for k in 0..N {
-                t = t.add_product(y[i][k], data.b[c][k]);
-            }
-            yb[c][i] = t;
+    let mut yb = [TwofoldVector::<N, P>::ZERO; MAX_INPUTS];
+    for (yb_c, b_c) in yb.iter_mut().zip(&data.b).take(m) {
+        for (y_k, &b_kc) in y.iter().zip(b_c) {
+            yb_c.add_products(y_k, b_kc);
         }
     }
-    let mut l = zero_tall();
-    for c in 0..m {
-        for i in 0..N {
-            let mut t = Twofold::<P>::from(data.s.map_or(0.0, |s| s[c][i]));
-            for k in 0..N {
-                t = t + Twofold::from(data.a[i][k]) * yb[c][k];
-            }
-            l[c][i] = t;
+    let mut l = [TwofoldVector::<N, P>::ZERO; MAX_INPUTS];
+    for (c, (l_c, yb_c)) in l.iter_mut().zip(&yb).enumerate().take(m) {
+        if let Some(s) = &data.s {
+            *l_c = TwofoldVector::from_doubles(s[c]);
+        }
+        for (k, at_k) in at.iter().enumerate() {
+            l_c.add_twofold_products(at_k, yb_c.get(k));
         }
     }
     let mut gram = [[Twofold::<P>::ZERO; MAX_INPUTS]; MAX_INPUTS];
@@ -183,7 +175,7 @@ fn evaluate<const N: usize, P: ProductError>(data: &Data<N>, y: Square<N>) -> Ev
         for c in 0..m {
             let mut t = Twofold::<P>::from(data.r[d][c]);
             for k in 0..N {
-                t = t + Twofold::from(data.b[c][k]) * yb[d][k];
+                t = t + Twofold::from(data.b[c][k]) * yb[d].get(k);
             }
             gram[d][c] = t;
         }
@@ -206,7 +198,7 @@ fn evaluate<const N: usize, P: ProductError>(data: &Data<N>, y: Square<N>) -> Ev
     for j in 0..N {
         let k0: [f64; MAX_INPUTS] = std::array::from_fn(|c| {
             if c < m {
-                apply_inverse(&|d| l[d][j].value(), c)
+                apply_inverse(&|d| l[d].get(j).value(), c)
             } else {
                 0.0
             }
@@ -215,7 +207,7 @@ fn evaluate<const N: usize, P: ProductError>(data: &Data<N>, y: Square<N>) -> Ev
             if c >= m {
                 return 0.0;
             }
-            let mut t = l[c][j];
+            let mut t = l[c].get(j);
             for d in 0..m {
                 t = t - gram[d][c] * Twofold::from(k0[d]);
             }
@@ -229,15 +221,14 @@ fn evaluate<const N: usize, P: ProductError>(data: &Data<N>, y: Square<N>) -> Ev
     // Res = (AᵀYA − Y) − LK + Q.
     let mut n_atya = 0.0;
     for col in &atya {
-        for t in col {
-            n_atya += t.hi * t.hi;
+        for t in &col.hi {
+            n_atya += t * t;
         }
     }
-    let l = l.map(|col| TwofoldVector::from_fn(|i| col[i]));
     data.evaluation(
         y,
         (
-            |i, j| atya[j][i] - Twofold::<P>::from(y[j][i]),
+            |i, j| atya[j].get(i) - Twofold::<P>::from(y[j][i]),
             n_atya.sqrt() + norm_fro(&y),
         ),
         &l,
