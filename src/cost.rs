@@ -104,11 +104,15 @@ pub(crate) fn check_positive_definite(argument: &'static str, r: MatRef<'_, f64>
     let Some(d) = unit_weight_scaling(r) else {
         return Err(refuse());
     };
+    if m == 1 {
+        // A positive finite scalar (what `unit_weight_scaling` accepted) is positive definite:
+        // c = r/d² lies in [½, 2], and c > ε·|c| below; no copy needed.
+        return Ok(());
+    }
     let c = padded::from_fn(m, m, |i, j| r[(i, j)] / (d[i] * d[j]));
     let lo = linalg::min_eigenvalue_symmetric(c.as_ref());
     let hi = linalg::norm1(c.as_ref());
-    // For a scalar the eigenvalue test is the whole test (no Cholesky needed).
-    let cholesky_fails = m > 1 && c.llt(faer::Side::Lower).is_err();
+    let cholesky_fails = c.llt(faer::Side::Lower).is_err();
     if cholesky_fails || !(lo > (m as f64) * f64::EPSILON * hi) {
         return Err(refuse());
     }

@@ -191,6 +191,12 @@ pub(crate) fn check_square_finite(argument: &'static str, a: MatRef<'_, f64>) ->
 /// Symmetry test that scales with the data: ‖M − Mᵀ‖_max ≤ 100·n·ε·‖M‖_max. What passes is
 /// returned symmetrised, so later kernels can rely on exact symmetry.
 pub(crate) fn check_symmetric(argument: &'static str, a: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    require_symmetric(argument, a)?;
+    Ok(symmetric_part(a))
+}
+
+/// The test of [`check_symmetric`] alone, without the symmetrised copy.
+pub(crate) fn require_symmetric(argument: &'static str, a: MatRef<'_, f64>) -> Result<()> {
     let n = a.nrows();
     let mut asymmetry = 0.0f64;
     for j in 0..n {
@@ -206,7 +212,7 @@ pub(crate) fn check_symmetric(argument: &'static str, a: MatRef<'_, f64>) -> Res
             tolerance,
         });
     }
-    Ok(symmetric_part(a))
+    Ok(())
 }
 
 /// Smallest eigenvalue of a symmetric matrix (n = 0 gives +∞).

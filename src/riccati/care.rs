@@ -121,16 +121,33 @@ pub type Care<'a> = Riccati<'a, Continuous>;
 impl Care<'_> {
     /// Computes the stabilising solution (see the type's documentation).
     pub fn solve(&self) -> Result<RiccatiSolution> {
-        let sol =
-            with_balancing_fallback(|balancing, balanced| self.solve_with(balancing, balanced))?;
+        // The small-plant fast path on the caller's data, without the validated copies (see
+        // `Riccati::as_given`); the validating path below does not try it again.
+        let attempt = self.as_given().and_then(|v| {
+            check_positive_definite("r", self.r).ok()?;
+            Some(super::small::solve_views(v, self.max_residual))
+        });
+        if let Some(Some(sol)) = attempt {
+            return self.accurate_enough("care", sol);
+        }
+        let fast_path = attempt.is_none();
+        let sol = with_balancing_fallback(|balancing, balanced| {
+            self.solve_with(balancing, balanced, fast_path)
+        })?;
         self.accurate_enough("care", sol)
     }
 
     /// [`Care::solve`] with or without symplectic balancing; `balanced` is set when balancing
-    /// changed the Hamiltonian.
-    fn solve_with(&self, balancing: Balancing, balanced: &Cell<bool>) -> Result<RiccatiSolution> {
+    /// changed the Hamiltonian; `fast_path`: whether the small-plant fast path is still to be
+    /// tried.
+    fn solve_with(
+        &self,
+        balancing: Balancing,
+        balanced: &Cell<bool>,
+        fast_path: bool,
+    ) -> Result<RiccatiSolution> {
         check_positive_definite("r", self.r)?;
-        self.in_unit_input_weights(|p| self.solve_problem(p, balancing, balanced))
+        self.in_unit_input_weights(|p| self.solve_problem(p, balancing, balanced, fast_path))
     }
 
     /// [`Care::solve_with`] on validated data.
@@ -139,8 +156,9 @@ impl Care<'_> {
         p: &Problem,
         balancing: Balancing,
         balanced: &Cell<bool>,
+        fast_path: bool,
     ) -> Result<RiccatiSolution> {
-        if balancing == Balancing::On {
+        if balancing == Balancing::On && fast_path {
             if let Some(sol) = super::small::solve(p, self.max_residual) {
                 return Ok(sol);
             }

@@ -98,18 +98,34 @@ pub type Dare<'a> = Riccati<'a, Discrete>;
 impl Dare<'_> {
     /// Computes the stabilising solution (see the type's documentation).
     pub fn solve(&self) -> Result<RiccatiSolution> {
-        let sol =
-            with_balancing_fallback(|balancing, balanced| self.solve_with(balancing, balanced))?;
+        // As in `Care::solve`: the fast path on the caller's data first, not again below.
+        let attempt = self
+            .as_given()
+            .map(|v| super::small_dare::solve_views(v, self.max_residual));
+        if let Some(Some(sol)) = attempt {
+            return self.accurate_enough("dare", sol);
+        }
+        let fast_path = attempt.is_none();
+        let sol = with_balancing_fallback(|balancing, balanced| {
+            self.solve_with(balancing, balanced, fast_path)
+        })?;
         self.accurate_enough("dare", sol)
     }
 
     /// [`Dare::solve`] with or without symplectic balancing; `balanced` is set when balancing
-    /// changed the pencil.
-    fn solve_with(&self, balancing: Balancing, balanced: &Cell<bool>) -> Result<RiccatiSolution> {
+    /// changed the pencil; `fast_path`: whether the small-plant fast path is still to be tried.
+    fn solve_with(
+        &self,
+        balancing: Balancing,
+        balanced: &Cell<bool>,
+        fast_path: bool,
+    ) -> Result<RiccatiSolution> {
         self.in_unit_input_weights(|p| {
             if balancing == Balancing::On {
-                if let Some(sol) = super::small_dare::solve(p, self.max_residual) {
-                    return Ok(sol);
+                if fast_path {
+                    if let Some(sol) = super::small_dare::solve(p, self.max_residual) {
+                        return Ok(sol);
+                    }
                 }
                 if let Some(sol) = super::doubling::solve(p, self.max_residual) {
                     return Ok(sol);

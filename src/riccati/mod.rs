@@ -120,6 +120,30 @@ impl<'a, Equation> Riccati<'a, Equation> {
             })
         }
     }
+    /// The caller's data as views for the small-plant fast paths, before any copy: `Some`
+    /// when they are within the fast paths' reach, have no descriptor, pass
+    /// [`problem::Problem::validate`] and keep their input units
+    /// ([`problem::Problem::keeps_input_units`]) — when the fast path on them gives what it
+    /// would give on the validated problem, bit for bit (the copies symmetrise Q and R with
+    /// the same arithmetic). Everything else, every error included, is left to the
+    /// validating path. For the 6-state truck seat the validated copies (five matrices) and
+    /// the symmetrised ones were most of the time spent outside the fast path's kernel.
+    fn as_given(&self) -> Option<problem::Views<'a>> {
+        let (n, m) = (self.a.nrows(), self.b.ncols());
+        let within_reach =
+            (1..=small::MAX_ORDER).contains(&n) && (1..=small::MAX_INPUTS).contains(&m);
+        if !within_reach || self.e.is_some() {
+            return None;
+        }
+        problem::Problem::validate(self.a, self.b, self.q, self.r, self.s, None).ok()?;
+        problem::Problem::keeps_input_units(self.r).then_some(problem::Views {
+            a: self.a,
+            b: self.b,
+            q: self.q,
+            r: self.r,
+            s: self.s,
+        })
+    }
     /// The validated data.
     fn problem(&self) -> Result<problem::Problem> {
         problem::Problem::new(self.a, self.b, self.q, self.r, self.s, self.e)
@@ -399,6 +423,7 @@ mod tests {
     use super::*;
     use crate::error::Error;
     use crate::linalg::padded;
+    use problem::Problem;
     use std::cell::Cell;
 
     fn solution(residual: f64) -> Result<RiccatiSolution> {
@@ -438,6 +463,61 @@ mod tests {
             }
         });
         (out.ok().map(|s| s.residual), calls.get())
+    }
+
+    #[test]
+    fn the_fast_paths_on_the_callers_data_give_the_validated_problems_solutions() {
+        // Q and R asymmetric within the validation's tolerance (symmetrised as they are
+        // copied), with and without a cross term, one and several inputs: `solve` takes the
+        // fast path on the caller's views, and returns what the fast path gives on the
+        // validated (symmetrised) problem, to the bit.
+        let mut state = 0x5eed_u64;
+        let mut taken = [0; 2];
+        for n in 1..=8 {
+            for m in 1..=3 {
+                for cross in [false, true] {
+                    let p = fast_path_checks::random_problem(n, m, cross, 1.5, &mut state);
+                    let skew = |x: &Mat<f64>| {
+                        let mut x = x.clone();
+                        let (r, c) = (x.nrows() - 1, 0);
+                        x[(r, c)] += 10.0 * f64::EPSILON * x.norm_max();
+                        x
+                    };
+                    // R with a unit diagonal, which the solvers keep in its units.
+                    let unit = padded::from_fn(m, m, |i, j| {
+                        p.r[(i, j)] / (p.r[(i, i)] * p.r[(j, j)]).sqrt()
+                    });
+                    let (q, r) = (skew(&p.q), skew(&unit));
+                    let s = cross.then_some(p.s.as_ref());
+                    let given =
+                        Problem::new(p.a.as_ref(), p.b.as_ref(), q.as_ref(), r.as_ref(), s, None)
+                            .unwrap();
+                    let care = |p: &Problem| small::solve(p, DEFAULT_MAX_RESIDUAL);
+                    let dare = |p: &Problem| small_dare::solve(p, DEFAULT_MAX_RESIDUAL);
+                    let outcomes = [
+                        (care(&given), {
+                            let c = Care::new(p.a.as_ref(), p.b.as_ref(), q.as_ref(), r.as_ref());
+                            s.map_or(c, |s| c.cross(s)).solve()
+                        }),
+                        (dare(&given), {
+                            let d = Dare::new(p.a.as_ref(), p.b.as_ref(), q.as_ref(), r.as_ref());
+                            s.map_or(d, |s| d.cross(s)).solve()
+                        }),
+                    ];
+                    assert!(Problem::keeps_input_units(r.as_ref()));
+                    for (taken, (validated, solved)) in taken.iter_mut().zip(outcomes) {
+                        if let Some(validated) = validated {
+                            *taken += 1;
+                            assert_eq!(solved.unwrap(), validated, "n = {n}, m = {m}");
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            taken.iter().all(|&t| t >= 40),
+            "fast paths taken: {taken:?}"
+        );
     }
 
     #[test]

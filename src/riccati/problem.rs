@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::linalg::padded::{self, ToPadded};
 use crate::linalg::schur::{eigenvalues, real_schur, RealSchur};
 use crate::linalg::{
-    self, check_finite, check_shape, check_symmetric, lu_checked, mul, symmetric_part, transpose,
+    self, check_finite, check_shape, lu_checked, mul, require_symmetric, symmetric_part, transpose,
     CheckedLu,
 };
 use faer::{Mat, MatRef};
@@ -25,6 +25,33 @@ pub(crate) struct Problem {
     pub e: Option<Mat<f64>>,
 }
 
+/// The data of an equation without descriptor (E = I) as views, for the small-plant fast
+/// paths, which copy them onto the stack: either a [`Problem`]'s or the caller's own after
+/// [`Problem::validate`] has accepted them, in which case Q and R are symmetric only to the
+/// validation's tolerance and the copies symmetrise them, with the arithmetic of
+/// [`Problem::new`].
+#[derive(Clone, Copy)]
+pub(crate) struct Views<'a> {
+    pub a: MatRef<'a, f64>,
+    pub b: MatRef<'a, f64>,
+    pub q: MatRef<'a, f64>,
+    pub r: MatRef<'a, f64>,
+    pub s: Option<MatRef<'a, f64>>,
+}
+
+impl Views<'_> {
+    pub fn n(&self) -> usize {
+        self.a.nrows()
+    }
+}
+
+/// The scaling w of [`crate::cost::unit_weight_scaling`] when
+/// [`Problem::in_unit_input_weights`] changes the input units by it (more than one input and
+/// a diagonal of R not already in [½, 2]), `None` when it keeps them.
+fn unit_change(r: MatRef<'_, f64>) -> Option<Vec<f64>> {
+    crate::cost::unit_weight_scaling(r).filter(|w| w.len() > 1 && w.iter().any(|&x| x != 1.0))
+}
+
 impl Problem {
     pub fn new(
         a: MatRef<'_, f64>,
@@ -34,6 +61,29 @@ impl Problem {
         s: Option<MatRef<'_, f64>>,
         e: Option<MatRef<'_, f64>>,
     ) -> Result<Self> {
+        Self::validate(a, b, q, r, s, e)?;
+        let (n, m) = (a.nrows(), b.ncols());
+        Ok(Self {
+            a: a.to_padded(),
+            b: b.to_padded(),
+            q: symmetric_part(q),
+            r: symmetric_part(r),
+            s: s.map(|s| s.to_padded())
+                .unwrap_or_else(|| padded::zeros(n, m)),
+            e: e.map(|e| e.to_padded()),
+        })
+    }
+
+    /// The tests of [`Problem::new`], in its order, without the copies: shapes, finite
+    /// entries, Q and R symmetric to [`require_symmetric`]'s tolerance.
+    pub fn validate(
+        a: MatRef<'_, f64>,
+        b: MatRef<'_, f64>,
+        q: MatRef<'_, f64>,
+        r: MatRef<'_, f64>,
+        s: Option<MatRef<'_, f64>>,
+        e: Option<MatRef<'_, f64>>,
+    ) -> Result<()> {
         let n = a.nrows();
         check_shape("a", a, n, n, "square")?;
         let m = b.ncols();
@@ -58,15 +108,25 @@ impl Problem {
                 check_finite(name, mat)?;
             }
         }
-        Ok(Self {
-            a: a.to_padded(),
-            b: b.to_padded(),
-            q: check_symmetric("q", q)?,
-            r: check_symmetric("r", r)?,
-            s: s.map(|s| s.to_padded())
-                .unwrap_or_else(|| padded::zeros(n, m)),
-            e: e.map(|e| e.to_padded()),
+        require_symmetric("q", q)?;
+        require_symmetric("r", r)
+    }
+
+    /// The data as views, `None` with a descriptor.
+    pub fn views(&self) -> Option<Views<'_>> {
+        self.e.is_none().then(|| Views {
+            a: self.a.as_ref(),
+            b: self.b.as_ref(),
+            q: self.q.as_ref(),
+            r: self.r.as_ref(),
+            s: Some(self.s.as_ref()),
         })
+    }
+
+    /// Whether [`Problem::in_unit_input_weights`] leaves an equation whose weight is `r` in
+    /// its units.
+    pub fn keeps_input_units(r: MatRef<'_, f64>) -> bool {
+        unit_change(r).is_none()
     }
 
     pub fn n(&self) -> usize {
@@ -110,12 +170,12 @@ impl Problem {
     /// positive (a DARE's singular R), and for a single input, whose scale no test or
     /// routing decision depends on (a scalar R has condition 1).
     pub fn in_unit_input_weights(self) -> (Problem, Vec<f64>) {
-        match crate::cost::unit_weight_scaling(self.r.as_ref()) {
-            Some(w) if w.len() > 1 && w.iter().any(|&x| x != 1.0) => {
+        match unit_change(self.r.as_ref()) {
+            Some(w) => {
                 let d: Vec<f64> = w.iter().map(|x| 1.0 / x).collect();
                 (self.in_input_units(&d), d)
             }
-            _ => {
+            None => {
                 let m = self.r.nrows();
                 (self, vec![1.0; m])
             }

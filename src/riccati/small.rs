@@ -44,7 +44,7 @@
 // vectorises them (iterator chains such as `flatten().zip()` measured slower here).
 #![allow(clippy::needless_range_loop)]
 
-use super::problem::Problem;
+use super::problem::{Problem, Views};
 use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE, REFINE_ABOVE};
 use crate::linalg::compensated::{ProductError, Twofold, TwofoldVector};
 use crate::linalg::padded;
@@ -98,17 +98,22 @@ const QUADRATIC_REGIME: f64 = 1e-8;
 /// is outside its reach or its result is not verified (see the module documentation);
 /// `max_residual` is the caller's accepted residual.
 pub(super) fn solve(p: &Problem, max_residual: f64) -> Option<RiccatiSolution> {
-    within_reach(p, max_residual, |n| dispatch(AtOrder { p, n }))
+    solve_views(p.views()?, max_residual)
 }
 
-/// Defines `AtOrder { p, n }`: [`at_order!`] of `$solve` for the order n of the problem p as a
+/// [`solve`] for data given as views (Q and R symmetrised as they are copied).
+pub(super) fn solve_views(v: Views<'_>, max_residual: f64) -> Option<RiccatiSolution> {
+    within_reach(&v, max_residual, |n| dispatch(AtOrder { v, n }))
+}
+
+/// Defines `AtOrder { v, n }`: [`at_order!`] of `$solve` for the order n of the data v as a
 /// [`Kernel`](crate::linalg::simd::Kernel), for the instruction-set dispatch (one per fast path, the CARE's and the DARE's).
 macro_rules! at_order_kernel {
     ($solve:ident) => {
         /// The fast path for the order `n` of `p`, as a kernel for the instruction-set dispatch.
         #[derive(Clone, Copy)]
         struct AtOrder<'a> {
-            p: &'a Problem,
+            v: crate::riccati::problem::Views<'a>,
             n: usize,
         }
 
@@ -116,7 +121,7 @@ macro_rules! at_order_kernel {
             type Output = Option<RiccatiSolution>;
             #[inline(always)]
             fn run<P: ProductError>(self) -> Self::Output {
-                at_order!(self.n, $solve, P, self.p)
+                at_order!(self.n, $solve, P, &self.v)
             }
         }
     };
@@ -146,15 +151,16 @@ macro_rules! at_order {
 }
 pub(super) use at_order;
 
-/// `solve(n)` when the data in `p` are within the fast paths' reach (E = I, 1 ≤ n ≤
-/// [`MAX_ORDER`], 1 ≤ m ≤ [`MAX_INPUTS`]) and its residual is within `max_residual`.
+/// `solve(n)` when the data in `v` are within the fast paths' reach (1 ≤ n ≤ [`MAX_ORDER`],
+/// 1 ≤ m ≤ [`MAX_INPUTS`]; E = I, as for all [`Views`]) and its residual is within
+/// `max_residual`.
 pub(super) fn within_reach(
-    p: &Problem,
+    v: &Views<'_>,
     max_residual: f64,
     solve: impl FnOnce(usize) -> Option<RiccatiSolution>,
 ) -> Option<RiccatiSolution> {
-    let (n, m) = (p.n(), p.b.ncols());
-    if p.e.is_some() || n == 0 || n > MAX_ORDER || m == 0 || m > MAX_INPUTS {
+    let (n, m) = (v.n(), v.b.ncols());
+    if n == 0 || n > MAX_ORDER || m == 0 || m > MAX_INPUTS {
         return None;
     }
     let sol = solve(n)?;
@@ -202,18 +208,25 @@ fn square<const N: usize>(a: MatRef<'_, f64>) -> Square<N> {
     std::array::from_fn(|j| std::array::from_fn(|i| a[(i, j)]))
 }
 
+/// The entries of the symmetric part (A + Aᵀ)/2 of an n×n faer matrix as columns (the
+/// arithmetic of `linalg::symmetric_part`, so that the same values result from the caller's
+/// data and from a [`Problem`]'s symmetrised copy).
+fn symmetrised<const N: usize>(a: MatRef<'_, f64>) -> Square<N> {
+    std::array::from_fn(|j| std::array::from_fn(|i| 0.5 * (a[(i, j)] + a[(j, i)])))
+}
+
 /// The m columns of an n×m faer matrix.
 fn tall<const N: usize>(a: MatRef<'_, f64>) -> Tall<N> {
     std::array::from_fn(|l| std::array::from_fn(|i| if l < a.ncols() { a[(i, l)] } else { 0.0 }))
 }
 
 impl<const N: usize> Data<N> {
-    /// The data of `p`; `None` when R's reciprocal condition is below [`MIN_R_RCOND`].
+    /// The data of `v`; `None` when R's reciprocal condition is below [`MIN_R_RCOND`].
     #[inline(always)]
-    pub fn new(p: &Problem) -> Option<Self> {
-        let m = p.b.ncols();
+    pub fn new(v: &Views<'_>) -> Option<Self> {
+        let m = v.b.ncols();
         // R⁻¹ from the inverse of diag(R, I), whose trailing block is the identity's.
-        let padded = padded_inputs(m, |i, j| p.r[(i, j)]);
+        let padded = padded_inputs(m, |i, j| 0.5 * (v.r[(i, j)] + v.r[(j, i)]));
         let (r_inv, _) = inverse_and_log_det(&padded)?;
         let r_inv = symmetric_part(&r_inv);
         let norm1_m = |x: &[[f64; MAX_INPUTS]; MAX_INPUTS]| {
@@ -224,16 +237,17 @@ impl<const N: usize> Data<N> {
         if !(1.0 / (norm1_m(&padded) * norm1_m(&r_inv)) >= MIN_R_RCOND) {
             return None;
         }
+        let (a, q) = (square(v.a), symmetrised(v.q));
         let mut data = Self {
             m,
-            a: square(p.a.as_ref()),
-            q: square(p.q.as_ref()),
-            b: tall(p.b.as_ref()),
-            s: (p.s.norm_max() != 0.0).then(|| tall(p.s.as_ref())),
+            a,
+            q,
+            b: tall(v.b),
+            s: v.s.filter(|s| s.norm_max() != 0.0).map(tall),
             r: padded,
             r_inv,
-            a_s: square(p.a.as_ref()),
-            q_s: square(p.q.as_ref()),
+            a_s: a,
+            q_s: q,
         };
         if let Some(s) = data.s {
             // R⁻¹Sᵀ (m×n), then A_s = A − B(R⁻¹Sᵀ) and Q_s = Q − S(R⁻¹Sᵀ).
@@ -480,9 +494,9 @@ pub(super) struct Evaluation<const N: usize> {
 /// The fast path at order N (H = 2N, K = N(N + 1)/2 the unknowns of its Lyapunov equations).
 #[inline(always)]
 fn solve_order<const N: usize, const H: usize, const K: usize, P: ProductError>(
-    p: &Problem,
+    v: &Views<'_>,
 ) -> Option<RiccatiSolution> {
-    let data = Data::<N>::new(p)?;
+    let data = Data::<N>::new(v)?;
     let g = data.g();
     let (h, sigma) = data.hamiltonian::<H>(&g)?;
     let sign = matrix_sign(h)?;
@@ -716,7 +730,10 @@ mod tests {
     #[test]
     fn the_baseline_and_the_dispatched_path_give_the_same_solution() {
         crate::riccati::fast_path_checks::assert_product_errors_agree(2.0, |p| {
-            let kernel = AtOrder { p, n: p.n() };
+            let kernel = AtOrder {
+                v: p.views().unwrap(),
+                n: p.n(),
+            };
             [baseline(kernel), dispatch(kernel)]
         });
     }

@@ -25,7 +25,7 @@
 // Index loops over constant bounds are the point of these kernels (see `small.rs`).
 #![allow(clippy::needless_range_loop)]
 
-use super::problem::Problem;
+use super::problem::{Problem, Views};
 use super::small::{
     at_order, at_order_kernel, balanced_poles, padded_inputs, refine_to_rounding, relative,
     within_reach, Data, Evaluation, MAX_INPUTS,
@@ -50,7 +50,12 @@ const DOUBLING_CONVERGED: f64 = 1e-4;
 /// The stabilising solution of the DARE in `p` by the fast path, or `None` when the equation
 /// is outside its reach or its result is not verified (see the module documentation).
 pub(super) fn solve(p: &Problem, max_residual: f64) -> Option<RiccatiSolution> {
-    within_reach(p, max_residual, |n| dispatch(AtOrder { p, n }))
+    solve_views(p.views()?, max_residual)
+}
+
+/// [`solve`] for data given as views (Q and R symmetrised as they are copied).
+pub(super) fn solve_views(v: Views<'_>, max_residual: f64) -> Option<RiccatiSolution> {
+    within_reach(&v, max_residual, |n| dispatch(AtOrder { v, n }))
 }
 
 at_order_kernel!(solve_order);
@@ -59,9 +64,9 @@ at_order_kernel!(solve_order);
 /// rows of the basis whose condition is reported).
 #[inline(always)]
 fn solve_order<const N: usize, const H: usize, const K: usize, P: ProductError>(
-    p: &Problem,
+    v: &Views<'_>,
 ) -> Option<RiccatiSolution> {
-    let data = Data::<N>::new(p)?;
+    let data = Data::<N>::new(v)?;
     let g = data.g();
     let y0 = doubling(data.a_s, g, data.q_s)?;
     let accepted = refine_to_rounding(
@@ -254,7 +259,10 @@ mod tests {
     #[test]
     fn the_baseline_and_the_dispatched_path_give_the_same_solution() {
         crate::riccati::fast_path_checks::assert_product_errors_agree(1.5, |p| {
-            let kernel = AtOrder { p, n: p.n() };
+            let kernel = AtOrder {
+                v: p.views().unwrap(),
+                n: p.n(),
+            };
             [baseline(kernel), dispatch(kernel)]
         });
     }
