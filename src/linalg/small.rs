@@ -176,16 +176,7 @@ pub(crate) fn invert_unchecked<const N: usize>(w: &mut Square<N>, scale: f64) ->
     let mut pivots = [0usize; N];
     let mut log_det = LogAbsProduct::default();
     for k in 0..N {
-        let (mut p, mut best) = (k, w[k][k].abs());
-        for i in k + 1..N {
-            let v = w[k][i].abs();
-            if v > best {
-                (p, best) = (i, v);
-            }
-        }
-        if !(best > tiny) {
-            return None;
-        }
+        let p = pivot_row::<N>(k, tiny, |i| w[k][i])?;
         pivots[k] = p;
         if p != k {
             for j in 0..N {
@@ -216,6 +207,21 @@ pub(crate) fn invert_unchecked<const N: usize>(w: &mut Square<N>, scale: f64) ->
         }
     }
     Some(log_det.ln())
+}
+
+/// Partial pivoting at step k of an elimination of order N: the first row i ≥ k with the
+/// largest |`entry(i)`| (the entries of column k), `None` when that is not above `tiny`
+/// (numerically singular) or is NaN.
+#[inline(always)]
+fn pivot_row<const N: usize>(k: usize, tiny: f64, entry: impl Fn(usize) -> f64) -> Option<usize> {
+    let (mut p, mut best) = (k, entry(k).abs());
+    for i in k + 1..N {
+        let v = entry(i).abs();
+        if v > best {
+            (p, best) = (i, v);
+        }
+    }
+    (best > tiny).then_some(p)
 }
 
 /// ln|∏ xᵢ| accumulated as a sum of binary exponents and a product of mantissas in [1, 2),
@@ -453,16 +459,7 @@ fn solve_by_elimination<const K: usize>(m: &mut [[f64; K]; K], b: &mut [f64; K])
     }
     let tiny = K as f64 * f64::EPSILON * scale;
     for k in 0..K {
-        let (mut p, mut best) = (k, m[k][k].abs());
-        for i in k + 1..K {
-            let v = m[i][k].abs();
-            if v > best {
-                (p, best) = (i, v);
-            }
-        }
-        if !(best > tiny) {
-            return None;
-        }
+        let p = pivot_row::<K>(k, tiny, |i| m[i][k])?;
         m.swap(k, p);
         b.swap(k, p);
         let (done, rest) = m.split_at_mut(k + 1);

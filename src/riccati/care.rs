@@ -6,8 +6,8 @@ use super::problem::{
     stable_subspace_solution, verify, Problem, Reduced, StableSubspace,
 };
 use super::{
-    better_of, refine, rounding_floor, verification_margin, with_balancing_fallback, Balancing,
-    Continuous, Correction, Evaluated, Evaluation, FloorWanted, Riccati, RiccatiSolution,
+    better_of, refine, rounding_floor, verification_margin, Balancing, Continuous, Correction,
+    Evaluated, Evaluation, FloorWanted, Riccati, RiccatiSolution,
 };
 use crate::cost::check_positive_definite;
 use crate::error::{Error, Result};
@@ -121,20 +121,16 @@ pub type Care<'a> = Riccati<'a, Continuous>;
 impl Care<'_> {
     /// Computes the stabilising solution (see the type's documentation).
     pub fn solve(&self) -> Result<RiccatiSolution> {
-        // The small-plant fast path on the caller's data, without the validated copies (see
-        // `Riccati::as_given`); the validating path below does not try it again.
-        let attempt = self.as_given().and_then(|v| {
-            check_positive_definite("r", self.r).ok()?;
-            Some(super::small::solve_views(v, self.max_residual))
-        });
-        if let Some(Some(sol)) = attempt {
-            return self.accurate_enough("care", sol);
-        }
-        let fast_path = attempt.is_none();
-        let sol = with_balancing_fallback(|balancing, balanced| {
-            self.solve_with(balancing, balanced, fast_path)
-        })?;
-        self.accurate_enough("care", sol)
+        // The small-plant fast path on the caller's data first, after the definiteness test
+        // the validating path starts with.
+        self.fast_then_validated(
+            "care",
+            |v| {
+                check_positive_definite("r", self.r).ok()?;
+                Some(super::small::solve_views(v, self.max_residual))
+            },
+            |balancing, balanced, fast_path| self.solve_with(balancing, balanced, fast_path),
+        )
     }
 
     /// [`Care::solve`] with or without symplectic balancing; `balanced` is set when balancing

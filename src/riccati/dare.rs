@@ -6,9 +6,9 @@ use super::problem::{
     Problem, Reduced, StableSubspace,
 };
 use super::{
-    better_of, refine, rounding_floor, verification_margin, with_balancing_fallback, Balancing,
-    Correction, Discrete, Evaluated, Evaluation, FloorWanted, Riccati, RiccatiSolution,
-    REFINE_ABOVE, RETRY_UNBALANCED_ABOVE,
+    better_of, refine, rounding_floor, verification_margin, Balancing, Correction, Discrete,
+    Evaluated, Evaluation, FloorWanted, Riccati, RiccatiSolution, REFINE_ABOVE,
+    RETRY_UNBALANCED_ABOVE,
 };
 use crate::error::{Error, Result};
 use crate::linalg::absolute;
@@ -98,18 +98,11 @@ pub type Dare<'a> = Riccati<'a, Discrete>;
 impl Dare<'_> {
     /// Computes the stabilising solution (see the type's documentation).
     pub fn solve(&self) -> Result<RiccatiSolution> {
-        // As in `Care::solve`: the fast path on the caller's data first, not again below.
-        let attempt = self
-            .as_given()
-            .map(|v| super::small_dare::solve_views(v, self.max_residual));
-        if let Some(Some(sol)) = attempt {
-            return self.accurate_enough("dare", sol);
-        }
-        let fast_path = attempt.is_none();
-        let sol = with_balancing_fallback(|balancing, balanced| {
-            self.solve_with(balancing, balanced, fast_path)
-        })?;
-        self.accurate_enough("dare", sol)
+        self.fast_then_validated(
+            "dare",
+            |v| Some(super::small_dare::solve_views(v, self.max_residual)),
+            |balancing, balanced, fast_path| self.solve_with(balancing, balanced, fast_path),
+        )
     }
 
     /// [`Dare::solve`] with or without symplectic balancing; `balanced` is set when balancing

@@ -144,6 +144,27 @@ impl<'a, Equation> Riccati<'a, Equation> {
             s: self.s,
         })
     }
+    /// The solution: `fast(views)` on the caller's data when [`Riccati::as_given`] passes them
+    /// (its `None`: a test of its own left the data to the validating path), else — or when
+    /// the fast path declined — `validated(balancing, balanced, whether the fast path is still
+    /// to be tried)` through [`with_balancing_fallback`]; either checked against the accepted
+    /// residual.
+    fn fast_then_validated(
+        &self,
+        solver: &'static str,
+        fast: impl FnOnce(problem::Views<'a>) -> Option<Option<RiccatiSolution>>,
+        validated: impl Fn(Balancing, &std::cell::Cell<bool>, bool) -> Result<RiccatiSolution>,
+    ) -> Result<RiccatiSolution> {
+        let attempt = self.as_given().and_then(fast);
+        if let Some(Some(sol)) = attempt {
+            return self.accurate_enough(solver, sol);
+        }
+        let fast_path = attempt.is_none();
+        let sol = with_balancing_fallback(|balancing, balanced| {
+            validated(balancing, balanced, fast_path)
+        })?;
+        self.accurate_enough(solver, sol)
+    }
     /// The validated data.
     fn problem(&self) -> Result<problem::Problem> {
         problem::Problem::new(self.a, self.b, self.q, self.r, self.s, self.e)
