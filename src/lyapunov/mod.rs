@@ -1,6 +1,6 @@
 //! Lyapunov, Stein and Sylvester equations by the Bartels–Stewart method, with Smith's doubling
-//! (`smith.rs`) tried first by `lyap` and `dlyap` from n = 9 and kept only when its residual is
-//! at rounding level.
+//! (`smith.rs`) tried first by `lyap` and `dlyap` from n = 9, and below that the Kronecker form
+//! on the stack (`kronecker.rs`), each kept only when its residual is at rounding level.
 //!
 //! Each coefficient matrix is reduced once to real Schur form (O(n³)), the transformed equation is
 //! solved by block back-substitution on the quasi-triangular factors, and the solution is
@@ -9,6 +9,7 @@
 //! governed additionally by the separation of the spectra.
 
 mod descriptor;
+mod kronecker;
 pub(crate) mod smith;
 
 pub use descriptor::{dlyap_descriptor, lyap_descriptor};
@@ -31,6 +32,10 @@ use num_complex::Complex64;
 /// X is returned exactly symmetric when Q is symmetric (to rounding of its own size).
 ///
 /// # Algorithm
+/// For n ≤ 8 and a symmetric Q, first the Kronecker form of the equation restricted to
+/// symmetric X (n(n+1)/2 ≤ 36 unknowns), solved by Gaussian elimination with partial pivoting
+/// on the diagonally balanced A and returned when its relative residual in the original
+/// equation is ≤ 10√n·ε (2–4× faster than the Schur form at n = 2–8; `lyapunov::kronecker`).
 /// For 9 ≤ n ≤ 256, Smith's doubling first: with p = ‖A‖_F/√n, X solves the Stein equation
 /// FXFᵀ − X + C = 0 of the Cayley transform F = (pI − A)⁻¹(pI + A), C = 2p(pI − A)⁻¹Q(pI − A)⁻ᵀ,
 /// and X = Σₖ FᵏC(Fᵀ)ᵏ is summed by squaring (three matrix products per doubling, at most 30);
@@ -72,9 +77,10 @@ pub fn lyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
 /// One of [`smith`]'s sums: X from (A, Q, Q symmetric), `None` when it does not converge.
 type SmithSum = fn(MatRef<'_, f64>, MatRef<'_, f64>, bool) -> Option<Mat<f64>>;
 
-/// [`lyap`] and [`dlyap`]: the checks of [`validated_schur`], then for n in `orders` Smith's
-/// `sum`, returned if it is finite with a relative residual in the original units at most
-/// [`smith_accepted`]; otherwise Bartels–Stewart on the balanced A.
+/// [`lyap`] and [`dlyap`]: the checks of [`validated_schur`], then for n ≤
+/// [`kronecker::MAX_ORDER`] and a symmetric Q the Kronecker solve, and for n in `orders`
+/// Smith's `sum`, each returned if it is finite with a relative residual in the original units
+/// at most [`smith_accepted`]; otherwise Bartels–Stewart on the balanced A.
 fn smith_then_schur(
     equation: Equation,
     (a, q): (MatRef<'_, f64>, MatRef<'_, f64>),
@@ -87,6 +93,13 @@ fn smith_then_schur(
     // (`linalg::padded`).
     let (a, q) = (a.to_padded(), q.to_padded());
     let (a, q) = (a.as_ref(), q.as_ref());
+    if n <= kronecker::MAX_ORDER && is_symmetric(q) {
+        if let Some(x) = kronecker::solve(equation, a, q) {
+            if relative_residual(equation, a, q, &x) <= smith_accepted(n) {
+                return Ok(x);
+            }
+        }
+    }
     if orders.contains(&n) {
         if let Some(x) = sum(a, q, is_symmetric(q)) {
             let rel = relative_residual(equation, a, q, &x);
@@ -120,6 +133,9 @@ fn validated_schur(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<BalancedSch
 /// A unique solution exists iff λᵢ λⱼ ≠ 1; for |λ(A)| < 1 and Q ≥ 0, X = Σₖ Aᵏ Q (Aᵀ)ᵏ ≥ 0.
 ///
 /// # Algorithm
+/// For n ≤ 8 and a symmetric Q, first the Kronecker form restricted to symmetric X
+/// (n(n+1)/2 ≤ 36 unknowns) by Gaussian elimination with partial pivoting on the balanced A,
+/// returned when its relative residual is ≤ 10√n·ε (2–4× faster than the Schur form there).
 /// From n = 9, Smith's doubling first (Smith, SIAM J. Appl. Math. 16 (1968), in its squared
 /// form): X = Σₖ Aᵏ Q (Aᵀ)ᵏ summed by Xⱼ₊₁ = Xⱼ + AⱼXⱼAⱼᵀ, Aⱼ₊₁ = Aⱼ², three matrix products per
 /// doubling (3–4× faster than the Schur form at n = 20–200), returned when the sum converges
@@ -232,7 +248,7 @@ fn check_rhs(argument: &'static str, q: MatRef<'_, f64>, rows: usize, cols: usiz
 
 /// `true` when Q is symmetric to rounding of its own size (then X is symmetrised).
 fn is_symmetric(q: MatRef<'_, f64>) -> bool {
-    linalg::check_symmetric("q", q).is_ok()
+    linalg::require_symmetric("q", q).is_ok()
 }
 
 /// The two Lyapunov equations the Schur-form solver handles.
