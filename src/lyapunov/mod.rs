@@ -93,7 +93,8 @@ fn smith_then_schur(
     // (`linalg::padded`).
     let (a, q) = (a.to_padded(), q.to_padded());
     let (a, q) = (a.as_ref(), q.as_ref());
-    if n <= kronecker::MAX_ORDER && is_symmetric(q) {
+    let symmetric = is_symmetric(q);
+    if n <= kronecker::MAX_ORDER && symmetric {
         if let Some(x) = kronecker::solve(equation, a, q) {
             if relative_residual(equation, a, q, &x) <= smith_accepted(n) {
                 return Ok(x);
@@ -101,7 +102,7 @@ fn smith_then_schur(
         }
     }
     if orders.contains(&n) {
-        if let Some(x) = sum(a, q, is_symmetric(q)) {
+        if let Some(x) = sum(a, q, symmetric) {
             let rel = relative_residual(equation, a, q, &x);
             let finite = linalg::check_result("Lyapunov solution", x.as_ref()).is_ok();
             if rel <= smith_accepted(n) && finite {
