@@ -3,6 +3,7 @@
 //! induced norms, validation that scales with the data.
 
 pub(crate) mod balance;
+pub(crate) mod block_triangular;
 pub(crate) mod compensated;
 pub(crate) mod dense;
 pub mod expm;

@@ -176,7 +176,7 @@ pub(crate) fn invert_unchecked<const N: usize>(w: &mut Square<N>, scale: f64) ->
     let mut pivots = [0usize; N];
     let mut log_det = LogAbsProduct::default();
     for k in 0..N {
-        let p = pivot_row::<N>(k, tiny, |i| w[k][i])?;
+        let p = pivot_row(k, N, tiny, |i| w[k][i])?;
         pivots[k] = p;
         if p != k {
             for j in 0..N {
@@ -209,13 +209,13 @@ pub(crate) fn invert_unchecked<const N: usize>(w: &mut Square<N>, scale: f64) ->
     Some(log_det.ln())
 }
 
-/// Partial pivoting at step k of an elimination of order N: the first row i ≥ k with the
-/// largest |`entry(i)`| (the entries of column k), `None` when that is not above `tiny`
+/// Partial pivoting at step k of an elimination of order `order`: the first row i ≥ k with
+/// the largest |`entry(i)`| (the entries of column k), `None` when that is not above `tiny`
 /// (numerically singular) or is NaN.
 #[inline(always)]
-fn pivot_row<const N: usize>(k: usize, tiny: f64, entry: impl Fn(usize) -> f64) -> Option<usize> {
+fn pivot_row(k: usize, order: usize, tiny: f64, entry: impl Fn(usize) -> f64) -> Option<usize> {
     let (mut p, mut best) = (k, entry(k).abs());
-    for i in k + 1..N {
+    for i in k + 1..order {
         let v = entry(i).abs();
         if v > best {
             (p, best) = (i, v);
@@ -388,7 +388,7 @@ pub(crate) fn lyapunov<const N: usize, const K: usize>(
             rhs[row] = -c[j][i];
         }
     }
-    solve_by_elimination(&mut m, &mut rhs)?;
+    solve_by_elimination(&mut m, &mut rhs, K)?;
     symmetric_from_unknowns(&rhs)
 }
 
@@ -416,7 +416,7 @@ pub(crate) fn stein<const N: usize, const K: usize>(
             rhs[row] = -c[j][i];
         }
     }
-    solve_by_elimination(&mut m, &mut rhs)?;
+    solve_by_elimination(&mut m, &mut rhs, K)?;
     symmetric_from_unknowns(&rhs)
 }
 
@@ -436,47 +436,53 @@ fn symmetric_from_unknowns<const N: usize, const K: usize>(x: &[f64; K]) -> Opti
 /// The index of the independent entry (i, j) = (j, i) of a symmetric matrix in the unknowns of
 /// [`lyapunov`]: j(j+1)/2 + i for i ≤ j.
 #[inline(always)]
-fn unknown(i: usize, j: usize) -> usize {
+pub(crate) fn unknown(i: usize, j: usize) -> usize {
     let (i, j) = if i <= j { (i, j) } else { (j, i) };
     j * (j + 1) / 2 + i
 }
 
-/// M⁻¹b for a K×K row-major M by Gaussian elimination with partial pivoting, b carried
-/// along, then back substitution; `None` when a pivot is below K·ε·‖M‖∞. Every row update
-/// runs over the whole row, a loop of constant length that the compiler vectorises: the
-/// pivot row's eliminated entries are exact zeros (x − f·0 = x), so this is the arithmetic of
-/// the updates of the trailing part alone, with no branches on the sparsity of M (a
-/// Kronecker matrix starts with 2N of its K entries per row nonzero, and fills in).
+/// M⁻¹b for the leading `order`×`order` block of a row-major M (capacity C ≥ `order`) by
+/// Gaussian elimination with partial pivoting, b carried along, then back substitution; `None`
+/// when a pivot is below `order`·ε·‖M‖∞. Every row update runs over the whole row of the
+/// block, a loop of constant length where `order` is the constant C, which the compiler then
+/// vectorises: the pivot row's eliminated entries are exact zeros (x − f·0 = x), so this is
+/// the arithmetic of the updates of the trailing part alone, with no branches on the sparsity
+/// of M (a Kronecker matrix starts with 2N of its K entries per row nonzero, and fills in).
 #[inline(always)]
-fn solve_by_elimination<const K: usize>(m: &mut [[f64; K]; K], b: &mut [f64; K]) -> Option<()> {
+pub(crate) fn solve_by_elimination<const C: usize>(
+    m: &mut [[f64; C]; C],
+    b: &mut [f64; C],
+    order: usize,
+) -> Option<()> {
+    debug_assert!(order <= C);
     let mut scale = 0.0f64;
-    for row in m.iter() {
+    for row in &m[..order] {
         let mut sum = 0.0;
-        for v in row {
+        for v in &row[..order] {
             sum += v.abs();
         }
         scale = scale.max(sum);
     }
-    let tiny = K as f64 * f64::EPSILON * scale;
-    for k in 0..K {
-        let p = pivot_row::<K>(k, tiny, |i| m[i][k])?;
+    let tiny = order as f64 * f64::EPSILON * scale;
+    for k in 0..order {
+        let p = pivot_row(k, order, tiny, |i| m[i][k])?;
         m.swap(k, p);
         b.swap(k, p);
         let (done, rest) = m.split_at_mut(k + 1);
-        let pivot_row = &done[k];
+        let pivot_row = &done[k][..order];
         let (pivot, b_k) = (pivot_row[k], b[k]);
-        for (row, b_i) in rest.iter_mut().zip(&mut b[k + 1..]) {
+        for (row, b_i) in rest[..order - k - 1].iter_mut().zip(&mut b[k + 1..order]) {
             let f = row[k] / pivot;
-            for (x, &y) in row.iter_mut().zip(pivot_row) {
+            for (x, &y) in row[..order].iter_mut().zip(pivot_row) {
                 *x -= f * y;
             }
             row[k] = 0.0;
             *b_i -= f * b_k;
         }
     }
-    for k in (0..K).rev() {
+    for k in (0..order).rev() {
         let mut s = 0.0;
-        for j in k + 1..K {
+        for j in k + 1..order {
             s += m[k][j] * b[j];
         }
         b[k] = (b[k] - s) / m[k][k];

@@ -686,6 +686,34 @@ mod tests {
     }
 
     #[test]
+    fn small_fast_path_by_blocks_agrees_with_the_schur_path_on_unreached_states() {
+        // Plants with one to n − 1 states the inputs do not reach (a disturbance model), in
+        // permuted positions: the fast path splits the equation (`small::solution_by_blocks`)
+        // and solves the corrections by blocks; every draw taken, to the same accuracy.
+        for unreached in 1..=3 {
+            crate::riccati::fast_path_checks::assert_fast_path_agrees_on(
+                |n, m, cross, state: &mut u64| {
+                    crate::riccati::fast_path_checks::random_problem_with_unreached(
+                        n,
+                        unreached.min(n - 1),
+                        m,
+                        cross,
+                        state,
+                    )
+                },
+                2..=8,
+                17 + unreached as u64,
+                |p| hamiltonian_solution(p, Balancing::On, &Cell::new(false)),
+                (
+                    |p: &Problem| crate::riccati::small::solve(p, 1e-8),
+                    crate::riccati::fast_path_checks::Expect::EveryDraw,
+                ),
+                |l| l.re < 0.0,
+            );
+        }
+    }
+
+    #[test]
     fn small_fast_path_declines_what_it_cannot_verify() {
         let take = |p: &Problem| crate::riccati::small::solve(p, 1e-8).is_some();
         let eye = |n: usize| padded::identity(n, n);
@@ -731,6 +759,32 @@ mod tests {
         )
         .unwrap();
         assert!(!take(&p));
+        // A mode the input does not reach, in a larger plant (the fast path splits it off):
+        // unstable, or an undriven integrator (its Lyapunov block is singular). No stabilising
+        // solution; the Schur path says so.
+        for pole in [0.5, 0.0] {
+            let rows = [
+                [-1.0, 2.0, 0.0, 1.0],
+                [0.5, -2.0, 1.0, 0.0],
+                [1.0, 0.0, -3.0, 1.0],
+                [0.0, 0.0, 0.0, pole],
+            ];
+            let a = padded::from_fn(4, 4, |i, j| rows[i][j]);
+            let b = padded::from_fn(4, 1, |i, _| [1.0, 0.0, 1.0, 0.0][i]);
+            let p = Problem::new(
+                a.as_ref(),
+                b.as_ref(),
+                eye(4).as_ref(),
+                eye(1).as_ref(),
+                None,
+                None,
+            )
+            .unwrap();
+            assert!(!take(&p), "pole {pole}");
+            let general =
+                crate::riccati::care(a.as_ref(), b.as_ref(), eye(4).as_ref(), eye(1).as_ref());
+            assert!(general.is_err(), "pole {pole}");
+        }
         // A descriptor, an ill-conditioned R, more than 8 states, a caller's residual bound
         // below what the equation reaches: left to the Schur path.
         let mut state = 11u64;

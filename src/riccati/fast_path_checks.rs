@@ -40,6 +40,46 @@ pub(crate) fn random_problem(
     Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s, None).unwrap()
 }
 
+/// A random equation as [`random_problem`] whose last `unreached` states, before a
+/// permutation of all states (so that they are not the trailing ones), the inputs do not reach:
+/// A = [[A₁₁, A₁₂], [0, A₂₂]] with A₂₂ = −1.5I + (−0.5, 0.5)-entries (stable: a disturbance's
+/// shaping filter) and B = [B₁; 0].
+pub(crate) fn random_problem_with_unreached(
+    n: usize,
+    unreached: usize,
+    m: usize,
+    cross: bool,
+    state: &mut u64,
+) -> Problem {
+    let p = random_problem(n, m, cross, 2.0, state);
+    let reached = n - unreached;
+    // A random permutation (Fisher–Yates): position i of the structured model is state order[i].
+    let mut order: Vec<usize> = (0..n).collect();
+    for i in (1..n).rev() {
+        let j = ((uniform(state) + 1.0) * 0.5 * (i + 1) as f64) as usize;
+        order.swap(i, j.min(i));
+    }
+    let filter = padded::from_fn(unreached, unreached, |i, j| {
+        0.5 * uniform(state) - if i == j { 1.5 } else { 0.0 }
+    });
+    let mut a = padded::zeros(n, n);
+    let mut b = padded::zeros(n, m);
+    for i in 0..n {
+        for j in 0..n {
+            a[(order[i], order[j])] = match (i < reached, j < reached) {
+                (false, false) => filter[(i - reached, j - reached)],
+                (false, true) => 0.0,
+                _ => p.a[(i, j)],
+            };
+        }
+        for c in 0..m {
+            b[(order[i], c)] = if i < reached { p.b[(i, c)] } else { 0.0 };
+        }
+    }
+    let s = cross.then_some(p.s.as_ref());
+    Problem::new(a.as_ref(), b.as_ref(), p.q.as_ref(), p.r.as_ref(), s, None).unwrap()
+}
+
 /// On random equations of orders 1–8 with 1–3 inputs, with and without a cross term (`a_scale`
 /// as in [`random_problem`]), `solve` — a fast path compiled for the baseline with [`Split`]
 /// product errors, and the same path through the instruction-set dispatch — returns a
@@ -100,6 +140,19 @@ pub(crate) fn assert_fast_path_agrees(
     a_scale: f64,
     seed: u64,
     schur: impl Fn(&Problem) -> Result<RiccatiSolution>,
+    fast: (impl Fn(&Problem) -> Option<RiccatiSolution>, Expect),
+    stable: impl Fn(Complex64) -> bool,
+) {
+    let draw = |n, m, cross, state: &mut u64| random_problem(n, m, cross, a_scale, state);
+    assert_fast_path_agrees_on(draw, orders, seed, schur, fast, stable);
+}
+
+/// [`assert_fast_path_agrees`] on the equations `draw(n, m, cross, state)` gives.
+pub(crate) fn assert_fast_path_agrees_on(
+    mut draw: impl FnMut(usize, usize, bool, &mut u64) -> Problem,
+    orders: impl IntoIterator<Item = usize>,
+    seed: u64,
+    schur: impl Fn(&Problem) -> Result<RiccatiSolution>,
     (fast, expect): (impl Fn(&Problem) -> Option<RiccatiSolution>, Expect),
     stable: impl Fn(Complex64) -> bool,
 ) {
@@ -109,7 +162,7 @@ pub(crate) fn assert_fast_path_agrees(
         for m in 1..=3 {
             for cross in [false, true] {
                 for _ in 0..3 {
-                    let p = random_problem(n, m, cross, a_scale, &mut state);
+                    let p = draw(n, m, cross, &mut state);
                     let reference = schur(&p).expect("a stabilisable random equation");
                     drawn += 1;
                     let Some(sol) = fast(&p) else {
@@ -118,14 +171,9 @@ pub(crate) fn assert_fast_path_agrees(
                     };
                     taken += 1;
                     // Both routes' X are accurate to about ε/rcond at best (κ(U₁₁) bounds how
-                    // rounding in the basis reaches X): where a route may take ill-conditioned
-                    // draws (‖X‖ ~ 10⁸ with one input), agreement is asked to that level.
-                    let tolerance = match expect {
-                        Expect::EveryDraw => 1e-10,
-                        Expect::AtLeast(_) => {
-                            1e-10f64.max(f64::EPSILON / sol.rcond.min(reference.rcond))
-                        }
-                    };
+                    // rounding in the basis reaches X): on ill-conditioned draws (‖X‖ ~ 10⁸…10¹⁰
+                    // with one input, rcond ~ 10⁻¹⁰) agreement is asked to that level.
+                    let tolerance = 1e-10f64.max(f64::EPSILON / sol.rcond.min(reference.rcond));
                     let close = |a: &Mat<f64>, b: &Mat<f64>| {
                         (a - b).norm_l2() <= tolerance * b.norm_l2().max(1.0)
                     };

@@ -20,6 +20,22 @@
 //! precision the refinement would stop at X's error ‖L⁻¹‖·ε‖terms‖, worse than the Schur
 //! method's on some ill-conditioned equations (CAREX 2.4 at ε = 10⁻³: 2·10⁻¹³ against 3·10⁻¹⁶).
 //!
+//! **States the inputs do not reach.** When the zero pattern of (A_s, B) shows states that no
+//! input reaches, directly or through A_s — a disturbance's shaping filter appended to the
+//! plant, as in the truck seat's 6-state model (4 seat states, 2 of the cab-floor filter) —
+//! A_s is block upper triangular under that split and G vanishes outside the reached block
+//! ([`Split::reached`], exact: no tolerance, no number changed). The equation then decouples
+//! (`Data::solution_by_blocks`): the reached states' own CARE by the sign function at their
+//! order (an 8×8 Hamiltonian instead of 12×12 for the truck seat, and 7 steps instead of 9:
+//! the filter's lightly damped poles are no longer in it), then a Sylvester and a Lyapunov
+//! equation for the other blocks; the closed loop A − BK keeps the structure for every K, so
+//! Kleinman's corrections are solved by blocks too (`block_triangular::lyapunov`). The
+//! refinement, its twofold residual and every test below are those of the whole equation:
+//! the split only changes where the iteration starts and how its linear systems are solved
+//! (the truck seat's X, K, poles, residual and rcond come out bit for bit as without it).
+//! An unreached mode that is not stable leaves no stabilising solution: its block's
+//! equation is singular, or the pole test declines.
+//!
 //! **Trust.** The sign function is not backward stable as the Schur method is, so nothing is
 //! returned on its word: X is returned only when the refinement has converged — the last
 //! correction at X's own rounding (‖Δ‖_F ≤ 4ε‖X‖_F), each one at most half the one before, and
@@ -46,6 +62,7 @@
 
 use super::problem::{Problem, Views};
 use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE, REFINE_ABOVE};
+use crate::linalg::block_triangular::{self, Split};
 use crate::linalg::compensated::{ProductError, Twofold, TwofoldVector};
 use crate::linalg::padded;
 use crate::linalg::simd::dispatch;
@@ -301,12 +318,7 @@ impl<const N: usize> Data<N> {
     /// The norm scaling σ = (‖Q_s‖₁/‖G‖₁)^½ of the Schur paths (1 when either vanishes).
     #[inline(always)]
     pub fn sigma(&self, g: &Square<N>) -> f64 {
-        let (qn, gn) = (norm1(&self.q_s), norm1(g));
-        if qn > 0.0 && gn > 0.0 {
-            (qn / gn).sqrt()
-        } else {
-            1.0
-        }
+        norm_scaling(&self.q_s, g)
     }
 
     /// rcond of U₁ as the Schur paths report it for the solution Y: the upper block of an
@@ -331,23 +343,89 @@ impl<const N: usize> Data<N> {
         (1.0 / graph_basis_condition::<N, H>(&balanced)).min(1.0)
     }
 
-    /// The scaled Hamiltonian [[A_s, −σG], [−Q_s/σ, −A_sᵀ]] and σ.
+    /// The scaled Hamiltonian [[A_s, −σG], [−Q_s/σ, −A_sᵀ]] and σ ([`scaled_hamiltonian`]).
     #[inline(always)]
     fn hamiltonian<const H: usize>(&self, g: &Square<N>) -> Option<(Square<H>, f64)> {
-        if !(norm1(g) > 0.0) {
-            return None;
-        }
-        let sigma = self.sigma(g);
-        let mut h = zeros::<H>();
-        for j in 0..N {
-            for i in 0..N {
-                h[j][i] = self.a_s[j][i];
-                h[j + N][i] = -sigma * g[j][i];
-                h[j][i + N] = -self.q_s[j][i] / sigma;
-                h[j + N][i + N] = -self.a_s[i][j];
+        scaled_hamiltonian(&self.a_s, g, &self.q_s)
+    }
+
+    /// The split of the states into those the inputs reach and the others, when both exist
+    /// ([`Split::reached`] from the states with a nonzero row of B through A_s): then A_s
+    /// vanishes in the unreached rows, reached columns, and G in the unreached rows and
+    /// columns, and so does A − BK for every gain K.
+    #[inline(always)]
+    fn unreached_split(&self) -> Option<Split<N>> {
+        let driven = std::array::from_fn(|i| self.b[..self.m].iter().any(|col| col[i] != 0.0));
+        Split::reached(&self.a_s, driven)
+    }
+
+    /// The stabilising solution Y of the reduced equation A_sᵀY + YA_s − YGY + Q_s = 0 to the
+    /// sign function's accuracy, by the blocks of `split` (1: reached, 2: unreached): Y₁₁ from
+    /// the reached states' own equation A₁₁ᵀY₁₁ + Y₁₁A₁₁ − Y₁₁G₁₁Y₁₁ + Q₁₁ = 0 (the sign
+    /// function of its Hamiltonian, of order 2n₁), then the Sylvester equation
+    /// (A₁₁ − G₁₁Y₁₁)ᵀY₁₂ + Y₁₂A₂₂ + (Y₁₁A₁₂ + Q₁₂) = 0 and the Lyapunov equation
+    /// A₂₂ᵀY₂₂ + Y₂₂A₂₂ + (A₁₂ᵀY₁₂ + Y₁₂ᵀA₁₂ − Y₁₂ᵀG₁₁Y₁₂ + Q₂₂) = 0: the blocks of the equation
+    /// when A₂₁ = 0 and G vanishes outside G₁₁. `None` when one of them fails.
+    #[inline(always)]
+    fn solution_by_blocks<const K: usize>(
+        &self,
+        split: &Split<N>,
+        g: &Square<N>,
+    ) -> Option<Square<N>> {
+        let (first, rest) = (split.first(), split.rest());
+        let leading = |m: &Square<N>| -> Square<MAX_ORDER> {
+            let mut out = [[0.0; MAX_ORDER]; MAX_ORDER];
+            for (b, &j) in first.iter().enumerate() {
+                for (a, &i) in first.iter().enumerate() {
+                    out[b][a] = m[j][i];
+                }
+            }
+            out
+        };
+        let y11 = dispatch(ReachedStates {
+            a: leading(&self.a_s),
+            g: leading(g),
+            q: leading(&self.q_s),
+            n: first.len(),
+        })?;
+        let mut y = zeros::<N>();
+        for (b, &j) in first.iter().enumerate() {
+            for (a, &i) in first.iter().enumerate() {
+                y[j][i] = y11[b][a];
             }
         }
-        Some((h, sigma))
+        // F = A_s − GY₁₁: F₁₁ = A₁₁ − G₁₁Y₁₁, F₂₂ = A₂₂ (G's unreached rows are zero).
+        let mut f = self.a_s;
+        for (f_j, y_j) in f.iter_mut().zip(&y) {
+            for &k in first {
+                for &i in first {
+                    f_j[i] -= g[k][i] * y_j[k];
+                }
+            }
+        }
+        // C₁₂ = Q₁₂ + Y₁₁A₁₂, then Y₁₂.
+        let mut c = self.q_s;
+        for &j in rest {
+            for &i in first {
+                c[j][i] += first.iter().map(|&k| y[k][i] * self.a_s[j][k]).sum::<f64>();
+            }
+        }
+        block_triangular::sylvester_block::<N, K>(&f, &c, split, &mut y)?;
+        // C₂₂ = Q₂₂ + A₁₂ᵀY₁₂ + Y₁₂ᵀA₁₂ − Y₁₂ᵀG₁₁Y₁₂, then Y₂₂.
+        block_triangular::add_coupling_terms(&mut c, split, &self.a_s, &y);
+        for &j in rest {
+            for &i in rest {
+                // Σₗ yₗᵢ (G₁₁Y₁₂)ₗⱼ.
+                let mut ytgy = 0.0;
+                for &l in first {
+                    let gy_lj = first.iter().map(|&k| g[k][l] * y[j][k]).sum::<f64>();
+                    ytgy += y[i][l] * gy_lj;
+                }
+                c[j][i] -= ytgy;
+            }
+        }
+        block_triangular::lyapunov_block::<N, K>(&self.a_s, &c, rest, &mut y)?;
+        Some(symmetric_part(&y))
     }
 
     /// The residual of the original equation at Y (exactly symmetric), in twofold arithmetic
@@ -449,10 +527,19 @@ impl<const N: usize> Data<N> {
         relative(f64::EPSILON * norm_fro(&t), e.scale)
     }
 
-    /// Kleinman's correction at `e`: (A − BK)ᵀΔ + Δ(A − BK) + Res = 0.
+    /// Kleinman's correction at `e`: (A − BK)ᵀΔ + Δ(A − BK) + Res = 0, by the blocks of the
+    /// unreached states' `split` where there is one (A − BK is block triangular under it).
     #[inline(always)]
-    fn newton_correction<const K: usize>(&self, e: &Evaluation<N>) -> Option<Square<N>> {
-        lyapunov::<N, K>(&self.closed_loop(&e.k), &e.res)
+    fn newton_correction<const K: usize>(
+        &self,
+        e: &Evaluation<N>,
+        split: Option<&Split<N>>,
+    ) -> Option<Square<N>> {
+        let acl = self.closed_loop(&e.k);
+        match split {
+            None => lyapunov::<N, K>(&acl, &e.res),
+            Some(split) => block_triangular::lyapunov::<N, K>(split, &acl, &e.res),
+        }
     }
 
     /// A − BK (for K = R⁻¹(BᵀY + Sᵀ) also A_s − BR⁻¹BᵀY).
@@ -499,14 +586,17 @@ fn solve_order<const N: usize, const H: usize, const K: usize, P: ProductError>(
     let data = Data::<N>::new(v)?;
     let g = data.g();
     let (h, sigma) = data.hamiltonian::<H>(&g)?;
-    let sign = matrix_sign(h)?;
-    let y0 = stable_graph::<N, H>(&sign)?.map(|col| col.map(|v| sigma * v));
+    let split = data.unreached_split();
+    let y0 = match &split {
+        None => stable_solution::<N, H>(h, sigma)?,
+        Some(split) => data.solution_by_blocks::<K>(split, &g)?,
+    };
     let accepted = refine_to_rounding(
-        symmetric_part(&y0),
+        y0,
         #[inline(always)]
         |y| data.evaluate::<P>(y),
         #[inline(always)]
-        |e| data.newton_correction::<K>(e),
+        |e| data.newton_correction::<K>(e, split.as_ref()),
         #[inline(always)]
         |e| data.rounding_residual(e),
     )?;
@@ -522,6 +612,97 @@ fn solve_order<const N: usize, const H: usize, const K: usize, P: ProductError>(
         residual,
         rcond,
     })
+}
+
+/// The norm scaling σ = (‖Q‖₁/‖G‖₁)^½ of the Schur paths (1 when either vanishes).
+#[inline(always)]
+fn norm_scaling<const N: usize>(q: &Square<N>, g: &Square<N>) -> f64 {
+    let (qn, gn) = (norm1(q), norm1(g));
+    if qn > 0.0 && gn > 0.0 {
+        (qn / gn).sqrt()
+    } else {
+        1.0
+    }
+}
+
+/// The scaled Hamiltonian [[A, −σG], [−Q/σ, −Aᵀ]] of AᵀY + YA − YGY + Q = 0 and its σ
+/// ([`norm_scaling`]); `None` when G = 0.
+#[inline(always)]
+fn scaled_hamiltonian<const N: usize, const H: usize>(
+    a: &Square<N>,
+    g: &Square<N>,
+    q: &Square<N>,
+) -> Option<(Square<H>, f64)> {
+    if !(norm1(g) > 0.0) {
+        return None;
+    }
+    let sigma = norm_scaling(q, g);
+    let mut h = zeros::<H>();
+    for j in 0..N {
+        for i in 0..N {
+            h[j][i] = a[j][i];
+            h[j + N][i] = -sigma * g[j][i];
+            h[j][i + N] = -q[j][i] / sigma;
+            h[j + N][i + N] = -a[i][j];
+        }
+    }
+    Some((h, sigma))
+}
+
+/// The stabilising solution Y (symmetrised) of the equation whose scaled Hamiltonian is `h`,
+/// with scaling `sigma`, to the sign function's accuracy: σ times the stable graph of sign(H).
+#[inline(always)]
+fn stable_solution<const N: usize, const H: usize>(h: Square<H>, sigma: f64) -> Option<Square<N>> {
+    let sign = matrix_sign(h)?;
+    let y = stable_graph::<N, H>(&sign)?.map(|col| col.map(|v| sigma * v));
+    Some(symmetric_part(&y))
+}
+
+/// Y₁₁ of the reached states' equation A₁₁ᵀY₁₁ + Y₁₁A₁₁ − Y₁₁G₁₁Y₁₁ + Q₁₁ = 0 (leading n×n
+/// blocks, n < [`MAX_ORDER`]) by [`stable_solution`] at order n, as a kernel of its own for the
+/// instruction-set dispatch: each order's sign iteration is then compiled once, not again
+/// inside the fast path of every larger order. (It finds no product errors: the same bits
+/// whichever set runs it.)
+#[derive(Clone, Copy)]
+struct ReachedStates {
+    a: Square<MAX_ORDER>,
+    g: Square<MAX_ORDER>,
+    q: Square<MAX_ORDER>,
+    n: usize,
+}
+
+impl ReachedStates {
+    #[inline(always)]
+    fn at_order<const N: usize, const H: usize>(&self) -> Option<Square<MAX_ORDER>> {
+        let leading = |m: &Square<MAX_ORDER>| -> Square<N> {
+            std::array::from_fn(|j| std::array::from_fn(|i| m[j][i]))
+        };
+        let (a, g, q) = (leading(&self.a), leading(&self.g), leading(&self.q));
+        let (h, sigma) = scaled_hamiltonian::<N, H>(&a, &g, &q)?;
+        let y = stable_solution::<N, H>(h, sigma)?;
+        let mut out = [[0.0; MAX_ORDER]; MAX_ORDER];
+        for j in 0..N {
+            out[j][..N].copy_from_slice(&y[j]);
+        }
+        Some(out)
+    }
+}
+
+impl crate::linalg::simd::Kernel for ReachedStates {
+    type Output = Option<Square<MAX_ORDER>>;
+    #[inline(always)]
+    fn run<P: ProductError>(self) -> Self::Output {
+        match self.n {
+            1 => self.at_order::<1, 2>(),
+            2 => self.at_order::<2, 4>(),
+            3 => self.at_order::<3, 6>(),
+            4 => self.at_order::<4, 8>(),
+            5 => self.at_order::<5, 10>(),
+            6 => self.at_order::<6, 12>(),
+            7 => self.at_order::<7, 14>(),
+            _ => None,
+        }
+    }
 }
 
 /// sign(H) by the scaled Newton iteration, each iterate projected onto the Hamiltonian

@@ -1,0 +1,286 @@
+//! Small matrices that are block upper triangular after a permutation of their indices, and
+//! the Lyapunov equation FᵀX + XF + C = 0 of such an F solved block by block.
+//!
+//! The closed loop of a plant with states its inputs do not reach — the shaping filter of a
+//! disturbance, a reference model — has this structure exactly, whatever the gain: those
+//! states' rows of A have zeros in the columns of the reached states, and their rows of B are
+//! zero. A state-space model's structural decomposition (the structurally minimal realisation
+//! of MATLAB's `sminreal` keeps the same pattern in mind) needs no tolerance: it is read off
+//! the zero pattern ([`Split::reached`]) and changes no number, so nothing is lost by using
+//! it, and a Riccati equation of such a plant splits into one of the reached states' order,
+//! a Sylvester equation and a Lyapunov equation (`riccati::small`).
+//!
+//! With F = [[F₁₁, F₁₂], [0, F₂₂]] in the split's order, FᵀX + XF + C = 0 is
+//! F₁₁ᵀX₁₁ + X₁₁F₁₁ + C₁₁ = 0, then F₁₁ᵀX₁₂ + X₁₂F₂₂ + (C₁₂ + X₁₁F₁₂) = 0, then
+//! F₂₂ᵀX₂₂ + X₂₂F₂₂ + (C₂₂ + F₁₂ᵀX₁₂ + X₁₂ᵀF₁₂) = 0 ([`lyapunov`]): Kronecker systems of
+//! n₁(n₁+1)/2, n₁n₂ and n₂(n₂+1)/2 unknowns instead of one of n(n+1)/2 — a sixth of the
+//! elimination's work for the truck seat's 4 + 2 states. Each block is solved by Gaussian
+//! elimination with partial pivoting (backward stable for its linear system, as the
+//! full-order Kronecker solve in `small::lyapunov`); the blocks' errors propagate forward
+//! as in any block back substitution, bounded by the conditioning of the three operators,
+//! which is never worse than that of the whole (their spectra are subsets of its spectrum).
+
+// Index loops over run-time bounds within arrays of constant size (see `small.rs`).
+#![allow(clippy::needless_range_loop)]
+
+use super::small::{is_finite, solve_by_elimination, unknown, zeros, Square};
+
+/// A partition of the indices 0..N into `first` and `rest` (each increasing) under which a
+/// matrix vanishes in the rows `rest`, columns `first`: block upper triangular after the
+/// permutation (first, rest).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Split<const N: usize> {
+    order: [usize; N],
+    first: usize,
+}
+
+impl<const N: usize> Split<N> {
+    /// The states reached from the `driven` ones through the nonzero entries of `a` (column
+    /// major: aⱼᵢ ≠ 0, or NaN, when state j drives state i) first, the others after; `None`
+    /// unless both parts are nonempty. Then `a` vanishes in the rows of the unreached states,
+    /// columns of the reached ones — by construction, not by a tolerance.
+    #[inline(always)]
+    pub fn reached(a: &Square<N>, driven: [bool; N]) -> Option<Self> {
+        let mut reached = driven;
+        // Each pass adds every state driven by one already reached: at most N passes.
+        loop {
+            let mut grew = false;
+            for i in 0..N {
+                if !reached[i] && (0..N).any(|j| reached[j] && a[j][i] != 0.0) {
+                    reached[i] = true;
+                    grew = true;
+                }
+            }
+            if !grew {
+                break;
+            }
+        }
+        let first = reached.iter().filter(|&&r| r).count();
+        if first == 0 || first == N {
+            return None;
+        }
+        let mut order = [0; N];
+        let reached_first = (0..N).filter(|&i| reached[i]);
+        for (slot, i) in order
+            .iter_mut()
+            .zip(reached_first.chain((0..N).filter(|&i| !reached[i])))
+        {
+            *slot = i;
+        }
+        Some(Self { order, first })
+    }
+
+    /// The reached indices.
+    #[inline(always)]
+    pub fn first(&self) -> &[usize] {
+        &self.order[..self.first]
+    }
+
+    /// The other indices.
+    #[inline(always)]
+    pub fn rest(&self) -> &[usize] {
+        &self.order[self.first..]
+    }
+}
+
+/// The symmetric solution X of FᵀX + XF + C = 0 (C symmetric) for an F that vanishes in the
+/// rows `rest`, columns `first` of `split` (its entries there are not read), by blocks (see
+/// the module documentation); K ≥ N(N+1)/2 bounds the blocks' unknowns. `None` when a block's
+/// system is numerically singular (F and −F share an eigenvalue) or the solution is not
+/// finite.
+#[inline(always)]
+pub(crate) fn lyapunov<const N: usize, const K: usize>(
+    split: &Split<N>,
+    f: &Square<N>,
+    c: &Square<N>,
+) -> Option<Square<N>> {
+    let (first, rest) = (split.first(), split.rest());
+    let mut x = zeros::<N>();
+    lyapunov_block::<N, K>(f, c, first, &mut x)?;
+    // C₁₂ + X₁₁F₁₂.
+    let mut c = *c;
+    for &j in rest {
+        for &i in first {
+            c[j][i] += first.iter().map(|&k| x[k][i] * f[j][k]).sum::<f64>();
+        }
+    }
+    sylvester_block::<N, K>(f, &c, split, &mut x)?;
+    // C₂₂ + F₁₂ᵀX₁₂ + X₁₂ᵀF₁₂.
+    add_coupling_terms(&mut c, split, f, &x);
+    lyapunov_block::<N, K>(f, &c, rest, &mut x)?;
+    is_finite(&x).then_some(x)
+}
+
+/// c₂₂ += F₁₂ᵀX₁₂ + X₁₂ᵀF₁₂ (the rows and columns `rest` of `c`; X₁₂ at rows `first`, columns
+/// `rest` of `x`).
+#[inline(always)]
+pub(crate) fn add_coupling_terms<const N: usize>(
+    c: &mut Square<N>,
+    split: &Split<N>,
+    f: &Square<N>,
+    x: &Square<N>,
+) {
+    let (first, rest) = (split.first(), split.rest());
+    for &j in rest {
+        for &i in rest {
+            let (mut ft_x, mut xt_f) = (0.0, 0.0);
+            for &k in first {
+                ft_x += f[i][k] * x[j][k];
+                xt_f += x[i][k] * f[j][k];
+            }
+            c[j][i] += ft_x + xt_f;
+        }
+    }
+}
+
+/// The symmetric X on the indices `block` (p of them) with F_bbᵀX + XF_bb + C_bb = 0,
+/// written into `x` at (block, block): its Kronecker system of p(p+1)/2 ≤ K unknowns.
+#[inline(always)]
+pub(crate) fn lyapunov_block<const N: usize, const K: usize>(
+    f: &Square<N>,
+    c: &Square<N>,
+    block: &[usize],
+    x: &mut Square<N>,
+) -> Option<()> {
+    let p = block.len();
+    let mut m = [[0.0f64; K]; K]; // m[row][column]
+    let mut rhs = [0.0f64; K];
+    for b in 0..p {
+        for a in 0..=b {
+            let row = unknown(a, b);
+            // (FᵀX + XF)ₐᵦ = Σₖ fₖₐ xₖᵦ + Σₖ xₐₖ fₖᵦ over the block.
+            for k in 0..p {
+                m[row][unknown(k, b)] += f[block[a]][block[k]];
+                m[row][unknown(a, k)] += f[block[b]][block[k]];
+            }
+            rhs[row] = -c[block[b]][block[a]];
+        }
+    }
+    solve_by_elimination(&mut m, &mut rhs, p * (p + 1) / 2)?;
+    for b in 0..p {
+        for a in 0..p {
+            x[block[b]][block[a]] = rhs[unknown(a, b)];
+        }
+    }
+    Some(())
+}
+
+/// X₁₂ (rows `first`, columns `rest`) with F₁₁ᵀX₁₂ + X₁₂F₂₂ + C₁₂ = 0, written into `x` with
+/// its transpose (X symmetric): the Kronecker system of n₁n₂ ≤ K unknowns.
+#[inline(always)]
+pub(crate) fn sylvester_block<const N: usize, const K: usize>(
+    f: &Square<N>,
+    c: &Square<N>,
+    split: &Split<N>,
+    x: &mut Square<N>,
+) -> Option<()> {
+    let (first, rest) = (split.first(), split.rest());
+    let (p, q) = (first.len(), rest.len());
+    let mut m = [[0.0f64; K]; K];
+    let mut rhs = [0.0f64; K];
+    for b in 0..q {
+        for a in 0..p {
+            let row = a + p * b;
+            // (F₁₁ᵀX₁₂)ₐᵦ = Σₖ fₖₐ xₖᵦ, (X₁₂F₂₂)ₐᵦ = Σₗ xₐₗ fₗᵦ.
+            for k in 0..p {
+                m[row][k + p * b] += f[first[a]][first[k]];
+            }
+            for l in 0..q {
+                m[row][a + p * l] += f[rest[b]][rest[l]];
+            }
+            rhs[row] = -c[rest[b]][first[a]];
+        }
+    }
+    solve_by_elimination(&mut m, &mut rhs, p * q)?;
+    for b in 0..q {
+        for a in 0..p {
+            let v = rhs[a + p * b];
+            x[rest[b]][first[a]] = v;
+            x[first[a]][rest[b]] = v;
+        }
+    }
+    Some(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::small::lyapunov as full_lyapunov;
+
+    fn noise(i: usize, j: usize, seed: usize) -> f64 {
+        let x = ((i * 7 + j * 13 + seed * 31) % 17) as f64 / 17.0;
+        x - 0.5 + if i == j { -2.0 } else { 0.0 }
+    }
+
+    /// A 6×6 F with states 1 and 4 unreached from state 0 (F vanishes in their rows outside
+    /// their own columns), and a symmetric C.
+    fn structured() -> (Square<6>, Square<6>) {
+        let mut f: Square<6> = std::array::from_fn(|j| std::array::from_fn(|i| noise(i, j, 1)));
+        for j in [0, 2, 3, 5] {
+            for i in [1, 4] {
+                f[j][i] = 0.0;
+            }
+        }
+        let c0: Square<6> = std::array::from_fn(|j| std::array::from_fn(|i| noise(i, j, 2)));
+        let c = std::array::from_fn(|j| std::array::from_fn(|i| c0[j][i] + c0[i][j]));
+        (f, c)
+    }
+
+    #[test]
+    fn the_split_is_read_off_the_zero_pattern() {
+        let (f, _) = structured();
+        let mut driven = [false; 6];
+        driven[0] = true;
+        let split = Split::reached(&f, driven).unwrap();
+        assert_eq!(split.first(), &[0, 2, 3, 5]);
+        assert_eq!(split.rest(), &[1, 4]);
+        // Every state driven, or none: no split.
+        assert!(Split::reached(&f, [true; 6]).is_none());
+        assert!(Split::reached(&f, [false; 6]).is_none());
+        // A NaN counts as a connection: state 0 then drives state 1, and through it state 4.
+        let mut g = f;
+        g[0][1] = f64::NAN;
+        assert!(Split::reached(&g, driven).is_none());
+    }
+
+    #[test]
+    fn the_blockwise_solution_is_the_full_kronecker_solution() {
+        let (f, c) = structured();
+        let mut driven = [false; 6];
+        driven[0] = true;
+        let split = Split::reached(&f, driven).unwrap();
+        let by_blocks = lyapunov::<6, 21>(&split, &f, &c).unwrap();
+        let full = full_lyapunov::<6, 21>(&f, &c).unwrap();
+        let scale = full.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        for j in 0..6 {
+            for i in 0..6 {
+                assert!((by_blocks[j][i] - full[j][i]).abs() <= 1e-14 * scale);
+                assert_eq!(by_blocks[j][i], by_blocks[i][j]);
+            }
+        }
+        // The residual of the equation itself.
+        for j in 0..6 {
+            for i in 0..6 {
+                let r: f64 = (0..6)
+                    .map(|k| f[i][k] * by_blocks[j][k] + by_blocks[k][i] * f[j][k])
+                    .sum::<f64>()
+                    + c[j][i];
+                assert!(r.abs() <= 1e-13 * scale, "residual {r:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_singular_block_is_refused() {
+        // The unreached block has eigenvalues ±1: its Lyapunov operator is singular.
+        let (mut f, c) = structured();
+        f[1][1] = 0.0;
+        f[4][4] = 0.0;
+        f[4][1] = 1.0;
+        f[1][4] = 1.0;
+        let mut driven = [false; 6];
+        driven[0] = true;
+        let split = Split::reached(&f, driven).unwrap();
+        assert!(lyapunov::<6, 21>(&split, &f, &c).is_none());
+    }
+}
