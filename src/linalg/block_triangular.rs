@@ -12,18 +12,20 @@
 //!
 //! With F = [[F₁₁, F₁₂], [0, F₂₂]] in the split's order, FᵀX + XF + C = 0 is
 //! F₁₁ᵀX₁₁ + X₁₁F₁₁ + C₁₁ = 0, then F₁₁ᵀX₁₂ + X₁₂F₂₂ + (C₁₂ + X₁₁F₁₂) = 0, then
-//! F₂₂ᵀX₂₂ + X₂₂F₂₂ + (C₂₂ + F₁₂ᵀX₁₂ + X₁₂ᵀF₁₂) = 0 ([`lyapunov`]): Kronecker systems of
-//! n₁(n₁+1)/2, n₁n₂ and n₂(n₂+1)/2 unknowns instead of one of n(n+1)/2 — a sixth of the
-//! elimination's work for the truck seat's 4 + 2 states. Each block is solved by Gaussian
-//! elimination with partial pivoting (backward stable for its linear system, as the
-//! full-order Kronecker solve in `small::lyapunov`); the blocks' errors propagate forward
-//! as in any block back substitution, bounded by the conditioning of the three operators,
-//! which is never worse than that of the whole (their spectra are subsets of its spectrum).
+//! F₂₂ᵀX₂₂ + X₂₂F₂₂ + (C₂₂ + F₁₂ᵀX₁₂ + X₁₂ᵀF₁₂) = 0, and the Stein equation FᵀXF − X + C = 0
+//! splits the same way ([`solve`]): Kronecker systems of n₁(n₁+1)/2, n₁n₂ and n₂(n₂+1)/2
+//! unknowns instead of one of n(n+1)/2 — 21 unknowns become 10, 8 and 3 for the truck seat's
+//! 4 + 2 states. Each block is solved by Gaussian elimination with partial pivoting (backward
+//! stable for its linear system, as the full-order Kronecker solves in `small`); the blocks'
+//! errors propagate forward as in any block back substitution, bounded by the conditioning of
+//! the three operators, whose spectra are subsets of the whole operator's. (The three solves
+//! are sequential, so the elimination's chain of dependent pivots is as long as the full
+//! system's: the gain is in work, not in latency.)
 
 // Index loops over run-time bounds within arrays of constant size (see `small.rs`).
 #![allow(clippy::needless_range_loop)]
 
-use super::small::{is_finite, solve_by_elimination, unknown, zeros, Square};
+use super::small::{is_finite, mul, solve_by_elimination, tmul, unknown, zeros, Square};
 
 /// A partition of the indices 0..N into `first` and `rest` (each increasing) under which a
 /// matrix vanishes in the rows `rest`, columns `first`: block upper triangular after the
@@ -83,75 +85,103 @@ impl<const N: usize> Split<N> {
     }
 }
 
-/// The symmetric solution X of FᵀX + XF + C = 0 (C symmetric) for an F that vanishes in the
-/// rows `rest`, columns `first` of `split` (its entries there are not read), by blocks (see
-/// the module documentation); K ≥ N(N+1)/2 bounds the blocks' unknowns. `None` when a block's
-/// system is numerically singular (F and −F share an eigenvalue) or the solution is not
-/// finite.
+/// Which equation of F a solver is for.
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub(crate) enum Equation {
+    /// FᵀX + XF + C = 0.
+    Continuous,
+    /// FᵀXF − X + C = 0.
+    Discrete,
+}
+
+impl Equation {
+    /// The equation's operator at x: Fᵀx + xF, or FᵀxF.
+    #[inline(always)]
+    pub fn apply<const N: usize>(self, f: &Square<N>, x: &Square<N>) -> Square<N> {
+        match self {
+            Equation::Continuous => {
+                let (mut out, xf) = (tmul(f, x), mul(x, f));
+                for (o, v) in out.iter_mut().flatten().zip(xf.iter().flatten()) {
+                    *o += v;
+                }
+                out
+            }
+            Equation::Discrete => tmul(f, &mul(x, f)),
+        }
+    }
+}
+
+/// The symmetric solution X of FᵀX + XF + C = 0 or FᵀXF − X + C = 0 (C symmetric) for an F
+/// that vanishes in the rows `rest`, columns `first` of `split`, by blocks (see the module
+/// documentation; for the discrete equation the right-hand sides are C₁₂ + F₁₁ᵀX₁₁F₁₂ and
+/// C₂₂ + F₁₂ᵀX₁₁F₁₂ + F₁₂ᵀX₁₂F₂₂ + F₂₂ᵀX₁₂ᵀF₁₂): each block's right-hand side is C plus the
+/// operator at the blocks already solved, the unsolved ones zero; K ≥ N(N+1)/2 bounds the
+/// blocks' unknowns. `None` when a block's system is numerically singular (eigenvalues
+/// λᵢ + λⱼ = 0, or λᵢλⱼ = 1) or the solution is not finite.
 #[inline(always)]
-pub(crate) fn lyapunov<const N: usize, const K: usize>(
+pub(crate) fn solve<const N: usize, const K: usize>(
+    equation: Equation,
     split: &Split<N>,
     f: &Square<N>,
     c: &Square<N>,
 ) -> Option<Square<N>> {
-    let (first, rest) = (split.first(), split.rest());
+    debug_assert!(split
+        .rest()
+        .iter()
+        .all(|&i| split.first().iter().all(|&j| f[j][i] == 0.0)));
     let mut x = zeros::<N>();
-    lyapunov_block::<N, K>(f, c, first, &mut x)?;
-    // C₁₂ + X₁₁F₁₂.
-    let mut c = *c;
-    for &j in rest {
-        for &i in first {
-            c[j][i] += first.iter().map(|&k| x[k][i] * f[j][k]).sum::<f64>();
-        }
-    }
-    sylvester_block::<N, K>(f, &c, split, &mut x)?;
-    // C₂₂ + F₁₂ᵀX₁₂ + X₁₂ᵀF₁₂.
-    add_coupling_terms(&mut c, split, f, &x);
-    lyapunov_block::<N, K>(f, &c, rest, &mut x)?;
+    symmetric_block::<N, K>(equation, f, c, split.first(), &mut x)?;
+    coupling_block::<N, K>(equation, f, &plus(c, &equation.apply(f, &x)), split, &mut x)?;
+    let c22 = plus(c, &equation.apply(f, &x));
+    symmetric_block::<N, K>(equation, f, &c22, split.rest(), &mut x)?;
     is_finite(&x).then_some(x)
 }
 
-/// c₂₂ += F₁₂ᵀX₁₂ + X₁₂ᵀF₁₂ (the rows and columns `rest` of `c`; X₁₂ at rows `first`, columns
-/// `rest` of `x`).
+/// a + b.
 #[inline(always)]
-pub(crate) fn add_coupling_terms<const N: usize>(
-    c: &mut Square<N>,
-    split: &Split<N>,
-    f: &Square<N>,
-    x: &Square<N>,
-) {
-    let (first, rest) = (split.first(), split.rest());
-    for &j in rest {
-        for &i in rest {
-            let (mut ft_x, mut xt_f) = (0.0, 0.0);
-            for &k in first {
-                ft_x += f[i][k] * x[j][k];
-                xt_f += x[i][k] * f[j][k];
-            }
-            c[j][i] += ft_x + xt_f;
-        }
+pub(crate) fn plus<const N: usize>(a: &Square<N>, b: &Square<N>) -> Square<N> {
+    let mut out = *a;
+    for (o, v) in out.iter_mut().flatten().zip(b.iter().flatten()) {
+        *o += v;
     }
+    out
 }
 
-/// The symmetric X on the indices `block` (p of them) with F_bbᵀX + XF_bb + C_bb = 0,
-/// written into `x` at (block, block): its Kronecker system of p(p+1)/2 ≤ K unknowns.
+/// The symmetric X on the indices `block` (p of them) with F_bbᵀX + XF_bb + C_bb = 0 or
+/// F_bbᵀXF_bb − X + C_bb = 0, written into `x` at (block, block): the Kronecker system of
+/// p(p+1)/2 ≤ K unknowns (`small::lyapunov`'s and `small::stein`'s on the block).
 #[inline(always)]
-pub(crate) fn lyapunov_block<const N: usize, const K: usize>(
+pub(crate) fn symmetric_block<const N: usize, const K: usize>(
+    equation: Equation,
     f: &Square<N>,
     c: &Square<N>,
     block: &[usize],
     x: &mut Square<N>,
 ) -> Option<()> {
     let p = block.len();
+    let entry = |i: usize, j: usize| f[block[j]][block[i]];
     let mut m = [[0.0f64; K]; K]; // m[row][column]
     let mut rhs = [0.0f64; K];
     for b in 0..p {
         for a in 0..=b {
             let row = unknown(a, b);
-            // (FᵀX + XF)ₐᵦ = Σₖ fₖₐ xₖᵦ + Σₖ xₐₖ fₖᵦ over the block.
-            for k in 0..p {
-                m[row][unknown(k, b)] += f[block[a]][block[k]];
-                m[row][unknown(a, k)] += f[block[b]][block[k]];
+            match equation {
+                // (FᵀX + XF)ₐᵦ = Σₖ fₖₐ xₖᵦ + Σₖ xₐₖ fₖᵦ.
+                Equation::Continuous => {
+                    for k in 0..p {
+                        m[row][unknown(k, b)] += entry(k, a);
+                        m[row][unknown(a, k)] += entry(k, b);
+                    }
+                }
+                // (FᵀXF)ₐᵦ = Σₖₗ fₖₐ xₖₗ fₗᵦ.
+                Equation::Discrete => {
+                    for l in 0..p {
+                        for k in 0..p {
+                            m[row][unknown(k, l)] += entry(k, a) * entry(l, b);
+                        }
+                    }
+                    m[row][row] -= 1.0;
+                }
             }
             rhs[row] = -c[block[b]][block[a]];
         }
@@ -165,10 +195,12 @@ pub(crate) fn lyapunov_block<const N: usize, const K: usize>(
     Some(())
 }
 
-/// X₁₂ (rows `first`, columns `rest`) with F₁₁ᵀX₁₂ + X₁₂F₂₂ + C₁₂ = 0, written into `x` with
-/// its transpose (X symmetric): the Kronecker system of n₁n₂ ≤ K unknowns.
+/// X₁₂ (rows `first`, columns `rest`) with F₁₁ᵀX₁₂ + X₁₂F₂₂ + C₁₂ = 0 or
+/// F₁₁ᵀX₁₂F₂₂ − X₁₂ + C₁₂ = 0, written into `x` with its transpose (X symmetric): the
+/// Kronecker system of n₁n₂ ≤ K unknowns.
 #[inline(always)]
-pub(crate) fn sylvester_block<const N: usize, const K: usize>(
+pub(crate) fn coupling_block<const N: usize, const K: usize>(
+    equation: Equation,
     f: &Square<N>,
     c: &Square<N>,
     split: &Split<N>,
@@ -176,17 +208,32 @@ pub(crate) fn sylvester_block<const N: usize, const K: usize>(
 ) -> Option<()> {
     let (first, rest) = (split.first(), split.rest());
     let (p, q) = (first.len(), rest.len());
+    let f11 = |i: usize, j: usize| f[first[j]][first[i]];
+    let f22 = |i: usize, j: usize| f[rest[j]][rest[i]];
     let mut m = [[0.0f64; K]; K];
     let mut rhs = [0.0f64; K];
     for b in 0..q {
         for a in 0..p {
             let row = a + p * b;
-            // (F₁₁ᵀX₁₂)ₐᵦ = Σₖ fₖₐ xₖᵦ, (X₁₂F₂₂)ₐᵦ = Σₗ xₐₗ fₗᵦ.
-            for k in 0..p {
-                m[row][k + p * b] += f[first[a]][first[k]];
-            }
-            for l in 0..q {
-                m[row][a + p * l] += f[rest[b]][rest[l]];
+            match equation {
+                // (F₁₁ᵀX₁₂)ₐᵦ = Σₖ fₖₐ xₖᵦ, (X₁₂F₂₂)ₐᵦ = Σₗ xₐₗ fₗᵦ.
+                Equation::Continuous => {
+                    for k in 0..p {
+                        m[row][k + p * b] += f11(k, a);
+                    }
+                    for l in 0..q {
+                        m[row][a + p * l] += f22(l, b);
+                    }
+                }
+                // (F₁₁ᵀX₁₂F₂₂)ₐᵦ = Σₖₗ fₖₐ xₖₗ fₗᵦ.
+                Equation::Discrete => {
+                    for l in 0..q {
+                        for k in 0..p {
+                            m[row][k + p * l] += f11(k, a) * f22(l, b);
+                        }
+                    }
+                    m[row][row] -= 1.0;
+                }
             }
             rhs[row] = -c[rest[b]][first[a]];
         }
@@ -205,7 +252,7 @@ pub(crate) fn sylvester_block<const N: usize, const K: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::linalg::small::lyapunov as full_lyapunov;
+    use crate::linalg::small::{lyapunov as full_lyapunov, stein as full_stein};
 
     fn noise(i: usize, j: usize, seed: usize) -> f64 {
         let x = ((i * 7 + j * 13 + seed * 31) % 17) as f64 / 17.0;
@@ -244,28 +291,41 @@ mod tests {
     }
 
     #[test]
-    fn the_blockwise_solution_is_the_full_kronecker_solution() {
+    fn the_blockwise_solutions_are_the_full_kronecker_solutions() {
         let (f, c) = structured();
         let mut driven = [false; 6];
         driven[0] = true;
         let split = Split::reached(&f, driven).unwrap();
-        let by_blocks = lyapunov::<6, 21>(&split, &f, &c).unwrap();
-        let full = full_lyapunov::<6, 21>(&f, &c).unwrap();
-        let scale = full.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
-        for j in 0..6 {
-            for i in 0..6 {
-                assert!((by_blocks[j][i] - full[j][i]).abs() <= 1e-14 * scale);
-                assert_eq!(by_blocks[j][i], by_blocks[i][j]);
-            }
-        }
-        // The residual of the equation itself.
-        for j in 0..6 {
-            for i in 0..6 {
-                let r: f64 = (0..6)
-                    .map(|k| f[i][k] * by_blocks[j][k] + by_blocks[k][i] * f[j][k])
-                    .sum::<f64>()
-                    + c[j][i];
-                assert!(r.abs() <= 1e-13 * scale, "residual {r:e}");
+        // A Schur-stable F for the Stein equation (the same pattern).
+        let fd = f.map(|col| col.map(|v| 0.2 * v));
+        for (equation, f, full) in [
+            (
+                Equation::Continuous,
+                f,
+                full_lyapunov::<6, 21>(&f, &c).unwrap(),
+            ),
+            (
+                Equation::Discrete,
+                fd,
+                full_stein::<6, 21>(&fd, &c).unwrap(),
+            ),
+        ] {
+            let by_blocks = solve::<6, 21>(equation, &split, &f, &c).unwrap();
+            let scale = full.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+            let operator = equation.apply(&f, &by_blocks);
+            for j in 0..6 {
+                for i in 0..6 {
+                    assert!((by_blocks[j][i] - full[j][i]).abs() <= 1e-14 * scale);
+                    assert_eq!(by_blocks[j][i], by_blocks[i][j]);
+                    // The residual of the equation itself.
+                    let own = if equation == Equation::Discrete {
+                        -by_blocks[j][i]
+                    } else {
+                        0.0
+                    };
+                    let r = operator[j][i] + own + c[j][i];
+                    assert!(r.abs() <= 1e-13 * scale, "{equation:?}: residual {r:e}");
+                }
             }
         }
     }
@@ -281,6 +341,8 @@ mod tests {
         let mut driven = [false; 6];
         driven[0] = true;
         let split = Split::reached(&f, driven).unwrap();
-        assert!(lyapunov::<6, 21>(&split, &f, &c).is_none());
+        assert!(solve::<6, 21>(Equation::Continuous, &split, &f, &c).is_none());
+        // … and its Stein operator too at ±1 (λᵢλⱼ = 1).
+        assert!(solve::<6, 21>(Equation::Discrete, &split, &f, &c).is_none());
     }
 }

@@ -14,6 +14,7 @@
 // vectorises them (iterator chains such as `flatten().zip()` measured slower here).
 #![allow(clippy::needless_range_loop)]
 
+use super::block_triangular::{symmetric_block, Equation};
 use num_complex::Complex64;
 
 /// An N×N matrix as N columns.
@@ -365,31 +366,17 @@ pub(crate) fn graph_basis_condition<const N: usize, const H: usize>(z: &Square<N
 
 /// The symmetric solution X of AᵀX + XA + C = 0 (C symmetric) from its K = N(N+1)/2
 /// independent entries: the Kronecker form of the equation restricted to symmetric X, solved
-/// by LU with partial pivoting. For the orders of the fast path (N ≤ 8: K ≤ 36) this costs
-/// less than a Schur form of A, and backward stability for the linear system is all a Newton
-/// correction needs (its caller iterates to convergence with accurate residuals). `None` when
-/// the system is numerically singular (A and −A share an eigenvalue).
+/// by LU with partial pivoting (`block_triangular::symmetric_block` on all of 0..N). For the
+/// orders of the fast path (N ≤ 8: K ≤ 36) this costs less than a Schur form of A, and
+/// backward stability for the linear system is all a Newton correction needs (its caller
+/// iterates to convergence with accurate residuals). `None` when the system is numerically
+/// singular (A and −A share an eigenvalue).
 #[inline(always)]
 pub(crate) fn lyapunov<const N: usize, const K: usize>(
     a: &Square<N>,
     c: &Square<N>,
 ) -> Option<Square<N>> {
-    debug_assert_eq!(K, N * (N + 1) / 2);
-    let mut m = [[0.0f64; K]; K]; // m[row][column]
-    let mut rhs = [0.0f64; K];
-    for j in 0..N {
-        for i in 0..=j {
-            let row = unknown(i, j);
-            // (AᵀX + XA)ᵢⱼ = Σₖ aₖᵢ xₖⱼ + Σₖ xᵢₖ aₖⱼ.
-            for k in 0..N {
-                m[row][unknown(k, j)] += a[i][k];
-                m[row][unknown(i, k)] += a[j][k];
-            }
-            rhs[row] = -c[j][i];
-        }
-    }
-    solve_by_elimination(&mut m, &mut rhs, K)?;
-    symmetric_from_unknowns(&rhs)
+    whole::<N, K>(Equation::Continuous, a, c)
 }
 
 /// The symmetric solution X of AᵀXA − X + C = 0 (C symmetric) from its K = N(N+1)/2
@@ -400,37 +387,22 @@ pub(crate) fn stein<const N: usize, const K: usize>(
     a: &Square<N>,
     c: &Square<N>,
 ) -> Option<Square<N>> {
-    debug_assert_eq!(K, N * (N + 1) / 2);
-    let mut m = [[0.0f64; K]; K];
-    let mut rhs = [0.0f64; K];
-    for j in 0..N {
-        for i in 0..=j {
-            let row = unknown(i, j);
-            // (AᵀXA)ᵢⱼ = Σₖₗ aₖᵢ xₖₗ aₗⱼ.
-            for l in 0..N {
-                for k in 0..N {
-                    m[row][unknown(k, l)] += a[i][k] * a[j][l];
-                }
-            }
-            m[row][row] -= 1.0;
-            rhs[row] = -c[j][i];
-        }
-    }
-    solve_by_elimination(&mut m, &mut rhs, K)?;
-    symmetric_from_unknowns(&rhs)
+    whole::<N, K>(Equation::Discrete, a, c)
 }
 
-/// The symmetric N×N matrix whose independent entries are `x` ([`unknown`]'s order); `None`
-/// when an entry is not finite.
+/// [`lyapunov`] or [`stein`]: the Kronecker system on every index; `None` when it is
+/// numerically singular or the solution not finite.
 #[inline(always)]
-fn symmetric_from_unknowns<const N: usize, const K: usize>(x: &[f64; K]) -> Option<Square<N>> {
-    let mut out = zeros::<N>();
-    for j in 0..N {
-        for i in 0..N {
-            out[j][i] = x[unknown(i, j)];
-        }
-    }
-    is_finite(&out).then_some(out)
+fn whole<const N: usize, const K: usize>(
+    equation: Equation,
+    a: &Square<N>,
+    c: &Square<N>,
+) -> Option<Square<N>> {
+    debug_assert_eq!(K, N * (N + 1) / 2);
+    let every: [usize; N] = std::array::from_fn(|i| i);
+    let mut x = zeros::<N>();
+    symmetric_block::<N, K>(equation, a, c, &every, &mut x)?;
+    is_finite(&x).then_some(x)
 }
 
 /// The index of the independent entry (i, j) = (j, i) of a symmetric matrix in the unknowns of

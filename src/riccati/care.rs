@@ -694,10 +694,9 @@ mod tests {
             crate::riccati::fast_path_checks::assert_fast_path_agrees_on(
                 |n, m, cross, state: &mut u64| {
                     crate::riccati::fast_path_checks::random_problem_with_unreached(
-                        n,
-                        unreached.min(n - 1),
-                        m,
-                        cross,
+                        (n, unreached.min(n - 1), m, cross),
+                        2.0,
+                        (-1.5, 0.5),
                         state,
                     )
                 },

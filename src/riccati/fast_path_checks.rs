@@ -40,18 +40,18 @@ pub(crate) fn random_problem(
     Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s, None).unwrap()
 }
 
-/// A random equation as [`random_problem`] whose last `unreached` states, before a
-/// permutation of all states (so that they are not the trailing ones), the inputs do not reach:
-/// A = [[A₁₁, A₁₂], [0, A₂₂]] with A₂₂ = −1.5I + (−0.5, 0.5)-entries (stable: a disturbance's
-/// shaping filter) and B = [B₁; 0].
+/// A random equation as [`random_problem`] (with `a_scale`) whose last `unreached` states,
+/// before a permutation of all states (so that they are not the trailing ones), the inputs do
+/// not reach: A = [[A₁₁, A₁₂], [0, A₂₂]] with A₂₂ = `diagonal`·I + entries in
+/// (−`spread`, `spread`) (a disturbance's shaping filter: stable for −1.5 and 0.5 in continuous
+/// time, 0.5 and 0.15 in discrete time) and B = [B₁; 0].
 pub(crate) fn random_problem_with_unreached(
-    n: usize,
-    unreached: usize,
-    m: usize,
-    cross: bool,
+    (n, unreached, m, cross): (usize, usize, usize, bool),
+    a_scale: f64,
+    (diagonal, spread): (f64, f64),
     state: &mut u64,
 ) -> Problem {
-    let p = random_problem(n, m, cross, 2.0, state);
+    let p = random_problem(n, m, cross, a_scale, state);
     let reached = n - unreached;
     // A random permutation (Fisher–Yates): position i of the structured model is state order[i].
     let mut order: Vec<usize> = (0..n).collect();
@@ -60,7 +60,7 @@ pub(crate) fn random_problem_with_unreached(
         order.swap(i, j.min(i));
     }
     let filter = padded::from_fn(unreached, unreached, |i, j| {
-        0.5 * uniform(state) - if i == j { 1.5 } else { 0.0 }
+        spread * uniform(state) + if i == j { diagonal } else { 0.0 }
     });
     let mut a = padded::zeros(n, n);
     let mut b = padded::zeros(n, m);

@@ -29,7 +29,7 @@
 //! order (an 8×8 Hamiltonian instead of 12×12 for the truck seat, and 7 steps instead of 9:
 //! the filter's lightly damped poles are no longer in it), then a Sylvester and a Lyapunov
 //! equation for the other blocks; the closed loop A − BK keeps the structure for every K, so
-//! Kleinman's corrections are solved by blocks too (`block_triangular::lyapunov`). The
+//! Kleinman's corrections are solved by blocks too (`block_triangular::solve`). The
 //! refinement, its twofold residual and every test below are those of the whole equation:
 //! the split only changes where the iteration starts and how its linear systems are solved
 //! (the truck seat's X, K, poles, residual and rcond come out bit for bit as without it).
@@ -62,13 +62,13 @@
 
 use super::problem::{Problem, Views};
 use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE, REFINE_ABOVE};
-use crate::linalg::block_triangular::{self, Split};
+use crate::linalg::block_triangular::{self, plus, Equation, Split};
 use crate::linalg::compensated::{ProductError, Twofold, TwofoldVector};
 use crate::linalg::padded;
 use crate::linalg::simd::dispatch;
 use crate::linalg::small::{
     eigenvalues, graph_basis_condition, inverse_and_log_det, invert_unchecked, least_squares,
-    lyapunov, norm1, norm_fro, symmetric_part, transpose, zeros, Square,
+    lyapunov, mul, norm1, norm_fro, symmetric_part, transpose, zeros, Square,
 };
 use faer::MatRef;
 
@@ -354,9 +354,47 @@ impl<const N: usize> Data<N> {
     /// vanishes in the unreached rows, reached columns, and G in the unreached rows and
     /// columns, and so does A − BK for every gain K.
     #[inline(always)]
-    fn unreached_split(&self) -> Option<Split<N>> {
+    pub fn unreached_split(&self) -> Option<Split<N>> {
         let driven = std::array::from_fn(|i| self.b[..self.m].iter().any(|col| col[i] != 0.0));
         Split::reached(&self.a_s, driven)
+    }
+
+    /// Y with the stabilising solution Y₁₁ of the reached states' own equation (`equation`:
+    /// the CARE A₁₁ᵀY₁₁ + Y₁₁A₁₁ − Y₁₁G₁₁Y₁₁ + Q₁₁ = 0, or the DARE
+    /// Y₁₁ = Q₁₁ + A₁₁ᵀY₁₁(I + G₁₁Y₁₁)⁻¹A₁₁; the blocks of A_s, G, Q_s on `split.first()`) in
+    /// its block and zeros elsewhere, to the sign function's or the doubling's accuracy
+    /// ([`ReachedStates`]); `None` when that fails.
+    #[inline(always)]
+    pub fn reached_solution(
+        &self,
+        equation: Equation,
+        split: &Split<N>,
+        g: &Square<N>,
+    ) -> Option<Square<N>> {
+        let first = split.first();
+        let leading = |m: &Square<N>| -> Square<MAX_ORDER> {
+            let mut out = [[0.0; MAX_ORDER]; MAX_ORDER];
+            for (b, &j) in first.iter().enumerate() {
+                for (a, &i) in first.iter().enumerate() {
+                    out[b][a] = m[j][i];
+                }
+            }
+            out
+        };
+        let y11 = dispatch(ReachedStates {
+            equation,
+            a: leading(&self.a_s),
+            g: leading(g),
+            q: leading(&self.q_s),
+            n: first.len(),
+        })?;
+        let mut y = zeros::<N>();
+        for (b, &j) in first.iter().enumerate() {
+            for (a, &i) in first.iter().enumerate() {
+                y[j][i] = y11[b][a];
+            }
+        }
+        Some(y)
     }
 
     /// The stabilising solution Y of the reduced equation A_sᵀY + YA_s − YGY + Q_s = 0 to the
@@ -372,59 +410,32 @@ impl<const N: usize> Data<N> {
         split: &Split<N>,
         g: &Square<N>,
     ) -> Option<Square<N>> {
-        let (first, rest) = (split.first(), split.rest());
-        let leading = |m: &Square<N>| -> Square<MAX_ORDER> {
-            let mut out = [[0.0; MAX_ORDER]; MAX_ORDER];
-            for (b, &j) in first.iter().enumerate() {
-                for (a, &i) in first.iter().enumerate() {
-                    out[b][a] = m[j][i];
-                }
-            }
-            out
-        };
-        let y11 = dispatch(ReachedStates {
-            a: leading(&self.a_s),
-            g: leading(g),
-            q: leading(&self.q_s),
-            n: first.len(),
-        })?;
-        let mut y = zeros::<N>();
-        for (b, &j) in first.iter().enumerate() {
-            for (a, &i) in first.iter().enumerate() {
-                y[j][i] = y11[b][a];
-            }
-        }
-        // F = A_s − GY₁₁: F₁₁ = A₁₁ − G₁₁Y₁₁, F₂₂ = A₂₂ (G's unreached rows are zero).
+        let mut y = self.reached_solution(Equation::Continuous, split, g)?;
+        // F = A_s − GY₁₁: F₁₁ = A₁₁ − G₁₁Y₁₁, F₁₂ = A₁₂, F₂₂ = A₂₂ (G vanishes outside G₁₁).
         let mut f = self.a_s;
-        for (f_j, y_j) in f.iter_mut().zip(&y) {
-            for &k in first {
-                for &i in first {
-                    f_j[i] -= g[k][i] * y_j[k];
-                }
+        for (f_j, gy_j) in f.iter_mut().zip(&mul(g, &y)) {
+            for (v, gy) in f_j.iter_mut().zip(gy_j) {
+                *v -= gy;
             }
         }
-        // C₁₂ = Q₁₂ + Y₁₁A₁₂, then Y₁₂.
-        let mut c = self.q_s;
-        for &j in rest {
-            for &i in first {
-                c[j][i] += first.iter().map(|&k| y[k][i] * self.a_s[j][k]).sum::<f64>();
+        // Y₁₂ from C₁₂ = Q₁₂ + Y₁₁A₁₂, the (1, 2) block of Q_s + FᵀY + YF at Y = diag(Y₁₁, 0).
+        let c = plus(&self.q_s, &Equation::Continuous.apply(&f, &y));
+        block_triangular::coupling_block::<N, K>(Equation::Continuous, &f, &c, split, &mut y)?;
+        // Y₂₂ from C₂₂ = Q₂₂ + A₁₂ᵀY₁₂ + Y₁₂ᵀA₁₂ − Y₁₂ᵀG₁₁Y₁₂, the (2, 2) block of
+        // Q_s + A_sᵀY + YA_s − YGY with Y₂₂ = 0.
+        let mut c = plus(&self.q_s, &Equation::Continuous.apply(&self.a_s, &y));
+        for (c_j, ygy_j) in c.iter_mut().zip(&mul(&y, &mul(g, &y))) {
+            for (v, ygy) in c_j.iter_mut().zip(ygy_j) {
+                *v -= ygy;
             }
         }
-        block_triangular::sylvester_block::<N, K>(&f, &c, split, &mut y)?;
-        // C₂₂ = Q₂₂ + A₁₂ᵀY₁₂ + Y₁₂ᵀA₁₂ − Y₁₂ᵀG₁₁Y₁₂, then Y₂₂.
-        block_triangular::add_coupling_terms(&mut c, split, &self.a_s, &y);
-        for &j in rest {
-            for &i in rest {
-                // Σₗ yₗᵢ (G₁₁Y₁₂)ₗⱼ.
-                let mut ytgy = 0.0;
-                for &l in first {
-                    let gy_lj = first.iter().map(|&k| g[k][l] * y[j][k]).sum::<f64>();
-                    ytgy += y[i][l] * gy_lj;
-                }
-                c[j][i] -= ytgy;
-            }
-        }
-        block_triangular::lyapunov_block::<N, K>(&self.a_s, &c, rest, &mut y)?;
+        block_triangular::symmetric_block::<N, K>(
+            Equation::Continuous,
+            &self.a_s,
+            &c,
+            split.rest(),
+            &mut y,
+        )?;
         Some(symmetric_part(&y))
     }
 
@@ -538,7 +549,9 @@ impl<const N: usize> Data<N> {
         let acl = self.closed_loop(&e.k);
         match split {
             None => lyapunov::<N, K>(&acl, &e.res),
-            Some(split) => block_triangular::lyapunov::<N, K>(split, &acl, &e.res),
+            Some(split) => {
+                block_triangular::solve::<N, K>(Equation::Continuous, split, &acl, &e.res)
+            }
         }
     }
 
@@ -658,13 +671,14 @@ fn stable_solution<const N: usize, const H: usize>(h: Square<H>, sigma: f64) -> 
     Some(symmetric_part(&y))
 }
 
-/// Y₁₁ of the reached states' equation A₁₁ᵀY₁₁ + Y₁₁A₁₁ − Y₁₁G₁₁Y₁₁ + Q₁₁ = 0 (leading n×n
-/// blocks, n < [`MAX_ORDER`]) by [`stable_solution`] at order n, as a kernel of its own for the
-/// instruction-set dispatch: each order's sign iteration is then compiled once, not again
-/// inside the fast path of every larger order. (It finds no product errors: the same bits
-/// whichever set runs it.)
+/// Y₁₁ of the reached states' equation (leading n×n blocks, n < [`MAX_ORDER`]; see
+/// [`Data::reached_solution`]) by [`stable_solution`] (the CARE) or the DARE's doubling at
+/// order n, as a kernel of its own for the instruction-set dispatch: each order's iteration is
+/// then compiled once, not again inside the fast path of every larger order. (It finds no
+/// product errors: the same bits whichever set runs it.)
 #[derive(Clone, Copy)]
 struct ReachedStates {
+    equation: Equation,
     a: Square<MAX_ORDER>,
     g: Square<MAX_ORDER>,
     q: Square<MAX_ORDER>,
@@ -678,8 +692,13 @@ impl ReachedStates {
             std::array::from_fn(|j| std::array::from_fn(|i| m[j][i]))
         };
         let (a, g, q) = (leading(&self.a), leading(&self.g), leading(&self.q));
-        let (h, sigma) = scaled_hamiltonian::<N, H>(&a, &g, &q)?;
-        let y = stable_solution::<N, H>(h, sigma)?;
+        let y = match self.equation {
+            Equation::Continuous => {
+                let (h, sigma) = scaled_hamiltonian::<N, H>(&a, &g, &q)?;
+                stable_solution::<N, H>(h, sigma)?
+            }
+            Equation::Discrete => super::small_dare::doubling(a, g, q)?,
+        };
         let mut out = [[0.0; MAX_ORDER]; MAX_ORDER];
         for j in 0..N {
             out[j][..N].copy_from_slice(&y[j]);

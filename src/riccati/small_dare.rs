@@ -14,6 +14,11 @@
 //! arithmetic — the solve with R + BᵀXB refined once with a twofold residual, so that its
 //! conditioning does not limit the gain — and their Stein equations solved in Kronecker form.
 //!
+//! States the inputs do not reach are split off as on the CARE's path (`small.rs`): doubling
+//! for the reached states' own DARE, then a Stein–Sylvester and a Stein block
+//! (`solution_by_blocks`), and Hewer's corrections by blocks; the refinement and its tests are
+//! the whole equation's.
+//!
 //! **Trust.** As for the CARE: returned only when the refinement converged to X's rounding
 //! with a residual no larger than that rounding causes, and every closed-loop pole lies inside
 //! the circle of radius 1 − √ε (the Schur path's boundary test judges the rest); anything else
@@ -31,6 +36,7 @@ use super::small::{
     within_reach, Data, Evaluation, MAX_INPUTS,
 };
 use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE};
+use crate::linalg::block_triangular::{self, plus, Equation, Split};
 use crate::linalg::compensated::{ProductError, Twofold, TwofoldVector};
 use crate::linalg::padded;
 use crate::linalg::simd::dispatch;
@@ -68,13 +74,25 @@ fn solve_order<const N: usize, const H: usize, const K: usize, P: ProductError>(
 ) -> Option<RiccatiSolution> {
     let data = Data::<N>::new(v)?;
     let g = data.g();
-    let y0 = doubling(data.a_s, g, data.q_s)?;
+    let split = data.unreached_split();
+    let y0 = match &split {
+        None => doubling(data.a_s, g, data.q_s)?,
+        Some(split) => solution_by_blocks::<N, K>(&data, split, &g)?,
+    };
     let accepted = refine_to_rounding(
         y0,
         #[inline(always)]
         |y| evaluate::<N, P>(&data, y),
         #[inline(always)]
-        |e| stein::<N, K>(&data.closed_loop(&e.k), &e.res),
+        |e| {
+            let acl = data.closed_loop(&e.k);
+            match &split {
+                None => stein::<N, K>(&acl, &e.res),
+                Some(split) => {
+                    block_triangular::solve::<N, K>(Equation::Discrete, split, &acl, &e.res)
+                }
+            }
+        },
         #[inline(always)]
         |e| rounding_residual(&data, e),
     )?;
@@ -93,10 +111,49 @@ fn solve_order<const N: usize, const H: usize, const K: usize, P: ProductError>(
     })
 }
 
+/// The stabilising solution Y of the reduced DARE Y = Q_s + A_sᵀY(I + GY)⁻¹A_s to the
+/// doubling's accuracy, by the blocks of the unreached states' `split` (1: reached, 2: the
+/// others; A_s₂₁ = 0 and G vanishes outside G₁₁): Y₁₁ from the reached states' own DARE
+/// ([`Data::reached_solution`]), then with F = (I + GY)⁻¹A_s at Y = diag(Y₁₁, 0) — whose
+/// blocks are F₁₁ = (I + G₁₁Y₁₁)⁻¹A₁₁ and F₂₂ = A₂₂ — the Stein–Sylvester equation
+/// F₁₁ᵀY₁₂A₂₂ − Y₁₂ + (Q₁₂ + F₁₁ᵀY₁₁A₁₂) = 0, and with F' = (I + GY)⁻¹A_s at Y with Y₁₂ in place
+/// the Stein equation A₂₂ᵀY₂₂A₂₂ − Y₂₂ + (Q_s + A_sᵀYF')₂₂ = 0: the blocks of the DARE, whose
+/// (2, 2) block of A_sᵀY(I + GY)⁻¹A_s is A₂₂ᵀY₂₂A₂₂ plus that of A_sᵀYF' with Y₂₂ = 0.
+/// `None` when one of them fails.
+#[inline(always)]
+fn solution_by_blocks<const N: usize, const K: usize>(
+    data: &Data<N>,
+    split: &Split<N>,
+    g: &Square<N>,
+) -> Option<Square<N>> {
+    let mut y = data.reached_solution(Equation::Discrete, split, g)?;
+    let closed_loop = |y: &Square<N>| -> Option<Square<N>> {
+        let mut w = mul(g, y);
+        for (i, col) in w.iter_mut().enumerate() {
+            col[i] += 1.0;
+        }
+        let (w_inv, _) = inverse_and_log_det(&w)?;
+        Some(mul(&w_inv, &data.a_s))
+    };
+    let f = closed_loop(&y)?;
+    let c = plus(&data.q_s, &tmul(&f, &mul(&y, &data.a_s)));
+    block_triangular::coupling_block::<N, K>(Equation::Discrete, &f, &c, split, &mut y)?;
+    let f = closed_loop(&y)?;
+    let c = plus(&data.q_s, &tmul(&data.a_s, &mul(&y, &f)));
+    block_triangular::symmetric_block::<N, K>(
+        Equation::Discrete,
+        &data.a_s,
+        &c,
+        split.rest(),
+        &mut y,
+    )?;
+    Some(symmetric_part(&y))
+}
+
 /// Hₖ of the doubling iteration once its increment is [`DOUBLING_CONVERGED`]; `None` on a
 /// singular I + GₖHₖ or without convergence.
 #[inline(always)]
-fn doubling<const N: usize>(
+pub(super) fn doubling<const N: usize>(
     mut a: Square<N>,
     mut g: Square<N>,
     mut h: Square<N>,
