@@ -690,26 +690,13 @@ mod tests {
         // Plants with one to n − 1 states the inputs do not reach (a disturbance model), in
         // permuted positions: the fast path splits the equation (`small::solution_by_blocks`)
         // and solves the corrections by blocks; every draw taken, to the same accuracy.
-        for unreached in 1..=3 {
-            crate::riccati::fast_path_checks::assert_fast_path_agrees_on(
-                |n, m, cross, state: &mut u64| {
-                    crate::riccati::fast_path_checks::random_problem_with_unreached(
-                        (n, unreached.min(n - 1), m, cross),
-                        2.0,
-                        (-1.5, 0.5),
-                        state,
-                    )
-                },
-                2..=8,
-                17 + unreached as u64,
-                |p| hamiltonian_solution(p, Balancing::On, &Cell::new(false)),
-                (
-                    |p: &Problem| crate::riccati::small::solve(p, 1e-8),
-                    crate::riccati::fast_path_checks::Expect::EveryDraw,
-                ),
-                |l| l.re < 0.0,
-            );
-        }
+        crate::riccati::fast_path_checks::assert_fast_path_agrees_with_unreached_states(
+            (2.0, (-1.5, 0.5)),
+            17,
+            |p| hamiltonian_solution(p, Balancing::On, &Cell::new(false)),
+            |p: &Problem| crate::riccati::small::solve(p, 1e-8),
+            |l| l.re < 0.0,
+        );
     }
 
     #[test]

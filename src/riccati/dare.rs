@@ -673,26 +673,13 @@ mod tests {
         // Sampled plants with one to n − 1 states the inputs do not reach, in permuted
         // positions: the fast path splits the equation (`small_dare::solution_by_blocks`) and
         // solves the Hewer corrections by blocks; every draw taken, to the same accuracy.
-        for unreached in 1..=3 {
-            crate::riccati::fast_path_checks::assert_fast_path_agrees_on(
-                |n, m, cross, state: &mut u64| {
-                    crate::riccati::fast_path_checks::random_problem_with_unreached(
-                        (n, unreached.min(n - 1), m, cross),
-                        1.5,
-                        (0.5, 0.15),
-                        state,
-                    )
-                },
-                2..=8,
-                29 + unreached as u64,
-                |p| solve_problem(p, Balancing::On, &Cell::new(false)),
-                (
-                    |p: &Problem| crate::riccati::small_dare::solve(p, 1e-8),
-                    crate::riccati::fast_path_checks::Expect::EveryDraw,
-                ),
-                |l| l.norm() < 1.0,
-            );
-        }
+        crate::riccati::fast_path_checks::assert_fast_path_agrees_with_unreached_states(
+            (1.5, (0.5, 0.15)),
+            29,
+            |p| solve_problem(p, Balancing::On, &Cell::new(false)),
+            |p: &Problem| crate::riccati::small_dare::solve(p, 1e-8),
+            |l| l.norm() < 1.0,
+        );
     }
 
     #[test]

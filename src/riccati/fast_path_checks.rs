@@ -80,6 +80,31 @@ pub(crate) fn random_problem_with_unreached(
     Problem::new(a.as_ref(), b.as_ref(), p.q.as_ref(), p.r.as_ref(), s, None).unwrap()
 }
 
+/// [`assert_fast_path_agrees_on`] for plants of orders 2–8 with one to three states the inputs
+/// do not reach ([`random_problem_with_unreached`] with `a_scale` and `filter`): `fast` must
+/// take every draw.
+pub(crate) fn assert_fast_path_agrees_with_unreached_states(
+    (a_scale, filter): (f64, (f64, f64)),
+    seed: u64,
+    schur: impl Fn(&Problem) -> Result<RiccatiSolution>,
+    fast: impl Fn(&Problem) -> Option<RiccatiSolution>,
+    stable: impl Fn(Complex64) -> bool,
+) {
+    for unreached in 1..=3 {
+        assert_fast_path_agrees_on(
+            |n, m, cross, state: &mut u64| {
+                let shape = (n, unreached.min(n - 1), m, cross);
+                random_problem_with_unreached(shape, a_scale, filter, state)
+            },
+            2..=8,
+            seed + unreached as u64,
+            &schur,
+            (&fast, Expect::EveryDraw),
+            &stable,
+        );
+    }
+}
+
 /// On random equations of orders 1–8 with 1–3 inputs, with and without a cross term (`a_scale`
 /// as in [`random_problem`]), `solve` — a fast path compiled for the baseline with [`Split`]
 /// product errors, and the same path through the instruction-set dispatch — returns a
