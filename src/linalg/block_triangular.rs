@@ -25,7 +25,7 @@
 // Index loops over run-time bounds within arrays of constant size (see `small.rs`).
 #![allow(clippy::needless_range_loop)]
 
-use super::small::{is_finite, mul, solve_by_elimination, tmul, unknown, zeros, Square};
+use super::small::{is_finite, mul, plus, solve_by_elimination, tmul, unknown, zeros, Square};
 
 /// A partition of the indices 0..N into `first` and `rest` (each increasing) under which a
 /// matrix vanishes in the rows `rest`, columns `first`: block upper triangular after the
@@ -99,13 +99,7 @@ impl Equation {
     #[inline(always)]
     pub fn apply<const N: usize>(self, f: &Square<N>, x: &Square<N>) -> Square<N> {
         match self {
-            Equation::Continuous => {
-                let (mut out, xf) = (tmul(f, x), mul(x, f));
-                for (o, v) in out.iter_mut().flatten().zip(xf.iter().flatten()) {
-                    *o += v;
-                }
-                out
-            }
+            Equation::Continuous => plus(&tmul(f, x), &mul(x, f)),
             Equation::Discrete => tmul(f, &mul(x, f)),
         }
     }
@@ -135,16 +129,6 @@ pub(crate) fn solve<const N: usize, const K: usize>(
     let c22 = plus(c, &equation.apply(f, &x));
     symmetric_block::<N, K>(equation, f, &c22, split.rest(), &mut x)?;
     is_finite(&x).then_some(x)
-}
-
-/// a + b.
-#[inline(always)]
-pub(crate) fn plus<const N: usize>(a: &Square<N>, b: &Square<N>) -> Square<N> {
-    let mut out = *a;
-    for (o, v) in out.iter_mut().flatten().zip(b.iter().flatten()) {
-        *o += v;
-    }
-    out
 }
 
 /// The symmetric X on the indices `block` (p of them) with F_bbᵀX + XF_bb + C_bb = 0 or

@@ -78,6 +78,30 @@ pub(crate) fn mul_t<const N: usize>(a: &Square<N>, b: &Square<N>) -> Square<N> {
     out
 }
 
+/// a + b.
+#[inline(always)]
+pub(crate) fn plus<const N: usize>(a: &Square<N>, b: &Square<N>) -> Square<N> {
+    let mut out = *a;
+    for (o, v) in out.iter_mut().zip(b) {
+        for (o, v) in o.iter_mut().zip(v) {
+            *o += v;
+        }
+    }
+    out
+}
+
+/// a − b.
+#[inline(always)]
+pub(crate) fn minus<const N: usize>(a: &Square<N>, b: &Square<N>) -> Square<N> {
+    let mut out = *a;
+    for (o, v) in out.iter_mut().zip(b) {
+        for (o, v) in o.iter_mut().zip(v) {
+            *o -= v;
+        }
+    }
+    out
+}
+
 /// aᵀ.
 #[inline(always)]
 pub(crate) fn transpose<const N: usize>(a: &Square<N>) -> Square<N> {

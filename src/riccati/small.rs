@@ -62,13 +62,13 @@
 
 use super::problem::{Problem, Views};
 use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE, REFINE_ABOVE};
-use crate::linalg::block_triangular::{self, plus, Equation, Split};
+use crate::linalg::block_triangular::{self, Equation, Split};
 use crate::linalg::compensated::{ProductError, Twofold, TwofoldVector};
 use crate::linalg::padded;
 use crate::linalg::simd::dispatch;
 use crate::linalg::small::{
     eigenvalues, graph_basis_condition, inverse_and_log_det, invert_unchecked, least_squares,
-    lyapunov, mul, norm1, norm_fro, symmetric_part, transpose, zeros, Square,
+    lyapunov, minus, mul, norm1, norm_fro, plus, symmetric_part, transpose, zeros, Square,
 };
 use faer::MatRef;
 
@@ -412,23 +412,16 @@ impl<const N: usize> Data<N> {
     ) -> Option<Square<N>> {
         let mut y = self.reached_solution(Equation::Continuous, split, g)?;
         // F = A_s − GY₁₁: F₁₁ = A₁₁ − G₁₁Y₁₁, F₁₂ = A₁₂, F₂₂ = A₂₂ (G vanishes outside G₁₁).
-        let mut f = self.a_s;
-        for (f_j, gy_j) in f.iter_mut().zip(&mul(g, &y)) {
-            for (v, gy) in f_j.iter_mut().zip(gy_j) {
-                *v -= gy;
-            }
-        }
+        let f = minus(&self.a_s, &mul(g, &y));
         // Y₁₂ from C₁₂ = Q₁₂ + Y₁₁A₁₂, the (1, 2) block of Q_s + FᵀY + YF at Y = diag(Y₁₁, 0).
         let c = plus(&self.q_s, &Equation::Continuous.apply(&f, &y));
         block_triangular::coupling_block::<N, K>(Equation::Continuous, &f, &c, split, &mut y)?;
         // Y₂₂ from C₂₂ = Q₂₂ + A₁₂ᵀY₁₂ + Y₁₂ᵀA₁₂ − Y₁₂ᵀG₁₁Y₁₂, the (2, 2) block of
         // Q_s + A_sᵀY + YA_s − YGY with Y₂₂ = 0.
-        let mut c = plus(&self.q_s, &Equation::Continuous.apply(&self.a_s, &y));
-        for (c_j, ygy_j) in c.iter_mut().zip(&mul(&y, &mul(g, &y))) {
-            for (v, ygy) in c_j.iter_mut().zip(ygy_j) {
-                *v -= ygy;
-            }
-        }
+        let c = minus(
+            &plus(&self.q_s, &Equation::Continuous.apply(&self.a_s, &y)),
+            &mul(&y, &mul(g, &y)),
+        );
         block_triangular::symmetric_block::<N, K>(
             Equation::Continuous,
             &self.a_s,
@@ -558,12 +551,7 @@ impl<const N: usize> Data<N> {
     /// A − BK (for K = R⁻¹(BᵀY + Sᵀ) also A_s − BR⁻¹BᵀY).
     #[inline(always)]
     pub fn closed_loop(&self, k: &Wide<N>) -> Square<N> {
-        let bk = self.times(&self.b, k);
-        let mut acl = self.a;
-        for (a, b) in acl.iter_mut().flatten().zip(bk.iter().flatten()) {
-            *a -= b;
-        }
-        acl
+        minus(&self.a, &self.times(&self.b, k))
     }
 }
 
@@ -861,10 +849,7 @@ pub(super) fn refine_to_rounding<const N: usize>(
     for _ in 0..MAX_NEWTON_STEPS {
         let delta = correction(&e)?;
         let size = norm_fro(&delta);
-        let mut y = e.y;
-        for (y, d) in y.iter_mut().flatten().zip(delta.iter().flatten()) {
-            *y += d;
-        }
+        let y = plus(&e.y, &delta);
         // At X's rounding; or in Newton's quadratic regime, where the step just taken leaves
         // an error of the order of the square of its size — which the residual test below
         // then confirms (it saves the Lyapunov/Stein solve that would only show a correction

@@ -36,12 +36,12 @@ use super::small::{
     within_reach, Data, Evaluation, MAX_INPUTS,
 };
 use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE};
-use crate::linalg::block_triangular::{self, plus, Equation, Split};
+use crate::linalg::block_triangular::{self, Equation, Split};
 use crate::linalg::compensated::{ProductError, Twofold, TwofoldVector};
 use crate::linalg::padded;
 use crate::linalg::simd::dispatch;
 use crate::linalg::small::{
-    inverse_and_log_det, mul, mul_t, norm1, norm_fro, stein, symmetric_part, tmul, transpose,
+    inverse_and_log_det, mul, mul_t, norm1, norm_fro, plus, stein, symmetric_part, tmul, transpose,
     zeros, Square,
 };
 
@@ -167,18 +167,9 @@ pub(super) fn doubling<const N: usize>(
         let wa = mul(&w_inv, &a);
         let wg = mul(&w_inv, &g);
         let increment = tmul(&a, &mul(&h, &wa));
-        g = symmetric_part(&{
-            let mut next = mul_t(&mul(&a, &wg), &a);
-            for (x, y) in next.iter_mut().flatten().zip(g.iter().flatten()) {
-                *x += y;
-            }
-            next
-        });
+        g = symmetric_part(&plus(&mul_t(&mul(&a, &wg), &a), &g));
         a = mul(&a, &wa);
-        for (x, y) in h.iter_mut().flatten().zip(increment.iter().flatten()) {
-            *x += y;
-        }
-        h = symmetric_part(&h);
+        h = symmetric_part(&plus(&h, &increment));
         let (step, size) = (norm1(&increment), norm1(&h));
         if !(step.is_finite() && size.is_finite()) {
             return None;
