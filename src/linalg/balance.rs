@@ -7,6 +7,7 @@
 //! Hamiltonian structure (`riccati::balance`).
 
 use crate::linalg::padded;
+use crate::linalg::small::Square;
 use faer::{Mat, MatRef};
 
 /// A change is kept only if it lowers ‖row‖ + ‖column‖ below this fraction (dgebal's 0.95), so
@@ -78,44 +79,72 @@ pub(crate) fn diagonal_balance(a: MatRef<'_, f64>) -> Option<Vec<f64>> {
     diagonal_balance_entries(a.nrows(), |i, j| a[(i, j)])
 }
 
-/// [`diagonal_balance`] of the n×n matrix whose (i, j) entry is `entry(i, j)`: the stack
-/// kernels' arrays, indexed without a view's bounds checks and inlined whole into the kernel.
+/// [`diagonal_balance`] of the N×N stack array `a` (columns `a[j]`, the small-plant kernels'
+/// layout), on stack arrays and inlined whole into the kernel: the same factors.
 #[inline(always)]
-pub(crate) fn diagonal_balance_entries(
-    n: usize,
-    entry: impl Fn(usize, usize) -> f64,
-) -> Option<Vec<f64>> {
+pub(crate) fn diagonal_balance_on_stack<const N: usize>(a: &Square<N>) -> Option<[f64; N]> {
+    let unit = unit_scale_of_entries(N, |i, j| a[j][i])?;
+    // 2ˢA once (exact, as the product with 2ˢ at each use it replaces).
+    let scaled: Square<N> = a.map(|col| col.map(|v| v * unit));
+    let (mut exponent, mut d, mut inv) = ([0i32; N], [1.0f64; N], [1.0f64; N]);
+    let changed = sweep_in(
+        (&mut exponent, &mut d, &mut inv),
+        #[inline(always)]
+        |i, current, d, inv| diagonal_step(N, i, current, (d, inv), |i, j| scaled[j][i]),
+    );
+    changed.then_some(d)
+}
+
+/// [`diagonal_balance`] of the n×n matrix whose (i, j) entry is `entry(i, j)`.
+#[inline(always)]
+fn diagonal_balance_entries(n: usize, entry: impl Fn(usize, usize) -> f64) -> Option<Vec<f64>> {
+    let unit = unit_scale_of_entries(n, &entry)?;
+    let balanced = sweep(
+        n,
+        #[inline(always)]
+        |i, current, d, inv| diagonal_step(n, i, current, (d, inv), |i, j| entry(i, j) * unit),
+    );
+    balanced.map(|(d, _)| d)
+}
+
+/// The power of 2 nearest to 1/max|aᵢⱼ| ([`unit_scale`]) for the n×n matrix of `entry`; `None`
+/// when its largest entry is zero or not finite (nothing to balance).
+#[inline(always)]
+fn unit_scale_of_entries(n: usize, entry: impl Fn(usize, usize) -> f64) -> Option<f64> {
     let mut largest = 0.0f64;
     for j in 0..n {
         for i in 0..n {
             largest = largest.max(entry(i, j).abs());
         }
     }
-    if !(largest > 0.0 && largest.is_finite()) {
+    (largest > 0.0 && largest.is_finite()).then(|| unit_scale(largest))
+}
+
+/// The exponent step for dᵢ of [`diagonal_balance`] ([`best_exponent`] of the sum of the 2-norms
+/// of row i and column i off the diagonal), `scaled(i, j)` the entries of 2ˢA; `None` also when
+/// the row or the column is empty. (Marked for inlining, as the closures that call it: left out
+/// of line, it would be compiled for the baseline instruction set inside the fast paths'
+/// dispatched kernels, `crate::linalg::simd`.)
+#[inline(always)]
+fn diagonal_step(
+    n: usize,
+    i: usize,
+    current: i32,
+    (d, inv): (&[f64], &[f64]),
+    scaled: impl Fn(usize, usize) -> f64,
+) -> Option<i32> {
+    // (D⁻¹AD)ⱼᵢ = aⱼᵢdᵢ/dⱼ (column i), (D⁻¹AD)ᵢⱼ = aᵢⱼdⱼ/dᵢ (row i).
+    let column = norm2_off_diagonal(n, i, |j| scaled(j, i) * inv[j]);
+    let row = norm2_off_diagonal(n, i, |j| scaled(i, j) * d[j]);
+    if column == 0.0 || row == 0.0 {
         return None;
     }
-    let unit = unit_scale(largest);
-    // The closure is marked too: left out of line, it would be compiled for the baseline
-    // instruction set inside the fast paths' dispatched kernels (`crate::linalg::simd`).
-    let balanced = sweep(
-        n,
+    let (column, row) = (column * d[i], row * inv[i]);
+    best_exponent(
         #[inline(always)]
-        |i, current, d, inv| {
-            // (D⁻¹AD)ⱼᵢ = aⱼᵢdᵢ/dⱼ (column i), (D⁻¹AD)ᵢⱼ = aᵢⱼdⱼ/dᵢ (row i).
-            let column = norm2_off_diagonal(n, i, |j| entry(j, i) * unit * inv[j]);
-            let row = norm2_off_diagonal(n, i, |j| entry(i, j) * unit * d[j]);
-            if column == 0.0 || row == 0.0 {
-                return None;
-            }
-            let (column, row) = (column * d[i], row * inv[i]);
-            best_exponent(
-                #[inline(always)]
-                |k| column * pow2(k) + row * pow2(-k),
-                current,
-            )
-        },
-    );
-    balanced.map(|(d, _)| d)
+        |k| column * pow2(k) + row * pow2(-k),
+        current,
+    )
 }
 
 /// The 2-norm of (`value(j)`, j ≠ i, j < n) (entries of order 1 or below, as [`diagonal_balance`]
@@ -156,30 +185,46 @@ fn norm2_off_diagonal(n: usize, i: usize, value: impl Fn(usize) -> f64) -> f64 {
 /// `step(i, exponent of dᵢ, d, 1/d)` proposes a change of dᵢ's exponent (`None`: keep it), and
 /// sweeps repeat until one changes nothing (at most [`MAX_SWEEPS`]). Returns (d, 1/d), powers of
 /// 2 kept exactly with their reciprocals so that callers' sums need no division, or `None` when
-/// nothing changed.
+/// nothing changed. (On the heap: the Schur paths' orders; the stack kernels call [`sweep_in`].)
 #[inline(always)]
 pub(crate) fn sweep(
     n: usize,
     step: impl Fn(usize, i32, &[f64], &[f64]) -> Option<i32>,
 ) -> Option<(Vec<f64>, Vec<f64>)> {
-    let mut exponent = vec![0i32; n];
-    let mut d = vec![1.0f64; n];
-    let mut inv = vec![1.0f64; n];
-    for _ in 0..MAX_SWEEPS {
-        let mut changed = false;
+    let (mut exponent, mut d, mut inv) = (vec![0i32; n], vec![1.0f64; n], vec![1.0f64; n]);
+    sweep_in((&mut exponent, &mut d, &mut inv), step).then_some((d, inv))
+}
+
+/// [`sweep`] in the caller's arrays (exponents 0 and factors 1 on entry); whether an exponent
+/// changed.
+///
+/// The loop stops once n indices in a row, counted across sweep boundaries, have proposed
+/// nothing: each of them was then evaluated on the factors as they now are, so every later
+/// evaluation would repeat one of those and propose nothing as well. That is the factors of
+/// sweeping until a whole sweep changes nothing, without the rest of that last sweep.
+#[inline(always)]
+pub(crate) fn sweep_in(
+    (exponent, d, inv): (&mut [i32], &mut [f64], &mut [f64]),
+    step: impl Fn(usize, i32, &[f64], &[f64]) -> Option<i32>,
+) -> bool {
+    let n = exponent.len();
+    let mut unchanged = 0;
+    'sweeps: for _ in 0..MAX_SWEEPS {
         for i in 0..n {
-            if let Some(k) = step(i, exponent[i], &d, &inv) {
+            if let Some(k) = step(i, exponent[i], d, inv) {
                 exponent[i] += k;
                 d[i] = pow2(exponent[i]);
                 inv[i] = pow2(-exponent[i]);
-                changed = true;
+                unchanged = 0;
+            } else {
+                unchanged += 1;
+                if unchanged == n {
+                    break 'sweeps;
+                }
             }
         }
-        if !changed {
-            break;
-        }
     }
-    exponent.iter().any(|&k| k != 0).then_some((d, inv))
+    exponent.iter().any(|&k| k != 0)
 }
 
 /// The balancing D of [`diagonal_balance`] with D⁻¹AD; `None` when A is balanced already.
@@ -375,6 +420,65 @@ mod tests {
         for k in [-1022, -300, -1, 0, 1, 52, 300, 1022] {
             assert_eq!(pow2(k), 2f64.powi(k));
         }
+    }
+
+    /// Random 6×6 matrices with states in units up to 2³⁰ apart, some with zero entries.
+    fn badly_scaled_matrices(count: usize) -> Vec<Square<6>> {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut uniform = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        (0..count)
+            .map(|t| {
+                let units: [f64; 6] = std::array::from_fn(|_| pow2((uniform() * 60.0) as i32));
+                std::array::from_fn(|j| {
+                    std::array::from_fn(|i| {
+                        let zero = t % 2 == 1 && uniform() < 0.0;
+                        if zero {
+                            0.0
+                        } else {
+                            uniform() * units[i] / units[j]
+                        }
+                    })
+                })
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_early_stop_gives_the_factors_of_whole_sweeps() {
+        // The loop sweep_in replaced: sweeps until a whole one changes nothing.
+        let whole_sweeps = |a: &Square<6>| {
+            let unit = unit_scale_of_entries(6, |i, j| a[j][i])?;
+            let (mut exponent, mut d, mut inv) = ([0i32; 6], [1.0; 6], [1.0; 6]);
+            for _ in 0..MAX_SWEEPS {
+                let mut changed = false;
+                for i in 0..6 {
+                    let step = diagonal_step(6, i, exponent[i], (&d, &inv), |i, j| a[j][i] * unit);
+                    if let Some(k) = step {
+                        exponent[i] += k;
+                        (d[i], inv[i]) = (pow2(exponent[i]), pow2(-exponent[i]));
+                        changed = true;
+                    }
+                }
+                if !changed {
+                    break;
+                }
+            }
+            exponent.iter().any(|&k| k != 0).then_some(d)
+        };
+        let mut rebalanced = 0;
+        for a in badly_scaled_matrices(400) {
+            let d = diagonal_balance_on_stack(&a);
+            assert_eq!(d, whole_sweeps(&a));
+            let heap = diagonal_balance_entries(6, |i, j| a[j][i]);
+            assert_eq!(d.map(|d| d.to_vec()), heap);
+            rebalanced += usize::from(d.is_some());
+        }
+        assert!(rebalanced > 300, "{rebalanced} of 400 rebalanced");
     }
 
     #[test]

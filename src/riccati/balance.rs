@@ -13,7 +13,8 @@
 //! matrices", SIAM J. Sci. Comput. 22 (2001). Factors are powers of 2, so scaling is exact; the
 //! search is the one of [`crate::linalg::balance`].
 
-use crate::linalg::balance::{best_exponent, pow2, sweep};
+use crate::linalg::balance::{best_exponent, pow2, sweep, sweep_in};
+use crate::linalg::small::Square;
 use faer::Mat;
 
 /// T = diag(D, D⁻¹) (powers of 2), kept with its inverse.
@@ -34,28 +35,56 @@ impl SymplecticScaling {
         )
     }
 
-    /// [`SymplecticScaling::balance`] for (A, G, Q) given entry by entry (the stack arrays of
-    /// the small-plant fast paths).
+    /// [`SymplecticScaling::balance`] for (A, G, Q) given entry by entry.
     #[inline(always)]
-    pub fn balance_entries<A, G, Q>(n: usize, (a, g, q): (A, G, Q), sigma: f64) -> Option<Self>
+    fn balance_entries<A, G, Q>(n: usize, (a, g, q): (A, G, Q), sigma: f64) -> Option<Self>
     where
         A: Fn(usize, usize) -> f64,
         G: Fn(usize, usize) -> f64,
         Q: Fn(usize, usize) -> f64,
     {
-        // The closure is marked too, so that the fast paths' dispatched kernels compile it for
-        // their instruction set (`crate::linalg::simd`).
         let balanced = sweep(
             n,
             #[inline(always)]
             |i, current, d: &[f64], inv: &[f64]| {
-                RowColumn::of(i, n, (&a, &g, &q, sigma), d, inv).best_exponent(current)
+                let q_over_sigma = |i, j| q(i, j) / sigma;
+                let sigma_g = |i, j| sigma * g(i, j);
+                RowColumn::of(i, n, (&a, &sigma_g, &q_over_sigma), (d, inv)).best_exponent(current)
             },
         );
         balanced.map(|(d, inv)| Self {
             t: d.iter().chain(&inv).copied().collect(),
             t_inv: inv.iter().chain(&d).copied().collect(),
         })
+    }
+
+    /// D of [`SymplecticScaling::balance`] (`None`: D = I) for the N×N stack arrays of the
+    /// small-plant fast paths (columns `a[j]`), on stack arrays and inlined whole into their
+    /// dispatched kernels: the same factors.
+    #[inline(always)]
+    pub fn d_on_stack<const N: usize>(
+        (a, g, q): (&Square<N>, &Square<N>, &Square<N>),
+        sigma: f64,
+    ) -> Option<[f64; N]> {
+        // σG and Q/σ once, the roundings made at each use above.
+        let sigma_g: Square<N> = g.map(|col| col.map(|v| sigma * v));
+        let q_over_sigma: Square<N> = q.map(|col| col.map(|v| v / sigma));
+        let (mut exponent, mut d, mut inv) = ([0i32; N], [1.0f64; N], [1.0f64; N]);
+        // The closure is marked too, so that the fast paths' dispatched kernels compile it for
+        // their instruction set (`crate::linalg::simd`).
+        let changed = sweep_in(
+            (&mut exponent, &mut d, &mut inv),
+            #[inline(always)]
+            |i, current, d: &[f64], inv: &[f64]| {
+                let entries = (
+                    &|i: usize, j: usize| a[j][i],
+                    &|i: usize, j: usize| sigma_g[j][i],
+                    &|i: usize, j: usize| q_over_sigma[j][i],
+                );
+                RowColumn::of(i, N, entries, (d, inv)).best_exponent(current)
+            },
+        );
+        changed.then_some(d)
     }
 
     /// The factor t_j / t_i that entry (i, j) of a 2n×2n matrix is multiplied by in T⁻¹HT.
@@ -81,30 +110,29 @@ struct RowColumn {
 }
 
 impl RowColumn {
+    /// The sums for index i from the entries of A, σG and Q/σ.
     #[inline(always)]
     fn of(
         i: usize,
         n: usize,
-        (a, g, q, sigma): (
+        (a, sigma_g, q_over_sigma): (
             &impl Fn(usize, usize) -> f64,
             &impl Fn(usize, usize) -> f64,
             &impl Fn(usize, usize) -> f64,
-            f64,
         ),
-        d: &[f64],
-        inv: &[f64],
+        (d, inv): (&[f64], &[f64]),
     ) -> Self {
         // Column i: aⱼᵢdᵢ/dⱼ and (qⱼᵢ/σ)dᵢdⱼ; row i: aᵢⱼdⱼ/dᵢ and σgᵢⱼ/(dᵢdⱼ) — dᵢ factored out.
         let (mut column, mut row) = (0.0, 0.0);
         for j in (0..n).filter(|&j| j != i) {
-            column += (a(j, i) * inv[j]).powi(2) + (q(j, i) / sigma * d[j]).powi(2);
-            row += (a(i, j) * d[j]).powi(2) + (sigma * g(i, j) * inv[j]).powi(2);
+            column += (a(j, i) * inv[j]).powi(2) + (q_over_sigma(j, i) * d[j]).powi(2);
+            row += (a(i, j) * d[j]).powi(2) + (sigma_g(i, j) * inv[j]).powi(2);
         }
         Self {
             column: column * d[i] * d[i],
-            column_diagonal: (q(i, i) / sigma * d[i] * d[i]).abs(),
+            column_diagonal: (q_over_sigma(i, i) * d[i] * d[i]).abs(),
             row: row * inv[i] * inv[i],
-            row_diagonal: (sigma * g(i, i) * inv[i] * inv[i]).abs(),
+            row_diagonal: (sigma_g(i, i) * inv[i] * inv[i]).abs(),
         }
     }
 
@@ -143,6 +171,43 @@ mod tests {
         let g = padded::identity(3, 3);
         let q = padded::identity(3, 3);
         assert!(SymplecticScaling::balance(&a, &g, &q, 1.0).is_none());
+    }
+
+    #[test]
+    fn the_stack_kernels_balancing_is_the_schur_paths() {
+        // Random (A, G, Q) with states in units up to 2²⁰ apart: the same D on both routes.
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut uniform = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut rebalanced = 0;
+        for _ in 0..300 {
+            let units: [f64; 5] = std::array::from_fn(|_| 2f64.powi((uniform() * 40.0) as i32));
+            let a: Square<5> =
+                std::array::from_fn(|j| std::array::from_fn(|i| uniform() * units[i] / units[j]));
+            let symmetric = |scale: f64, uniform: &mut dyn FnMut() -> f64| {
+                let upper: Square<5> = std::array::from_fn(|_| std::array::from_fn(|_| uniform()));
+                let m: Square<5> = std::array::from_fn(|j| {
+                    std::array::from_fn(|i| scale * upper[j.max(i)][j.min(i)])
+                });
+                m
+            };
+            let g = symmetric(1.0, &mut uniform);
+            let q = symmetric(100.0, &mut uniform);
+            let sigma = 2f64.powf(uniform() * 8.0);
+            let to_mat = |m: &Square<5>| padded::from_fn(5, 5, |i, j| m[j][i]);
+            let heap = SymplecticScaling::balance(&to_mat(&a), &to_mat(&g), &to_mat(&q), sigma);
+            let stack = SymplecticScaling::d_on_stack((&a, &g, &q), sigma);
+            assert_eq!(
+                stack.map(|d| d.to_vec()),
+                heap.map(|s| (0..5).map(|i| s.d(i)).collect::<Vec<_>>())
+            );
+            rebalanced += usize::from(stack.is_some());
+        }
+        assert!(rebalanced > 200, "{rebalanced} of 300 rebalanced");
     }
 
     #[test]

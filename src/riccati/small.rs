@@ -60,8 +60,10 @@
 // vectorises them (iterator chains such as `flatten().zip()` measured slower here).
 #![allow(clippy::needless_range_loop)]
 
+use super::balance::SymplecticScaling;
 use super::problem::{Problem, Views};
 use super::{verification_margin, RiccatiSolution, BOUNDARY_TOLERANCE, REFINE_ABOVE};
+use crate::linalg::balance::diagonal_balance_on_stack;
 use crate::linalg::block_triangular::{self, Equation, Split};
 use crate::linalg::compensated::{ProductError, Twofold, TwofoldVector};
 use crate::linalg::padded;
@@ -328,16 +330,8 @@ impl<const N: usize> Data<N> {
     #[inline(always)]
     pub fn subspace_rcond<const H: usize>(&self, g: &Square<N>, y: &Square<N>) -> f64 {
         let sigma = self.sigma(g);
-        let scaling = super::balance::SymplecticScaling::balance_entries(
-            N,
-            (
-                |i: usize, j: usize| self.a_s[j][i],
-                |i: usize, j: usize| g[j][i],
-                |i: usize, j: usize| self.q_s[j][i],
-            ),
-            sigma,
-        );
-        let d = |i: usize| scaling.as_ref().map_or(1.0, |s| s.d(i));
+        let scaling = SymplecticScaling::d_on_stack((&self.a_s, g, &self.q_s), sigma);
+        let d = |i: usize| scaling.as_ref().map_or(1.0, |d| d[i]);
         let balanced: Square<N> =
             std::array::from_fn(|j| std::array::from_fn(|i| d(i) * y[j][i] * d(j) / sigma));
         (1.0 / graph_basis_condition::<N, H>(&balanced)).min(1.0)
@@ -878,7 +872,7 @@ pub(super) fn refine_to_rounding<const N: usize>(
 pub(super) fn balanced_poles<const N: usize>(
     mut acl: Square<N>,
 ) -> Option<(Vec<num_complex::Complex64>, f64)> {
-    if let Some(d) = crate::linalg::balance::diagonal_balance_entries(N, |i, j| acl[j][i]) {
+    if let Some(d) = diagonal_balance_on_stack(&acl) {
         // d holds powers of 2: their reciprocals, and the products below, are exact — the
         // quotients d[j]/d[i] with N divisions instead of N².
         let mut inv = [0.0; N];
