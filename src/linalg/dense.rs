@@ -168,7 +168,7 @@ pub(crate) fn axpy(x: &mut [f64], alpha: f64, y: &[f64]) {
 
 /// √(a² + b²) without glibc's slow correctly-rounded `hypot`, scaling only when a² + b² could
 /// overflow or underflow.
-#[inline]
+#[inline(always)]
 pub(crate) fn hypot(a: f64, b: f64) -> f64 {
     let (x, y) = (a.abs(), b.abs());
     let big = x.max(y);

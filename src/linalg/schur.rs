@@ -195,7 +195,9 @@ pub(crate) fn block_eigenvalue_of(a: f64, b: f64, c: f64, d: f64) -> (f64, f64) 
 }
 
 /// Generates a Householder reflector H = I − τ v vᵀ, v = [1, x...], with H [α; x] = [β; 0]
-/// (LAPACK `dlarfg`). Overwrites `x` with v's tail and returns (β, τ).
+/// (LAPACK `dlarfg`). Overwrites `x` with v's tail and returns (β, τ). (Inlined: the small
+/// fast paths' dispatched kernels then compile it for their instruction set, without a call.)
+#[inline(always)]
 pub(crate) fn householder(alpha: f64, x: &mut [f64]) -> (f64, f64) {
     let xnorm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
     if xnorm == 0.0 {
@@ -651,7 +653,9 @@ pub(crate) fn standardize_block(t: &mut Dense, z: Option<&mut Dense>, k: usize) 
 
 /// LAPACK `dlanv2`: Schur factorisation of a real 2×2 matrix in standard form.
 /// Returns (a, b, c, d, cs, sn) with [a b; c d]_old = [cs −sn; sn cs] [a b; c d]_new [cs sn; −sn cs].
+/// (Inlined, as [`householder`], for the small fast paths' eigenvalues.)
 #[allow(clippy::many_single_char_names)]
+#[inline(always)]
 pub(crate) fn lanv2(
     mut a: f64,
     mut b: f64,

@@ -206,6 +206,28 @@ pub(super) fn padded_inputs(
     })
 }
 
+/// The inverse of diag(R, I) (m×m R, padded to [`MAX_INPUTS`] by [`padded_inputs`]),
+/// symmetrised, by Gauss–Jordan elimination ([`inverse_and_log_det`]); for one input the
+/// reciprocal (what the elimination gives there, to the bit) and the identity, under the same
+/// singularity test (|r| and 1 above 8ε·max(|r|, 1)), without its 8×8 work.
+#[inline(always)]
+fn padded_inverse(
+    padded: &[[f64; MAX_INPUTS]; MAX_INPUTS],
+    m: usize,
+) -> Option<[[f64; MAX_INPUTS]; MAX_INPUTS]> {
+    if m == 1 {
+        let r = padded[0][0];
+        let tiny = MAX_INPUTS as f64 * f64::EPSILON * r.abs().max(1.0);
+        let mut inverse = crate::linalg::small::identity::<MAX_INPUTS>();
+        inverse[0][0] = 1.0 / r;
+        // The padding's unit pivots face the test too: an r above 1/(8ε) is declined here as
+        // by the elimination (and solved in unit input weights, `Riccati::in_unit_input_weights`).
+        return (r.abs() > tiny && 1.0 > tiny).then_some(inverse);
+    }
+    let (inverse, _) = inverse_and_log_det(padded)?;
+    Some(symmetric_part(&inverse))
+}
+
 /// The equation's data on the stack, reduced as on the Schur path.
 pub(super) struct Data<const N: usize> {
     pub m: usize,
@@ -246,8 +268,7 @@ impl<const N: usize> Data<N> {
         let m = v.b.ncols();
         // R⁻¹ from the inverse of diag(R, I), whose trailing block is the identity's.
         let padded = padded_inputs(m, |i, j| 0.5 * (v.r[(i, j)] + v.r[(j, i)]));
-        let (r_inv, _) = inverse_and_log_det(&padded)?;
-        let r_inv = symmetric_part(&r_inv);
+        let r_inv = padded_inverse(&padded, m)?;
         let norm1_m = |x: &[[f64; MAX_INPUTS]; MAX_INPUTS]| {
             (0..m)
                 .map(|j| (0..m).map(|i| x[j][i].abs()).sum::<f64>())
@@ -915,5 +936,41 @@ mod tests {
             };
             [baseline(kernel), dispatch(kernel)]
         });
+    }
+
+    #[test]
+    fn the_one_input_inverse_is_the_eliminations() {
+        let by_elimination = |r: f64| {
+            let (inverse, _) = inverse_and_log_det(&padded_inputs(1, |_, _| r))?;
+            Some(symmetric_part(&inverse))
+        };
+        // R⁻¹'s entry to the bit; the padding by value (the elimination leaves some of its
+        // zeros negative; no product reads them).
+        let bits = |m: Option<[[f64; MAX_INPUTS]; MAX_INPUTS]>| {
+            m.map(|m| {
+                (
+                    m[0][0].to_bits(),
+                    m.map(|col| col.map(|v| v + 0.0)).as_flattened()[1..].to_vec(),
+                )
+            })
+        };
+        let mut r = 1e-300;
+        while r < 1e300 {
+            for value in [r, -r, 3.0 * r, 8.0 * f64::EPSILON] {
+                let padded = padded_inputs(1, |_, _| value);
+                assert_eq!(
+                    bits(padded_inverse(&padded, 1)),
+                    bits(by_elimination(value))
+                );
+            }
+            r *= 7.3;
+        }
+        for value in [0.0, f64::NAN, f64::INFINITY, 1.8e-15, 1.7e-15] {
+            let padded = padded_inputs(1, |_, _| value);
+            assert_eq!(
+                bits(padded_inverse(&padded, 1)),
+                bits(by_elimination(value))
+            );
+        }
     }
 }
