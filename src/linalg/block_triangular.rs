@@ -25,7 +25,9 @@
 // Index loops over run-time bounds within arrays of constant size (see `small.rs`).
 #![allow(clippy::needless_range_loop)]
 
-use super::small::{is_finite, mul, plus, solve_by_elimination, tmul, unknown, zeros, Square};
+use super::small::{dot, is_finite, solve_by_elimination, unknown, zeros, Square};
+#[cfg(test)]
+use super::small::{mul, plus, tmul};
 
 /// A partition of the indices 0..N into `first` and `rest` (each increasing) under which a
 /// matrix vanishes in the rows `rest`, columns `first`: block upper triangular after the
@@ -95,13 +97,53 @@ pub(crate) enum Equation {
 }
 
 impl Equation {
-    /// The equation's operator at x: Fᵀx + xF, or FᵀxF.
-    #[inline(always)]
+    /// The equation's operator at x: Fᵀx + xF, or FᵀxF (whole; the solves form only the
+    /// blocks they read, [`Equation::plus_applied_on`]).
+    #[cfg(test)]
     pub fn apply<const N: usize>(self, f: &Square<N>, x: &Square<N>) -> Square<N> {
         match self {
             Equation::Continuous => plus(&tmul(f, x), &mul(x, f)),
             Equation::Discrete => tmul(f, &mul(x, f)),
         }
+    }
+
+    /// C plus the operator at x (Fᵀx + xF, or FᵀxF) in the rows `rows` and columns `cols`
+    /// only, the other entries zero: the right-hand side a block's solve reads, each entry
+    /// summed as `small::mul` and `tmul` sum it in the whole products (the same bits), without
+    /// the rest of them.
+    #[inline(always)]
+    pub fn plus_applied_on<const N: usize>(
+        self,
+        c: &Square<N>,
+        (f, x): (&Square<N>, &Square<N>),
+        (rows, cols): (&[usize], &[usize]),
+    ) -> Square<N> {
+        let mut out = zeros::<N>();
+        for &j in cols {
+            // Column j of xF, as `mul` forms it (FᵀxF reads it whole).
+            let mut xf_j = [0.0; N];
+            if self == Equation::Discrete {
+                for k in 0..N {
+                    for i in 0..N {
+                        xf_j[i] += x[k][i] * f[j][k];
+                    }
+                }
+            }
+            for &i in rows {
+                let operator = match self {
+                    Equation::Continuous => {
+                        let mut xf = 0.0;
+                        for k in 0..N {
+                            xf += x[k][i] * f[j][k];
+                        }
+                        dot(&f[i], &x[j]) + xf
+                    }
+                    Equation::Discrete => dot(&f[i], &xf_j),
+                };
+                out[j][i] = c[j][i] + operator;
+            }
+        }
+        out
     }
 }
 
@@ -123,11 +165,13 @@ pub(crate) fn solve<const N: usize, const K: usize>(
         .rest()
         .iter()
         .all(|&i| split.first().iter().all(|&j| f[j][i] == 0.0)));
+    let (first, rest) = (split.first(), split.rest());
     let mut x = zeros::<N>();
-    symmetric_block::<N, K>(equation, f, c, split.first(), &mut x)?;
-    coupling_block::<N, K>(equation, f, &plus(c, &equation.apply(f, &x)), split, &mut x)?;
-    let c22 = plus(c, &equation.apply(f, &x));
-    symmetric_block::<N, K>(equation, f, &c22, split.rest(), &mut x)?;
+    symmetric_block::<N, K>(equation, f, c, first, &mut x)?;
+    let c12 = equation.plus_applied_on(c, (f, &x), (first, rest));
+    coupling_block::<N, K>(equation, f, &c12, split, &mut x)?;
+    let c22 = equation.plus_applied_on(c, (f, &x), (rest, rest));
+    symmetric_block::<N, K>(equation, f, &c22, rest, &mut x)?;
     is_finite(&x).then_some(x)
 }
 
@@ -309,6 +353,31 @@ mod tests {
                     };
                     let r = operator[j][i] + own + c[j][i];
                     assert!(r.abs() <= 1e-13 * scale, "{equation:?}: residual {r:e}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_blocks_right_hand_sides_are_the_whole_operators_entries() {
+        let (f, c) = structured();
+        let x = f.map(|col| col.map(|v| 0.3 * v - 0.1));
+        let (rows, cols) = ([0, 2, 5], [1, 2, 4]);
+        for equation in [Equation::Continuous, Equation::Discrete] {
+            let whole = plus(&c, &equation.apply(&f, &x));
+            let on = equation.plus_applied_on(&c, (&f, &x), (&rows, &cols));
+            for j in 0..6 {
+                for i in 0..6 {
+                    let expected = if rows.contains(&i) && cols.contains(&j) {
+                        whole[j][i]
+                    } else {
+                        0.0
+                    };
+                    assert_eq!(
+                        on[j][i].to_bits(),
+                        expected.to_bits(),
+                        "{equation:?} ({i}, {j})"
+                    );
                 }
             }
         }

@@ -429,12 +429,13 @@ impl<const N: usize> Data<N> {
         // F = A_s − GY₁₁: F₁₁ = A₁₁ − G₁₁Y₁₁, F₁₂ = A₁₂, F₂₂ = A₂₂ (G vanishes outside G₁₁).
         let f = minus(&self.a_s, &mul(g, &y));
         // Y₁₂ from C₁₂ = Q₁₂ + Y₁₁A₁₂, the (1, 2) block of Q_s + FᵀY + YF at Y = diag(Y₁₁, 0).
-        let c = plus(&self.q_s, &Equation::Continuous.apply(&f, &y));
+        let (first, rest) = (split.first(), split.rest());
+        let c = Equation::Continuous.plus_applied_on(&self.q_s, (&f, &y), (first, rest));
         block_triangular::coupling_block::<N, K>(Equation::Continuous, &f, &c, split, &mut y)?;
         // Y₂₂ from C₂₂ = Q₂₂ + A₁₂ᵀY₁₂ + Y₁₂ᵀA₁₂ − Y₁₂ᵀG₁₁Y₁₂, the (2, 2) block of
         // Q_s + A_sᵀY + YA_s − YGY with Y₂₂ = 0.
         let c = minus(
-            &plus(&self.q_s, &Equation::Continuous.apply(&self.a_s, &y)),
+            &Equation::Continuous.plus_applied_on(&self.q_s, (&self.a_s, &y), (rest, rest)),
             &mul(&y, &mul(g, &y)),
         );
         block_triangular::symmetric_block::<N, K>(
