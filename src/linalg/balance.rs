@@ -422,15 +422,19 @@ mod tests {
         }
     }
 
-    /// Random 6×6 matrices with states in units up to 2³⁰ apart, some with zero entries.
-    fn badly_scaled_matrices(count: usize) -> Vec<Square<6>> {
-        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut uniform = move || {
+    /// Seeded pseudo-random numbers in (−½, ½) (xorshift64).
+    fn uniform_from(mut state: u64) -> impl FnMut() -> f64 {
+        move || {
             state ^= state << 13;
             state ^= state >> 7;
             state ^= state << 17;
             (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        }
+    }
+
+    /// Random 6×6 matrices with states in units up to 2³⁰ apart, some with zero entries.
+    fn badly_scaled_matrices(count: usize) -> Vec<Square<6>> {
+        let mut uniform = uniform_from(0x9e37_79b9_7f4a_7c15);
         (0..count)
             .map(|t| {
                 let units: [f64; 6] = std::array::from_fn(|_| pow2((uniform() * 60.0) as i32));
@@ -486,13 +490,7 @@ mod tests {
         // D_r M D_c for a pencil M and its copy in units 2^k apart (rows ρ, columns γ) reach
         // the same scaled entries, up to the rounding of each factor to a power of 2: the
         // max-norm stage alone ended 2⁵ apart on such data (see `ruiz_equilibration`).
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        let mut uniform = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut uniform = uniform_from(0x2545_f491_4f6c_dd1d);
         let n = 6;
         let a = padded::from_fn(n, n, |_, _| uniform());
         let e = padded::from_fn(n, n, |i, j| uniform() + if i == j { 3.0 } else { 0.0 });

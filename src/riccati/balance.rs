@@ -177,12 +177,7 @@ mod tests {
     fn the_stack_kernels_balancing_is_the_schur_paths() {
         // Random (A, G, Q) with states in units up to 2²⁰ apart: the same D on both routes.
         let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        let mut uniform = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut uniform = move || 0.5 * crate::riccati::fast_path_checks::uniform(&mut state);
         let mut rebalanced = 0;
         for _ in 0..300 {
             let units: [f64; 5] = std::array::from_fn(|_| 2f64.powi((uniform() * 40.0) as i32));
