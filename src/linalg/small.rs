@@ -357,23 +357,44 @@ pub(crate) fn least_squares<const R: usize, const N: usize>(
 }
 
 /// ‖T‖₁·‖T⁻¹‖₁ for the triangular factor T of the QR factorisation of [I; Z] (Z symmetric,
-/// N×N; H = 2N): the 1-norm condition number of U₁ = T⁻¹, the upper block of the orthonormal
-/// basis [I; Z]T⁻¹ of the subspace the graph of Z spans. T is the Cholesky factor of I + Z²,
-/// formed here by Householder QR of the 2N×N matrix, which does not square the condition.
+/// N×N): the 1-norm condition number of U₁ = T⁻¹, the upper block of the orthonormal basis
+/// [I; Z]T⁻¹ of the subspace the graph of Z spans. T is the Cholesky factor of I + Z², formed
+/// here by Householder QR of the 2N×N matrix, which does not square the condition.
+///
+/// The QR keeps to the identity's structure: before reflector j, rows j..N−1 of the upper
+/// block are still the identity's (each earlier reflector touched only its own row there), so
+/// reflector j's vector is 1 in row j, zero in rows j+1..N−1 and the reduced column j of Z
+/// below, and it adds −s to row j of each later column. The zeros are left out of its norm and
+/// of its products — terms that are exactly 0, so the same sums (and factor) as the full
+/// 2N-row QR, with N-row columns instead (test against it).
 #[inline(always)]
-pub(crate) fn graph_basis_condition<const N: usize, const H: usize>(z: &Square<N>) -> f64 {
-    let eye = identity::<N>();
-    let mut graph: [[f64; H]; N] = std::array::from_fn(|j| {
-        std::array::from_fn(|i| if i < N { eye[j][i] } else { z[j][i - N] })
-    });
-    let diagonal = householder_qr(&mut graph, &mut [[0.0; H]; 0]);
-    let t: Square<N> = std::array::from_fn(|j| {
-        std::array::from_fn(|i| match i.cmp(&j) {
-            std::cmp::Ordering::Less => graph[j][i],
-            std::cmp::Ordering::Equal => diagonal[j],
-            std::cmp::Ordering::Greater => 0.0,
-        })
-    });
+pub(crate) fn graph_basis_condition<const N: usize>(z: &Square<N>) -> f64 {
+    // Column k of the lower block, and above the diagonal T's rows j < k.
+    let mut lower = *z;
+    let mut t = zeros::<N>();
+    for j in 0..N {
+        let (done, rest) = lower.split_at_mut(j + 1);
+        let v = &mut done[j];
+        // α = 1: row j of column j is the identity's until its own reflector.
+        let (beta, tau) = super::schur::householder(1.0, v);
+        t[j][j] = beta;
+        if tau == 0.0 {
+            continue;
+        }
+        for (k, other) in rest.iter_mut().enumerate() {
+            // Σᵢ vᵢ·otherᵢ over the column: 1·0 in row j (row j of a later column is still
+            // the identity's 0), zeros for rows j+1..N−1, then the lower block.
+            let mut dot = 0.0;
+            for (x, y) in v.iter().zip(other.iter()) {
+                dot += x * y;
+            }
+            let s = tau * dot;
+            t[j + 1 + k][j] = 0.0 - s;
+            for (x, y) in other.iter_mut().zip(v.iter()) {
+                *x -= s * y;
+            }
+        }
+    }
     // T⁻¹ by back-substitution, column by column.
     let mut t_inv = zeros::<N>();
     for j in 0..N {
@@ -770,11 +791,62 @@ mod tests {
         assert!(least_squares(&rank_one, &c).is_none());
     }
 
+    /// The QR of the whole 2N×N matrix [I; Z] (the structured one's reference).
+    // ‖T‖₁·‖T⁻¹‖₁ for the triangular factor T of the QR factorisation of [I; Z] (Z symmetric,
+    /// N×N; H = 2N): the 1-norm condition number of U₁ = T⁻¹, the upper block of the orthonormal
+    /// basis [I; Z]T⁻¹ of the subspace the graph of Z spans. T is the Cholesky factor of I + Z²,
+    /// formed here by Householder QR of the 2N×N matrix, which does not square the condition.
+    fn full_qr_graph_basis_condition<const N: usize, const H: usize>(z: &Square<N>) -> f64 {
+        let eye = identity::<N>();
+        let mut graph: [[f64; H]; N] = std::array::from_fn(|j| {
+            std::array::from_fn(|i| if i < N { eye[j][i] } else { z[j][i - N] })
+        });
+        let diagonal = householder_qr(&mut graph, &mut [[0.0; H]; 0]);
+        let t: Square<N> = std::array::from_fn(|j| {
+            std::array::from_fn(|i| match i.cmp(&j) {
+                std::cmp::Ordering::Less => graph[j][i],
+                std::cmp::Ordering::Equal => diagonal[j],
+                std::cmp::Ordering::Greater => 0.0,
+            })
+        });
+        // T⁻¹ by back-substitution, column by column.
+        let mut t_inv = zeros::<N>();
+        for j in 0..N {
+            for i in (0..=j).rev() {
+                let mut s = if i == j { 1.0 } else { 0.0 };
+                for k in i + 1..=j {
+                    s -= t[k][i] * t_inv[j][k];
+                }
+                t_inv[j][i] = s / t[i][i];
+            }
+        }
+        norm1(&t) * norm1(&t_inv)
+    }
+
+    #[test]
+    fn the_structured_graph_qr_is_the_full_one() {
+        for seed in 0..40 {
+            let scale = 10f64.powi(seed % 9 - 4);
+            let z = symmetric_part(&square::<6>(|i, j| scale * noise(i, j, seed as usize)));
+            let full = full_qr_graph_basis_condition::<6, 12>(&z);
+            assert_eq!(
+                graph_basis_condition(&z).to_bits(),
+                full.to_bits(),
+                "seed {seed}"
+            );
+        }
+        let zero = zeros::<3>();
+        assert_eq!(
+            graph_basis_condition(&zero),
+            full_qr_graph_basis_condition::<3, 6>(&zero)
+        );
+    }
+
     #[test]
     fn graph_basis_condition_is_that_of_the_cholesky_factor_of_i_plus_z_squared() {
         // Z = diag(0, 3): I + Z² = diag(1, 10), T = diag(1, √10), κ₁ = √10.
         let z = square::<2>(|i, j| if i == 1 && j == 1 { 3.0 } else { 0.0 });
-        assert!((graph_basis_condition::<2, 4>(&z) - 10f64.sqrt()).abs() < 1e-14);
+        assert!((graph_basis_condition(&z) - 10f64.sqrt()).abs() < 1e-14);
         // A full Z against faer: T from the Cholesky factor of I + Z², κ₁ = ‖T‖₁‖T⁻¹‖₁.
         const N: usize = 4;
         let z = symmetric_part(&square::<N>(|i, j| 3.0 * noise(i, j, 6)));
@@ -787,7 +859,7 @@ mod tests {
             t.partial_piv_lu().inverse()
         };
         let expected = crate::linalg::norm1(t.as_ref()) * crate::linalg::norm1(t_inv.as_ref());
-        assert!((graph_basis_condition::<N, 8>(&z) - expected).abs() < 1e-12 * expected);
+        assert!((graph_basis_condition(&z) - expected).abs() < 1e-12 * expected);
     }
 
     #[test]

@@ -349,13 +349,13 @@ impl<const N: usize> Data<N> {
     /// to (A_s, σG, Q_s/σ) (`riccati::balance`), here exact in the 1-norm
     /// ([`graph_basis_condition`]) where they estimate it for their Schur vectors.
     #[inline(always)]
-    pub fn subspace_rcond<const H: usize>(&self, g: &Square<N>, y: &Square<N>) -> f64 {
+    pub fn subspace_rcond(&self, g: &Square<N>, y: &Square<N>) -> f64 {
         let sigma = self.sigma(g);
         let scaling = SymplecticScaling::d_on_stack((&self.a_s, g, &self.q_s), sigma);
         let d = |i: usize| scaling.as_ref().map_or(1.0, |d| d[i]);
         let balanced: Square<N> =
             std::array::from_fn(|j| std::array::from_fn(|i| d(i) * y[j][i] * d(j) / sigma));
-        (1.0 / graph_basis_condition::<N, H>(&balanced)).min(1.0)
+        (1.0 / graph_basis_condition(&balanced)).min(1.0)
     }
 
     /// The scaled Hamiltonian [[A_s, −σG], [−Q_s/σ, −A_sᵀ]] and σ ([`scaled_hamiltonian`]).
@@ -619,7 +619,7 @@ fn solve_order<const N: usize, const H: usize, const K: usize, P: ProductError>(
     )?;
     let (k, residual) = (accepted.k, accepted.rel);
     let poles = verified_poles(&data, &k, norm1(&h))?;
-    let rcond = data.subspace_rcond::<H>(&g, &accepted.y);
+    let rcond = data.subspace_rcond(&g, &accepted.y);
     let x = padded::from_fn(N, N, |i, j| accepted.y[j][i]);
     let k = padded::from_fn(data.m, N, |l, j| k[j][l]);
     Some(RiccatiSolution {

@@ -101,7 +101,7 @@ fn solve_order<const N: usize, const H: usize, const K: usize, P: ProductError>(
     if !poles.iter().all(|l| l.norm() < radius) {
         return None;
     }
-    let rcond = data.subspace_rcond::<H>(&g, &accepted.y);
+    let rcond = data.subspace_rcond(&g, &accepted.y);
     Some(RiccatiSolution {
         x: padded::from_fn(N, N, |i, j| accepted.y[j][i]),
         k: padded::from_fn(data.m, N, |c, j| accepted.k[j][c]),
