@@ -395,7 +395,12 @@ pub(crate) fn graph_basis_condition<const N: usize>(z: &Square<N>) -> f64 {
             }
         }
     }
-    // T⁻¹ by back-substitution, column by column.
+    triangle_condition(&t)
+}
+
+/// ‖T‖₁·‖T⁻¹‖₁ of an upper triangular T, T⁻¹ by back-substitution column by column.
+#[inline(always)]
+fn triangle_condition<const N: usize>(t: &Square<N>) -> f64 {
     let mut t_inv = zeros::<N>();
     for j in 0..N {
         for i in (0..=j).rev() {
@@ -406,7 +411,7 @@ pub(crate) fn graph_basis_condition<const N: usize>(z: &Square<N>) -> f64 {
             t_inv[j][i] = s / t[i][i];
         }
     }
-    norm1(&t) * norm1(&t_inv)
+    norm1(t) * norm1(&t_inv)
 }
 
 /// The symmetric solution X of AᵀX + XA + C = 0 (C symmetric) from its K = N(N+1)/2
@@ -809,18 +814,7 @@ mod tests {
                 std::cmp::Ordering::Greater => 0.0,
             })
         });
-        // T⁻¹ by back-substitution, column by column.
-        let mut t_inv = zeros::<N>();
-        for j in 0..N {
-            for i in (0..=j).rev() {
-                let mut s = if i == j { 1.0 } else { 0.0 };
-                for k in i + 1..=j {
-                    s -= t[k][i] * t_inv[j][k];
-                }
-                t_inv[j][i] = s / t[i][i];
-            }
-        }
-        norm1(&t) * norm1(&t_inv)
+        triangle_condition(&t)
     }
 
     #[test]
