@@ -122,22 +122,14 @@ impl Equation {
         for &j in cols {
             // Column j of xF, as `mul` forms it (FᵀxF reads it whole).
             let mut xf_j = [0.0; N];
-            if self == Equation::Discrete {
-                for k in 0..N {
-                    for i in 0..N {
-                        xf_j[i] += x[k][i] * f[j][k];
-                    }
+            for k in 0..N {
+                for i in 0..N {
+                    xf_j[i] += x[k][i] * f[j][k];
                 }
             }
             for &i in rows {
                 let operator = match self {
-                    Equation::Continuous => {
-                        let mut xf = 0.0;
-                        for k in 0..N {
-                            xf += x[k][i] * f[j][k];
-                        }
-                        dot(&f[i], &x[j]) + xf
-                    }
+                    Equation::Continuous => dot(&f[i], &x[j]) + xf_j[i],
                     Equation::Discrete => dot(&f[i], &xf_j),
                 };
                 out[j][i] = c[j][i] + operator;
