@@ -61,6 +61,7 @@ pub fn lqr(sys: &StateSpace, cost: &QuadraticCost) -> Result<Lqr> {
     cost.check_fits(sys.n_states(), sys.n_inputs())?;
     Ok(Care::new(sys.a(), sys.b(), cost.q(), cost.r())
         .cross(cost.n())
+        .validated_by_construction()
         .solve()?
         .into())
 }
@@ -87,6 +88,7 @@ pub fn dlqr(sys: &StateSpace, cost: &QuadraticCost) -> Result<Lqr> {
     cost.check_fits(sys.n_states(), sys.n_inputs())?;
     Ok(Dare::new(sys.a(), sys.b(), cost.q(), cost.r())
         .cross(cost.n())
+        .validated_by_construction()
         .solve()?
         .into())
 }

@@ -171,6 +171,41 @@ proptest! {
     }
 
     #[test]
+    fn lqr_and_dlqr_return_the_builders_solutions_to_the_bit(seed in any::<u64>(), n in 1usize..10, m in 1usize..4, cross in any::<bool>()) {
+        // lqr and dlqr skip the checks their StateSpace and QuadraticCost made already (on the
+        // fast paths); the builders on the same data check everything: the same results.
+        let (a, b, q, r) = random_equation(seed, n, m, 1.0);
+        let mut cost = QuadraticCost::new(q.as_ref(), r.as_ref()).unwrap();
+        if cross {
+            // ‖N‖₂ < 1 keeps [[Q, N], [Nᵀ, R]] positive definite for these Q ⪰ I, R ⪰ I.
+            cost = cost.with_cross((&b * faer::Scale(0.1 / (1.0 + b.norm_l2()))).as_ref()).unwrap();
+        }
+        let c = Mat::<f64>::identity(n, n);
+        let d = Mat::<f64>::zeros(n, m);
+        for discrete in [false, true] {
+            let (sys, builder) = if discrete {
+                let sys = StateSpace::discrete(a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref(), 0.1).unwrap();
+                (sys, Dare::new(a.as_ref(), b.as_ref(), cost.q(), cost.r()).cross(cost.n()).solve())
+            } else {
+                let sys = StateSpace::continuous(a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref()).unwrap();
+                (sys, Care::new(a.as_ref(), b.as_ref(), cost.q(), cost.r()).cross(cost.n()).solve())
+            };
+            let design = if discrete { dlqr(&sys, &cost) } else { lqr(&sys, &cost) };
+            match (design, builder) {
+                (Ok(design), Ok(sol)) => {
+                    prop_assert_eq!(&design.k, &sol.k);
+                    prop_assert_eq!(&design.x, &sol.x);
+                    prop_assert_eq!(&design.poles, &sol.poles);
+                    prop_assert_eq!(design.residual.to_bits(), sol.residual.to_bits());
+                    prop_assert_eq!(design.rcond.to_bits(), sol.rcond.to_bits());
+                }
+                (Err(e), Err(f)) => prop_assert_eq!(format!("{e:?}"), format!("{f:?}")),
+                (design, sol) => prop_assert!(false, "lqr {:?} against the builder {:?}", design.map(|d| d.residual), sol.map(|s| s.residual)),
+            }
+        }
+    }
+
+    #[test]
     fn dares_above_the_stack_orders_agree_with_the_cayley_route(seed in any::<u64>(), n in 9usize..17, m in 1usize..4) {
         // The doubling route (n > 8) against the Cayley/Schur route (forced by E = I), on
         // unstable plants (A Gaussian·1.5/√n, spectral radius ~1.5). With A unscaled and one

@@ -126,8 +126,8 @@ impl Care<'_> {
         self.fast_then_validated(
             "care",
             |v| {
-                check_positive_definite("r", self.r).ok()?;
-                Some(super::small::solve_views(v, self.max_residual))
+                self.r_positive_definite()
+                    .then(|| super::small::solve_views(v, self.max_residual))
             },
             |balancing, balanced, fast_path| self.solve_with(balancing, balanced, fast_path),
         )

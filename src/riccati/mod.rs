@@ -56,6 +56,9 @@ pub struct Riccati<'a, Equation> {
     s: Option<MatRef<'a, f64>>,
     e: Option<MatRef<'a, f64>>,
     max_residual: f64,
+    /// Set by [`Riccati::validated_by_construction`]: the checks of
+    /// [`problem::Problem::validate`] and R's definiteness hold by the types the data came from.
+    validated: bool,
     equation: PhantomData<Equation>,
 }
 
@@ -83,6 +86,7 @@ impl<'a, Equation> Riccati<'a, Equation> {
             s: None,
             e: None,
             max_residual: DEFAULT_MAX_RESIDUAL,
+            validated: false,
             equation: PhantomData,
         }
     }
@@ -103,6 +107,29 @@ impl<'a, Equation> Riccati<'a, Equation> {
     pub fn max_residual(mut self, tolerance: f64) -> Self {
         self.max_residual = tolerance;
         self
+    }
+    /// Marks data that a [`StateSpace`](crate::StateSpace) and a
+    /// [`QuadraticCost`](crate::QuadraticCost) fitted to it (`QuadraticCost::check_fits`) have
+    /// validated already — consistent shapes, finite entries, Q and R exactly symmetric (the
+    /// cost's symmetrised copies), R positive definite (`check_positive_definite`, the fast
+    /// paths' own test) — so that the small-plant fast paths do not repeat those tests: for
+    /// the truck seat's `lqr` they were 1.7 % of its time. Results are the same bit for bit;
+    /// the validating path, should the fast path decline, checks everything as before. Debug
+    /// builds assert the invariants.
+    pub(crate) fn validated_by_construction(mut self) -> Self {
+        self.validated = true;
+        self
+    }
+    /// Whether R passes the fast paths' definiteness test: by construction
+    /// ([`Riccati::validated_by_construction`]) or by the test itself.
+    fn r_positive_definite(&self) -> bool {
+        let tested = || crate::cost::check_positive_definite("r", self.r).is_ok();
+        if self.validated {
+            debug_assert!(tested(), "r validated by construction");
+            true
+        } else {
+            tested()
+        }
     }
     /// `Err(AccuracyNotMet)` for a solution above the accepted residual.
     fn accurate_enough(
@@ -135,7 +162,12 @@ impl<'a, Equation> Riccati<'a, Equation> {
         if !within_reach || self.e.is_some() {
             return None;
         }
-        problem::Problem::validate(self.a, self.b, self.q, self.r, self.s, None).ok()?;
+        let validate = || problem::Problem::validate(self.a, self.b, self.q, self.r, self.s, None);
+        if self.validated {
+            debug_assert!(validate().is_ok(), "data validated by construction");
+        } else {
+            validate().ok()?;
+        }
         problem::Problem::keeps_input_units(self.r).then_some(problem::Views {
             a: self.a,
             b: self.b,
