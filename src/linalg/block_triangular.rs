@@ -45,20 +45,33 @@ impl<const N: usize> Split<N> {
     /// columns of the reached ones — by construction, not by a tolerance.
     #[inline(always)]
     pub fn reached(a: &Square<N>, driven: [bool; N]) -> Option<Self> {
-        let mut reached = driven;
-        // Each pass adds every state driven by one already reached: at most N passes.
-        loop {
-            let mut grew = false;
-            for i in 0..N {
-                if !reached[i] && (0..N).any(|j| reached[j] && a[j][i] != 0.0) {
-                    reached[i] = true;
-                    grew = true;
-                }
-            }
-            if !grew {
-                break;
+        // Bit i of `drives[j]`: state j drives state i (aⱼᵢ ≠ 0, or NaN); N ≤ 64.
+        const { assert!(N <= 64) };
+        let mut drives = [0u64; N];
+        for (mask, col) in drives.iter_mut().zip(a) {
+            for (i, &v) in col.iter().enumerate() {
+                *mask |= u64::from(v != 0.0) << i;
             }
         }
+        let mut set = 0u64;
+        for (i, &d) in driven.iter().enumerate() {
+            set |= u64::from(d) << i;
+        }
+        // Each pass adds every state driven by one already reached: at most N passes. (Plain
+        // loops: iterator adapters were left out of line in the dispatched kernels.)
+        loop {
+            let mut grown = set;
+            for (j, &mask) in drives.iter().enumerate() {
+                if set >> j & 1 == 1 {
+                    grown |= mask;
+                }
+            }
+            if grown == set {
+                break;
+            }
+            set = grown;
+        }
+        let reached: [bool; N] = std::array::from_fn(|i| set >> i & 1 == 1);
         let first = reached.iter().filter(|&&r| r).count();
         if first == 0 || first == N {
             return None;
@@ -308,6 +321,54 @@ mod tests {
         let mut g = f;
         g[0][1] = f64::NAN;
         assert!(Split::reached(&g, driven).is_none());
+    }
+
+    #[test]
+    fn the_reached_states_are_the_closure_of_the_driven_ones() {
+        // Against the closure pass by pass, entry by entry (the loop the bit masks replace).
+        fn closure(a: &Square<8>, driven: [bool; 8]) -> [bool; 8] {
+            let mut reached = driven;
+            loop {
+                let mut grew = false;
+                for i in 0..8 {
+                    if !reached[i] && (0..8).any(|j| reached[j] && a[j][i] != 0.0) {
+                        reached[i] = true;
+                        grew = true;
+                    }
+                }
+                if !grew {
+                    return reached;
+                }
+            }
+        }
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for draw in 0..3000 {
+            let density = 2 + next() % 14;
+            let a: Square<8> = std::array::from_fn(|_| {
+                std::array::from_fn(|_| match next() % density {
+                    0 => 1.5,
+                    1 if draw % 7 == 0 => f64::NAN,
+                    _ => 0.0,
+                })
+            });
+            let driven: [bool; 8] = std::array::from_fn(|_| next() % 4 == 0);
+            let reached = closure(&a, driven);
+            let count = reached.iter().filter(|&&r| r).count();
+            match Split::reached(&a, driven) {
+                None => assert!(count == 0 || count == 8, "draw {draw}"),
+                Some(split) => {
+                    let first: Vec<usize> = (0..8).filter(|&i| reached[i]).collect();
+                    let rest: Vec<usize> = (0..8).filter(|&i| !reached[i]).collect();
+                    assert_eq!((split.first(), split.rest()), (&first[..], &rest[..]));
+                }
+            }
+        }
     }
 
     #[test]

@@ -602,11 +602,18 @@ fn solve_order<const N: usize, const H: usize, const K: usize, P: ProductError>(
 ) -> Option<RiccatiSolution> {
     let data = Data::<N>::new(v)?;
     let g = data.g();
-    let (h, sigma) = data.hamiltonian::<H>(&g)?;
     let split = data.unreached_split();
-    let y0 = match &split {
-        None => stable_solution::<N, H>(h, sigma)?,
-        Some(split) => data.solution_by_blocks::<K>(split, &g)?,
+    // ‖H‖₁ sets the poles' margin; the split solves by blocks need H for nothing else.
+    let (y0, h_norm) = match &split {
+        None => {
+            let (h, sigma) = data.hamiltonian::<H>(&g)?;
+            let h_norm = norm1(&h);
+            (stable_solution::<N, H>(h, sigma)?, h_norm)
+        }
+        Some(split) => {
+            let h_norm = scaled_hamiltonian_norm1(&data.a_s, &g, &data.q_s)?;
+            (data.solution_by_blocks::<K>(split, &g)?, h_norm)
+        }
     };
     let accepted = refine_to_rounding(
         y0,
@@ -618,7 +625,7 @@ fn solve_order<const N: usize, const H: usize, const K: usize, P: ProductError>(
         |e| data.rounding_residual(e),
     )?;
     let (k, residual) = (accepted.k, accepted.rel);
-    let poles = verified_poles(&data, &k, norm1(&h))?;
+    let poles = verified_poles(&data, &k, h_norm)?;
     let rcond = data.subspace_rcond(&g, &accepted.y);
     let x = padded::from_fn(N, N, |i, j| accepted.y[j][i]);
     let k = padded::from_fn(data.m, N, |l, j| k[j][l]);
@@ -664,6 +671,54 @@ fn scaled_hamiltonian<const N: usize, const H: usize>(
         }
     }
     Some((h, sigma))
+}
+
+/// ‖H‖₁ of [`scaled_hamiltonian`]'s H without storing it: each column's entries as that
+/// function stores them, summed in order and the largest sum kept as `norm1` does (NaN if any
+/// is NaN; the same bits); `None` when G = 0. Plain loops, as in `small::norm_fro`: closures
+/// and iterator adapters here were left out of line in the dispatched kernels.
+#[inline(always)]
+fn scaled_hamiltonian_norm1<const N: usize>(
+    a: &Square<N>,
+    g: &Square<N>,
+    q: &Square<N>,
+) -> Option<f64> {
+    if !(norm1(g) > 0.0) {
+        return None;
+    }
+    let sigma = norm_scaling(q, g);
+    let mut norm = 0.0f64;
+    // Columns j < N: [A; −Q/σ] e_j.
+    for j in 0..N {
+        let mut sum = 0.0;
+        for i in 0..N {
+            sum += a[j][i].abs();
+        }
+        for i in 0..N {
+            sum += (-q[j][i] / sigma).abs();
+        }
+        norm = if sum.is_nan() || sum > norm {
+            sum
+        } else {
+            norm
+        };
+    }
+    // Columns N + j: [−σG; −Aᵀ] e_j.
+    for j in 0..N {
+        let mut sum = 0.0;
+        for i in 0..N {
+            sum += (-sigma * g[j][i]).abs();
+        }
+        for i in 0..N {
+            sum += (-a[i][j]).abs();
+        }
+        norm = if sum.is_nan() || sum > norm {
+            sum
+        } else {
+            norm
+        };
+    }
+    Some(norm)
 }
 
 /// The stabilising solution Y (symmetrised) of the equation whose scaled Hamiltonian is `h`,
@@ -937,6 +992,31 @@ mod tests {
             };
             [baseline(kernel), dispatch(kernel)]
         });
+    }
+
+    #[test]
+    fn the_hamiltonians_norm_is_the_formed_matrixs() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut uniform = move || crate::riccati::fast_path_checks::uniform(&mut state);
+        for draw in 0..500 {
+            let scale = |uniform: &mut dyn FnMut() -> f64| 2f64.powf(40.0 * uniform());
+            let (sa, sg, sq) = (
+                scale(&mut uniform),
+                scale(&mut uniform),
+                scale(&mut uniform),
+            );
+            let a: Square<5> = std::array::from_fn(|_| std::array::from_fn(|_| sa * uniform()));
+            let g: Square<5> = std::array::from_fn(|_| std::array::from_fn(|_| sg * uniform()));
+            let q: Square<5> = std::array::from_fn(|_| std::array::from_fn(|_| sq * uniform()));
+            let g = if draw % 50 == 0 { zeros() } else { g };
+            let formed = scaled_hamiltonian::<5, 10>(&a, &g, &q).map(|(h, _)| norm1(&h));
+            let direct = scaled_hamiltonian_norm1(&a, &g, &q);
+            assert_eq!(
+                formed.map(f64::to_bits),
+                direct.map(f64::to_bits),
+                "draw {draw}"
+            );
+        }
     }
 
     #[test]
