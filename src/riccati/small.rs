@@ -193,17 +193,24 @@ pub(super) type Tall<const N: usize> = [[f64; N]; MAX_INPUTS];
 
 /// An m×m matrix (`entry(i, j)`, m ≤ [`MAX_INPUTS`]) in the leading block of the
 /// [`MAX_INPUTS`]-order identity: diag(M, I), whose inverse is diag(M⁻¹, I).
+#[inline(always)]
 pub(super) fn padded_inputs(
     m: usize,
     entry: impl Fn(usize, usize) -> f64,
 ) -> [[f64; MAX_INPUTS]; MAX_INPUTS] {
-    std::array::from_fn(|j| {
-        std::array::from_fn(|i| match (i < m && j < m, i == j) {
-            (true, _) => entry(i, j),
-            (false, true) => 1.0,
-            (false, false) => 0.0,
-        })
-    })
+    // Loops rather than `std::array::from_fn`, whose closures were left out of line in the
+    // dispatched kernels (as `square`, `symmetrised` and `tall` below).
+    let mut out = [[0.0; MAX_INPUTS]; MAX_INPUTS];
+    for (j, col) in out.iter_mut().enumerate() {
+        for (i, v) in col.iter_mut().enumerate() {
+            *v = match (i < m && j < m, i == j) {
+                (true, _) => entry(i, j),
+                (false, true) => 1.0,
+                (false, false) => 0.0,
+            };
+        }
+    }
+    out
 }
 
 /// The inverse of diag(R, I) (m×m R, padded to [`MAX_INPUTS`] by [`padded_inputs`]),
@@ -245,20 +252,41 @@ pub(super) struct Data<const N: usize> {
 }
 
 /// The entries of an n×n faer matrix as columns.
+#[inline(always)]
 fn square<const N: usize>(a: MatRef<'_, f64>) -> Square<N> {
-    std::array::from_fn(|j| std::array::from_fn(|i| a[(i, j)]))
+    let mut out = zeros::<N>();
+    for (j, col) in out.iter_mut().enumerate() {
+        for (i, v) in col.iter_mut().enumerate() {
+            *v = a[(i, j)];
+        }
+    }
+    out
 }
 
 /// The entries of the symmetric part (A + Aᵀ)/2 of an n×n faer matrix as columns (the
 /// arithmetic of `linalg::symmetric_part`, so that the same values result from the caller's
 /// data and from a [`Problem`]'s symmetrised copy).
+#[inline(always)]
 fn symmetrised<const N: usize>(a: MatRef<'_, f64>) -> Square<N> {
-    std::array::from_fn(|j| std::array::from_fn(|i| 0.5 * (a[(i, j)] + a[(j, i)])))
+    let mut out = zeros::<N>();
+    for (j, col) in out.iter_mut().enumerate() {
+        for (i, v) in col.iter_mut().enumerate() {
+            *v = 0.5 * (a[(i, j)] + a[(j, i)]);
+        }
+    }
+    out
 }
 
 /// The m columns of an n×m faer matrix.
+#[inline(always)]
 fn tall<const N: usize>(a: MatRef<'_, f64>) -> Tall<N> {
-    std::array::from_fn(|l| std::array::from_fn(|i| if l < a.ncols() { a[(i, l)] } else { 0.0 }))
+    let mut out = [[0.0; N]; MAX_INPUTS];
+    for (l, col) in out.iter_mut().enumerate().take(a.ncols()) {
+        for (i, v) in col.iter_mut().enumerate() {
+            *v = a[(i, l)];
+        }
+    }
+    out
 }
 
 impl<const N: usize> Data<N> {
@@ -572,6 +600,7 @@ impl<const N: usize> Data<N> {
 }
 
 /// ‖Res‖ over the sum of the terms' norms (0/0 = 0; a residual with zero terms is infinite).
+#[inline(always)]
 pub(super) fn relative(residual: f64, scale: f64) -> f64 {
     if scale > 0.0 {
         residual / scale
