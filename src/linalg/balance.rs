@@ -85,7 +85,7 @@ pub(crate) fn diagonal_balance(a: MatRef<'_, f64>) -> Option<Vec<f64>> {
 pub(crate) fn diagonal_balance_on_stack<const N: usize>(a: &Square<N>) -> Option<[f64; N]> {
     let unit = unit_scale_of_entries(N, |i, j| a[j][i])?;
     // 2ˢA once (exact, as the product with 2ˢ at each use it replaces).
-    let scaled: Square<N> = a.map(|col| col.map(|v| v * unit));
+    let scaled: Square<N> = crate::linalg::small::from_entries(|i, j| a[j][i] * unit);
     let (mut exponent, mut d, mut inv) = ([0i32; N], [1.0f64; N], [1.0f64; N]);
     let changed = sweep_in(
         (&mut exponent, &mut d, &mut inv),

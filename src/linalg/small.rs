@@ -102,10 +102,24 @@ pub(crate) fn minus<const N: usize>(a: &Square<N>, b: &Square<N>) -> Square<N> {
     out
 }
 
+/// The N×N matrix whose entry (i, j) is `entry(i, j)` (columns `out[j]`), in plain loops:
+/// `std::array::from_fn` and `map` were left out of line in the dispatched kernels
+/// (`linalg::simd`), compiled for the baseline instruction set.
+#[inline(always)]
+pub(crate) fn from_entries<const N: usize>(entry: impl Fn(usize, usize) -> f64) -> Square<N> {
+    let mut out = zeros::<N>();
+    for (j, col) in out.iter_mut().enumerate() {
+        for (i, v) in col.iter_mut().enumerate() {
+            *v = entry(i, j);
+        }
+    }
+    out
+}
+
 /// aᵀ.
 #[inline(always)]
 pub(crate) fn transpose<const N: usize>(a: &Square<N>) -> Square<N> {
-    std::array::from_fn(|j| std::array::from_fn(|i| a[i][j]))
+    from_entries(|i, j| a[i][j])
 }
 
 /// (a + aᵀ)/2.

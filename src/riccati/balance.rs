@@ -14,7 +14,7 @@
 //! search is the one of [`crate::linalg::balance`].
 
 use crate::linalg::balance::{best_exponent, pow2, sweep, sweep_in};
-use crate::linalg::small::Square;
+use crate::linalg::small::{from_entries, Square};
 use faer::Mat;
 
 /// T = diag(D, D⁻¹) (powers of 2), kept with its inverse.
@@ -67,8 +67,8 @@ impl SymplecticScaling {
         sigma: f64,
     ) -> Option<[f64; N]> {
         // σG and Q/σ once, the roundings made at each use above.
-        let sigma_g: Square<N> = g.map(|col| col.map(|v| sigma * v));
-        let q_over_sigma: Square<N> = q.map(|col| col.map(|v| v / sigma));
+        let sigma_g: Square<N> = from_entries(|i, j| sigma * g[j][i]);
+        let q_over_sigma: Square<N> = from_entries(|i, j| q[j][i] / sigma);
         let (mut exponent, mut d, mut inv) = ([0i32; N], [1.0f64; N], [1.0f64; N]);
         // The closure is marked too, so that the fast paths' dispatched kernels compile it for
         // their instruction set (`crate::linalg::simd`).

@@ -69,8 +69,9 @@ use crate::linalg::compensated::{ProductError, Twofold, TwofoldVector};
 use crate::linalg::padded;
 use crate::linalg::simd::dispatch;
 use crate::linalg::small::{
-    eigenvalues, graph_basis_condition, inverse_and_log_det, invert_unchecked, least_squares,
-    lyapunov, minus, mul, norm1, norm_fro, plus, symmetric_part, transpose, zeros, Square,
+    eigenvalues, from_entries, graph_basis_condition, inverse_and_log_det, invert_unchecked,
+    least_squares, lyapunov, minus, mul, norm1, norm_fro, plus, symmetric_part, transpose, zeros,
+    Square,
 };
 use faer::MatRef;
 
@@ -381,8 +382,7 @@ impl<const N: usize> Data<N> {
         let sigma = self.sigma(g);
         let scaling = SymplecticScaling::d_on_stack((&self.a_s, g, &self.q_s), sigma);
         let d = |i: usize| scaling.as_ref().map_or(1.0, |d| d[i]);
-        let balanced: Square<N> =
-            std::array::from_fn(|j| std::array::from_fn(|i| d(i) * y[j][i] * d(j) / sigma));
+        let balanced: Square<N> = from_entries(|i, j| d(i) * y[j][i] * d(j) / sigma);
         (1.0 / graph_basis_condition(&balanced)).min(1.0)
     }
 
@@ -555,7 +555,15 @@ impl<const N: usize> Data<N> {
         Evaluation {
             rel: relative(norm_fro(&res), scale),
             scale,
-            k: k.map(|col| col.map(Twofold::value)),
+            k: {
+                let mut rounded = [[0.0; MAX_INPUTS]; N];
+                for (out, col) in rounded.iter_mut().zip(k) {
+                    for (v, t) in out.iter_mut().zip(col) {
+                        *v = t.value();
+                    }
+                }
+                rounded
+            },
             y,
             res,
         }
@@ -755,7 +763,8 @@ fn scaled_hamiltonian_norm1<const N: usize>(
 #[inline(always)]
 fn stable_solution<const N: usize, const H: usize>(h: Square<H>, sigma: f64) -> Option<Square<N>> {
     let sign = matrix_sign(h)?;
-    let y = stable_graph::<N, H>(&sign)?.map(|col| col.map(|v| sigma * v));
+    let graph = stable_graph::<N, H>(&sign)?;
+    let y = from_entries(|i, j| sigma * graph[j][i]);
     Some(symmetric_part(&y))
 }
 
@@ -776,9 +785,7 @@ struct ReachedStates {
 impl ReachedStates {
     #[inline(always)]
     fn at_order<const N: usize, const H: usize>(&self) -> Option<Square<MAX_ORDER>> {
-        let leading = |m: &Square<MAX_ORDER>| -> Square<N> {
-            std::array::from_fn(|j| std::array::from_fn(|i| m[j][i]))
-        };
+        let leading = |m: &Square<MAX_ORDER>| -> Square<N> { from_entries(|i, j| m[j][i]) };
         let (a, g, q) = (leading(&self.a), leading(&self.g), leading(&self.q));
         let y = match self.equation {
             Equation::Continuous => {
