@@ -200,7 +200,7 @@ pub(super) fn padded_inputs(
     entry: impl Fn(usize, usize) -> f64,
 ) -> [[f64; MAX_INPUTS]; MAX_INPUTS] {
     // Loops rather than `std::array::from_fn`, whose closures were left out of line in the
-    // dispatched kernels (as `square`, `symmetrised` and `tall` below).
+    // dispatched kernels (see `small::from_entries`; `tall` below likewise).
     let mut out = [[0.0; MAX_INPUTS]; MAX_INPUTS];
     for (j, col) in out.iter_mut().enumerate() {
         for (i, v) in col.iter_mut().enumerate() {
@@ -255,13 +255,7 @@ pub(super) struct Data<const N: usize> {
 /// The entries of an n×n faer matrix as columns.
 #[inline(always)]
 fn square<const N: usize>(a: MatRef<'_, f64>) -> Square<N> {
-    let mut out = zeros::<N>();
-    for (j, col) in out.iter_mut().enumerate() {
-        for (i, v) in col.iter_mut().enumerate() {
-            *v = a[(i, j)];
-        }
-    }
-    out
+    from_entries(|i, j| a[(i, j)])
 }
 
 /// The entries of the symmetric part (A + Aᵀ)/2 of an n×n faer matrix as columns (the
@@ -269,13 +263,7 @@ fn square<const N: usize>(a: MatRef<'_, f64>) -> Square<N> {
 /// data and from a [`Problem`]'s symmetrised copy).
 #[inline(always)]
 fn symmetrised<const N: usize>(a: MatRef<'_, f64>) -> Square<N> {
-    let mut out = zeros::<N>();
-    for (j, col) in out.iter_mut().enumerate() {
-        for (i, v) in col.iter_mut().enumerate() {
-            *v = 0.5 * (a[(i, j)] + a[(j, i)]);
-        }
-    }
-    out
+    from_entries(|i, j| 0.5 * (a[(i, j)] + a[(j, i)]))
 }
 
 /// The m columns of an n×m faer matrix.
