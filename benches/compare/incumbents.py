@@ -2,7 +2,10 @@
 """Times the incumbents (scipy, slycot, python-control) on the systems that
 `cargo bench --bench compare -- generate` wrote to target/compare/systems.txt, and writes
 target/compare/incumbents.txt, which `cargo bench --bench compare -- run` turns into the ratio
-tables of docs/performance.md. Run by hand through benches/compare/run.sh (not by CI).
+tables of docs/performance.md. Run by hand through benches/compare/run.sh (not by CI), which
+alternates this script with the Rust runner for several rounds: each run keeps, per solver, the
+faster of its own call and the one an earlier round recorded in incumbents.txt (the residual is
+the same computation each round), and counts the rounds.
 
 Timing rule, identical to the Rust runner: one warm-up call, then calls until 0.5 s have passed
 and at least 3 calls were made; the fastest call is reported (the estimator least disturbed by
@@ -85,6 +88,31 @@ def dlyap_residual(a, q, x):
     return fro(axa - x + q) / (fro(axa) + fro(x) + fro(q))
 
 
+def merged_with_earlier_rounds(path, lines):
+    """`lines` of this round with each measurement replaced by the faster of it and the one in
+    `path` from earlier rounds (a failure stays a failure); the round count in a
+    "# rounds k" line, provenance lines from this round."""
+    earlier, rounds = {}, 0
+    if os.path.exists(path):
+        with open(path) as f:
+            for line in f:
+                if line.startswith("# rounds "):
+                    rounds = int(line.split()[2])
+                elif not line.startswith("#") and line.strip():
+                    fields = line.split()
+                    earlier[tuple(fields[:3])] = float(fields[3])
+    merged = [f"# rounds {rounds + 1}"]
+    for line in lines:
+        fields = line.split()
+        if line.startswith("#") or tuple(fields[:3]) not in earlier:
+            merged.append(line)
+            continue
+        t, before = float(fields[3]), earlier[tuple(fields[:3])]
+        fields[3] = f"{float('nan') if np.isnan(t) or np.isnan(before) else min(t, before):.3f}"
+        merged.append(" ".join(fields))
+    return merged
+
+
 def provenance():
     lines = [
         f"numpy {np.__version__}, scipy {scipy.__version__}, "
@@ -95,7 +123,8 @@ def provenance():
     try:
         from threadpoolctl import threadpool_info
 
-        for i in threadpool_info():
+        # Sorted: the order threadpoolctl finds the libraries in varies between runs.
+        for i in sorted(threadpool_info(), key=lambda i: str(i.get("version"))):
             lines.append(
                 f"BLAS {i.get('internal_api')} {i.get('version')} kernel {i.get('architecture')}, "
                 f"{i.get('num_threads')} threads"
@@ -162,7 +191,9 @@ def main():
             attempt("dlyap", size, "slycot", lambda: slycot.sb03md57(a_d, None, -q, "D", trana="T"),
                     lambda res: dlyap_residual(a_d, q, res[2] / res[3]))
         attempt("expm", size, "scipy", lambda: sl.expm(e), lambda _: float("nan"))
-    with open(os.path.join(DIR, "incumbents.txt"), "w") as f:
+    path = os.path.join(DIR, "incumbents.txt")
+    out = merged_with_earlier_rounds(path, out)
+    with open(path, "w") as f:
         f.write("\n".join(out) + "\n")
 
 

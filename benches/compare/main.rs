@@ -10,6 +10,11 @@
 //!    solver's relative residual with the same formula, and writes the ratio tables into
 //!    `docs/performance.md` between the `compare:begin` and `compare:end` markers.
 //!
+//! `run.sh` repeats steps 2 and 3 in alternation (`COMPARE_ROUNDS`, default 2), so that a slow
+//! period of a shared machine does not fall on one side only: each side keeps its fastest call
+//! over its rounds (`target/compare/ours.txt` holds lqcontrol's), and the tables say how many
+//! rounds each side had.
+//!
 //! `cargo bench --bench compare -- accuracy` prints lqcontrol's CARE forward errors against the
 //! mpmath solutions of `benches/compare/care_accuracy.py` (the residual formula above has a
 //! rounding floor that hides the differences below ~10⁻¹³).
@@ -29,6 +34,9 @@ mod common;
 
 const SIZES: [usize; 7] = [2, 6, 20, 50, 100, 200, 400];
 const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/target/compare");
+/// The incumbents' fastest calls so far (written by `incumbents.py`) and lqcontrol's (by `run`).
+const INCUMBENTS: &str = "incumbents.txt";
+const OURS: &str = "ours.txt";
 
 fn main() {
     match std::env::args().nth(1).as_deref() {
@@ -108,6 +116,10 @@ fn generate() {
         common::write_block(&mut out, &format!("truck_seat/{name}"), &mat.to_owned());
     }
     std::fs::create_dir_all(DIR).unwrap();
+    // New systems: the measurements of earlier rounds were of other data.
+    for earlier in [INCUMBENTS, OURS] {
+        let _ = std::fs::remove_file(format!("{DIR}/{earlier}"));
+    }
     let path = format!("{DIR}/systems.txt");
     std::fs::write(&path, out).unwrap();
     println!("wrote {path}");
@@ -161,15 +173,20 @@ struct Measured {
 
 fn run() {
     let systems = common::read_blocks(&format!("{DIR}/systems.txt"));
-    let incumbents_path = format!("{DIR}/incumbents.txt");
+    let incumbents_path = format!("{DIR}/{INCUMBENTS}");
     let incumbents_text = std::fs::read_to_string(&incumbents_path)
         .unwrap_or_else(|e| panic!("{incumbents_path}: {e} (run incumbents.py first)"));
-    // (routine, size, solver) → measurement; '#' lines describe the incumbents' versions.
+    // (routine, size, solver) → measurement; '#' lines describe the incumbents' versions and
+    // count their rounds.
     let mut theirs: HashMap<(String, String, String), Measured> = HashMap::new();
     let mut provenance = Vec::new();
+    let mut rounds = Rounds::default();
     for line in incumbents_text.lines() {
         if let Some(comment) = line.strip_prefix('#') {
-            provenance.push(comment.trim().to_string());
+            match rounds_line(comment) {
+                Some(k) => rounds.incumbents = k,
+                None => provenance.push(comment.trim().to_string()),
+            }
             continue;
         }
         let f: Vec<&str> = line.split_whitespace().collect();
@@ -212,9 +229,49 @@ fn run() {
         x.unwrap();
         record("expm", (t, f64::NAN));
     }
-    let table = ratio_tables(&ours, &theirs, &provenance);
+    rounds.ours = keep_fastest_of_earlier_rounds(&mut ours);
+    let table = ratio_tables(&ours, &theirs, &provenance, rounds);
     println!("{table}");
     splice_into_performance_md(&table);
+}
+
+/// How many alternating rounds each side's fastest calls were taken over.
+#[derive(Clone, Copy, Default)]
+struct Rounds {
+    incumbents: usize,
+    ours: usize,
+}
+
+/// k of a "rounds k" comment line.
+fn rounds_line(comment: &str) -> Option<usize> {
+    comment.trim().strip_prefix("rounds ")?.parse().ok()
+}
+
+/// Replaces each of this round's times in `ours` by the fastest of it and the earlier rounds'
+/// (from `ours.txt`, then rewritten) and returns the number of rounds, this one included.
+/// The residuals are the same computation in every round.
+fn keep_fastest_of_earlier_rounds(ours: &mut [(&str, String, Measured)]) -> usize {
+    let path = format!("{DIR}/{OURS}");
+    let mut earlier: HashMap<(String, String), f64> = HashMap::new();
+    let mut rounds = 0;
+    for line in std::fs::read_to_string(&path).unwrap_or_default().lines() {
+        if let Some(comment) = line.strip_prefix('#') {
+            rounds = rounds_line(comment).unwrap_or(rounds);
+            continue;
+        }
+        if let [routine, size, time_us, _] = line.split_whitespace().collect::<Vec<_>>()[..] {
+            earlier.insert((routine.into(), size.into()), time_us.parse().unwrap());
+        }
+    }
+    let mut out = format!("# rounds {}\n", rounds + 1);
+    for (routine, size, m) in ours.iter_mut() {
+        if let Some(&t) = earlier.get(&(routine.to_string(), size.clone())) {
+            m.time_us = m.time_us.min(t);
+        }
+        writeln!(out, "{routine} {size} {:.3} {:.3e}", m.time_us, m.residual).unwrap();
+    }
+    std::fs::write(&path, out).unwrap();
+    rounds + 1
 }
 
 /// The tables: one per routine, one row per size, with each solver's time and residual.
@@ -222,18 +279,22 @@ fn ratio_tables(
     ours: &[(&str, String, Measured)],
     theirs: &HashMap<(String, String, String), Measured>,
     provenance: &[String],
+    rounds: Rounds,
 ) -> String {
     let mut s = String::new();
     writeln!(
         s,
         "Generated by `benches/compare/run.sh` on {} on {}. lqcontrol {} ({}, faer {}, one \
-         thread). Incumbents: {}.\n",
+         thread). Incumbents: {}. Times: each side's fastest call over its rounds, the sides \
+         alternating (incumbents {}, lqcontrol {} rounds).\n",
         command_output("date", &["+%Y-%m-%d"]),
         machine(),
         env!("CARGO_PKG_VERSION"),
         command_output("rustc", &["--version"]),
         locked_version("faer"),
-        provenance.join("; ")
+        provenance.join("; "),
+        rounds.incumbents,
+        rounds.ours,
     )
     .unwrap();
     let routines = ["lqr", "care", "dare", "lyap", "dlyap", "expm"];
