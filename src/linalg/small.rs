@@ -142,11 +142,22 @@ pub(crate) fn dot<const N: usize>(x: &[f64; N], y: &[f64; N]) -> f64 {
     x.iter().zip(y).map(|(a, b)| a * b).sum()
 }
 
-/// The largest of `sums`, NaN if any is NaN (`f64::max` would drop it, and a NaN iterate
-/// would pass a convergence test as a small change).
+/// The larger of `largest` and `v`, NaN if `v` is (`f64::max` would drop it, and a NaN iterate
+/// would pass a convergence test as a small change): the step of a running maximum that
+/// stays NaN once it has met one.
+#[inline(always)]
+pub(crate) fn keep_largest(largest: f64, v: f64) -> f64 {
+    if v.is_nan() || v > largest {
+        v
+    } else {
+        largest
+    }
+}
+
+/// The largest of `sums` (0 for none), NaN if any is NaN ([`keep_largest`]).
 #[inline(always)]
 fn largest(sums: impl Iterator<Item = f64>) -> f64 {
-    sums.fold(0.0, |m: f64, v| if v.is_nan() || v > m { v } else { m })
+    sums.fold(0.0, keep_largest)
 }
 
 /// ‖a‖₁ (largest column sum of |aᵢⱼ|); NaN if an entry is NaN.

@@ -70,8 +70,8 @@ use crate::linalg::padded;
 use crate::linalg::simd::dispatch;
 use crate::linalg::small::{
     eigenvalues, from_entries, graph_basis_condition, inverse_and_log_det, invert_unchecked,
-    least_squares, lyapunov, minus, mul, norm1, norm_fro, plus, symmetric_part, transpose, zeros,
-    Square,
+    keep_largest, least_squares, lyapunov, minus, mul, norm1, norm_fro, plus, symmetric_part,
+    transpose, zeros, Square,
 };
 use faer::MatRef;
 
@@ -722,11 +722,7 @@ fn scaled_hamiltonian_norm1<const N: usize>(
         for i in 0..N {
             sum += (-q[j][i] / sigma).abs();
         }
-        norm = if sum.is_nan() || sum > norm {
-            sum
-        } else {
-            norm
-        };
+        norm = keep_largest(norm, sum);
     }
     // Columns N + j: [−σG; −Aᵀ] e_j.
     for j in 0..N {
@@ -737,11 +733,7 @@ fn scaled_hamiltonian_norm1<const N: usize>(
         for i in 0..N {
             sum += (-a[i][j]).abs();
         }
-        norm = if sum.is_nan() || sum > norm {
-            sum
-        } else {
-            norm
-        };
+        norm = keep_largest(norm, sum);
     }
     Some(norm)
 }
@@ -848,16 +840,8 @@ fn matrix_sign<const H: usize>(h: Square<H>) -> Option<Square<H>> {
                 d += (next[j][i] - z[j][i]).abs();
                 s += next[j][i].abs();
             }
-            change_norm = if d.is_nan() || d > change_norm {
-                d
-            } else {
-                change_norm
-            };
-            next_norm = if s.is_nan() || s > next_norm {
-                s
-            } else {
-                next_norm
-            };
+            change_norm = keep_largest(change_norm, d);
+            next_norm = keep_largest(next_norm, s);
         }
         let change = change_norm / next_norm;
         if !change.is_finite() {
