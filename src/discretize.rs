@@ -169,8 +169,9 @@ pub struct DiscreteCost {
 ///
 /// # Algorithm
 /// Not Van Loan's single exponential (MATLAB's `lqrd`), which forms e^{−AᵀTs} and loses every
-/// digit on a plant with a fast stable mode: the integral over h = Ts/2ᵏ with ‖F‖h ≤ 1 by 8-point
-/// Gauss–Legendre, then k doublings I(2h) = I(h) + Φ(h)ᵀI(h)Φ(h) (see `docs/algorithms.md`).
+/// digit on a plant with a fast stable mode: F = [[A, B], [0, 0]] balanced when that lowers
+/// ‖F‖₁, the integral over h = Ts/2ᵏ with ‖F‖₁h ≤ 1/2 by its Taylor series, then k doublings
+/// I(2h) = I(h) + Φ(h)ᵀI(h)Φ(h) (see `docs/algorithms.md`).
 ///
 /// # Errors
 /// [`Error::WrongDomain`] for a discrete system, [`Error::Shape`] if the cost does not fit,

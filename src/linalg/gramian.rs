@@ -41,7 +41,22 @@ pub(crate) struct ExpGramian {
 /// a plant in mixed units (states 2³⁰ apart) ‖F‖₁ ~ 2⁶⁰ set the number of doublings and made the
 /// doubling products mix entries 2⁶⁰ apart; `lqrd` gains came out wrong by a factor ~100 in a
 /// change-of-units test (now to rounding).
+///
+/// Orders up to [`small_gramian::MAX_ORDER`](super::small_gramian::MAX_ORDER) (`lqrd`'s n + m
+/// and `sampled_noise`'s n on small plants) run the same steps on stack arrays.
 pub(crate) fn exp_gramian(f: MatRef<'_, f64>, w: MatRef<'_, f64>, t: f64) -> Result<ExpGramian> {
+    if let Some(on_stack) = super::small_gramian::exp_gramian(f, w, t) {
+        return on_stack;
+    }
+    exp_gramian_by_faer(f, w, t)
+}
+
+/// [`exp_gramian`] with faer's products on heap workspaces, at every order.
+pub(super) fn exp_gramian_by_faer(
+    f: MatRef<'_, f64>,
+    w: MatRef<'_, f64>,
+    t: f64,
+) -> Result<ExpGramian> {
     let n = f.nrows();
     let Some((d, balanced)) = super::balance::balance_lowering_norm1(f) else {
         return unbalanced_exp_gramian(f, w, t);
@@ -59,7 +74,20 @@ pub(crate) fn exp_gramian(f: MatRef<'_, f64>, w: MatRef<'_, f64>, t: f64) -> Res
 
 /// [`exp_gramian`] on `f` as given.
 fn unbalanced_exp_gramian(f: MatRef<'_, f64>, w: MatRef<'_, f64>, t: f64) -> Result<ExpGramian> {
-    let fnorm = norm1(f);
+    let doublings = doublings(norm1(f), t)?;
+    let h = t / 2f64.powi(doublings);
+    let (mut phi, mut integral) = taylor_step(f, w, h);
+    double_up(&mut phi, &mut integral, doublings);
+    let (phi, integral) = (phi.to_mat(), integral.to_mat());
+    for m in [&phi, &integral] {
+        super::check_finite("exp_gramian", m.as_ref()).map_err(|_| overflow(t))?;
+    }
+    Ok(ExpGramian { phi, integral })
+}
+
+/// The number k of doublings from the step h = T/2ᵏ with ‖F‖₁h ≤ 1/2 (`fnorm` = ‖F‖₁) to T;
+/// an error when ‖F‖₁T is beyond the range of f64.
+pub(super) fn doublings(fnorm: f64, t: f64) -> Result<i32> {
     // More than ~1100 doublings means ‖F‖·T beyond the range of f64: e^{FT} is then 0 or ∞
     // and the integral meaningless in double precision.
     if !(2.0 * fnorm * t).is_finite() || (2.0 * fnorm * t).log2() > 1100.0 {
@@ -69,23 +97,20 @@ fn unbalanced_exp_gramian(f: MatRef<'_, f64>, w: MatRef<'_, f64>, t: f64) -> Res
             requirement: "is too long for this plant: ‖A‖·ts exceeds the range of f64",
         });
     }
-    let doublings = if 2.0 * fnorm * t > 1.0 {
+    Ok(if 2.0 * fnorm * t > 1.0 {
         (2.0 * fnorm * t).log2().ceil() as i32
     } else {
         0
-    };
-    let h = t / 2f64.powi(doublings);
-    let (mut phi, mut integral) = taylor_step(f, w, h);
-    double_up(&mut phi, &mut integral, doublings);
-    let (phi, integral) = (phi.to_mat(), integral.to_mat());
-    for m in [&phi, &integral] {
-        super::check_finite("exp_gramian", m.as_ref()).map_err(|_| Error::InvalidParameter {
-            name: "ts",
-            value: t,
-            requirement: "makes the sampled transition or its integral overflow (the plant grows like e^{λ·ts} beyond the range of f64)",
-        })?;
+    })
+}
+
+/// The error for a transition or integral that overflowed at the horizon `t`.
+pub(super) fn overflow(t: f64) -> Error {
+    Error::InvalidParameter {
+        name: "ts",
+        value: t,
+        requirement: "makes the sampled transition or its integral overflow (the plant grows like e^{λ·ts} beyond the range of f64)",
     }
-    Ok(ExpGramian { phi, integral })
 }
 
 /// `doublings` times (φ, I) ← (φ², sym(I + φᵀIφ)), i.e. from the step h to 2^doublings·h, in
@@ -142,7 +167,7 @@ const MAX_TAYLOR_TERMS: usize = 18;
 /// Number of terms K for the step θ = ‖F‖₁h ≤ 1/2: the smallest with (2θ)^{K+1}/(K+1)! ≤
 /// [`TAYLOR_TAIL`]. ‖Mₖ‖hᵏ/k! ≤ (2θ)ᵏ‖W‖/k! (Mₖ₊₁ = FᵀMₖ + MₖF), so every series is
 /// truncated at least as tightly as 18 terms at θ = 1/2.
-fn taylor_terms(theta: f64) -> usize {
+pub(super) fn taylor_terms(theta: f64) -> usize {
     let mut bound = 2.0 * theta;
     for k in 1..=MAX_TAYLOR_TERMS {
         bound *= 2.0 * theta / (k + 1) as f64;

@@ -17,6 +17,7 @@ pub(crate) mod reorder;
 pub mod schur;
 pub(crate) mod simd;
 pub(crate) mod small;
+pub(crate) mod small_gramian;
 pub(crate) mod sylvester;
 pub(crate) mod workspace;
 
