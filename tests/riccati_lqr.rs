@@ -1607,3 +1607,137 @@ fn medium_cares_are_solved_to_the_accuracy_their_condition_allows() {
         assert!((0.1..=10.0).contains(&(sol.rcond / schur.rcond)));
     }
 }
+
+/// Closed forms of the scalar equations 2ax − (b²/r)x² + q = 0 and
+/// x = a²x − (abx)²/(r + b²x) + q, each root in the form without cancellation.
+fn scalar_care(a: f64, b: f64, q: f64, r: f64) -> f64 {
+    let g = b * b / r;
+    let root = a.hypot(g.sqrt() * q.sqrt());
+    if a >= 0.0 {
+        (a + root) / g
+    } else {
+        q / (root - a)
+    }
+}
+
+fn scalar_dare(a: f64, b: f64, q: f64, r: f64) -> f64 {
+    let g = b * b / r;
+    let c = a * a + g * q - 1.0;
+    let discriminant = c.hypot(2.0 * g.sqrt() * q.sqrt());
+    if c >= 0.0 {
+        (c + discriminant) / (2.0 * g)
+    } else {
+        2.0 * q / (discriminant - c)
+    }
+}
+
+#[test]
+fn weights_hundreds_of_decades_from_the_dynamics_are_solved() {
+    // Q tiny or R huge against the dynamics: X is then set by the unstable modes (x ≈ 2ar/b²)
+    // or by Q (x ≈ q/2|a| for a stable mode), not by (q/g)^½. σ = (‖Q‖/‖G‖)^½ made Y = X/σ up
+    // to 10¹⁵⁰ and U₁ singular: refused as "no stabilising solution" from Q ~ 10⁻²⁸ (random
+    // plants) where scipy 1.17 and slycot solve it; now a second attempt scales by the
+    // solution's estimated size. Ten decoupled modes, one input each (m = 10: beyond the fast
+    // paths, the Schur and doubling routes), against the scalar closed forms.
+    let poles = [1.0, -1.0, 2.5, -0.5, 0.1, -3.0, 4.0, -2.0, 0.7, -0.3];
+    let n = poles.len();
+    let diagonal =
+        |f: &dyn Fn(usize) -> f64| Mat::from_fn(n, n, |i, j| if i == j { f(i) } else { 0.0 });
+    let b_of = |i: usize| 1.0 + 0.1 * i as f64;
+    for (q_scale, r_scale) in [
+        (1e-300, 1.0),
+        (1e-40, 1.0),
+        (1.0, 1e40),
+        (1.0, 1e280),
+        (1e-30, 1e30),
+    ] {
+        let (b, q, r) = (
+            diagonal(&b_of),
+            diagonal(&|i| q_scale * (1.0 + i as f64)),
+            diagonal(&|_| r_scale),
+        );
+        let a = diagonal(&|i| poles[i]);
+        let sol = care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+            .unwrap_or_else(|e| panic!("care q ~ {q_scale:e}, r ~ {r_scale:e}: {e}"));
+        let exact = diagonal(&|i| scalar_care(poles[i], b_of(i), q[(i, i)], r_scale));
+        let err = rel_err(&sol.x, &exact);
+        assert!(
+            err < 1e-13,
+            "care q ~ {q_scale:e}, r ~ {r_scale:e}: error {err:e}"
+        );
+        // Normwise, as any backward-stable solver's: where X spans hundreds of decades (an
+        // unstable mode's 2ar/b² against a stable one's q/2|a|) the small entries are at the
+        // level of the large ones' rounding.
+        assert!(sol.poles.iter().all(|p| p.re < 0.0));
+        // The discrete plant with the same weights, modes |a| = 2 … 0.1.
+        let ad = diagonal(&|i| poles[i] * 0.8);
+        let sol = dare(ad.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+            .unwrap_or_else(|e| panic!("dare q ~ {q_scale:e}, r ~ {r_scale:e}: {e}"));
+        let exact = diagonal(&|i| scalar_dare(ad[(i, i)], b_of(i), q[(i, i)], r_scale));
+        let err = rel_err(&sol.x, &exact);
+        assert!(
+            err < 1e-13,
+            "dare q ~ {q_scale:e}, r ~ {r_scale:e}: error {err:e}"
+        );
+        assert!(sol.poles.iter().all(|p| p.norm() < 1.0));
+    }
+}
+
+#[test]
+fn random_plants_with_negligible_state_weights_are_solved() {
+    // Random unstable plants (n = 2 … 30, m = n/3) with Q scaled down to 10⁻⁴⁰ … 10⁻³⁰⁰ or R
+    // up to 10³⁰⁰/g: the weight-scaling sweep that found the refusals above. Solved to the
+    // accepted residual, evaluated here in plain f64, with a stable closed loop; and Q and R
+    // scaled together by 2^±1000 (X scales with them; their norms' quotient underflowed to 0
+    // in σ before, making the Hamiltonian's Q/σ infinite).
+    let mut rng = Rng::new(31);
+    for n in [2usize, 6, 12, 30] {
+        let m = (n / 3).max(1);
+        let a = rng.matrix(n, n);
+        let b = rng.matrix(n, m);
+        let c = rng.matrix(n, n);
+        let q0 = &c * c.transpose() + Mat::<f64>::identity(n, n);
+        let r0 = Mat::<f64>::identity(m, m);
+        let scaled = |x: &Mat<f64>, f: f64| x * faer::Scale(f);
+        let reference_c = care(a.as_ref(), b.as_ref(), q0.as_ref(), r0.as_ref())
+            .unwrap()
+            .x;
+        let ad = scaled(&a, 2.0 / (n as f64).sqrt());
+        let reference_d = dare(ad.as_ref(), b.as_ref(), q0.as_ref(), r0.as_ref())
+            .unwrap()
+            .x;
+        for (qf, rf) in [(1e-40, 1.0), (1e-300, 1.0), (1.0, 1e32), (1.0, 1e200)] {
+            let (q, r) = (scaled(&q0, qf), scaled(&r0, rf));
+            let sol = care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+                .unwrap_or_else(|e| panic!("care n = {n}, q ~ {qf:e}, r ~ {rf:e}: {e}"));
+            // R = rf·I: G = BBᵀ/rf.
+            let g = &b * b.transpose() * faer::Scale(1.0 / rf);
+            let (t1, t2) = (a.transpose() * &sol.x + &sol.x * &a, &sol.x * &g * &sol.x);
+            let res = (&t1 - &t2 + &q).norm_l2() / (t1.norm_l2() + t2.norm_l2() + q.norm_l2());
+            assert!(
+                res < 1e-12,
+                "care n = {n}, q ~ {qf:e}, r ~ {rf:e}: residual {res:e}"
+            );
+            assert!(sol.poles.iter().all(|p| p.re < 0.0));
+            let sol = dare(ad.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+                .unwrap_or_else(|e| panic!("dare n = {n}, q ~ {qf:e}, r ~ {rf:e}: {e}"));
+            assert!(
+                sol.residual < 1e-12,
+                "dare n = {n}: residual {:e}",
+                sol.residual
+            );
+            assert!(sol.poles.iter().all(|p| p.norm() < 1.0));
+        }
+        for f in [2f64.powi(-1000), 2f64.powi(1000)] {
+            let (q, r) = (scaled(&q0, f), scaled(&r0, f));
+            let sol = care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+                .unwrap_or_else(|e| panic!("care n = {n}, Q, R × {f:e}: {e}"));
+            let err = rel_err(&sol.x, &scaled(&reference_c, f));
+            assert!(err < 1e-10, "care n = {n}, Q, R × {f:e}: {err:e}");
+            let sol = dare(ad.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+                .unwrap_or_else(|e| panic!("dare n = {n}, Q, R × {f:e}: {e}"));
+            let err = rel_err(&sol.x, &scaled(&reference_d, f));
+            assert!(err < 1e-10, "dare n = {n}, Q, R × {f:e}: {err:e}");
+        }
+    }
+}

@@ -129,7 +129,9 @@ impl Care<'_> {
                 self.r_positive_definite()
                     .then(|| super::small::solve_views(v, self.max_residual))
             },
-            |balancing, balanced, fast_path| self.solve_with(balancing, balanced, fast_path),
+            |builder, balancing, balanced, fast_path| {
+                builder.solve_with(balancing, balanced, fast_path)
+            },
         )
     }
 
@@ -476,7 +478,7 @@ fn stable_basis(
     balanced: &Cell<bool>,
 ) -> Result<StableSubspace> {
     let n = red.a.nrows();
-    let (sigma, scaling) = basis_scaling(red, balancing, balanced);
+    let (sigma, scaling) = basis_scaling(red, Equation::Care, balancing, balanced);
     let h = padded::from_fn(2 * n, 2 * n, |i, j| {
         let entry = match (i < n, j < n) {
             (true, true) => red.a[(i, j)],

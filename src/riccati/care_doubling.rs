@@ -34,6 +34,7 @@ use super::care::{
 };
 use super::dare::SECOND_OPINION_BELOW_RCOND;
 use super::doubling::{doubling, Balance};
+use super::extended::Equation;
 use super::problem::{Problem, Reduced};
 use super::small::MAX_ORDER;
 use super::{RiccatiSolution, BOUNDARY_TOLERANCE, REFINE_ABOVE};
@@ -61,7 +62,7 @@ pub(super) fn solve(p: &Problem, max_residual: f64) -> Option<RiccatiSolution> {
     if !(red.r_lu.rcond >= MIN_R_RCOND) {
         return None;
     }
-    let balance = Balance::of(&red);
+    let balance = Balance::of(&red, Equation::Care);
     let (a, g, q) = balance.data(&red);
     let h_norm = hamiltonian_norm1(&a, &g, &q);
     let y0 = balance.unbalanced(&doubling(symplectic_form(&a, &g, &q)?)?);

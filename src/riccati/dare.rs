@@ -101,7 +101,9 @@ impl Dare<'_> {
         self.fast_then_validated(
             "dare",
             |v| Some(super::small_dare::solve_views(v, self.max_residual)),
-            |balancing, balanced, fast_path| self.solve_with(balancing, balanced, fast_path),
+            |builder, balancing, balanced, fast_path| {
+                builder.solve_with(balancing, balanced, fast_path)
+            },
         )
     }
 
@@ -280,7 +282,7 @@ fn stable_basis(
     balanced: &Cell<bool>,
 ) -> Result<(StableSubspace, bool)> {
     let n = red.a.nrows();
-    let (sigma, scaling) = basis_scaling(red, balancing, balanced);
+    let (sigma, scaling) = basis_scaling(red, Equation::Dare, balancing, balanced);
     // M ± L for M = [[A_s, 0], [−Q_s/σ, I]], L = [[I, σG], [0, A_sᵀ]], formed entry by entry
     // (and balanced: T⁻¹(M ± L)T, whose identity blocks stay identities).
     let pencil = |sign: f64| {

@@ -30,6 +30,7 @@
 //! second opinions) decides.
 
 use super::dare::{pencil_weight, refined_solution, verify_dare, SECOND_OPINION_BELOW_RCOND};
+use super::extended::Equation;
 use super::problem::{basis_scaling, Problem, Reduced};
 use super::small::MAX_ORDER;
 use super::{verification_margin, Balancing, RiccatiSolution, BOUNDARY_TOLERANCE, REFINE_ABOVE};
@@ -78,7 +79,7 @@ pub(super) fn solve(p: &Problem, max_residual: f64) -> Option<RiccatiSolution> {
     if !(red.r_lu.rcond >= MIN_R_RCOND) {
         return None;
     }
-    let balance = Balance::of(&red);
+    let balance = Balance::of(&red, Equation::Dare);
     let y0 = balance.unbalanced(&doubling(balance.data(&red))?);
     let smith = |y: &Mat<f64>, res: &Mat<f64>| smith_correction(&red, y, res);
     let (x, k, residual) = refined_solution(p, &red, y0, REFINED_TO, Some(&smith)).ok()?;
@@ -104,9 +105,9 @@ pub(super) struct Balance {
 }
 
 impl Balance {
-    pub(super) fn of(red: &Reduced) -> Self {
+    pub(super) fn of(red: &Reduced, equation: Equation) -> Self {
         let n = red.a.nrows();
-        let (sigma, scaling) = basis_scaling(red, Balancing::On, &Cell::new(false));
+        let (sigma, scaling) = basis_scaling(red, equation, Balancing::On, &Cell::new(false));
         let d = (0..n)
             .map(|i| scaling.as_ref().map_or(1.0, |s| s.d(i)))
             .collect();

@@ -59,6 +59,9 @@ pub struct Riccati<'a, Equation> {
     /// Set by [`Riccati::validated_by_construction`]: the checks of
     /// [`problem::Problem::validate`] and R's definiteness hold by the types the data came from.
     validated: bool,
+    /// The choice of σ in X = σY for the problems it builds (the weights' first, the
+    /// solution size's in the second attempt of [`Riccati::fast_then_validated`]).
+    norm_scaling: problem::NormScaling,
     equation: PhantomData<Equation>,
 }
 
@@ -87,6 +90,7 @@ impl<'a, Equation> Riccati<'a, Equation> {
             e: None,
             max_residual: DEFAULT_MAX_RESIDUAL,
             validated: false,
+            norm_scaling: problem::NormScaling::Weights,
             equation: PhantomData,
         }
     }
@@ -178,28 +182,46 @@ impl<'a, Equation> Riccati<'a, Equation> {
     }
     /// The solution: `fast(views)` on the caller's data when [`Riccati::as_given`] passes them
     /// (its `None`: a test of its own left the data to the validating path), else — or when
-    /// the fast path declined — `validated(balancing, balanced, whether the fast path is still
-    /// to be tried)` through [`with_balancing_fallback`]; either checked against the accepted
-    /// residual.
+    /// the fast path declined — `validated(builder, balancing, balanced, whether the fast path
+    /// is still to be tried)` through [`with_balancing_fallback`]; either checked against the
+    /// accepted residual. When the validated attempt fails numerically or misses that residual,
+    /// it is made once more with σ from the solution's estimated size
+    /// ([`problem::NormScaling::SolutionSize`]; the fast paths, which keep the weights' σ, are
+    /// not retried) and the better outcome kept — the first error if both fail, so a refusal
+    /// keeps its reason.
     fn fast_then_validated(
         &self,
         solver: &'static str,
         fast: impl FnOnce(problem::Views<'a>) -> Option<Option<RiccatiSolution>>,
-        validated: impl Fn(Balancing, &std::cell::Cell<bool>, bool) -> Result<RiccatiSolution>,
+        validated: impl Fn(&Self, Balancing, &std::cell::Cell<bool>, bool) -> Result<RiccatiSolution>,
     ) -> Result<RiccatiSolution> {
         let attempt = self.as_given().and_then(fast);
         if let Some(Some(sol)) = attempt {
             return self.accurate_enough(solver, sol);
         }
         let fast_path = attempt.is_none();
-        let sol = with_balancing_fallback(|balancing, balanced| {
-            validated(balancing, balanced, fast_path)
-        })?;
-        self.accurate_enough(solver, sol)
+        let solve = |builder: &Self, fast_path: bool| {
+            with_balancing_fallback(|balancing, balanced| {
+                validated(builder, balancing, balanced, fast_path)
+            })
+        };
+        let first = solve(self, fast_path);
+        match &first {
+            Ok(sol) if sol.residual <= self.max_residual => return first,
+            Err(e) if !is_numerical_failure(e) => return first,
+            _ => {}
+        }
+        let sized = Self {
+            norm_scaling: problem::NormScaling::SolutionSize,
+            ..*self
+        };
+        self.accurate_enough(solver, better_of(first, solve(&sized, false))?)
     }
     /// The validated data.
     fn problem(&self) -> Result<problem::Problem> {
-        problem::Problem::new(self.a, self.b, self.q, self.r, self.s, self.e)
+        let mut p = problem::Problem::new(self.a, self.b, self.q, self.r, self.s, self.e)?;
+        p.norm_scaling = self.norm_scaling;
+        Ok(p)
     }
     /// `solve(p)` on the validated data in the input units that give R a unit diagonal
     /// ([`problem::Problem::in_unit_input_weights`]), with the gain mapped back (K = DK̃).
@@ -338,6 +360,25 @@ fn with_balancing_fallback(
         return first;
     }
     better_of(first, solve(Balancing::Off, &std::cell::Cell::new(false)))
+}
+
+/// Whether `e` is a failure of the numerical method on valid data (the equation, or its
+/// solution with the chosen scaling, refused), as opposed to invalid input, which no second
+/// attempt changes.
+fn is_numerical_failure(e: &crate::Error) -> bool {
+    use crate::Error::*;
+    !matches!(
+        e,
+        Shape { .. }
+            | NonFinite { .. }
+            | InvalidParameter { .. }
+            | NotSymmetric { .. }
+            | NotPositiveDefinite { .. }
+            | NotPositiveSemidefinite { .. }
+            | WrongDomain { .. }
+            | DomainMismatch { .. }
+            | IndexOutOfRange { .. }
+    )
 }
 
 /// The better of two attempts at the same equation: the smaller residual if both succeeded,

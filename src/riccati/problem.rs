@@ -3,6 +3,7 @@
 //! (A_s = Ã − B̃R⁻¹Sᵀ, Q_s = Q − SR⁻¹Sᵀ), with G = B̃R⁻¹B̃ᵀ.
 
 use super::balance::SymplecticScaling;
+use super::extended::Equation;
 use super::Balancing;
 use crate::error::{Error, Result};
 use crate::linalg::padded::{self, ToPadded};
@@ -23,6 +24,21 @@ pub(crate) struct Problem {
     pub r: Mat<f64>,
     pub s: Mat<f64>,
     pub e: Option<Mat<f64>>,
+    /// The norm scaling X = σY of the paths that compute a basis of the graph of Y.
+    pub norm_scaling: NormScaling,
+}
+
+/// How σ in X = σY is chosen ([`norm_scaling`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum NormScaling {
+    /// σ = (‖Q‖₁/‖G‖₁)^½, balancing σG against Q/σ: the Hamiltonian's or pencil's
+    /// off-diagonal blocks of equal size, which resolves eigenvalues near the boundary that
+    /// their coupling sets (CAREX 2.4: ±√2·ε from blocks εI instead of ε²I and I).
+    Weights,
+    /// σ the estimate of ‖X‖ from the scalar equation of the norms, which keeps Y of order one
+    /// where the dynamics set X rather than the weights: the second attempt when the first
+    /// fails ([`norm_scaling`]).
+    SolutionSize,
 }
 
 /// The data of an equation without descriptor (E = I) as views, for the small-plant fast
@@ -71,6 +87,7 @@ impl Problem {
             s: s.map(|s| s.to_padded())
                 .unwrap_or_else(|| padded::zeros(n, m)),
             e: e.map(|e| e.to_padded()),
+            norm_scaling: NormScaling::Weights,
         })
     }
 
@@ -144,6 +161,7 @@ impl Problem {
             r: padded::from_fn(m, m, |i, j| d[i] * self.r[(i, j)] * d[j]),
             s: padded::from_fn(n, m, |i, j| self.s[(i, j)] * d[j]),
             e: self.e.clone(),
+            norm_scaling: self.norm_scaling,
         }
     }
 
@@ -159,6 +177,7 @@ impl Problem {
             r: self.r.clone(),
             s: padded::from_fn(n, m, |i, j| t[i] * self.s[(i, j)]),
             e: self.e.as_ref().map(similar),
+            norm_scaling: self.norm_scaling,
         }
     }
 
@@ -215,6 +234,8 @@ pub(crate) struct Reduced {
     pub r_lu: CheckedLu,
     /// LU of E, if a descriptor was given.
     pub e_lu: Option<CheckedLu>,
+    /// The problem's choice of σ.
+    pub norm_scaling: NormScaling,
 }
 
 impl Reduced {
@@ -246,6 +267,7 @@ impl Reduced {
             g,
             r_lu,
             e_lu,
+            norm_scaling: p.norm_scaling,
         })
     }
 
@@ -262,25 +284,85 @@ impl Reduced {
     }
 }
 
-/// Norm scaling X = σY that balances ‖σG‖ against ‖Q/σ‖ (1 when either vanishes).
-fn balancing_factor(q: &Mat<f64>, g: &Mat<f64>) -> f64 {
-    let (qn, gn) = (linalg::norm1(q.as_ref()), linalg::norm1(g.as_ref()));
-    if qn > 0.0 && gn > 0.0 {
-        (qn / gn).sqrt()
+/// σ of [`NormScaling::SolutionSize`]: the positive solution of the scalar equation whose data
+/// are the norms a = ‖A_s‖₁, g = ‖G‖₁ and q = ‖Q_s‖₁ — 2ax − gx² + q = 0 (CARE),
+/// x = a²x/(1 + gx) + q (DARE) — an estimate of ‖X‖, exact for one state, rounded to a power
+/// of 2 so that σG and Q/σ are exact.
+///
+/// Where the weights set X (gq ≫ a²) this is about the classical (q/g)^½ of
+/// [`NormScaling::Weights`]. Where unstable dynamics set it (q → 0, or g → 0 with R large) it
+/// is ~2a/g (CARE) or ~(a² − 1)/g (DARE), the size of the solution that only stabilises; the
+/// classical σ there makes Y = X/σ as large as (a²/gq)^½ — for a random unstable plant with
+/// Q = 10⁻³⁰(CCᵀ + I), ‖Y‖ ~ 10¹⁵, U₁ numerically singular and the equation refused, which
+/// scipy and slycot solve (`tests/riccati_lqr.rs`, the weight-scaling sweep). Where A is
+/// stable and the weights tiny, X ~ q/a is far below σ ~ a/g: Y is then small, its relative
+/// digits are lost in the basis, and Newton's refinement, which converges from Y = 0 there,
+/// restores them. It is the second choice, not the first, because it unbalances the blocks
+/// that resolve eigenvalues near the boundary (CAREX 2.4 is refused with it from ε = 10⁻¹⁰).
+///
+/// 1 when G = 0, or when the root is not a positive finite number (overflowing data).
+pub(crate) fn solution_size_scaling(equation: Equation, a: f64, g: f64, q: f64) -> f64 {
+    if !(g > 0.0) {
+        return 1.0;
+    }
+    // √(gq) as a product of roots: no overflow where the root itself is representable.
+    let root_gq = g.sqrt() * q.sqrt();
+    let x = match equation {
+        Equation::Care => (a + a.hypot(root_gq)) / g,
+        // g x² − c x − q = 0 with c = a² + gq − 1; the form without cancellation for c < 0.
+        Equation::Dare => {
+            let c = a * a + root_gq * root_gq - 1.0;
+            let discriminant = c.hypot(2.0 * root_gq);
+            if c >= 0.0 {
+                (c + discriminant) / (2.0 * g)
+            } else {
+                2.0 * q / (discriminant - c)
+            }
+        }
+    };
+    if x.is_finite() && x > 0.0 {
+        linalg::balance::pow2(x.log2().round() as i32)
     } else {
         1.0
     }
 }
 
-/// The norm scaling σ ([`balancing_factor`]) and, with [`Balancing::On`], the symplectic
+/// σ of the reduced data's [`NormScaling`] (1 when Q or G vanishes, for the weights' σ).
+fn norm_scaling(red: &Reduced, equation: Equation) -> f64 {
+    let norm = |m: &Mat<f64>| linalg::norm1(m.as_ref());
+    let (qn, gn) = (norm(&red.q), norm(&red.g));
+    match red.norm_scaling {
+        NormScaling::Weights => weights_scaling(qn, gn),
+        NormScaling::SolutionSize => solution_size_scaling(equation, norm(&red.a), gn, qn),
+    }
+}
+
+/// σ of [`NormScaling::Weights`] from ‖Q‖₁ and ‖G‖₁: (q/g)^½, or √q/√g where the quotient
+/// under- or overflows (Q and R both scaled by 10⁻³⁰⁰: q/g = 10⁻⁶⁰⁰ rounded to 0 made Q/σ
+/// infinite); 1 when either vanishes.
+#[inline(always)]
+pub(crate) fn weights_scaling(q: f64, g: f64) -> f64 {
+    if !(q > 0.0 && g > 0.0) {
+        return 1.0;
+    }
+    let sigma = (q / g).sqrt();
+    if sigma > 0.0 && sigma.is_finite() {
+        sigma
+    } else {
+        q.sqrt() / g.sqrt()
+    }
+}
+
+/// The norm scaling σ ([`norm_scaling`]) and, with [`Balancing::On`], the symplectic
 /// balancing of the matrix both solvers build from (A_s, σG, Q_s/σ); `balanced` records whether
 /// the balancing changed anything (for `with_balancing_fallback`).
 pub(crate) fn basis_scaling(
     red: &Reduced,
+    equation: Equation,
     balancing: Balancing,
     balanced: &Cell<bool>,
 ) -> (f64, Option<SymplecticScaling>) {
-    let sigma = balancing_factor(&red.q, &red.g);
+    let sigma = norm_scaling(red, equation);
     let scaling = match balancing {
         Balancing::On => SymplecticScaling::balance(&red.a, &red.g, &red.q, sigma),
         Balancing::Off => None,
@@ -475,6 +557,13 @@ pub(crate) fn schur_off_boundary(
     h: &Mat<f64>,
     to_spectrum: impl Fn(Complex64) -> Complex64,
 ) -> Result<RealSchur> {
+    // Finite data can still scale to an infinite entry (σG near the top of the range): an
+    // overflow of the solver's own matrix, not a non-finite argument of the caller's.
+    if !h.as_ref().is_all_finite() {
+        return Err(Error::Overflow {
+            what: "the scaled Hamiltonian or Cayley-transformed symplectic pencil",
+        });
+    }
     let schur = real_schur(h.as_ref())?;
     if let Some((lambda, distance, tolerance)) = unresolved_axis_eigenvalue(h, &schur.eigenvalues())
     {

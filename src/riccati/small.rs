@@ -663,15 +663,10 @@ fn solve_order<const N: usize, const H: usize, const K: usize, P: ProductError>(
     })
 }
 
-/// The norm scaling σ = (‖Q‖₁/‖G‖₁)^½ of the Schur paths (1 when either vanishes).
+/// The norm scaling σ of the Schur paths' first attempt (`problem::weights_scaling`).
 #[inline(always)]
 fn norm_scaling<const N: usize>(q: &Square<N>, g: &Square<N>) -> f64 {
-    let (qn, gn) = (norm1(q), norm1(g));
-    if qn > 0.0 && gn > 0.0 {
-        (qn / gn).sqrt()
-    } else {
-        1.0
-    }
+    super::problem::weights_scaling(norm1(q), norm1(g))
 }
 
 /// The scaled Hamiltonian [[A, −σG], [−Q/σ, −Aᵀ]] of AᵀY + YA − YGY + Q = 0 and its σ
