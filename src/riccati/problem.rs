@@ -301,7 +301,7 @@ impl Reduced {
 /// that resolve eigenvalues near the boundary (CAREX 2.4 is refused with it from ε = 10⁻¹⁰).
 ///
 /// 1 when G = 0, or when the root is not a positive finite number (overflowing data).
-pub(crate) fn solution_size_scaling(equation: Equation, a: f64, g: f64, q: f64) -> f64 {
+fn solution_size_scaling(equation: Equation, a: f64, g: f64, q: f64) -> f64 {
     if !(g > 0.0) {
         return 1.0;
     }
