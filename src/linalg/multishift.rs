@@ -22,7 +22,8 @@
 use super::dense::Dense;
 use super::reorder::swap_blocks;
 use super::schur::{
-    householder, negligible_by_ahues_tisseur, quasi_triangular_eigenvalues, reflect2, reflect3,
+    householder, negligible_by_ahues_tisseur, quasi_triangular_eigenvalues, reflect2_simd,
+    reflect3_simd,
 };
 use crate::error::{Error, Result};
 use faer::linalg::matmul::matmul;
@@ -499,8 +500,46 @@ fn exceptional_shifts(h: &Dense, top: usize, bottom: usize, wanted: usize) -> Ve
 /// top + step − 3j; its reflectors at one step touch rows and columns disjoint from the other
 /// bulges', so all of one step are applied in turn. The chain is chased in windows of
 /// `CHUNK` steps: inside the window each reflector is applied at once and accumulated in U,
-/// outside it U is applied by matrix products.
-fn sweep(h: &mut Dense, mut z: Option<&mut Dense>, top: usize, bottom: usize, pairs: &[ShiftPair]) {
+/// outside it U is applied by matrix products. Compiled for the widest vectors this CPU has, as
+/// [`super::schur::hessenberg_qr_range`].
+fn sweep(h: &mut Dense, z: Option<&mut Dense>, top: usize, bottom: usize, pairs: &[ShiftPair]) {
+    pulp::Arch::new().dispatch(Sweep {
+        h,
+        z,
+        top,
+        bottom,
+        pairs,
+    })
+}
+
+/// The arguments of [`sweep`], for `pulp`'s dispatch.
+struct Sweep<'a> {
+    h: &'a mut Dense,
+    z: Option<&'a mut Dense>,
+    top: usize,
+    bottom: usize,
+    pairs: &'a [ShiftPair],
+}
+
+impl pulp::WithSimd for Sweep<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
+        sweep_in(simd, self.h, self.z, self.top, self.bottom, self.pairs)
+    }
+}
+
+/// The body of [`sweep`], inlined into each instruction set's copy.
+#[inline(always)]
+fn sweep_in<S: pulp::Simd>(
+    simd: S,
+    h: &mut Dense,
+    mut z: Option<&mut Dense>,
+    top: usize,
+    bottom: usize,
+    pairs: &[ShiftPair],
+) {
     let bulges = pairs.len();
     let last_step = bottom - 1 - top + 3 * (bulges - 1);
     let chunk = (3 * bulges).max(12);
@@ -514,13 +553,20 @@ fn sweep(h: &mut Dense, mut z: Option<&mut Dense>, top: usize, bottom: usize, pa
         let lo = (k_min as usize).saturating_sub(1).max(top);
         let hi = (k_max + 2).min(bottom);
         let mut u = Dense::identity(hi + 1 - lo);
+        let mut u_extent: Vec<(usize, usize)> = (0..hi + 1 - lo).map(|c| (c, c)).collect();
         for step in start..end {
             for (j, pair) in pairs.iter().enumerate() {
                 let k = top as isize + step as isize - 3 * j as isize;
                 if k < top as isize || k > bottom as isize - 1 {
                     continue;
                 }
-                chase(h, &mut u, k as usize, top, bottom, lo, hi, pair);
+                let window = Window {
+                    lo,
+                    hi,
+                    top,
+                    bottom,
+                };
+                chase(simd, h, (&mut u, &mut u_extent), k as usize, window, pair);
             }
         }
         apply_outside(h, z.as_deref_mut(), lo, hi, &u);
@@ -528,17 +574,35 @@ fn sweep(h: &mut Dense, mut z: Option<&mut Dense>, top: usize, bottom: usize, pa
     }
 }
 
-/// One bulge step at row k: the reflector that introduces the bulge (k = top, from the shifts)
-/// or pushes it down (from column k − 1), applied inside the window `lo..=hi` and to U.
-#[allow(clippy::too_many_arguments)]
-fn chase(
-    h: &mut Dense,
-    u: &mut Dense,
-    k: usize,
-    top: usize,
-    bottom: usize,
+/// Where a bulge step works: the active block `top..=bottom` and, inside it, the rows and
+/// columns `lo..=hi` of the chase's current window.
+#[derive(Clone, Copy)]
+struct Window {
     lo: usize,
     hi: usize,
+    top: usize,
+    bottom: usize,
+}
+
+/// One bulge step at row k: the reflector that introduces the bulge (k = top, from the shifts)
+/// or pushes it down (from column k − 1), applied inside the window and accumulated in U.
+///
+/// `u_extent[c]` is the range of rows where U's column c can be nonzero: U starts as the
+/// identity, and a reflector on columns c..c+3 fills them on the union of their ranges, so it
+/// is applied there only — the other rows are exact zeros it would leave unchanged (LAPACK's
+/// `dlaqr5` bounds its U update the same way, by formula). Half the work on U at n = 400.
+#[inline(always)]
+fn chase<S: pulp::Simd>(
+    simd: S,
+    h: &mut Dense,
+    (u, u_extent): (&mut Dense, &mut [(usize, usize)]),
+    k: usize,
+    Window {
+        lo,
+        hi,
+        top,
+        bottom,
+    }: Window,
     pair: &ShiftPair,
 ) {
     let size = if k + 2 <= bottom { 3 } else { 2 };
@@ -568,6 +632,12 @@ fn chase(
     let t = [tau, tau * v2, tau * v3];
     let last_row = (k + 3).min(bottom);
     let first = k - lo;
+    let extent = &mut u_extent[first..first + size];
+    let filled = extent
+        .iter()
+        .fold((usize::MAX, 0), |(a, b), &(c, d)| (a.min(c), b.max(d)));
+    extent.fill(filled);
+    let u_rows = filled.0..filled.1 + 1;
     if size == 3 {
         // From the left: rows k..k+3 of columns k..=hi; from the right: columns k..k+3 of
         // rows lo..=last_row; and U ← U·P.
@@ -579,16 +649,13 @@ fn chase(
             x[2] -= sum * t[2];
         }
         let [c0, c1, c2] = h.cols_mut::<3>(k);
-        reflect3(
-            &mut c0[lo..=last_row],
-            &mut c1[lo..=last_row],
-            &mut c2[lo..=last_row],
-            v2,
-            v3,
-            t,
-        );
+        let rows = lo..last_row + 1;
+        let columns = [&mut c0[rows.clone()], &mut c1[rows.clone()], &mut c2[rows]];
+        reflect3_simd(simd, columns, v2, v3, t);
         let [c0, c1, c2] = u.cols_mut::<3>(first);
-        reflect3(c0, c1, c2, v2, v3, t);
+        let rows = u_rows;
+        let columns = [&mut c0[rows.clone()], &mut c1[rows.clone()], &mut c2[rows]];
+        reflect3_simd(simd, columns, v2, v3, t);
     } else {
         for col in h.columns_from_mut(k).take(hi + 1 - k) {
             let x = &mut col[k..k + 2];
@@ -597,14 +664,11 @@ fn chase(
             x[1] -= sum * t[1];
         }
         let [c0, c1] = h.cols_mut::<2>(k);
-        reflect2(
-            &mut c0[lo..=last_row],
-            &mut c1[lo..=last_row],
-            v2,
-            [t[0], t[1]],
-        );
+        let columns = [&mut c0[lo..=last_row], &mut c1[lo..=last_row]];
+        reflect2_simd(simd, columns, v2, [t[0], t[1]]);
         let [c0, c1] = u.cols_mut::<2>(first);
-        reflect2(c0, c1, v2, [t[0], t[1]]);
+        let columns = [&mut c0[u_rows.clone()], &mut c1[u_rows]];
+        reflect2_simd(simd, columns, v2, [t[0], t[1]]);
     }
 }
 

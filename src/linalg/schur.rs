@@ -397,7 +397,40 @@ pub(crate) fn negligible_scale(h: &Dense, ilo: usize, ihi: usize) -> f64 {
 /// [`hessenberg_qr`]'s double-shift iteration (`dlahqr`) on the active block `ilo..=ihi` of an
 /// upper Hessenberg matrix whose subdiagonal entries at `ilo` and `ihi + 1` are zero: the
 /// transformations are applied to all of `h` (the full Schur form) and `z`.
+///
+/// Compiled for the widest vectors this CPU has (`pulp`'s dispatch, AVX2 on most x86-64): the
+/// reflectors' column updates ([`reflect3_simd`]) then run four entries at a time, with the
+/// same operations per entry as on the baseline, so the same bits.
 pub(crate) fn hessenberg_qr_range(
+    h: &mut Dense,
+    z: Option<&mut Dense>,
+    ilo: usize,
+    ihi: usize,
+) -> Result<()> {
+    pulp::Arch::new().dispatch(DoubleShiftQr { h, z, ilo, ihi })
+}
+
+/// The arguments of [`hessenberg_qr_range`], for `pulp`'s dispatch.
+struct DoubleShiftQr<'a> {
+    h: &'a mut Dense,
+    z: Option<&'a mut Dense>,
+    ilo: usize,
+    ihi: usize,
+}
+
+impl pulp::WithSimd for DoubleShiftQr<'_> {
+    type Output = Result<()>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> Result<()> {
+        double_shift_qr(simd, self.h, self.z, self.ilo, self.ihi)
+    }
+}
+
+/// The body of [`hessenberg_qr_range`], inlined into each instruction set's copy.
+#[inline(always)]
+fn double_shift_qr<S: pulp::Simd>(
+    simd: S,
     h: &mut Dense,
     mut z: Option<&mut Dense>,
     ilo: usize,
@@ -563,17 +596,16 @@ pub(crate) fn hessenberg_qr_range(
                     }
                     let rows = (k + 3).min(iu) + 1;
                     let [c0, c1, c2] = h.cols_mut::<3>(k);
-                    reflect3(
-                        &mut c0[..rows],
-                        &mut c1[..rows],
-                        &mut c2[..rows],
+                    reflect3_simd(
+                        simd,
+                        [&mut c0[..rows], &mut c1[..rows], &mut c2[..rows]],
                         v2,
                         v3,
                         [t1, t2, t3],
                     );
                     if let Some(z) = z.as_deref_mut() {
                         let [c0, c1, c2] = z.cols_mut::<3>(k);
-                        reflect3(c0, c1, c2, v2, v3, [t1, t2, t3]);
+                        reflect3_simd(simd, [c0, c1, c2], v2, v3, [t1, t2, t3]);
                     }
                 } else if nr == 2 {
                     for col in h.columns_from_mut(k) {
@@ -583,10 +615,10 @@ pub(crate) fn hessenberg_qr_range(
                         x[1] -= sum * t2;
                     }
                     let [c0, c1] = h.cols_mut::<2>(k);
-                    reflect2(&mut c0[..=iu], &mut c1[..=iu], v2, [t1, t2]);
+                    reflect2_simd(simd, [&mut c0[..=iu], &mut c1[..=iu]], v2, [t1, t2]);
                     if let Some(z) = z.as_deref_mut() {
                         let [c0, c1] = z.cols_mut::<2>(k);
-                        reflect2(c0, c1, v2, [t1, t2]);
+                        reflect2_simd(simd, [c0, c1], v2, [t1, t2]);
                     }
                 }
             }
@@ -622,6 +654,56 @@ pub(crate) fn reflect3(
         *b -= sum * t[1];
         *c -= sum * t[2];
     }
+}
+
+/// [`reflect3`] on `S`'s vectors, the remainder entry by entry. Explicit vectors, because the
+/// compiler's own vectorisation of [`reflect3`] guards itself with a run-time test that the
+/// three columns do not overlap, and inside the multishift sweep that test failed on every call
+/// (perf: the scalar loop took half of `multishift_qr`'s time at n = 400). Every entry sees the
+/// operations of [`reflect3`] in its order, so the bits are the same.
+#[inline(always)]
+pub(crate) fn reflect3_simd<S: pulp::Simd>(
+    simd: S,
+    [c0, c1, c2]: [&mut [f64]; 3],
+    v2: f64,
+    v3: f64,
+    t: [f64; 3],
+) {
+    let (head0, tail0) = S::as_mut_simd_f64s(c0);
+    let (head1, tail1) = S::as_mut_simd_f64s(c1);
+    let (head2, tail2) = S::as_mut_simd_f64s(c2);
+    let (v2s, v3s) = (simd.splat_f64s(v2), simd.splat_f64s(v3));
+    let ts = t.map(|t| simd.splat_f64s(t));
+    for ((a, b), c) in head0.iter_mut().zip(head1.iter_mut()).zip(head2.iter_mut()) {
+        let sum = simd.add_f64s(
+            simd.add_f64s(*a, simd.mul_f64s(v2s, *b)),
+            simd.mul_f64s(v3s, *c),
+        );
+        *a = simd.sub_f64s(*a, simd.mul_f64s(sum, ts[0]));
+        *b = simd.sub_f64s(*b, simd.mul_f64s(sum, ts[1]));
+        *c = simd.sub_f64s(*c, simd.mul_f64s(sum, ts[2]));
+    }
+    reflect3(tail0, tail1, tail2, v2, v3, t);
+}
+
+/// [`reflect2`] on `S`'s vectors (see [`reflect3_simd`]).
+#[inline(always)]
+pub(crate) fn reflect2_simd<S: pulp::Simd>(
+    simd: S,
+    [c0, c1]: [&mut [f64]; 2],
+    v2: f64,
+    t: [f64; 2],
+) {
+    let (head0, tail0) = S::as_mut_simd_f64s(c0);
+    let (head1, tail1) = S::as_mut_simd_f64s(c1);
+    let v2s = simd.splat_f64s(v2);
+    let ts = t.map(|t| simd.splat_f64s(t));
+    for (a, b) in head0.iter_mut().zip(head1.iter_mut()) {
+        let sum = simd.add_f64s(*a, simd.mul_f64s(v2s, *b));
+        *a = simd.sub_f64s(*a, simd.mul_f64s(sum, ts[0]));
+        *b = simd.sub_f64s(*b, simd.mul_f64s(sum, ts[1]));
+    }
+    reflect2(tail0, tail1, v2, t);
 }
 
 /// Applies a 2-element reflector from the right to two columns.
