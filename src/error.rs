@@ -264,6 +264,16 @@ impl fmt::Display for Error {
                 eigenvalue,
                 distance,
                 tolerance,
+            } if tolerance.is_infinite() => write!(
+                f,
+                "{equation}: eigenvalue {:.6e}{:+.6e}i cannot be separated from the stability boundary (distance {distance:.3e}, and the eigenvalue is defective: its condition number is infinite, so no distance resolves its side); no stabilising solution can be computed reliably",
+                eigenvalue.re, eigenvalue.im
+            ),
+            Error::EigenvalueOnBoundary {
+                equation,
+                eigenvalue,
+                distance,
+                tolerance,
             } => write!(
                 f,
                 "{equation}: eigenvalue {:.6e}{:+.6e}i cannot be separated from the stability boundary (distance {distance:.3e} ≤ {tolerance:.3e}, a threshold that grows with the eigenvalue's condition number); no stabilising solution can be computed reliably",
@@ -346,3 +356,25 @@ impl fmt::Display for Error {
 }
 
 impl std::error::Error for Error {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_boundary_eigenvalue_with_an_infinite_threshold_is_reported_as_defective() {
+        let refusal = |tolerance| Error::EigenvalueOnBoundary {
+            equation: "dare",
+            eigenvalue: Complex64::new(1.0, 1e-303),
+            distance: 7.9e-312,
+            tolerance,
+        };
+        let defective = refusal(f64::INFINITY).to_string();
+        assert!(
+            defective.contains("defective") && !defective.contains("inf,"),
+            "{defective}"
+        );
+        let resolved = refusal(1e-14).to_string();
+        assert!(resolved.contains("≤ 1.000e-14"), "{resolved}");
+    }
+}

@@ -205,8 +205,11 @@ pub struct DigitalLqr {
 /// Ad − BdK by more than √ε (first-order estimate; see `SampledDataRounding` in the source) —
 /// Table 1's printed truck-seat actuator (+3.27·10⁴ rad/s) from Ts ≈ 0.35 ms, where ε-sized
 /// perturbations of the sampled data move the closed loop by 1.6·10⁻⁷ relative (2.3·10⁻³ at
-/// 0.5 ms); [`Error::Shape`]; every error of [`Dare::solve`] (reported as the sample-time
-/// error when the data have lost half their digits).
+/// 0.5 ms); [`Error::InvalidParameter`] also for a `ts` so short that the sampled closed-loop
+/// poles e^{λ·ts} cannot be told from the unit circle (the DARE refuses them at the boundary
+/// while the continuous CARE solves the problem: ts = 10⁻³⁰⁰ on any plant); [`Error::Shape`];
+/// every other error of [`Dare::solve`] (reported as the sample-time error when the data have
+/// lost half their digits).
 ///
 /// # Example
 /// ```
@@ -227,10 +230,20 @@ pub fn lqrd(sys: &StateSpace, cost: &QuadraticCost, ts: f64) -> Result<DigitalLq
     let sol = Dare::new(d.ad.as_ref(), d.bd.as_ref(), d.qd.as_ref(), d.rd.as_ref())
         .cross(d.nd.as_ref())
         .solve()
-        // A DARE refused on data that lost half their digits was refused for that reason.
+        // A DARE refused on data that lost half their digits was refused for that reason; one
+        // refused at the unit circle, for a problem the continuous CARE solves, because the
+        // sample is too short for its poles e^{λ·ts} to be told from the circle.
         .map_err(|e| {
             if rounding.lost_half() {
                 rounding.refusal(ts)
+            } else if refused_at_the_circle(&e) && too_short_for_the_closed_loop(sys, cost, ts) {
+                Error::InvalidParameter {
+                    name: "ts",
+                    value: ts,
+                    requirement: "must be long enough for the sampled closed-loop poles e^{λ·ts} \
+                        to be resolved from the unit circle in double precision (the continuous \
+                        problem is solvable: `lqr`, or a longer ts)",
+                }
             } else {
                 e
             }
@@ -248,6 +261,31 @@ pub fn lqrd(sys: &StateSpace, cost: &QuadraticCost, ts: f64) -> Result<DigitalLq
         ts,
         residual: sol.residual,
         rcond: sol.rcond,
+    })
+}
+
+/// Whether a DARE error is a refusal of eigenvalues at the unit circle (on it within rounding,
+/// or a computed closed loop that is not inside it).
+fn refused_at_the_circle(e: &Error) -> bool {
+    matches!(
+        e,
+        Error::EigenvalueOnBoundary { .. } | Error::NoStabilizingSolution { .. }
+    )
+}
+
+/// Whether `ts` is too short for the sampled closed loop to be resolved: the continuous
+/// problem is solvable and its slowest closed-loop mode, decaying at rate σ, is sampled at
+/// e^{−σ·ts}, within [`SAMPLED_DATA_TOLERANCE`] (√ε) of the unit circle. (A DARE refused at
+/// longer sample times, e.g. for a mode that sampling makes unreachable, keeps its own error.)
+/// Called only after a refusal: it solves the CARE.
+fn too_short_for_the_closed_loop(sys: &StateSpace, cost: &QuadraticCost, ts: f64) -> bool {
+    lqr(sys, cost).is_ok_and(|continuous| {
+        let slowest = continuous
+            .poles
+            .iter()
+            .map(|p| p.re.abs())
+            .fold(f64::INFINITY, f64::min);
+        slowest * ts <= SAMPLED_DATA_TOLERANCE
     })
 }
 

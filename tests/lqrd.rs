@@ -432,3 +432,47 @@ fn gains_at_tiny_sample_times_are_accurate_to_the_rounding_of_the_sampled_data()
         }
     }
 }
+
+#[test]
+fn sample_times_too_short_to_resolve_the_sampled_poles_are_refused_as_such() {
+    // At ts = 1e-300 every sampled pole e^{λ·ts} rounds onto the unit circle: the DARE refuses
+    // its eigenvalues at the boundary, while the continuous problem is solvable, so the error
+    // names the sample time. (ẋ = ±x + u, Q = R = 1: the closed loop decays at √2 /s.)
+    let cost = QuadraticCost::new(mat(&[&[1.0]]).as_ref(), mat(&[&[1.0]]).as_ref()).unwrap();
+    for a in [-1.0, 1.0] {
+        let plant = StateSpace::continuous(
+            mat(&[&[a]]).as_ref(),
+            mat(&[&[1.0]]).as_ref(),
+            mat(&[&[1.0]]).as_ref(),
+            mat(&[&[0.0]]).as_ref(),
+        )
+        .unwrap();
+        for ts in [1e-300, 1e-200] {
+            match lqrd(&plant, &cost, ts) {
+                Err(Error::InvalidParameter {
+                    name: "ts", value, ..
+                }) => assert_eq!(value, ts),
+                other => panic!("a = {a}, ts = {ts:e}: {other:?}"),
+            }
+        }
+    }
+    // An integrator the input cannot reach has no stabilising solution at any sample time: that
+    // error is kept, not blamed on ts.
+    let unreachable = StateSpace::continuous(
+        mat(&[&[0.0]]).as_ref(),
+        mat(&[&[0.0]]).as_ref(),
+        mat(&[&[1.0]]).as_ref(),
+        mat(&[&[0.0]]).as_ref(),
+    )
+    .unwrap();
+    for ts in [1e-300, 0.1] {
+        let result = lqrd(&unreachable, &cost, ts);
+        assert!(
+            matches!(
+                result,
+                Err(Error::EigenvalueOnBoundary { .. } | Error::NoStabilizingSolution { .. })
+            ),
+            "ts = {ts:e}: {result:?}"
+        );
+    }
+}
