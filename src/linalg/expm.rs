@@ -474,6 +474,28 @@ struct AbsPowers<'s> {
     power: u32,
 }
 
+/// next = rowᵀ|A| for [`AbsPowers`] below [`GEMV_FROM`], compiled for the widest vectors the
+/// CPU has (pulp's dispatch; AVX2 doubles SSE2's entries per instruction, and this product was
+/// a third of `expm`'s time at n = 20). The same bits: each entry is the same sum in the same
+/// order.
+struct AbsProduct<'a> {
+    row: &'a [f64],
+    next: &'a mut [f64],
+    abs_t: &'a Slot<'a>,
+}
+
+impl pulp::WithSimd for AbsProduct<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        self.next.fill(0.0);
+        for (k, &weight) in self.row.iter().enumerate() {
+            axpy(self.next, weight, self.abs_t.col(k));
+        }
+    }
+}
+
 /// Order from which [`AbsPowers`] uses faer's matrix–vector product.
 const GEMV_FROM: usize = 32;
 
@@ -504,10 +526,11 @@ impl<'s> AbsPowers<'s> {
         debug_assert!(p >= self.power);
         while self.power < p {
             if n < GEMV_FROM {
-                self.next.fill(0.0);
-                for (k, &weight) in self.row.iter().enumerate() {
-                    axpy(&mut self.next, weight, self.abs_t.col(k));
-                }
+                pulp::Arch::new().dispatch(AbsProduct {
+                    row: &self.row,
+                    next: &mut self.next,
+                    abs_t: self.abs_t,
+                });
             } else {
                 faer::linalg::matmul::matmul(
                     faer::MatMut::from_column_major_slice_mut(&mut self.next, n, 1),
@@ -564,17 +587,50 @@ fn power_combination(
     identity: f64,
     accumulate: Accumulate,
 ) {
-    match powers.len() {
-        1 => combine::<1>(out, powers, coefficients, identity, accumulate),
-        2 => combine::<2>(out, powers, coefficients, identity, accumulate),
-        3 => combine::<3>(out, powers, coefficients, identity, accumulate),
-        _ => combine::<4>(out, powers, coefficients, identity, accumulate),
+    pulp::Arch::new().dispatch(PowerCombination {
+        out,
+        powers,
+        coefficients,
+        identity,
+        accumulate,
+    })
+}
+
+/// The arguments of [`power_combination`], whose loops are compiled for the widest vectors
+/// the CPU has, as [`AbsProduct`] (18 % of `expm` at n = 20 in SSE2).
+struct PowerCombination<'a, 's> {
+    out: &'a mut Slot<'s>,
+    powers: &'a [MatRef<'a, f64>],
+    coefficients: &'a [f64],
+    identity: f64,
+    accumulate: Accumulate,
+}
+
+impl pulp::WithSimd for PowerCombination<'_, '_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        let Self {
+            out,
+            powers,
+            coefficients,
+            identity,
+            accumulate,
+        } = self;
+        match powers.len() {
+            1 => combine::<1>(out, powers, coefficients, identity, accumulate),
+            2 => combine::<2>(out, powers, coefficients, identity, accumulate),
+            3 => combine::<3>(out, powers, coefficients, identity, accumulate),
+            _ => combine::<4>(out, powers, coefficients, identity, accumulate),
+        }
     }
 }
 
 /// [`power_combination`] of `K` powers: with the count known at compile time each column is
 /// one vectorised pass that reads the K powers and writes `out` once (a running column sum
 /// updated power by power took three to five passes: 7 % of `expm` at n = 50, perf).
+#[inline(always)]
 fn combine<const K: usize>(
     out: &mut Slot,
     powers: &[MatRef<'_, f64>],
