@@ -693,3 +693,44 @@ fn first_column(h: &Dense, k: usize, [s1, s2]: &ShiftPair) -> [f64; 3] {
         h21s * h32,
     ]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::schur::tests::{bits, random_hessenberg};
+
+    #[test]
+    fn a_sweep_gives_the_same_bits_on_every_instruction_set() {
+        // Eight bulges (complex and real shift pairs) chased over a 160×160 Hessenberg matrix,
+        // in the dispatched copy and in the scalar one, with U's row extents in both.
+        let n = 160;
+        let pairs: Vec<ShiftPair> = (0..8)
+            .map(|k| {
+                let shift =
+                    Complex64::new(0.1 * k as f64 - 0.3, if k % 3 == 0 { 0.0 } else { 0.4 });
+                if shift.im == 0.0 {
+                    [shift, Complex64::new(shift.re + 0.05, 0.0)]
+                } else {
+                    [shift, shift.conj()]
+                }
+            })
+            .collect();
+        let (mut h_best, mut z_best) = (random_hessenberg(n, 9), Dense::identity(n));
+        let (mut h_scalar, mut z_scalar) = (h_best.clone(), z_best.clone());
+        sweep(&mut h_best, Some(&mut z_best), 0, n - 1, &pairs);
+        sweep_in(
+            pulp::Scalar::new(),
+            &mut h_scalar,
+            Some(&mut z_scalar),
+            0,
+            n - 1,
+            &pairs,
+        );
+        assert_eq!(bits(&h_best), bits(&h_scalar));
+        assert_eq!(bits(&z_best), bits(&z_scalar));
+        // The sweep is an orthogonal similarity: Z stays orthogonal.
+        let z = z_best.as_mat_ref();
+        let gram = z.transpose() * z - faer::Mat::<f64>::identity(n, n);
+        assert!(gram.norm_max() < 1e-13, "{}", gram.norm_max());
+    }
+}

@@ -825,7 +825,7 @@ pub(crate) fn lanv2(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     fn check(a: &Mat<f64>) {
@@ -866,6 +866,50 @@ mod tests {
             c[(0, j)] = -[5.0, 10.0, 10.0, 5.0, 1.0][j];
         }
         check(&c); // (s+1)^5: a defective eigenvalue
+    }
+
+    /// A seeded upper Hessenberg matrix with entries in (−½, ½) (xorshift64).
+    pub(crate) fn random_hessenberg(n: usize, seed: u64) -> Dense {
+        let mut state = seed;
+        let mut h = Dense::zeros(n, n);
+        for j in 0..n {
+            for i in 0..n.min(j + 2) {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                h[(i, j)] = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            }
+        }
+        h
+    }
+
+    /// The bits of a matrix, for comparisons that must be exact.
+    pub(crate) fn bits(m: &Dense) -> Vec<u64> {
+        m.as_mat_ref()
+            .col_iter()
+            .flat_map(|c| c.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
+            .collect()
+    }
+
+    #[test]
+    fn the_double_shift_iteration_gives_the_same_bits_on_every_instruction_set() {
+        // The dispatched copy (AVX2 on most x86-64) against the scalar one: the vectors must not
+        // change the rounding.
+        for (n, seed) in [(7, 1), (40, 2), (73, 3)] {
+            let (mut h_best, mut z_best) = (random_hessenberg(n, seed), Dense::identity(n));
+            let (mut h_scalar, mut z_scalar) = (h_best.clone(), z_best.clone());
+            hessenberg_qr_range(&mut h_best, Some(&mut z_best), 0, n - 1).unwrap();
+            double_shift_qr(
+                pulp::Scalar::new(),
+                &mut h_scalar,
+                Some(&mut z_scalar),
+                0,
+                n - 1,
+            )
+            .unwrap();
+            assert_eq!(bits(&h_best), bits(&h_scalar), "T, n = {n}");
+            assert_eq!(bits(&z_best), bits(&z_scalar), "Z, n = {n}");
+        }
     }
 
     #[test]
