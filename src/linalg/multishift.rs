@@ -590,7 +590,7 @@ struct Window {
 /// `u_extent[c]` is the range of rows where U's column c can be nonzero: U starts as the
 /// identity, and a reflector on columns c..c+3 fills them on the union of their ranges, so it
 /// is applied there only — the other rows are exact zeros it would leave unchanged (LAPACK's
-/// `dlaqr5` bounds its U update the same way, by formula). Half the work on U at n = 400.
+/// `dlaqr5` bounds its U update the same way, by formula).
 #[inline(always)]
 fn chase<S: pulp::Simd>(
     simd: S,
