@@ -640,14 +640,7 @@ fn double_shift_qr<S: pulp::Simd>(
 
 /// Applies a 3-element reflector from the right to three columns (one row at a time).
 #[inline(always)]
-pub(crate) fn reflect3(
-    c0: &mut [f64],
-    c1: &mut [f64],
-    c2: &mut [f64],
-    v2: f64,
-    v3: f64,
-    t: [f64; 3],
-) {
+fn reflect3(c0: &mut [f64], c1: &mut [f64], c2: &mut [f64], v2: f64, v3: f64, t: [f64; 3]) {
     for ((a, b), c) in c0.iter_mut().zip(c1.iter_mut()).zip(c2.iter_mut()) {
         let sum = *a + v2 * *b + v3 * *c;
         *a -= sum * t[0];
@@ -708,7 +701,7 @@ pub(crate) fn reflect2_simd<S: pulp::Simd>(
 
 /// Applies a 2-element reflector from the right to two columns.
 #[inline(always)]
-pub(crate) fn reflect2(c0: &mut [f64], c1: &mut [f64], v2: f64, t: [f64; 2]) {
+fn reflect2(c0: &mut [f64], c1: &mut [f64], v2: f64, t: [f64; 2]) {
     for (a, b) in c0.iter_mut().zip(c1.iter_mut()) {
         let sum = *a + v2 * *b;
         *a -= sum * t[0];
