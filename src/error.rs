@@ -264,21 +264,19 @@ impl fmt::Display for Error {
                 eigenvalue,
                 distance,
                 tolerance,
-            } if tolerance.is_infinite() => write!(
-                f,
-                "{equation}: eigenvalue {:.6e}{:+.6e}i cannot be separated from the stability boundary (distance {distance:.3e}, and the eigenvalue is defective: its condition number is infinite, so no distance resolves its side); no stabilising solution can be computed reliably",
-                eigenvalue.re, eigenvalue.im
-            ),
-            Error::EigenvalueOnBoundary {
-                equation,
-                eigenvalue,
-                distance,
-                tolerance,
-            } => write!(
-                f,
-                "{equation}: eigenvalue {:.6e}{:+.6e}i cannot be separated from the stability boundary (distance {distance:.3e} ≤ {tolerance:.3e}, a threshold that grows with the eigenvalue's condition number); no stabilising solution can be computed reliably",
-                eigenvalue.re, eigenvalue.im
-            ),
+            } => {
+                write!(
+                    f,
+                    "{equation}: eigenvalue {:.6e}{:+.6e}i cannot be separated from the stability boundary ",
+                    eigenvalue.re, eigenvalue.im
+                )?;
+                if tolerance.is_infinite() {
+                    write!(f, "(distance {distance:.3e}, and the eigenvalue is defective: its condition number is infinite, so no distance resolves its side)")?;
+                } else {
+                    write!(f, "(distance {distance:.3e} ≤ {tolerance:.3e}, a threshold that grows with the eigenvalue's condition number)")?;
+                }
+                write!(f, "; no stabilising solution can be computed reliably")
+            }
             Error::NoStabilizingSolution {
                 equation,
                 reason,

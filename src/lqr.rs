@@ -207,7 +207,7 @@ pub struct DigitalLqr {
 /// perturbations of the sampled data move the closed loop by 1.6·10⁻⁷ relative (2.3·10⁻³ at
 /// 0.5 ms); [`Error::InvalidParameter`] also for a `ts` so short that the sampled closed-loop
 /// poles e^{λ·ts} cannot be told from the unit circle (the DARE refuses them at the boundary
-/// while the continuous CARE solves the problem: ts = 10⁻³⁰⁰ on any plant); [`Error::Shape`];
+/// while the continuous CARE solves the problem, e.g. ts = 10⁻³⁰⁰); [`Error::Shape`];
 /// every other error of [`Dare::solve`] (reported as the sample-time error when the data have
 /// lost half their digits).
 ///
